@@ -1,0 +1,83 @@
+// Conversions shared by the binding sections: numpy (N, d) rows <-> Eigen d x N columns (same
+// memory), dtype dispatch, and argument checks that belong to the Python boundary only.
+#pragma once
+
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+
+#include <string>
+
+#include "cmlarm/hypervector.hpp"
+
+namespace cmlarm::py_bind {
+
+namespace py = pybind11;
+
+template <class T>
+using CArray = py::array_t<T, py::array::c_style | py::array::forcecast>;
+
+enum class Dtype { c64, c128 };
+
+/// Parses a dtype argument (np.complex64, "complex128", np.dtype(...)).
+Dtype parse_dtype(const py::object& dtype, const std::string& name = "dtype");
+
+/// The complex dtype of an array argument; ValueError for anything that is not complex64/128.
+Dtype dtype_of(const py::array& a, const std::string& name);
+
+/// complex128 if either argument is complex128, else complex64.
+inline Dtype promote(Dtype a, Dtype b) { return (a == Dtype::c128 || b == Dtype::c128) ? Dtype::c128 : Dtype::c64; }
+
+/// Calls f(T{}) with T = c64 or c128.
+template <class F>
+auto dispatch(Dtype t, F&& f) {
+  if (t == Dtype::c128) return f(c128{});
+  return f(c64{});
+}
+
+/// A (d,) or (N, d) array as d x N columns over the same memory. vectors_ndim(a) tells which.
+template <class T>
+Eigen::Map<const Matrix<T>> columns(const CArray<T>& a, const std::string& name) {
+  if (a.ndim() == 1) return {a.data(), static_cast<Index>(a.shape(0)), 1};
+  if (a.ndim() == 2) return {a.data(), static_cast<Index>(a.shape(1)), static_cast<Index>(a.shape(0))};
+  fail(name, "has " + show(a.ndim()) + " dimensions; expected a vector (d,) or rows (N, d)");
+}
+
+/// A (d,) array as a vector.
+template <class T>
+Eigen::Map<const Vector<T>> vector(const CArray<T>& a, const std::string& name) {
+  if (a.ndim() != 1) fail(name, "has " + show(a.ndim()) + " dimensions; expected a vector (d,)");
+  return {a.data(), static_cast<Index>(a.shape(0))};
+}
+
+/// An (N, d) array (a 1-D (d,) array counts as N = 1) as d x N columns.
+template <class T>
+Eigen::Map<const Matrix<T>> rows(const CArray<T>& a, const std::string& name) {
+  if (a.ndim() == 1) return {a.data(), static_cast<Index>(a.shape(0)), 1};
+  if (a.ndim() != 2) fail(name, "has " + show(a.ndim()) + " dimensions; expected rows (N, d)");
+  return {a.data(), static_cast<Index>(a.shape(1)), static_cast<Index>(a.shape(0))};
+}
+
+/// Converts a d x N Eigen result to numpy: (d,) if as_vector, else (N, d).
+template <class Derived>
+py::array_t<typename Derived::Scalar> to_numpy(const Eigen::DenseBase<Derived>& m, bool as_vector) {
+  using T = typename Derived::Scalar;
+  py::array_t<T> out = as_vector ? py::array_t<T>({static_cast<py::ssize_t>(m.rows())})
+                                 : py::array_t<T>({static_cast<py::ssize_t>(m.cols()),
+                                                   static_cast<py::ssize_t>(m.rows())});
+  Eigen::Map<Eigen::Matrix<T, Eigen::Dynamic, Eigen::Dynamic>>(out.mutable_data(), m.rows(), m.cols()) = m;
+  return out;
+}
+
+/// A real vector to a 1-D numpy array.
+py::array_t<double> to_numpy(const Eigen::VectorXd& v);
+
+/// Converts an array argument to the C-contiguous array of the given complex type.
+template <class T>
+CArray<T> as_array(const py::array& a) {
+  return CArray<T>::ensure(a);
+}
+
+void init_hypervector(py::module_& m);
+void init_fpe(py::module_& m);
+
+}  // namespace cmlarm::py_bind

@@ -1,0 +1,8 @@
+// cmlarm._core: the compiled core. Thin: conversions only; every algorithm lives in cpp/src.
+#include "common.hpp"
+
+PYBIND11_MODULE(_core, m) {
+  m.doc() = "cmlarm's C++ core (Eigen). Use the cmlarm package, which re-exports it.";
+  cmlarm::py_bind::init_hypervector(m);
+  cmlarm::py_bind::init_fpe(m);
+}

@@ -1,0 +1,20 @@
+# Installs the built library into a scratch prefix, configures this folder as an outside project
+# against it with find_package(cmlarm), builds it and runs the program.
+set(prefix "${CMLARM_WORK_DIR}/prefix")
+file(REMOVE_RECURSE "${CMLARM_WORK_DIR}")
+if(NOT CMLARM_CONFIG)
+  set(CMLARM_CONFIG Release)
+endif()
+function(run)
+  execute_process(COMMAND ${ARGN} RESULT_VARIABLE rc)
+  if(NOT rc EQUAL 0)
+    message(FATAL_ERROR "failed (${rc}): ${ARGN}")
+  endif()
+endfunction()
+run(${CMAKE_COMMAND} --install "${CMLARM_BINARY_DIR}" --prefix "${prefix}" --config ${CMLARM_CONFIG})
+string(REPLACE ";" "\\;" prefix_path "${prefix};${CMLARM_PREFIX_PATH}")
+run(${CMAKE_COMMAND} -S "${CMLARM_EXAMPLE_SOURCE}/standalone" -B "${CMLARM_WORK_DIR}/build"
+    "-DCMAKE_PREFIX_PATH=${prefix_path}" -DCMAKE_BUILD_TYPE=${CMLARM_CONFIG})
+run(${CMAKE_COMMAND} --build "${CMLARM_WORK_DIR}/build" --config ${CMLARM_CONFIG})
+find_program(exe reach_example PATHS "${CMLARM_WORK_DIR}/build" "${CMLARM_WORK_DIR}/build/${CMLARM_CONFIG}" NO_DEFAULT_PATH)
+run("${exe}")

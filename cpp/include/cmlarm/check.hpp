@@ -1,0 +1,63 @@
+// Input validation shared by every part of the library.
+//
+// Every public entry point validates its arguments before doing any work and throws
+// std::invalid_argument whose message names the argument and its bad value. pybind11 turns these
+// into Python's ValueError.
+#pragma once
+
+#include <Eigen/Core>
+#include <cmath>
+#include <complex>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+
+namespace cmlarm {
+
+/// Throws std::invalid_argument("<name>: <what>").
+[[noreturn]] void fail(const std::string& name, const std::string& what);
+
+/// Formats a value for an error message.
+template <class V>
+std::string show(const V& v) {
+  std::ostringstream os;
+  os.precision(17);
+  os << v;
+  return os.str();
+}
+
+inline bool finite_value(double v) { return std::isfinite(v); }
+inline bool finite_value(float v) { return std::isfinite(v); }
+template <class R>
+bool finite_value(const std::complex<R>& v) {
+  return std::isfinite(v.real()) && std::isfinite(v.imag());
+}
+
+/// Throws unless every entry of m is finite; the message gives the first bad entry's position.
+template <class Derived>
+void require_finite(const Eigen::DenseBase<Derived>& m, const std::string& name) {
+  for (Eigen::Index c = 0; c < m.cols(); ++c)
+    for (Eigen::Index r = 0; r < m.rows(); ++r)
+      if (!finite_value(m(r, c)))
+        fail(name, "entry (" + show(r) + ", " + show(c) + ") is " + show(m(r, c)) +
+                       "; every entry must be finite");
+}
+
+/// Throws unless m has the given number of rows (a hypervector dimension, usually).
+template <class Derived>
+void require_rows(const Eigen::DenseBase<Derived>& m, Eigen::Index rows, const std::string& name) {
+  if (m.rows() != rows)
+    fail(name, "has dimension " + show(m.rows()) + ", expected " + show(rows));
+}
+
+/// Throws unless m has at least one column and one row.
+template <class Derived>
+void require_nonempty(const Eigen::DenseBase<Derived>& m, const std::string& name) {
+  if (m.rows() == 0 || m.cols() == 0)
+    fail(name, "is empty (" + show(m.rows()) + " x " + show(m.cols()) + ")");
+}
+
+/// Throws unless v >= 1 (a dimension or a count).
+void require_positive_count(long long v, const std::string& name);
+
+}  // namespace cmlarm

@@ -1,0 +1,157 @@
+// Phasor hypervectors and their algebra (paper Sec. II.B).
+//
+// A hypervector is a column of d complex numbers; a set of hypervectors is a d x n matrix whose
+// columns are the vectors (Eigen's column-major layout, so that numpy's C-ordered (n, d) array is the
+// same memory). complex64 (std::complex<float>) is the default scalar; complex128 is available for
+// every function through the template parameter.
+//
+//   bind(a, b)      = a (.) b                elementwise product (key-value pairing)
+//   unbind(p, a)    = p (.) conj(a)          recovers b from p = a (.) b, for unit-modulus a
+//   bundle(M)       = sum of the columns     superposition (Eq. 5)
+//   normalize(a)    = a / |a| elementwise    a zero element becomes 1 (phase 0), never NaN
+//   similarity(a,b) = Re(a^H b) / d          1 for equal phasor vectors, ~0 for random ones
+//   similarity_magnitude(a,b) = |a^H b| / d  invariant to a global phase (and to sign)
+//   cleanup(q, M, theta)                     Eq. 6: the most similar column of M, if above theta
+#pragma once
+
+#include <Eigen/Core>
+#include <complex>
+#include <cstdint>
+#include <optional>
+
+#include "cmlarm/check.hpp"
+
+namespace cmlarm {
+
+using Index = Eigen::Index;
+using c64 = std::complex<float>;
+using c128 = std::complex<double>;
+template <class T>
+using Vector = Eigen::Matrix<T, Eigen::Dynamic, 1>;
+template <class T>
+using Matrix = Eigen::Matrix<T, Eigen::Dynamic, Eigen::Dynamic>;
+template <class T>
+using RealOf = typename T::value_type;
+
+/// The library's pseudo-random generator: xoshiro256** (Blackman and Vigna, 2018), its 256-bit
+/// state filled from the seed by SplitMix64. Only integer arithmetic is used, so a seed gives the
+/// same sequence on every machine and compiler. uniform() takes the top 53 bits of a draw,
+/// uniform() = (next() >> 11) * 2^-53, a double in [0, 1) that is also exact everywhere.
+class Rng {
+ public:
+  explicit Rng(std::uint64_t seed = 0);
+  std::uint64_t next();
+  /// A double in [0, 1), exact and portable.
+  double uniform();
+  /// An integer uniform in [0, n), by rejection (no modulo bias). n must be >= 1.
+  std::uint64_t below(std::uint64_t n);
+
+ private:
+  std::uint64_t s_[4];
+};
+
+/// d x n matrix of random phasors exp(j 2 pi U), U drawn column by column from Rng(seed).
+/// The phases U are bit-for-bit identical on every machine; the phasors are cos/sin of them in
+/// double precision (within one ulp of the libm), then rounded to T.
+template <class T>
+Matrix<T> random_phasors(Index d, Index n, Rng& rng);
+template <class T>
+Matrix<T> random_phasors(Index d, Index n, std::uint64_t seed);
+
+/// Throws unless a and b have the same shape.
+template <class A, class B>
+void require_same_shape(const Eigen::DenseBase<A>& a, const Eigen::DenseBase<B>& b,
+                        const std::string& name_a, const std::string& name_b) {
+  if (a.rows() != b.rows() || a.cols() != b.cols())
+    fail(name_b, "has shape " + show(b.rows()) + " x " + show(b.cols()) + " but " + name_a +
+                     " has " + show(a.rows()) + " x " + show(a.cols()));
+}
+
+/// Elementwise product a (.) b.
+template <class T>
+Matrix<T> bind(const Eigen::Ref<const Matrix<T>>& a, const Eigen::Ref<const Matrix<T>>& b) {
+  require_same_shape(a, b, "a", "b");
+  return a.cwiseProduct(b);
+}
+
+/// Elementwise product with the conjugate, p (.) conj(a): the inverse of bind for phasors.
+template <class T>
+Matrix<T> unbind(const Eigen::Ref<const Matrix<T>>& p, const Eigen::Ref<const Matrix<T>>& a) {
+  require_same_shape(p, a, "p", "a");
+  return p.cwiseProduct(a.conjugate());
+}
+
+/// Sum of the columns of m (d x n) -> d.
+template <class T>
+Vector<T> bundle(const Eigen::Ref<const Matrix<T>>& m) {
+  require_nonempty(m, "vectors");
+  return m.rowwise().sum();
+}
+
+/// Elementwise a / |a|; an element of modulus 0 becomes exactly 1 (phase 0).
+template <class T>
+Matrix<T> normalize(const Eigen::Ref<const Matrix<T>>& a) {
+  return a.unaryExpr([](const T& z) {
+    const auto r = std::abs(z);
+    return r > RealOf<T>(0) ? T(z / r) : T(1);
+  });
+}
+
+/// Re(a^H b) / d for two vectors of length d.
+template <class T>
+double similarity(const Eigen::Ref<const Vector<T>>& a, const Eigen::Ref<const Vector<T>>& b) {
+  require_same_shape(a, b, "a", "b");
+  require_nonempty(a, "a");
+  return static_cast<double>(a.dot(b).real()) / static_cast<double>(a.size());
+}
+
+/// |a^H b| / d for two vectors of length d.
+template <class T>
+double similarity_magnitude(const Eigen::Ref<const Vector<T>>& a,
+                            const Eigen::Ref<const Vector<T>>& b) {
+  require_same_shape(a, b, "a", "b");
+  require_nonempty(a, "a");
+  return static_cast<double>(std::abs(a.dot(b))) / static_cast<double>(a.size());
+}
+
+/// The complex similarities M^H q / d of q against every column of M (d x n) -> n.
+template <class T>
+Vector<T> similarity_all_complex(const Eigen::Ref<const Vector<T>>& q,
+                                 const Eigen::Ref<const Matrix<T>>& m) {
+  require_nonempty(m, "codebook");
+  require_rows(q, m.rows(), "query");
+  return (m.adjoint() * q) / RealOf<T>(m.rows());
+}
+
+/// Re(M^H q) / d, or |M^H q| / d when magnitude is true: n similarities.
+template <class T>
+Eigen::VectorXd similarity_all(const Eigen::Ref<const Vector<T>>& q,
+                               const Eigen::Ref<const Matrix<T>>& m, bool magnitude = false) {
+  const Vector<T> c = similarity_all_complex<T>(q, m);
+  if (magnitude) return c.cwiseAbs().template cast<double>();
+  return c.real().template cast<double>();
+}
+
+/// The outcome of a cleanup (Eq. 6): the index of the best column, its similarity, and whether
+/// that similarity reached the threshold. index is -1 exactly when found is false and the codebook
+/// had no column at all; otherwise it is the best column even below the threshold.
+struct Match {
+  Index index = -1;
+  double similarity = 0.0;
+  bool found = false;
+};
+
+/// Eq. 6: the column of M most similar to q; found only if its similarity is >= threshold.
+template <class T>
+Match cleanup(const Eigen::Ref<const Vector<T>>& q, const Eigen::Ref<const Matrix<T>>& m,
+              double threshold, bool magnitude = false) {
+  require_finite(q, "query");
+  if (!std::isfinite(threshold)) fail("threshold", "is " + show(threshold) + "; must be finite");
+  const Eigen::VectorXd s = similarity_all<T>(q, m, magnitude);
+  Match r;
+  r.similarity = s.maxCoeff(&r.index);
+  r.found = r.similarity >= threshold;
+  return r;
+}
+
+}  // namespace cmlarm

@@ -1,0 +1,12 @@
+find_package(GTest CONFIG REQUIRED)
+include(GoogleTest)
+set(CMLARM_TESTS
+  test_hypervector
+  test_fpe
+)
+foreach(t IN LISTS CMLARM_TESTS)
+  add_executable(${t} ${t}.cpp)
+  target_link_libraries(${t} PRIVATE cmlarm::cmlarm GTest::gtest GTest::gtest_main)
+  cmlarm_warnings(${t})
+  gtest_discover_tests(${t} DISCOVERY_TIMEOUT 60)
+endforeach()

@@ -1,0 +1,45 @@
+"""cmlarm: move a multi-jointed robot arm to a target point with no inverse kinematics.
+
+Targets are encoded as phasor hypervectors by fractional power encoding (FPE), factorized into one
+angle state per segment, and each segment's cognitive map learner (CML) plans its way there.
+The numerical core is C++ (``cmlarm._core``); this package re-exports it.
+
+Hypervectors are numpy arrays: one vector is ``(d,)``, a set of vectors is ``(N, d)`` (rows are
+vectors, as in numpy and torchhd). complex64 is the default dtype; complex128 is accepted everywhere.
+"""
+
+from ._core import (
+    Encoder,
+    Match,
+    Rng,
+    bind,
+    bundle,
+    circular_states,
+    circular_step,
+    cleanup,
+    normalize,
+    random_phasors,
+    similarity,
+    similarity_all,
+    similarity_magnitude,
+    unbind,
+)
+
+__version__ = "0.1.0"
+
+__all__ = [
+    "Encoder",
+    "Match",
+    "Rng",
+    "bind",
+    "bundle",
+    "circular_states",
+    "circular_step",
+    "cleanup",
+    "normalize",
+    "random_phasors",
+    "similarity",
+    "similarity_all",
+    "similarity_magnitude",
+    "unbind",
+]
