@@ -5,7 +5,8 @@ namespace cmlarm::py_bind {
 
 namespace {
 
-/// Shared shape for the elementwise binary operations bind / unbind.
+/// Shared shape for the elementwise binary operations bind / unbind: the result is written
+/// straight into a new numpy array of the inputs' shape.
 template <class Op>
 py::array elementwise(const py::array& a, const py::array& b, const char* name_a, const char* name_b, Op op) {
   const Dtype t = promote(dtype_of(a, name_a), dtype_of(b, name_b));
@@ -15,12 +16,13 @@ py::array elementwise(const py::array& a, const py::array& b, const char* name_a
     using T = decltype(tag);
     const auto ca = as_array<T>(a), cb = as_array<T>(b);
     const auto ma = columns<T>(ca, name_a), mb = columns<T>(cb, name_b);
-    Matrix<T> r;
+    py::array_t<T> out(std::vector<py::ssize_t>(a.shape(), a.shape() + a.ndim()));
+    Eigen::Map<Matrix<T>> view(out.mutable_data(), ma.rows(), ma.cols());
     {
       py::gil_scoped_release release;
-      r = op(ma, mb, tag);
+      op(ma, mb, view, tag);
     }
-    return to_numpy(r, a.ndim() == 1);
+    return std::move(out);
   });
 }
 
@@ -56,16 +58,16 @@ void init_hypervector(py::module_& m) {
       "Random phasors exp(j 2 pi U): shape (d,) when n is None, else (n, d).");
 
   m.def("bind", [](const py::array& a, const py::array& b) {
-        return elementwise(a, b, "a", "b", [](const auto& x, const auto& y, auto tag) {
+        return elementwise(a, b, "a", "b", [](const auto& x, const auto& y, auto& out, auto tag) {
           using T = decltype(tag);
-          return cmlarm::bind<T>(x, y);
+          cmlarm::bind_into<T>(x, y, out);
         });
       }, py::arg("a"), py::arg("b"), "Elementwise product a * b (same shape, (d,) or (N, d)).");
 
   m.def("unbind", [](const py::array& p, const py::array& a) {
-        return elementwise(p, a, "p", "a", [](const auto& x, const auto& y, auto tag) {
+        return elementwise(p, a, "p", "a", [](const auto& x, const auto& y, auto& out, auto tag) {
           using T = decltype(tag);
-          return cmlarm::unbind<T>(x, y);
+          cmlarm::unbind_into<T>(x, y, out);
         });
       }, py::arg("p"), py::arg("a"), "p * conj(a): recovers b from p = bind(a, b).");
 

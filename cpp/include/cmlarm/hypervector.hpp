@@ -67,18 +67,38 @@ void require_same_shape(const Eigen::DenseBase<A>& a, const Eigen::DenseBase<B>&
                      " has " + show(a.rows()) + " x " + show(a.cols()));
 }
 
+/// Elementwise product a (.) b, written into out (same shape; out may alias a or b).
+template <class T>
+void bind_into(const Eigen::Ref<const Matrix<T>>& a, const Eigen::Ref<const Matrix<T>>& b,
+               Eigen::Ref<Matrix<T>> out) {
+  require_same_shape(a, b, "a", "b");
+  require_same_shape(a, out, "a", "out");
+  out = a.cwiseProduct(b);
+}
+
 /// Elementwise product a (.) b.
 template <class T>
 Matrix<T> bind(const Eigen::Ref<const Matrix<T>>& a, const Eigen::Ref<const Matrix<T>>& b) {
-  require_same_shape(a, b, "a", "b");
-  return a.cwiseProduct(b);
+  Matrix<T> out(a.rows(), a.cols());
+  bind_into<T>(a, b, out);
+  return out;
+}
+
+/// p (.) conj(a), written into out (same shape; out may alias p or a).
+template <class T>
+void unbind_into(const Eigen::Ref<const Matrix<T>>& p, const Eigen::Ref<const Matrix<T>>& a,
+                 Eigen::Ref<Matrix<T>> out) {
+  require_same_shape(p, a, "p", "a");
+  require_same_shape(p, out, "p", "out");
+  out = p.cwiseProduct(a.conjugate());
 }
 
 /// Elementwise product with the conjugate, p (.) conj(a): the inverse of bind for phasors.
 template <class T>
 Matrix<T> unbind(const Eigen::Ref<const Matrix<T>>& p, const Eigen::Ref<const Matrix<T>>& a) {
-  require_same_shape(p, a, "p", "a");
-  return p.cwiseProduct(a.conjugate());
+  Matrix<T> out(p.rows(), p.cols());
+  unbind_into<T>(p, a, out);
+  return out;
 }
 
 /// Sum of the columns of m (d x n) -> d.
