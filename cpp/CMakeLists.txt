@@ -2,6 +2,7 @@ include(GNUInstallDirs)
 add_library(cmlarm
   src/hypervector.cpp
   src/fpe.cpp
+  src/cml.cpp
 )
 add_library(cmlarm::cmlarm ALIAS cmlarm)
 target_include_directories(cmlarm PUBLIC

@@ -9,7 +9,7 @@ import cmlarm
 from cmlarm import _core
 
 STUB = Path(cmlarm.__file__).with_name("_core.pyi")
-ALIASES = {"DTypeLike", "Complex", "Real", "ArrayLike"}
+ALIASES = {"DTypeLike", "Complex", "Real", "ArrayLike", "EdgesLike"}
 
 
 def _stub_tree():
@@ -67,7 +67,12 @@ def test_stub_signatures_match_module():
             cls = getattr(_core, node.name)
             members = {n for n in dir(cls) if not n.startswith("_")}
             stub_members = set()
-            for item in node.body:
+            classes = {c.name: c for c in tree.body if isinstance(c, ast.ClassDef)}
+            body = list(node.body)
+            for base in node.bases:  # a stub class may inherit its members from another stub class
+                if isinstance(base, ast.Name) and base.id in classes:
+                    body += classes[base.id].body
+            for item in body:
                 if not isinstance(item, ast.FunctionDef):
                     continue
                 if item.name.startswith("__") and item.name not in ("__init__", "__bool__"):

@@ -5,6 +5,7 @@ pybind11_add_module(_core MODULE
   common.cpp
   hypervector.cpp
   fpe.cpp
+  cml.cpp
 )
 target_link_libraries(_core PRIVATE cmlarm::cmlarm)
 cmlarm_warnings(_core)

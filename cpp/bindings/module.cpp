@@ -5,4 +5,5 @@ PYBIND11_MODULE(_core, m) {
   m.doc() = "cmlarm's C++ core (Eigen). Use the cmlarm package, which re-exports it.";
   cmlarm::py_bind::init_hypervector(m);
   cmlarm::py_bind::init_fpe(m);
+  cmlarm::py_bind::init_cml(m);
 }

@@ -3,6 +3,7 @@ include(GoogleTest)
 set(CMLARM_TESTS
   test_hypervector
   test_fpe
+  test_cml
 )
 foreach(t IN LISTS CMLARM_TESTS)
   add_executable(${t} ${t}.cpp)

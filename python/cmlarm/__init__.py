@@ -8,38 +8,9 @@ Hypervectors are numpy arrays: one vector is ``(d,)``, a set of vectors is ``(N,
 vectors, as in numpy and torchhd). complex64 is the default dtype; complex128 is accepted everywhere.
 """
 
-from ._core import (
-    Encoder,
-    Match,
-    Rng,
-    bind,
-    bundle,
-    circular_states,
-    circular_step,
-    cleanup,
-    normalize,
-    random_phasors,
-    similarity,
-    similarity_all,
-    similarity_magnitude,
-    unbind,
-)
+from . import _core
+from ._core import *  # noqa: F401,F403  (every public name of the compiled core; typed in _core.pyi)
 
 __version__ = "0.1.0"
 
-__all__ = [
-    "Encoder",
-    "Match",
-    "Rng",
-    "bind",
-    "bundle",
-    "circular_states",
-    "circular_step",
-    "cleanup",
-    "normalize",
-    "random_phasors",
-    "similarity",
-    "similarity_all",
-    "similarity_magnitude",
-    "unbind",
-]
+__all__ = [name for name in dir(_core) if not name.startswith("_")]

@@ -1,0 +1,547 @@
+#include "cmlarm/cml.hpp"
+
+#include <Eigen/SVD>
+#include <algorithm>
+#include <cmath>
+#include <deque>
+#include <numeric>
+
+namespace cmlarm {
+
+namespace {
+constexpr double kTwoPi = 6.283185307179586476925286766559;
+
+double wrap_angle(double a) {  // to (-pi, pi]
+  a = std::fmod(a, kTwoPi);
+  if (a > kTwoPi / 2) a -= kTwoPi;
+  if (a <= -kTwoPi / 2) a += kTwoPi;
+  return a;
+}
+}  // namespace
+
+const char* to_string(PlanStatus s) {
+  switch (s) {
+    case PlanStatus::Arrived: return "arrived";
+    case PlanStatus::Unreachable: return "unreachable";
+    case PlanStatus::MaxSteps: return "max_steps";
+    case PlanStatus::Loop: return "loop";
+    case PlanStatus::NoAction: return "no_action";
+    case PlanStatus::Lost: return "lost";
+  }
+  return "unknown";
+}
+
+template <class T>
+Matrix<T> pseudo_inverse(const Eigen::Ref<const Matrix<T>>& a, double rcond) {
+  require_nonempty(a, "actions");
+  require_finite(a, "actions");
+  if (!(rcond >= 0 && rcond < 1)) fail("rcond", "is " + show(rcond) + "; must be in [0, 1)");
+  const Matrix<c128> ad = a.template cast<c128>();
+  Eigen::BDCSVD<Matrix<c128>> svd(ad, Eigen::ComputeThinU | Eigen::ComputeThinV);
+  const Eigen::VectorXd& sv = svd.singularValues();
+  const double cut = sv.size() ? rcond * sv(0) : 0.0;
+  Eigen::VectorXd inv = Eigen::VectorXd::Zero(sv.size());
+  for (Index i = 0; i < sv.size(); ++i)
+    if (sv(i) > cut) inv(i) = 1.0 / sv(i);
+  return (svd.matrixV() * inv.asDiagonal() * svd.matrixU().adjoint()).template cast<T>();
+}
+
+template <class T>
+Cml<T>::Cml(Matrix<T> states, std::vector<Edge> edges, Eigen::VectorXd node_angles)
+    : states_(std::move(states)), edges_(std::move(edges)), angles_(std::move(node_angles)) {
+  require_nonempty(states_, "states");
+  require_finite(states_, "states");
+  if (edges_.empty()) fail("edges", "is empty; a CML needs at least one edge");
+  for (std::size_t e = 0; e < edges_.size(); ++e) {
+    const auto& ed = edges_[e];
+    if (ed.from < 0 || ed.from >= states_.cols() || ed.to < 0 || ed.to >= states_.cols())
+      fail("edges", "edge " + show(e) + " (" + show(ed.from) + " -> " + show(ed.to) +
+                        ") names a node outside 0.." + show(states_.cols() - 1));
+  }
+  actions_.resize(states_.rows(), static_cast<Index>(edges_.size()));
+  for (std::size_t e = 0; e < edges_.size(); ++e)
+    actions_.col(static_cast<Index>(e)) = states_.col(edges_[e].to) - states_.col(edges_[e].from);
+  init();
+}
+
+template <class T>
+Cml<T>::Cml(Matrix<T> states, Matrix<T> actions, std::vector<Edge> edges, Eigen::VectorXd node_angles)
+    : states_(std::move(states)), actions_(std::move(actions)), edges_(std::move(edges)),
+      angles_(std::move(node_angles)) {
+  require_nonempty(states_, "states");
+  require_finite(states_, "states");
+  require_nonempty(actions_, "actions");
+  require_finite(actions_, "actions");
+  require_rows(actions_, states_.rows(), "actions");
+  if (static_cast<Index>(edges_.size()) != actions_.cols())
+    fail("edges", "has " + show(edges_.size()) + " edges but actions has " + show(actions_.cols()) + " columns");
+  for (std::size_t e = 0; e < edges_.size(); ++e) {
+    const auto& ed = edges_[e];
+    if (ed.from < 0 || ed.from >= states_.cols() || ed.to < 0 || ed.to >= states_.cols())
+      fail("edges", "edge " + show(e) + " (" + show(ed.from) + " -> " + show(ed.to) +
+                        ") names a node outside 0.." + show(states_.cols() - 1));
+  }
+  init();
+}
+
+template <class T>
+void Cml<T>::init() {
+  if (angles_.size() != 0 && angles_.size() != states_.cols())
+    fail("node_angles", "has " + show(angles_.size()) + " entries for " + show(states_.cols()) + " nodes");
+  require_finite(angles_, "node_angles");
+  node_blocked_.assign(static_cast<std::size_t>(num_nodes()), 0);
+  edge_blocked_.assign(edges_.size(), 0);
+  pinv_ = pseudo_inverse<T>(actions_);
+  reverse_.assign(edges_.size(), -1);
+  for (std::size_t e = 0; e < edges_.size(); ++e)
+    for (std::size_t r = 0; r < edges_.size(); ++r)
+      if (edges_[r].from == edges_[e].to && edges_[r].to == edges_[e].from) reverse_[e] = static_cast<Index>(r);
+  state_norms_ = states_.colwise().norm().transpose().template cast<double>();
+  for (Index i = 0; i < num_nodes(); ++i)
+    if (state_norms_(i) == 0.0) fail("states", "column " + show(i) + " is zero");
+}
+
+template <class T>
+void Cml<T>::check_node(Index i, const std::string& name) const {
+  if (i < 0 || i >= num_nodes()) fail(name, "is " + show(i) + "; nodes are 0.." + show(num_nodes() - 1));
+}
+
+template <class T>
+void Cml<T>::check_edge(Index e, const std::string& name) const {
+  if (e < 0 || e >= num_edges()) fail(name, "is " + show(e) + "; edges are 0.." + show(num_edges() - 1));
+}
+
+template <class T>
+Eigen::MatrixXd Cml<T>::gating() const {
+  Eigen::MatrixXd g = Eigen::MatrixXd::Zero(num_edges(), num_nodes());
+  for (Index e = 0; e < num_edges(); ++e)
+    if (edge_available(e)) g(e, edges_[static_cast<std::size_t>(e)].from) = 1.0;
+  return g;
+}
+
+template <class T>
+bool Cml<T>::node_blocked(Index i) const {
+  check_node(i, "node");
+  return node_blocked_[static_cast<std::size_t>(i)] != 0;
+}
+
+template <class T>
+bool Cml<T>::edge_blocked(Index e) const {
+  check_edge(e, "edge");
+  return edge_blocked_[static_cast<std::size_t>(e)] != 0;
+}
+
+template <class T>
+bool Cml<T>::edge_available(Index e) const {
+  return !edge_blocked(e) && !node_blocked(edges_[static_cast<std::size_t>(e)].to);
+}
+
+template <class T>
+bool Cml<T>::link_open(Index e) const {
+  const Index r = reverse_[static_cast<std::size_t>(e)];
+  return edge_available(e) && !node_blocked(edges_[static_cast<std::size_t>(e)].from) && (r < 0 || edge_available(r));
+}
+
+template <class T>
+void Cml<T>::refresh_available() {
+  any_blocked_ = std::any_of(node_blocked_.begin(), node_blocked_.end(), [](char c) { return c; }) ||
+                 std::any_of(edge_blocked_.begin(), edge_blocked_.end(), [](char c) { return c; });
+  pinv_open_.resize(0, 0);
+  pinv_directed_.resize(0, 0);
+  if (!any_blocked_) return;
+  const auto masked_pinv = [&](auto keep) {
+    Matrix<T> masked = actions_;
+    for (Index e = 0; e < num_edges(); ++e)
+      if (!keep(e)) masked.col(e).setZero();
+    return masked.isZero(0) ? Matrix<T>(Matrix<T>::Zero(num_edges(), dim())) : pseudo_inverse<T>(masked);
+  };
+  // The minimum-norm flow may run an edge backwards (a negative utility), so the first choice keeps
+  // only links open both ways; a one-way link would otherwise let the flow pass the block.
+  pinv_open_ = masked_pinv([&](Index e) { return link_open(e); });
+  bool one_way = false;
+  for (Index e = 0; e < num_edges() && !one_way; ++e)
+    one_way = edge_available(e) && !node_blocked(edges_[static_cast<std::size_t>(e)].from) && !link_open(e);
+  if (one_way)
+    pinv_directed_ = masked_pinv([&](Index e) {
+      return edge_available(e) && !node_blocked(edges_[static_cast<std::size_t>(e)].from);
+    });
+}
+
+template <class T>
+const Matrix<T>& Cml<T>::pinv_for(Index start, Index goal) const {
+  if (!any_blocked_) return pinv_;
+  if (pinv_directed_.size() == 0) return pinv_open_;
+  // Only when the goal cannot be reached over links open both ways: use the one-way links too.
+  std::vector<Edge> open;
+  for (Index e = 0; e < num_edges(); ++e)
+    if (link_open(e)) open.push_back(edges_[static_cast<std::size_t>(e)]);
+  return bfs_hops(num_nodes(), open, start)[static_cast<std::size_t>(goal)] >= 0 ? pinv_open_ : pinv_directed_;
+}
+
+template <class T>
+void Cml<T>::block_node(Index i) {
+  check_node(i, "node");
+  node_blocked_[static_cast<std::size_t>(i)] = 1;
+  refresh_available();
+}
+template <class T>
+void Cml<T>::unblock_node(Index i) {
+  check_node(i, "node");
+  node_blocked_[static_cast<std::size_t>(i)] = 0;
+  refresh_available();
+}
+template <class T>
+void Cml<T>::block_edge(Index e) {
+  check_edge(e, "edge");
+  edge_blocked_[static_cast<std::size_t>(e)] = 1;
+  refresh_available();
+}
+template <class T>
+void Cml<T>::unblock_edge(Index e) {
+  check_edge(e, "edge");
+  edge_blocked_[static_cast<std::size_t>(e)] = 0;
+  refresh_available();
+}
+template <class T>
+void Cml<T>::unblock_all() {
+  std::fill(node_blocked_.begin(), node_blocked_.end(), 0);
+  std::fill(edge_blocked_.begin(), edge_blocked_.end(), 0);
+  refresh_available();
+}
+
+template <class T>
+Match Cml<T>::locate(const Eigen::Ref<const Vector<T>>& state, double threshold) const {
+  require_rows(state, dim(), "state");
+  require_finite(state, "state");
+  if (!std::isfinite(threshold)) fail("threshold", "is " + show(threshold) + "; must be finite");
+  // Cosine similarity: Re(s_i^H q) / (|s_i| |q|), the same as Re(s_i^H q) / d for phasor vectors,
+  // and scale-free for learned states, whose norms drift during training.
+  const double qn = static_cast<double>(state.norm());
+  Match r;
+  if (qn == 0.0) return r;
+  const Eigen::VectorXd c = (states_.adjoint() * state).real().template cast<double>().cwiseQuotient(state_norms_) / qn;
+  r.similarity = c.maxCoeff(&r.index);
+  r.found = r.similarity >= threshold;
+  return r;
+}
+
+template <class T>
+Index Cml<T>::nearest_node(double angle) const {
+  if (!std::isfinite(angle)) fail("angle", "is " + show(angle) + "; must be finite");
+  if (angles_.size() == 0) fail("node_angles", "is empty; this CML has no index-to-angle dictionary");
+  Index best = 0;
+  double best_d = 1e300;
+  for (Index i = 0; i < angles_.size(); ++i) {
+    const double dd = std::abs(wrap_angle(angle - angles_(i)));
+    if (dd < best_d - 1e-12) best_d = dd, best = i;
+  }
+  return best;
+}
+
+template <class T>
+Eigen::VectorXd Cml<T>::utility(const Eigen::Ref<const Vector<T>>& current,
+                                const Eigen::Ref<const Vector<T>>& desired, const Matrix<T>* pinv) const {
+  require_rows(current, dim(), "current");
+  require_rows(desired, dim(), "desired");
+  const Matrix<T>& p = pinv ? *pinv : (any_blocked_ ? pinv_open_ : pinv_);
+  return (p * (desired - current)).real().template cast<double>();
+}
+
+template <class T>
+Index Cml<T>::choose_edge(Index current, const Eigen::Ref<const Vector<T>>& desired,
+                          const std::vector<char>* visited, const Matrix<T>* pinv) const {
+  check_node(current, "current");
+  const Eigen::VectorXd u = utility(states_.col(current), desired, pinv);
+  Index best = -1, best_fresh = -1;
+  double best_u = -1e300, best_fresh_u = -1e300;
+  for (Index e = 0; e < num_edges(); ++e) {
+    const Edge& ed = edges_[static_cast<std::size_t>(e)];
+    if (ed.from != current || !edge_available(e)) continue;  // gating
+    if (u(e) > best_u) best_u = u(e), best = e;              // winner-take-all, ties to the lowest index
+    if (visited && !(*visited)[static_cast<std::size_t>(ed.to)] && u(e) > best_fresh_u)
+      best_fresh_u = u(e), best_fresh = e;
+  }
+  return (visited && best_fresh >= 0) ? best_fresh : best;
+}
+
+template <class T>
+std::vector<Index> Cml<T>::hops_from(Index start) const {
+  check_node(start, "start");
+  std::vector<Edge> avail;
+  for (Index e = 0; e < num_edges(); ++e)
+    if (edge_available(e)) avail.push_back(edges_[static_cast<std::size_t>(e)]);
+  return bfs_hops(num_nodes(), avail, start);
+}
+
+template <class T>
+Plan<T> Cml<T>::plan(Index start, Index goal, const PlanConfig& config) const {
+  check_node(start, "start");
+  check_node(goal, "goal");
+  if (config.max_steps < 0) fail("max_steps", "is " + show(config.max_steps) + "; must be >= 0");
+  if (!std::isfinite(config.cleanup_threshold))
+    fail("cleanup_threshold", "is " + show(config.cleanup_threshold) + "; must be finite");
+  Plan<T> p;
+  p.nodes.push_back(start);
+  std::vector<Vector<T>> kept;
+  if (config.keep_states) kept.push_back(states_.col(start));
+  auto finish = [&](PlanStatus s, std::string why) {
+    p.status = s;
+    p.reason = std::move(why);
+    if (config.keep_states) {
+      p.states.resize(dim(), static_cast<Index>(kept.size()));
+      for (std::size_t i = 0; i < kept.size(); ++i) p.states.col(static_cast<Index>(i)) = kept[i];
+    }
+    return p;
+  };
+  if (start == goal) return finish(PlanStatus::Arrived, "already at the goal");
+  if (node_blocked(goal)) return finish(PlanStatus::Unreachable, "the goal node " + show(goal) + " is blocked");
+  if (hops_from(start)[static_cast<std::size_t>(goal)] < 0)
+    return finish(PlanStatus::Unreachable, "no available path from node " + show(start) + " to node " + show(goal));
+
+  const Vector<T> desired = states_.col(goal);
+  const Matrix<T>& pinv = pinv_for(start, goal);
+  std::vector<char> visited(static_cast<std::size_t>(num_nodes()), 0);
+  visited[static_cast<std::size_t>(start)] = 1;
+  Vector<T> s = states_.col(start);
+  Index cur = start, last_new = 0;
+  for (Index step = 0; step < config.max_steps; ++step) {
+    const Index e = choose_edge(cur, desired, config.avoid_revisits ? &visited : nullptr, &pinv);
+    if (e < 0) return finish(PlanStatus::NoAction, "no available edge leaves node " + show(cur));
+    const Vector<T> predicted = s + actions_.col(e);  // Eq. 4
+    const Match m = locate(predicted, config.cleanup_threshold);
+    if (!m.found)
+      return finish(PlanStatus::Lost, "the predicted state after edge " + show(e) +
+                                          " matches no node (best similarity " + show(m.similarity) + ")");
+    p.edges.push_back(e);
+    p.nodes.push_back(m.index);
+    if (config.keep_states) kept.push_back(predicted);
+    cur = m.index;
+    s = states_.col(cur);
+    if (cur == goal) return finish(PlanStatus::Arrived, "arrived in " + show(p.steps()) + " steps");
+    if (!visited[static_cast<std::size_t>(cur)]) {
+      visited[static_cast<std::size_t>(cur)] = 1;
+      last_new = step;
+    } else if (!config.avoid_revisits) {
+      return finish(PlanStatus::Loop, "revisited node " + show(cur) + "; the memoryless planner would loop");
+    } else if (step - last_new >= num_nodes()) {
+      // The visited set has not grown for n steps: the walk is cycling among visited nodes.
+      return finish(PlanStatus::Loop, "no new node in " + show(num_nodes()) + " steps (cycling near node " + show(cur) + ")");
+    }
+  }
+  return finish(PlanStatus::MaxSteps, "stopped after max_steps = " + show(config.max_steps));
+}
+
+template <class T>
+Plan<T> Cml<T>::plan(const Eigen::Ref<const Vector<T>>& start, const Eigen::Ref<const Vector<T>>& goal,
+                     const PlanConfig& config) const {
+  require_rows(start, dim(), "start");
+  require_rows(goal, dim(), "goal");
+  require_finite(start, "start");
+  require_finite(goal, "goal");
+  const Match a = locate(start, config.cleanup_threshold);
+  if (!a.found)
+    fail("start", "matches no node state (best similarity " + show(a.similarity) + " < cleanup threshold " +
+                      show(config.cleanup_threshold) + ")");
+  const Match b = locate(goal, config.cleanup_threshold);
+  if (!b.found)
+    fail("goal", "matches no node state (best similarity " + show(b.similarity) + " < cleanup threshold " +
+                     show(config.cleanup_threshold) + ")");
+  return plan(a.index, b.index, config);
+}
+
+// ---- Graphs ---------------------------------------------------------------------------------------
+
+std::vector<Edge> ring_edges(Index m) {
+  if (m < 2) fail("m", "is " + show(m) + "; a ring needs m >= 2 states");
+  std::vector<Edge> e;
+  for (Index k = 0; k < m; ++k) e.push_back({k, (k + 1) % m});
+  for (Index k = 0; k < m; ++k) e.push_back({(k + 1) % m, k});
+  return e;
+}
+
+std::vector<Edge> linear_edges(Index m) {
+  if (m < 2) fail("m", "is " + show(m) + "; a linear graph needs m >= 2 states");
+  std::vector<Edge> e;
+  for (Index k = 0; k + 1 < m; ++k) e.push_back({k, k + 1});
+  for (Index k = 0; k + 1 < m; ++k) e.push_back({k + 1, k});
+  return e;
+}
+
+std::vector<Index> bfs_hops(Index n, const std::vector<Edge>& edges, Index start) {
+  if (start < 0 || start >= n) fail("start", "is " + show(start) + "; nodes are 0.." + show(n - 1));
+  std::vector<std::vector<Index>> out(static_cast<std::size_t>(n));
+  for (const auto& e : edges) out[static_cast<std::size_t>(e.from)].push_back(e.to);
+  std::vector<Index> hops(static_cast<std::size_t>(n), -1);
+  std::deque<Index> q{start};
+  hops[static_cast<std::size_t>(start)] = 0;
+  while (!q.empty()) {
+    const Index i = q.front();
+    q.pop_front();
+    for (Index j : out[static_cast<std::size_t>(i)])
+      if (hops[static_cast<std::size_t>(j)] < 0) {
+        hops[static_cast<std::size_t>(j)] = hops[static_cast<std::size_t>(i)] + 1;
+        q.push_back(j);
+      }
+  }
+  return hops;
+}
+
+std::vector<Edge> random_connected_graph(Index n, Index min_degree, Index max_degree, std::uint64_t seed) {
+  if (n < 2) fail("n", "is " + show(n) + "; need >= 2 nodes");
+  if (min_degree < 1) fail("min_degree", "is " + show(min_degree) + "; must be >= 1");
+  if (max_degree < min_degree || max_degree < 2)
+    fail("max_degree", "is " + show(max_degree) + "; must be >= max(min_degree, 2)");
+  Rng rng(seed);
+  std::vector<Index> order(static_cast<std::size_t>(n));
+  std::iota(order.begin(), order.end(), 0);
+  for (Index i = n - 1; i > 0; --i) std::swap(order[static_cast<std::size_t>(i)], order[rng.below(static_cast<std::uint64_t>(i + 1))]);
+  std::vector<std::vector<char>> adj(static_cast<std::size_t>(n), std::vector<char>(static_cast<std::size_t>(n), 0));
+  std::vector<Index> deg(static_cast<std::size_t>(n), 0);
+  std::vector<std::pair<Index, Index>> links;
+  auto link = [&](Index a, Index b) {
+    adj[a][b] = adj[b][a] = 1;
+    ++deg[a], ++deg[b];
+    links.emplace_back(a, b);
+  };
+  // A random spanning tree: each node joins a random earlier node that still has room.
+  for (Index k = 1; k < n; ++k) {
+    const Index a = order[static_cast<std::size_t>(k)];
+    std::vector<Index> room;
+    for (Index j = 0; j < k; ++j)
+      if (deg[order[j]] < max_degree) room.push_back(order[j]);
+    if (room.empty()) room.push_back(order[0]);
+    link(a, room[rng.below(room.size())]);
+  }
+  // Extra links until every node has min_degree, where a partner with room exists.
+  for (Index a = 0; a < n; ++a)
+    while (deg[a] < min_degree) {
+      std::vector<Index> room;
+      for (Index b = 0; b < n; ++b)
+        if (b != a && !adj[a][b] && deg[b] < max_degree) room.push_back(b);
+      if (room.empty()) break;
+      link(a, room[rng.below(room.size())]);
+    }
+  std::vector<Edge> edges;
+  for (auto [a, b] : links) edges.push_back({a, b});
+  for (auto [a, b] : links) edges.push_back({b, a});
+  return edges;
+}
+
+// ---- Builders -----------------------------------------------------------------------------------
+
+Eigen::VectorXd ring_angles(Index m, double offset) {
+  if (m < 2) fail("m", "is " + show(m) + "; a segment needs m >= 2 states");
+  if (!std::isfinite(offset)) fail("offset", "is " + show(offset) + "; must be finite");
+  Eigen::VectorXd a(m);
+  for (Index k = 0; k < m; ++k) a(k) = offset + kTwoPi * static_cast<double>(k) / static_cast<double>(m);
+  return a;
+}
+
+Eigen::VectorXd range_angles(Index m, double start, double stop) {
+  if (m < 2) fail("m", "is " + show(m) + "; a segment needs m >= 2 states");
+  if (!std::isfinite(start)) fail("start", "is " + show(start) + "; must be finite");
+  if (!std::isfinite(stop)) fail("stop", "is " + show(stop) + "; must be finite");
+  if (!(stop > start)) fail("stop", "is " + show(stop) + "; the range [start, stop] must not be empty or inverted (start = " + show(start) + ")");
+  if (stop - start > kTwoPi + 1e-12) fail("stop", "gives a range wider than 2 pi; use a ring");
+  Eigen::VectorXd a(m);
+  for (Index k = 0; k < m; ++k) a(k) = start + (stop - start) * static_cast<double>(k) / static_cast<double>(m - 1);
+  return a;
+}
+
+template <class T>
+Cml<T> segment_cml(const Encoder& encoder, const Eigen::VectorXd& angles, double radius, bool ring) {
+  if (!(std::isfinite(radius) && radius > 0)) fail("radius", "is " + show(radius) + "; must be finite and > 0");
+  if (encoder.axes() != 2) fail("encoder", "has " + show(encoder.axes()) + " axes; arm segments live in the plane (2)");
+  if (angles.size() < 2) fail("angles", "has " + show(angles.size()) + " entries; a segment needs >= 2 states");
+  require_finite(angles, "angles");
+  Eigen::MatrixXd pts(2, angles.size());
+  pts.row(0) = radius * angles.array().cos().matrix().transpose();
+  pts.row(1) = radius * angles.array().sin().matrix().transpose();
+  const Index m = angles.size();
+  return Cml<T>(encoder.encode<T>(pts), ring ? ring_edges(m) : linear_edges(m), angles);
+}
+
+template <class T>
+Cml<T> ring_cml(const Encoder& encoder, Index m, double radius, double offset) {
+  return segment_cml<T>(encoder, ring_angles(m, offset), radius, true);
+}
+
+template <class T>
+Cml<T> linear_cml(const Encoder& encoder, Index m, double radius, double start, double stop) {
+  return segment_cml<T>(encoder, range_angles(m, start, stop), radius, false);
+}
+
+template <class T>
+Cml<T> circular_cml(Index d, Index m, std::uint64_t seed, double offset, bool literal) {
+  return Cml<T>(circular_states<T>(d, m, seed, literal), ring_edges(m), ring_angles(m, offset));
+}
+
+// ---- Learning -------------------------------------------------------------------------------------
+
+double normal(Rng& rng) {
+  double u1 = rng.uniform();
+  while (u1 <= 0.0) u1 = rng.uniform();
+  const double u2 = rng.uniform();
+  return std::sqrt(-2.0 * std::log(u1)) * std::cos(kTwoPi * u2);
+}
+
+template <class T>
+Cml<T> learn_cml(Index n, const std::vector<Edge>& edges, const LearnConfig& c) {
+  require_positive_count(n, "n");
+  if (n < 2) fail("n", "is " + show(n) + "; need >= 2 nodes");
+  require_positive_count(c.d, "d");
+  require_positive_count(c.walks, "walks");
+  require_positive_count(c.walk_length, "walk_length");
+  require_positive_count(c.epochs, "epochs");
+  for (auto [v, name] : {std::pair{c.eta_q, "eta_q"}, {c.eta_v, "eta_v"}, {c.init_q, "init_q"}, {c.init_v, "init_v"}})
+    if (!(std::isfinite(v) && v > 0)) fail(name, "is " + show(v) + "; must be finite and > 0");
+  if (edges.empty()) fail("edges", "is empty");
+  std::vector<std::vector<Index>> out(static_cast<std::size_t>(n));
+  for (std::size_t e = 0; e < edges.size(); ++e) {
+    if (edges[e].from < 0 || edges[e].from >= n || edges[e].to < 0 || edges[e].to >= n)
+      fail("edges", "edge " + show(e) + " (" + show(edges[e].from) + " -> " + show(edges[e].to) +
+                        ") names a node outside 0.." + show(n - 1));
+    out[static_cast<std::size_t>(edges[e].from)].push_back(static_cast<Index>(e));
+  }
+  Rng rng(c.seed);
+  Eigen::MatrixXd q(c.d, n), v(c.d, static_cast<Index>(edges.size()));
+  for (Index j = 0; j < n; ++j)
+    for (Index i = 0; i < c.d; ++i) q(i, j) = c.init_q * normal(rng);
+  for (Index j = 0; j < v.cols(); ++j)
+    for (Index i = 0; i < c.d; ++i) v(i, j) = c.init_v * normal(rng);
+  // The walks, drawn once and replayed every epoch.
+  std::vector<Index> walk_edges;
+  for (Index w = 0; w < c.walks; ++w) {
+    Index cur = static_cast<Index>(rng.below(static_cast<std::uint64_t>(n)));
+    for (Index t = 0; t < c.walk_length; ++t) {
+      const auto& choices = out[static_cast<std::size_t>(cur)];
+      if (choices.empty()) break;
+      const Index e = choices[rng.below(choices.size())];
+      walk_edges.push_back(e);
+      cur = edges[static_cast<std::size_t>(e)].to;
+    }
+  }
+  Eigen::VectorXd err(c.d);
+  for (Index epoch = 0; epoch < c.epochs; ++epoch)
+    for (Index e : walk_edges) {
+      const Edge& ed = edges[static_cast<std::size_t>(e)];
+      err = (q.col(ed.to) - q.col(ed.from)) - v.col(e);
+      v.col(e) += c.eta_v * err;
+      q.col(ed.to) -= c.eta_q * err;
+    }
+  return Cml<T>(q.cast<T>(), v.cast<T>(), edges);
+}
+
+#define CMLARM_INSTANTIATE(T)                                                                        \
+  template class Cml<T>;                                                                             \
+  template Matrix<T> pseudo_inverse<T>(const Eigen::Ref<const Matrix<T>>&, double);                  \
+  template Cml<T> segment_cml<T>(const Encoder&, const Eigen::VectorXd&, double, bool);              \
+  template Cml<T> ring_cml<T>(const Encoder&, Index, double, double);                                \
+  template Cml<T> linear_cml<T>(const Encoder&, Index, double, double, double);                      \
+  template Cml<T> circular_cml<T>(Index, Index, std::uint64_t, double, bool);                        \
+  template Cml<T> learn_cml<T>(Index, const std::vector<Edge>&, const LearnConfig&);
+CMLARM_INSTANTIATE(c64)
+CMLARM_INSTANTIATE(c128)
+#undef CMLARM_INSTANTIATE
+
+}  // namespace cmlarm

@@ -1,0 +1,198 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+
+#include "cmlarm/cml.hpp"
+
+using namespace cmlarm;
+
+namespace {
+Index ring_distance(Index a, Index b, Index m) { return std::min((a - b + m) % m, (b - a + m) % m); }
+}  // namespace
+
+TEST(Cml, ActionsAreStateDifferences) {
+  const Encoder enc(256, 2, 1);
+  const auto c = ring_cml<c64>(enc, 7);
+  ASSERT_EQ(c.num_edges(), 14);
+  for (Index e = 0; e < c.num_edges(); ++e) {
+    const Edge ed = c.edges()[static_cast<std::size_t>(e)];
+    EXPECT_LT((c.actions().col(e) - (c.states().col(ed.to) - c.states().col(ed.from))).cwiseAbs().maxCoeff(), 1e-6f);
+  }
+  // A^+ is a pseudo-inverse: A A^+ A = A.
+  const Matrix<c64> aaa = c.actions() * c.pinv() * c.actions();
+  EXPECT_LT((aaa - c.actions()).cwiseAbs().maxCoeff(), 1e-3f);
+}
+
+TEST(Cml, NodeStatesAreFpeOfSegmentEnds) {
+  const Encoder enc(128, 2, 2);
+  const auto c = ring_cml<c64>(enc, 5, 0.7, 0.1);
+  for (Index k = 0; k < 5; ++k) {
+    const double a = 0.1 + 2 * M_PI * k / 5;
+    EXPECT_NEAR(c.node_angles()(k), a, 1e-12);
+    const Vector<c64> s = enc.encode_point<c64>(Eigen::Vector2d(0.7 * std::cos(a), 0.7 * std::sin(a)));
+    EXPECT_LT((c.states().col(k) - s).cwiseAbs().maxCoeff(), 1e-5f);
+  }
+}
+
+TEST(Cml, RingPlansAreShortest) {
+  const Encoder enc(1024, 2, 0);
+  for (Index m : {19, 23}) {
+    const auto c = ring_cml<c64>(enc, m);
+    for (Index s = 0; s < m; ++s)
+      for (Index g = 0; g < m; ++g) {
+        const auto p = c.plan(s, g);
+        ASSERT_TRUE(p.arrived()) << s << "->" << g << ": " << p.reason;
+        EXPECT_EQ(p.steps(), ring_distance(s, g, m)) << s << "->" << g;
+        for (std::size_t i = 1; i < p.nodes.size(); ++i)
+          EXPECT_EQ(ring_distance(p.nodes[i - 1], p.nodes[i], m), 1);  // one ring step at a time
+      }
+  }
+}
+
+TEST(Cml, RingRoutesAroundBlockedNode) {
+  const Encoder enc(1024, 2, 0);
+  auto c = ring_cml<c64>(enc, 19);
+  c.block_node(3);
+  const auto p = c.plan(0, 6);
+  ASSERT_TRUE(p.arrived()) << p.reason;
+  EXPECT_EQ(p.steps(), 13);  // the other way round
+  for (Index n : p.nodes) EXPECT_NE(n, 3);
+  EXPECT_EQ(c.gating().row(2).sum(), 0.0);  // edge 2 -> 3 is gated off
+  c.unblock_node(3);
+  EXPECT_EQ(c.plan(0, 6).steps(), 6);
+}
+
+TEST(Cml, RingRoutesAroundBlockedEdge) {
+  const Encoder enc(1024, 2, 0);
+  auto c = ring_cml<c64>(enc, 19);
+  c.block_edge(1);  // 1 -> 2
+  const auto p = c.plan(0, 6);
+  ASSERT_TRUE(p.arrived());
+  for (std::size_t i = 0; i < p.edges.size(); ++i) EXPECT_NE(p.edges[i], 1);
+  EXPECT_TRUE(c.edge_blocked(1));
+  c.unblock_all();
+  EXPECT_FALSE(c.edge_blocked(1));
+}
+
+TEST(Cml, LinearStaysInRangeAndReportsUnreachable) {
+  const Encoder enc(1024, 2, 0);
+  auto c = linear_cml<c64>(enc, 19, 1.0, 1.5 * M_PI, 2.5 * M_PI);
+  EXPECT_EQ(c.num_edges(), 36);
+  for (Index s = 0; s < 19; s += 3)
+    for (Index g = 0; g < 19; ++g) {
+      const auto p = c.plan(s, g);
+      ASSERT_TRUE(p.arrived());
+      EXPECT_EQ(p.steps(), std::abs(g - s));
+    }
+  c.block_node(9);
+  const auto cut = c.plan(2, 15);
+  EXPECT_EQ(cut.status, PlanStatus::Unreachable);
+  EXPECT_EQ(cut.steps(), 0);
+  EXPECT_TRUE(c.plan(2, 8).arrived());
+}
+
+TEST(Cml, NoisyInputsAreCleanedUpAndBadOnesRejected) {
+  const Encoder enc(1024, 2, 0);
+  const auto c = ring_cml<c64>(enc, 19);
+  const auto noise = random_phasors<c64>(1024, 2, 5);
+  const Vector<c64> start = c.states().col(2) + Vector<c64>(noise.col(0));
+  const Vector<c64> goal = c.states().col(9) + Vector<c64>(noise.col(1));
+  const auto p = c.plan(start, goal);
+  ASSERT_TRUE(p.arrived());
+  EXPECT_EQ(p.nodes.front(), 2);
+  EXPECT_EQ(p.nodes.back(), 9);
+  EXPECT_THROW(c.plan(Vector<c64>(noise.col(0)), goal), std::invalid_argument);
+  EXPECT_THROW(c.plan(start, Vector<c64>(noise.col(1))), std::invalid_argument);
+}
+
+TEST(Cml, PlanIsBoundedAndKeepsStates) {
+  const Encoder enc(512, 2, 0);
+  const auto c = ring_cml<c64>(enc, 19);
+  PlanConfig cfg;
+  cfg.max_steps = 3;
+  cfg.keep_states = true;
+  const auto p = c.plan(0, 9, cfg);
+  EXPECT_EQ(p.status, PlanStatus::MaxSteps);
+  EXPECT_EQ(p.steps(), 3);
+  EXPECT_EQ(p.states.cols(), 4);
+}
+
+TEST(Cml, CircularCmlPlansAndLooksUpAngles) {
+  const auto c = circular_cml<c64>(1024, 16, 3);
+  EXPECT_EQ(c.nearest_node(M_PI), 8);
+  EXPECT_EQ(c.nearest_node(-M_PI / 8 + 0.01), 15);
+  const auto p = c.plan(1, 14);
+  ASSERT_TRUE(p.arrived());
+  EXPECT_EQ(p.steps(), 3);
+}
+
+TEST(Cml, LearnedRingPlansShortest) {
+  LearnConfig cfg;
+  cfg.d = 512;
+  cfg.seed = 3;
+  const auto c = learn_cml<c64>(19, ring_edges(19), cfg);
+  int arrived = 0, shortest = 0;
+  for (Index s = 0; s < 19; s += 2)
+    for (Index g = 0; g < 19; g += 3) {
+      if (s == g) continue;
+      const auto p = c.plan(s, g);
+      arrived += p.arrived();
+      shortest += p.arrived() && p.steps() == ring_distance(s, g, 19);
+    }
+  EXPECT_EQ(arrived, shortest);
+  EXPECT_GE(arrived, 55);  // of 60 pairs
+}
+
+TEST(Graphs, RandomGraphIsConnectedWithDegreesInRange) {
+  for (std::uint64_t seed = 0; seed < 5; ++seed) {
+    const auto e = random_connected_graph(32, 2, 5, seed);
+    const auto h = bfs_hops(32, e, 0);
+    for (Index v : h) EXPECT_GE(v, 0);
+    std::vector<int> deg(32, 0);
+    for (const auto& ed : e) ++deg[ed.from];
+    for (int dg : deg) {
+      EXPECT_GE(dg, 2);
+      EXPECT_LE(dg, 5);
+    }
+  }
+}
+
+TEST(Cml, BadInput) {
+  const Encoder enc(64, 2, 0);
+  const auto s = random_phasors<c64>(64, 4, 0);
+  EXPECT_THROW(Cml<c64>(s, {}), std::invalid_argument);
+  EXPECT_THROW(Cml<c64>(s, {{0, 4}}), std::invalid_argument);
+  EXPECT_THROW(Cml<c64>(s, {{-1, 2}}), std::invalid_argument);
+  EXPECT_THROW(Cml<c64>(Matrix<c64>(64, 0), {{0, 1}}), std::invalid_argument);
+  EXPECT_THROW(Cml<c64>(s, Matrix<c64>(32, 1), {{0, 1}}), std::invalid_argument);  // d mismatch
+  EXPECT_THROW(Cml<c64>(s, Matrix<c64>(64, 2), {{0, 1}}), std::invalid_argument);  // e mismatch
+  Matrix<c64> nan_s = s;
+  nan_s(0, 0) = c64(std::numeric_limits<float>::quiet_NaN(), 0);
+  EXPECT_THROW(Cml<c64>(nan_s, {{0, 1}}), std::invalid_argument);
+  EXPECT_THROW(Cml<c64>(s, {{0, 1}}, Eigen::VectorXd::Zero(3)), std::invalid_argument);
+  EXPECT_THROW(ring_cml<c64>(enc, 1), std::invalid_argument);
+  EXPECT_THROW(ring_cml<c64>(enc, 5, 0.0), std::invalid_argument);
+  EXPECT_THROW(ring_cml<c64>(enc, 5, -1.0), std::invalid_argument);
+  EXPECT_THROW(ring_cml<c64>(enc, 5, std::nan("")), std::invalid_argument);
+  EXPECT_THROW(linear_cml<c64>(enc, 5, 1.0, 1.0, 1.0), std::invalid_argument);   // empty range
+  EXPECT_THROW(linear_cml<c64>(enc, 5, 1.0, 2.0, 1.0), std::invalid_argument);   // inverted
+  EXPECT_THROW(linear_cml<c64>(enc, 5, 1.0, 0.0, std::nan("")), std::invalid_argument);
+  EXPECT_THROW(ring_cml<c64>(Encoder(64, 3, 0), 5), std::invalid_argument);
+  const auto c = ring_cml<c64>(enc, 5);
+  EXPECT_THROW(c.plan(0, 5), std::invalid_argument);
+  EXPECT_THROW(c.plan(-1, 2), std::invalid_argument);
+  PlanConfig bad;
+  bad.max_steps = -1;
+  EXPECT_THROW(c.plan(0, 2, bad), std::invalid_argument);
+  EXPECT_THROW(c.plan(Vector<c64>(Vector<c64>::Ones(32)), Vector<c64>(Vector<c64>::Ones(64))), std::invalid_argument);
+  auto c2 = c;
+  EXPECT_THROW(c2.block_node(9), std::invalid_argument);
+  EXPECT_THROW(c2.block_edge(99), std::invalid_argument);
+  EXPECT_THROW(c.nearest_node(std::nan("")), std::invalid_argument);
+  LearnConfig lc;
+  lc.eta_q = 0;
+  EXPECT_THROW(learn_cml<c64>(5, ring_edges(5), lc), std::invalid_argument);
+  EXPECT_THROW(learn_cml<c64>(5, {{0, 7}}, LearnConfig{}), std::invalid_argument);
+  EXPECT_THROW(random_connected_graph(1, 2, 5, 0), std::invalid_argument);
+}

@@ -1,0 +1,189 @@
+import numpy as np
+import pytest
+
+import cmlarm
+from cmlarm import experiments
+
+
+@pytest.fixture(scope="module")
+def enc():
+    return cmlarm.Encoder(d=1024, seed=0)
+
+
+def ring_distance(a, b, m):
+    return min((a - b) % m, (b - a) % m)
+
+
+def test_ring_cml_structure(enc):
+    c = cmlarm.ring_cml(enc, 7, radius=0.5)
+    assert c.states.shape == (7, 1024) and c.actions.shape == (14, 1024) and c.edges.shape == (14, 2)
+    e = c.edges
+    np.testing.assert_allclose(c.actions, c.states[e[:, 1]] - c.states[e[:, 0]], atol=1e-6)
+    g = c.gating
+    assert g.shape == (14, 7)
+    assert np.array_equal(g, (e[:, [0]] == np.arange(7)[None, :]).astype(float))
+    a = c.node_angles
+    pts = 0.5 * np.c_[np.cos(a), np.sin(a)]
+    np.testing.assert_allclose(c.states, enc.encode(pts), atol=1e-5)
+    # pinv is a pseudo-inverse of A (as columns): A A^+ A = A
+    A = c.actions.T.astype(np.complex128)
+    P = c.pinv.astype(np.complex128)
+    np.testing.assert_allclose(A @ P @ A, A, atol=2e-3)
+
+
+@pytest.mark.parametrize("m", [19, 23, 29])
+def test_ring_plans_are_shortest(m):
+    rec = experiments.ring_plan_optimality([m])[0]
+    assert rec["equal_fraction"] == 1.0 and rec["worst_excess"] == 0 and rec["arrived"] == rec["pairs"]
+
+
+def test_step_matches_numpy_reference(enc):
+    """The C++ step equals Eq. 3-4 written in numpy: u = Re(pinv(A) (s_d - s_t)), gate, argmax."""
+    c = cmlarm.ring_cml(enc, 23)
+    S, A, G = c.states.T.astype(np.complex128), c.actions.T.astype(np.complex128), c.gating
+    P = np.linalg.pinv(A, rcond=1e-6)
+    for cur, goal in [(0, 5), (3, 20), (10, 11), (22, 9)]:
+        u = np.real(P @ (S[:, goal] - S[:, cur]))
+        gated = np.where(G[:, cur] > 0, u, -np.inf)
+        assert c.choose_edge(cur, goal) == int(np.argmax(gated))
+        np.testing.assert_allclose(c.utility(cur, goal), u, atol=1e-3)
+
+
+def test_plan_keeps_states_and_nodes(enc):
+    c = cmlarm.ring_cml(enc, 19)
+    p = c.plan(2, 6, keep_states=True)
+    assert p.arrived and p.status == "arrived" and p.nodes == [2, 3, 4, 5, 6] and p.steps == 4
+    assert p.states.shape == (5, 1024)
+    np.testing.assert_allclose(p.states, c.states[p.nodes], atol=1e-5)
+    assert c.plan(4, 4).steps == 0 and c.plan(4, 4).arrived
+    assert c.plan(2, 6).states is None
+
+
+def test_max_steps_bounds_plan(enc):
+    p = cmlarm.ring_cml(enc, 19).plan(0, 9, max_steps=2)
+    assert p.status == "max_steps" and p.steps == 2 and not p.arrived and "max_steps" in p.reason
+
+
+def test_noisy_inputs_cleaned_up(enc):
+    c = cmlarm.ring_cml(enc, 19)
+    noise = cmlarm.random_phasors(1024, 2, seed=5)
+    p = c.plan(c.states[2] + noise[0], c.states[9] + noise[1])
+    assert p.arrived and p.nodes[0] == 2 and p.nodes[-1] == 9
+    with pytest.raises(ValueError, match="^start: matches no node"):
+        c.plan(noise[0], c.states[9])
+    with pytest.raises(ValueError, match="^goal: matches no node"):
+        c.plan(c.states[2], noise[1])
+
+
+def test_blocked_nodes_and_edges_never_entered():
+    """Random blocks on rings: plans never enter a blocked node or take a blocked edge, always end,
+    and arrive exactly when the goal is reachable."""
+    rng = np.random.default_rng(1)
+    enc = cmlarm.Encoder(d=1024, seed=2)
+    for trial in range(12):
+        m = int(rng.integers(8, 24))
+        c = cmlarm.ring_cml(enc, m)
+        blocked = set(int(b) for b in rng.choice(m, size=int(rng.integers(1, 3)), replace=False))
+        bad_edges = set(int(e) for e in rng.choice(2 * m, size=int(rng.integers(0, 3)), replace=False))
+        for b in blocked:
+            c.block_node(b)
+        for e in bad_edges:
+            c.block_edge(e)
+        for s in range(m):
+            if s in blocked:
+                continue
+            hops = c.hops_from(s)
+            for g in range(m):
+                p = c.plan(s, g)
+                assert not (set(p.nodes[1:]) & blocked)
+                assert not (set(p.edges) & bad_edges)
+                assert p.arrived == (hops[g] >= 0), (trial, s, g, p.status, p.reason)
+                if not p.arrived:
+                    assert p.status == "unreachable"
+
+
+def test_linear_graph_range_and_block():
+    rec = experiments.linear_range_check(19, 1.5 * np.pi, 2.5 * np.pi, blocked=[4, 12])
+    assert rec["steps_outside_range"] == 0 and rec["steps_into_blocked"] == 0
+    assert rec["other_failures"] == 0 and rec["unreachable"] > 0 and rec["arrived"] > 0
+    c = cmlarm.linear_cml(cmlarm.Encoder(), 5, 1.0, 0.0, np.pi)
+    np.testing.assert_allclose(c.node_angles, np.linspace(0, np.pi, 5))
+    assert c.num_edges == 8 and c.plan(0, 4).steps == 4
+
+
+def test_circular_cml(enc):
+    c = cmlarm.circular_cml(1024, 16, seed=3)
+    assert c.nearest_node(np.pi) == 8
+    p = c.plan(1, 14)
+    assert p.arrived and p.steps == 3
+    step = cmlarm.circular_step(c.states)
+    np.testing.assert_allclose(c.states * step, np.roll(c.states, -1, axis=0), atol=1e-4)
+
+
+def test_learned_cml_on_ring_and_graph():
+    ring = experiments.learned_cml_quality("ring", 19, pairs=200, d=512, seed=1)
+    assert ring["success"] >= 0.99 and ring["length_ratio"] <= 1.1
+    graph = experiments.learned_cml_quality("graph", 32, pairs=200, d=512, seed=2)
+    assert graph["success"] >= 0.99 and graph["length_ratio"] <= 1.1
+
+
+def test_learned_cml_is_reproducible():
+    e = cmlarm.ring_edges(9)
+    a = cmlarm.learn_cml(9, e, d=64, epochs=2, seed=4)
+    b = cmlarm.learn_cml(9, e, d=64, epochs=2, seed=4)
+    assert np.array_equal(a.states, b.states) and np.array_equal(a.actions, b.actions)
+    assert np.allclose(a.states.imag, 0)
+
+
+def test_explicit_cml_from_arrays():
+    s = cmlarm.random_phasors(256, 4, seed=1)
+    c = cmlarm.Cml(s, [[0, 1], [1, 2], [2, 3], [1, 0], [2, 1], [3, 2]])
+    assert c.plan(0, 3).steps == 3
+    c128 = cmlarm.Cml128(s.astype(np.complex128), np.array([[0, 1], [1, 0]]))
+    assert c128.plan(0, 1).steps == 1
+    assert cmlarm.random_connected_graph(10, 2, 4, seed=1).shape[1] == 2
+    assert cmlarm.bfs_hops(3, [[0, 1], [1, 2]], 0) == [0, 1, 2]
+
+
+S4 = cmlarm.random_phasors(64, 4, seed=0)
+
+
+@pytest.mark.parametrize(
+    "call, name",
+    [
+        (lambda: cmlarm.Cml(S4, np.zeros((0, 2), int)), "edges"),
+        (lambda: cmlarm.Cml(S4, [[0, 4]]), "edges"),
+        (lambda: cmlarm.Cml(S4, [[0, 1, 2]]), "edges"),
+        (lambda: cmlarm.Cml(S4, [[0.5, 1]]), "edges"),
+        (lambda: cmlarm.Cml(S4.astype(np.complex128), [[0, 1]]), "states"),
+        (lambda: cmlarm.Cml(np.zeros((0, 64), np.complex64), [[0, 1]]), "states"),
+        (lambda: cmlarm.Cml(np.where(np.arange(64) == 3, np.nan, S4), [[0, 1]]), "states"),
+        (lambda: cmlarm.Cml(S4, [[0, 1]], actions=np.ones((1, 32), np.complex64)), "actions"),
+        (lambda: cmlarm.Cml(S4, [[0, 1]], actions=np.ones((2, 64), np.complex64)), "edges"),
+        (lambda: cmlarm.Cml(S4, [[0, 1]], node_angles=[0.0, 1.0]), "node_angles"),
+        (lambda: cmlarm.ring_cml(cmlarm.Encoder(64), 1), "m"),
+        (lambda: cmlarm.ring_cml(cmlarm.Encoder(64), 5, radius=0), "radius"),
+        (lambda: cmlarm.ring_cml(cmlarm.Encoder(64), 5, radius=-2), "radius"),
+        (lambda: cmlarm.ring_cml(cmlarm.Encoder(64), 5, offset=np.nan), "offset"),
+        (lambda: cmlarm.linear_cml(cmlarm.Encoder(64), 5, 1.0, 1.0, 1.0), "stop"),
+        (lambda: cmlarm.linear_cml(cmlarm.Encoder(64), 5, 1.0, 2.0, 1.0), "stop"),
+        (lambda: cmlarm.linear_cml(cmlarm.Encoder(64), 5, 1.0, np.nan, 1.0), "start"),
+        (lambda: cmlarm.ring_cml(cmlarm.Encoder(64, axes=3), 5), "encoder"),
+        (lambda: cmlarm.ring_cml(cmlarm.Encoder(64), 5).plan(0, 5), "goal"),
+        (lambda: cmlarm.ring_cml(cmlarm.Encoder(64), 5).plan(-1, 2), "start"),
+        (lambda: cmlarm.ring_cml(cmlarm.Encoder(64), 5).plan(0, 2, max_steps=-1), "max_steps"),
+        (lambda: cmlarm.ring_cml(cmlarm.Encoder(64), 5).plan(0, S4[0]), "goal"),
+        (lambda: cmlarm.ring_cml(cmlarm.Encoder(64), 5).block_node(7), "node"),
+        (lambda: cmlarm.ring_cml(cmlarm.Encoder(64), 5).block_edge(10), "edge"),
+        (lambda: cmlarm.ring_cml(cmlarm.Encoder(64), 5).nearest_node(np.nan), "angle"),
+        (lambda: cmlarm.Cml(S4, [[0, 1]]).nearest_node(0.0), "node_angles"),
+        (lambda: cmlarm.learn_cml(5, cmlarm.ring_edges(5), eta_q=0), "eta_q"),
+        (lambda: cmlarm.learn_cml(5, cmlarm.ring_edges(5), d=0), "d"),
+        (lambda: cmlarm.learn_cml(5, [[0, 7]]), "edges"),
+        (lambda: cmlarm.random_connected_graph(1), "n"),
+        (lambda: cmlarm.circular_cml(64, 1), "m"),
+    ],
+)
+def test_bad_input_names_argument(call, name):
+    with pytest.raises(ValueError, match=rf"^{name}: "):
+        call()
