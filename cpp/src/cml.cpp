@@ -91,7 +91,14 @@ void Cml<T>::init() {
   require_finite(angles_, "node_angles");
   node_blocked_.assign(static_cast<std::size_t>(num_nodes()), 0);
   edge_blocked_.assign(edges_.size(), 0);
-  pinv_ = pseudo_inverse<T>(actions_);
+  full_ = make_tables(pseudo_inverse<T>(actions_));
+  out_edges_.assign(static_cast<std::size_t>(num_nodes()), {});
+  for (std::size_t e = 0; e < edges_.size(); ++e) out_edges_[static_cast<std::size_t>(edges_[e].from)].push_back(static_cast<Index>(e));
+  gram_ = (states_.adjoint() * states_).real().template cast<double>();
+  state_action_ = (states_.adjoint() * actions_).real().template cast<double>();
+  predicted_norms_.resize(num_edges());
+  for (Index e = 0; e < num_edges(); ++e)
+    predicted_norms_(e) = static_cast<double>((states_.col(edges_[static_cast<std::size_t>(e)].from) + actions_.col(e)).norm());
   reverse_.assign(edges_.size(), -1);
   for (std::size_t e = 0; e < edges_.size(); ++e)
     for (std::size_t r = 0; r < edges_.size(); ++r)
@@ -146,8 +153,8 @@ template <class T>
 void Cml<T>::refresh_available() {
   any_blocked_ = std::any_of(node_blocked_.begin(), node_blocked_.end(), [](char c) { return c; }) ||
                  std::any_of(edge_blocked_.begin(), edge_blocked_.end(), [](char c) { return c; });
-  pinv_open_.resize(0, 0);
-  pinv_directed_.resize(0, 0);
+  open_ = NodeTables{};
+  directed_ = NodeTables{};
   if (!any_blocked_) return;
   const auto masked_pinv = [&](auto keep) {
     Matrix<T> masked = actions_;
@@ -157,25 +164,33 @@ void Cml<T>::refresh_available() {
   };
   // The minimum-norm flow may run an edge backwards (a negative utility), so the first choice keeps
   // only links open both ways; a one-way link would otherwise let the flow pass the block.
-  pinv_open_ = masked_pinv([&](Index e) { return link_open(e); });
+  open_ = make_tables(masked_pinv([&](Index e) { return link_open(e); }));
   bool one_way = false;
   for (Index e = 0; e < num_edges() && !one_way; ++e)
     one_way = edge_available(e) && !node_blocked(edges_[static_cast<std::size_t>(e)].from) && !link_open(e);
   if (one_way)
-    pinv_directed_ = masked_pinv([&](Index e) {
+    directed_ = make_tables(masked_pinv([&](Index e) {
       return edge_available(e) && !node_blocked(edges_[static_cast<std::size_t>(e)].from);
-    });
+    }));
 }
 
 template <class T>
-const Matrix<T>& Cml<T>::pinv_for(Index start, Index goal) const {
-  if (!any_blocked_) return pinv_;
-  if (pinv_directed_.size() == 0) return pinv_open_;
+const typename Cml<T>::NodeTables& Cml<T>::tables_for(Index start, Index goal) const {
+  if (!any_blocked_) return full_;
+  if (directed_.pinv.size() == 0) return open_;
   // Only when the goal cannot be reached over links open both ways: use the one-way links too.
   std::vector<Edge> open;
   for (Index e = 0; e < num_edges(); ++e)
     if (link_open(e)) open.push_back(edges_[static_cast<std::size_t>(e)]);
-  return bfs_hops(num_nodes(), open, start)[static_cast<std::size_t>(goal)] >= 0 ? pinv_open_ : pinv_directed_;
+  return bfs_hops(num_nodes(), open, start)[static_cast<std::size_t>(goal)] >= 0 ? open_ : directed_;
+}
+
+template <class T>
+typename Cml<T>::NodeTables Cml<T>::make_tables(Matrix<T> pinv) const {
+  NodeTables t;
+  t.utility = (pinv * states_).real().template cast<double>();
+  t.pinv = std::move(pinv);
+  return t;
 }
 
 template <class T>
@@ -243,25 +258,28 @@ Eigen::VectorXd Cml<T>::utility(const Eigen::Ref<const Vector<T>>& current,
                                 const Eigen::Ref<const Vector<T>>& desired, const Matrix<T>* pinv) const {
   require_rows(current, dim(), "current");
   require_rows(desired, dim(), "desired");
-  const Matrix<T>& p = pinv ? *pinv : (any_blocked_ ? pinv_open_ : pinv_);
+  const Matrix<T>& p = pinv ? *pinv : (any_blocked_ ? open_.pinv : full_.pinv);
   return (p * (desired - current)).real().template cast<double>();
+}
+
+template <class T>
+Index Cml<T>::pick(Index current, const Eigen::Ref<const Eigen::VectorXd>& u, const std::vector<char>* visited) const {
+  Index best = -1, best_fresh = -1;
+  double best_u = -1e300, best_fresh_u = -1e300;
+  for (Index e : out_edges_[static_cast<std::size_t>(current)]) {
+    if (!edge_available(e)) continue;             // gating
+    if (u(e) > best_u) best_u = u(e), best = e;   // winner-take-all, ties to the lowest index
+    if (visited && !(*visited)[static_cast<std::size_t>(edges_[static_cast<std::size_t>(e)].to)] && u(e) > best_fresh_u)
+      best_fresh_u = u(e), best_fresh = e;
+  }
+  return (visited && best_fresh >= 0) ? best_fresh : best;
 }
 
 template <class T>
 Index Cml<T>::choose_edge(Index current, const Eigen::Ref<const Vector<T>>& desired,
                           const std::vector<char>* visited, const Matrix<T>* pinv) const {
   check_node(current, "current");
-  const Eigen::VectorXd u = utility(states_.col(current), desired, pinv);
-  Index best = -1, best_fresh = -1;
-  double best_u = -1e300, best_fresh_u = -1e300;
-  for (Index e = 0; e < num_edges(); ++e) {
-    const Edge& ed = edges_[static_cast<std::size_t>(e)];
-    if (ed.from != current || !edge_available(e)) continue;  // gating
-    if (u(e) > best_u) best_u = u(e), best = e;              // winner-take-all, ties to the lowest index
-    if (visited && !(*visited)[static_cast<std::size_t>(ed.to)] && u(e) > best_fresh_u)
-      best_fresh_u = u(e), best_fresh = e;
-  }
-  return (visited && best_fresh >= 0) ? best_fresh : best;
+  return pick(current, utility(states_.col(current), desired, pinv), visited);
 }
 
 template <class T>
@@ -298,25 +316,29 @@ Plan<T> Cml<T>::plan(Index start, Index goal, const PlanConfig& config) const {
   if (hops_from(start)[static_cast<std::size_t>(goal)] < 0)
     return finish(PlanStatus::Unreachable, "no available path from node " + show(start) + " to node " + show(goal));
 
-  const Vector<T> desired = states_.col(goal);
-  const Matrix<T>& pinv = pinv_for(start, goal);
+  // Every state the planner meets is a node state, so Eq. 3 reduces to a difference of columns of
+  // the precomputed table Re(A^+ S), and the cleanup of s_t + a_e (Eq. 4, 6) to precomputed
+  // similarities: S^H (s_i + a_e) = S^H s_i + S^H a_e. The same numbers, O(n + e) per step.
+  const NodeTables& tab = tables_for(start, goal);
   std::vector<char> visited(static_cast<std::size_t>(num_nodes()), 0);
   visited[static_cast<std::size_t>(start)] = 1;
-  Vector<T> s = states_.col(start);
+  Eigen::VectorXd u(num_edges()), sim(num_nodes());
   Index cur = start, last_new = 0;
   for (Index step = 0; step < config.max_steps; ++step) {
-    const Index e = choose_edge(cur, desired, config.avoid_revisits ? &visited : nullptr, &pinv);
+    u = tab.utility.col(goal) - tab.utility.col(cur);
+    const Index e = pick(cur, u, config.avoid_revisits ? &visited : nullptr);
     if (e < 0) return finish(PlanStatus::NoAction, "no available edge leaves node " + show(cur));
-    const Vector<T> predicted = s + actions_.col(e);  // Eq. 4
-    const Match m = locate(predicted, config.cleanup_threshold);
+    sim = (gram_.col(cur) + state_action_.col(e)).cwiseQuotient(state_norms_) / predicted_norms_(e);
+    Match m;
+    m.similarity = sim.maxCoeff(&m.index);
+    m.found = m.similarity >= config.cleanup_threshold;
     if (!m.found)
       return finish(PlanStatus::Lost, "the predicted state after edge " + show(e) +
                                           " matches no node (best similarity " + show(m.similarity) + ")");
     p.edges.push_back(e);
     p.nodes.push_back(m.index);
-    if (config.keep_states) kept.push_back(predicted);
+    if (config.keep_states) kept.push_back(states_.col(cur) + actions_.col(e));  // Eq. 4
     cur = m.index;
-    s = states_.col(cur);
     if (cur == goal) return finish(PlanStatus::Arrived, "arrived in " + show(p.steps()) + " steps");
     if (!visited[static_cast<std::size_t>(cur)]) {
       visited[static_cast<std::size_t>(cur)] = 1;

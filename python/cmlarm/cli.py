@@ -40,6 +40,26 @@ def _cmd_encode(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_experiment(args: argparse.Namespace) -> int:
+    from . import experiments
+
+    records: list = []
+    if args.name == "cml":
+        records += experiments.ring_plan_optimality(args.m, d=args.d, seed=args.seed, show_progress=not args.quiet)
+        for start, stop in ((0.0, np.pi), (1.5 * np.pi, 2.5 * np.pi), (15 * np.pi / 8, 19 * np.pi / 8)):
+            records.append(experiments.linear_range_check(19, start, stop, d=args.d, seed=args.seed))
+            records.append(experiments.linear_range_check(19, start, stop, d=args.d, seed=args.seed, blocked=[6, 13]))
+        for n in (19, 23, 29):
+            records.append(experiments.learned_cml_quality("ring", n, pairs=args.pairs, d=args.d, seed=args.seed))
+        for g in range(args.graphs):
+            for memory in (True, False):
+                records.append(experiments.learned_cml_quality("graph", 32, pairs=args.pairs, d=args.d,
+                                                               seed=args.seed + g, avoid_revisits=memory))
+    for r in records:
+        print(json.dumps(r))
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="cmlarm", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True)
@@ -53,6 +73,16 @@ def build_parser() -> argparse.ArgumentParser:
     enc.add_argument("--offsets", type=float, nargs="+", default=[-0.5, -0.1, 0.0, 0.1, 0.5])
     enc.add_argument("--json", action="store_true", help="print one JSON object")
     enc.set_defaults(func=_cmd_encode)
+
+    exp = sub.add_parser("experiment", help="run an experiment and print one JSON record per line")
+    exp.add_argument("name", choices=["cml"], help="cml: ring optimality, linear ranges, learned CMLs")
+    exp.add_argument("--d", type=_positive_int, default=1024)
+    exp.add_argument("--seed", type=int, default=0)
+    exp.add_argument("--m", type=_positive_int, nargs="+", default=[19, 23, 29], help="ring sizes")
+    exp.add_argument("--pairs", type=_positive_int, default=1000, help="random pairs per learned CML")
+    exp.add_argument("--graphs", type=_positive_int, default=5, help="random 32-node graphs")
+    exp.add_argument("--quiet", action="store_true", help="no progress bar")
+    exp.set_defaults(func=_cmd_experiment)
     return parser
 
 

@@ -84,7 +84,7 @@ class Cml {
   /// The e x n gating matrix as it is now (blocked edges and edges into blocked nodes are 0).
   Eigen::MatrixXd gating() const;
   /// The e x d pseudo-inverse of the full action matrix.
-  const Matrix<T>& pinv() const { return pinv_; }
+  const Matrix<T>& pinv() const { return full_.pinv; }
 
   // Availability (changes G only).
   void block_node(Index i);
@@ -127,12 +127,23 @@ class Cml {
   void check_node(Index i, const std::string& name) const;
   void check_edge(Index e, const std::string& name) const;
   void refresh_available();
+  /// A pseudo-inverse and its utilities towards every node from every node: Re(P S), e x n.
+  struct NodeTables {
+    Matrix<T> pinv;
+    Eigen::MatrixXd utility;
+  };
   bool link_open(Index e) const;  // e and its reverse available, neither end blocked
-  /// The pseudo-inverse a plan from start to goal uses.
-  const Matrix<T>& pinv_for(Index start, Index goal) const;
+  NodeTables make_tables(Matrix<T> pinv) const;
+  /// The tables a plan from start to goal uses.
+  const NodeTables& tables_for(Index start, Index goal) const;
+  /// Gating and winner-take-all over the edges leaving `current`.
+  Index pick(Index current, const Eigen::Ref<const Eigen::VectorXd>& u, const std::vector<char>* visited) const;
 
-  Matrix<T> states_, actions_, pinv_;
-  Matrix<T> pinv_open_, pinv_directed_;  // cached for the current blocks (empty when none)
+  Matrix<T> states_, actions_;
+  NodeTables full_, open_, directed_;  // open_ and directed_: for the current blocks (empty when none)
+  Eigen::MatrixXd gram_, state_action_;  // Re(S^H S) (n x n), Re(S^H A) (n x e)
+  Eigen::VectorXd predicted_norms_;      // |s_from(e) + a_e| per edge
+  std::vector<std::vector<Index>> out_edges_;
   std::vector<Edge> edges_;
   Eigen::VectorXd angles_, state_norms_;
   std::vector<char> node_blocked_, edge_blocked_;
@@ -189,7 +200,8 @@ struct LearnConfig {
   Index walks = 200;           ///< random walks per epoch
   Index walk_length = 32;      ///< steps per walk
   /// Passes over the same walks. 40, not the 10 of the Maass group's notebook: with 10, plans on
-  /// learned rings of 23 and 29 nodes arrived for only 75 % and 36 % of pairs (benchmarks/cml_figures.py).
+  /// learned rings of 23 and 29 nodes arrived for only 75 % and 36 % of 300 random pairs (seed 1),
+  /// and on a 32-node random graph for 85 %; with 40, for 100 % (cmlarm experiment cml).
   Index epochs = 40;
   double eta_q = 0.1;          ///< learning rate of the states S
   double eta_v = 0.01;         ///< learning rate of the actions A
