@@ -3,6 +3,7 @@ add_library(cmlarm
   src/hypervector.cpp
   src/fpe.cpp
   src/cml.cpp
+  src/factorize.cpp
 )
 add_library(cmlarm::cmlarm ALIAS cmlarm)
 target_include_directories(cmlarm PUBLIC

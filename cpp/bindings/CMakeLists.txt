@@ -6,6 +6,7 @@ pybind11_add_module(_core MODULE
   hypervector.cpp
   fpe.cpp
   cml.cpp
+  factorize.cpp
 )
 target_link_libraries(_core PRIVATE cmlarm::cmlarm)
 cmlarm_warnings(_core)

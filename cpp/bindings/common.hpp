@@ -80,5 +80,6 @@ CArray<T> as_array(const py::array& a) {
 void init_hypervector(py::module_& m);
 void init_fpe(py::module_& m);
 void init_cml(py::module_& m);
+void init_factorize(py::module_& m);
 
 }  // namespace cmlarm::py_bind

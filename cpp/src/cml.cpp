@@ -1,6 +1,5 @@
 #include "cmlarm/cml.hpp"
 
-#include <Eigen/SVD>
 #include <algorithm>
 #include <cmath>
 #include <deque>
@@ -29,21 +28,6 @@ const char* to_string(PlanStatus s) {
     case PlanStatus::Lost: return "lost";
   }
   return "unknown";
-}
-
-template <class T>
-Matrix<T> pseudo_inverse(const Eigen::Ref<const Matrix<T>>& a, double rcond) {
-  require_nonempty(a, "actions");
-  require_finite(a, "actions");
-  if (!(rcond >= 0 && rcond < 1)) fail("rcond", "is " + show(rcond) + "; must be in [0, 1)");
-  const Matrix<c128> ad = a.template cast<c128>();
-  Eigen::BDCSVD<Matrix<c128>> svd(ad, Eigen::ComputeThinU | Eigen::ComputeThinV);
-  const Eigen::VectorXd& sv = svd.singularValues();
-  const double cut = sv.size() ? rcond * sv(0) : 0.0;
-  Eigen::VectorXd inv = Eigen::VectorXd::Zero(sv.size());
-  for (Index i = 0; i < sv.size(); ++i)
-    if (sv(i) > cut) inv(i) = 1.0 / sv(i);
-  return (svd.matrixV() * inv.asDiagonal() * svd.matrixU().adjoint()).template cast<T>();
 }
 
 template <class T>
@@ -556,7 +540,6 @@ Cml<T> learn_cml(Index n, const std::vector<Edge>& edges, const LearnConfig& c) 
 
 #define CMLARM_INSTANTIATE(T)                                                                        \
   template class Cml<T>;                                                                             \
-  template Matrix<T> pseudo_inverse<T>(const Eigen::Ref<const Matrix<T>>&, double);                  \
   template Cml<T> segment_cml<T>(const Encoder&, const Eigen::VectorXd&, double, bool);              \
   template Cml<T> ring_cml<T>(const Encoder&, Index, double, double);                                \
   template Cml<T> linear_cml<T>(const Encoder&, Index, double, double, double);                      \

@@ -1,5 +1,6 @@
 #include "cmlarm/hypervector.hpp"
 
+#include <Eigen/SVD>
 #include <cmath>
 #include <limits>
 
@@ -70,6 +71,23 @@ Matrix<T> random_phasors(Index d, Index n, std::uint64_t seed) {
   return random_phasors<T>(d, n, rng);
 }
 
+template <class T>
+Matrix<T> pseudo_inverse(const Eigen::Ref<const Matrix<T>>& a, double rcond) {
+  require_nonempty(a, "matrix");
+  require_finite(a, "matrix");
+  if (!(rcond >= 0 && rcond < 1)) fail("rcond", "is " + show(rcond) + "; must be in [0, 1)");
+  const Matrix<c128> ad = a.template cast<c128>();
+  Eigen::BDCSVD<Matrix<c128>> svd(ad, Eigen::ComputeThinU | Eigen::ComputeThinV);
+  const Eigen::VectorXd& sv = svd.singularValues();
+  const double cut = sv.size() ? rcond * sv(0) : 0.0;
+  Eigen::VectorXd inv = Eigen::VectorXd::Zero(sv.size());
+  for (Index i = 0; i < sv.size(); ++i)
+    if (sv(i) > cut) inv(i) = 1.0 / sv(i);
+  return (svd.matrixV() * inv.asDiagonal() * svd.matrixU().adjoint()).template cast<T>();
+}
+
+template Matrix<c64> pseudo_inverse<c64>(const Eigen::Ref<const Matrix<c64>>&, double);
+template Matrix<c128> pseudo_inverse<c128>(const Eigen::Ref<const Matrix<c128>>&, double);
 template Matrix<c64> random_phasors<c64>(Index, Index, Rng&);
 template Matrix<c128> random_phasors<c128>(Index, Index, Rng&);
 template Matrix<c64> random_phasors<c64>(Index, Index, std::uint64_t);

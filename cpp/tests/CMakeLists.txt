@@ -4,6 +4,7 @@ set(CMLARM_TESTS
   test_hypervector
   test_fpe
   test_cml
+  test_factorize
 )
 foreach(t IN LISTS CMLARM_TESTS)
   add_executable(${t} ${t}.cpp)

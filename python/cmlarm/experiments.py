@@ -102,3 +102,83 @@ def learned_cml_quality(graph: str, n: int, pairs: int = 1000, seed: int = 0, d:
             "epochs": epochs, "seed": seed, "avoid_revisits": avoid_revisits, "pairs": pairs,
             "success": arrived / pairs, "mean_length": mean_len, "mean_shortest": mean_opt,
             "length_ratio": mean_len / mean_opt if shortest else float("nan"), "statuses": statuses}
+
+
+# ---- Arm workspace and factorization on the arm ----------------------------------------------------
+
+def attainable_points(lengths: Sequence[float], angle_lists: Sequence[np.ndarray]) -> np.ndarray:
+    """All end-effector points of the configurations (prod m_k, 2), index order: first segment slowest."""
+    grids = np.meshgrid(*[np.asarray(a, float) for a in angle_lists], indexing="ij")
+    x = sum(r * np.cos(g) for r, g in zip(lengths, grids))
+    y = sum(r * np.sin(g) for r, g in zip(lengths, grids))
+    return np.stack([x.ravel(), y.ravel()], axis=1)
+
+
+def grid_cells(points: np.ndarray, cell: float = 0.1) -> np.ndarray:
+    """The grid cell (i, j) of each point: the cell of grid point (i, j) * cell is the square of side
+    `cell` centred on it, [i - 1/2, i + 1/2) x [j - 1/2, j + 1/2) in cell units."""
+    return np.floor(np.asarray(points) / cell + 0.5).astype(np.int64)
+
+
+def accessible_grid_points(points: np.ndarray, reach: float, cell: float = 0.1,
+                           quadrant: bool = False) -> tuple:
+    """Grid points within `reach` of the origin (first quadrant only if `quadrant`), and the subset
+    whose cell holds at least one attainable point. Returns (all_grid (G, 2), accessible (A, 2))."""
+    k = int(np.floor(reach / cell + 1e-9))
+    i, j = np.meshgrid(np.arange(-k, k + 1), np.arange(-k, k + 1), indexing="ij")
+    ij = np.stack([i.ravel(), j.ravel()], axis=1)
+    inside = (ij[:, 0] ** 2 + ij[:, 1] ** 2) * cell * cell <= reach * reach + 1e-9
+    if quadrant:
+        inside &= (ij[:, 0] >= 0) & (ij[:, 1] >= 0)
+    ij = ij[inside]
+    occupied = {tuple(c) for c in grid_cells(points, cell)}
+    mask = np.array([tuple(c) in occupied for c in ij])
+    return ij * cell, ij[mask] * cell
+
+
+def factorizer_on_arm(ms: Sequence[int] = (19, 23, 29), targets: int = 100, d: int = 1024, seed: int = 0,
+                      target_seed: int = 1, configs: Optional[dict] = None, exhaustive: bool = True,
+                      threads: int = 0) -> List[dict]:
+    """The paper's Sec. IV.A factorization figures on the unconstrained arm (unit ring segments):
+    `targets` random accessible grid points; for each factorizer configuration the share solved on
+    the first initialization, initializations (mean, std), displacement of the decoded configuration
+    (mean, std) and the share within 0.1; and the exhaustive-search reference."""
+    from .kinematics import end_effector
+
+    enc = _core.Encoder(d=d, seed=seed)
+    cmls = [_core.ring_cml(enc, m) for m in ms]
+    books = _core.Codebooks([c.states for c in cmls])
+    angles = [c.node_angles for c in cmls]
+    lengths = np.ones(len(ms))
+    _, acc = accessible_grid_points(attainable_points(lengths, angles), reach=float(len(ms)))
+    rng = np.random.default_rng(target_seed)
+    pts = acc[rng.choice(len(acc), size=min(targets, len(acc)), replace=False)]
+    p = enc.encode(pts)
+    configs = configs or {"resonator": {}}
+
+    def summarize(name, cfg, indices, extra):
+        ee = np.array([end_effector(lengths, [angles[k][i] for k, i in enumerate(idx)]) for idx in indices])
+        disp = np.linalg.norm(ee - pts, axis=1)
+        return {"experiment": "factorizer_on_arm", "name": name, "ms": list(ms), "d": d, "seed": seed,
+                "target_seed": target_seed, "targets": len(pts), **cfg,
+                "displacement_mean": float(disp.mean()), "displacement_std": float(disp.std()),
+                "within_0.1": float(np.mean(disp < 0.1)), **extra}
+
+    out = []
+    for name, kw in configs.items():
+        cfg = _core.FactorizeConfig(**kw)
+        res = _core.factorize_batch(books, p, cfg, threads=threads)
+        inits = np.array([r.inits for r in res])
+        out.append(summarize(name, cfg.to_dict(), [r.indices for r in res], {
+            "first_init": float(np.mean([r.first_init for r in res])),
+            "inits_mean": float(inits.mean()), "inits_std": float(inits.std()),
+            "iterations_mean": float(np.mean([r.iterations for r in res])),
+            "threshold_mean": float(np.mean([r.threshold for r in res])),
+            "similarity_mean": float(np.mean([r.similarity for r in res])),
+            "converged": float(np.mean([r.converged for r in res]))}))
+    if exhaustive:
+        ex = [_core.exhaustive_search(books, p[i]) for i in range(len(pts))]
+        out.append(summarize("exhaustive", {"method": "exhaustive"}, [r.indices for r in ex], {
+            "similarity_mean": float(np.mean([r.similarity for r in ex])),
+            "above_0.99_mean": float(np.mean([r.above_threshold for r in ex]))}))
+    return out

@@ -151,11 +151,6 @@ class Cml {
   bool any_blocked_ = false;
 };
 
-/// The pseudo-inverse of a (d x e), computed in double precision from a singular value
-/// decomposition; singular values at or below rcond times the largest are treated as zero.
-template <class T>
-Matrix<T> pseudo_inverse(const Eigen::Ref<const Matrix<T>>& a, double rcond = 1e-6);
-
 // ---- Graphs -------------------------------------------------------------------------------------
 
 /// Bidirectional ring over m nodes: edges (k -> k+1) for k = 0..m-1, then (k+1 -> k) (Eq. 13-14).

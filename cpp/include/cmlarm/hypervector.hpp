@@ -58,6 +58,11 @@ Matrix<T> random_phasors(Index d, Index n, Rng& rng);
 template <class T>
 Matrix<T> random_phasors(Index d, Index n, std::uint64_t seed);
 
+/// The pseudo-inverse of a (d x e; columns are vectors), computed in double precision from a singular value
+/// decomposition; singular values at or below rcond times the largest are treated as zero.
+template <class T>
+Matrix<T> pseudo_inverse(const Eigen::Ref<const Matrix<T>>& a, double rcond = 1e-6);
+
 /// Throws unless a and b have the same shape.
 template <class A, class B>
 void require_same_shape(const Eigen::DenseBase<A>& a, const Eigen::DenseBase<B>& b,

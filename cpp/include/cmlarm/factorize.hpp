@@ -1,0 +1,150 @@
+// Factorizing a product hypervector into one codebook entry per factor (paper Sec. III.C).
+//
+// Given codebooks B_1..B_n (d x m_k each, the node states of the segment CMLs) and p ~ b_1 (.) ... (.) b_n,
+// find one index per codebook. Two iterative methods, one restart policy:
+//
+//   resonator (Eq. 16):  x_k <- f( B_k B_k^H ( p (.) prod_{j != k} conj(x_j) ) ),  f = elementwise x/|x|
+//   modern Hopfield (Eq. 19):  x_k <- B_k softmax( beta * sim(B_k, p (.) prod_{j != k} conj(x_j)) )
+//
+// Decoding: the index of each factor is the entry with the largest *magnitude* of complex similarity
+// |b^H x| / (|b| |x|), so an estimate that settled on a phase-rotated or anti-parallel entry (-b, the
+// paper's Fig. 5a remark) still decodes to b. The decoded configuration is accepted when the similarity
+// of the product of its entries with p reaches the threshold (real part by default, Acceptance::Magnitude
+// for |.|).
+//
+// Restart policy (Sec. III.C): at most max_iterations per initialization; the first initialization
+// is the superposition of each codebook (or the given current configuration), later ones replace a
+// random subset of the factors (each with probability 1/2, at least one) by random phasors. After
+// max_inits initializations without an accepted solution the threshold drops by threshold_step, down
+// to threshold_floor. The best configuration seen so far is kept: when the threshold drops it is
+// accepted at once if it clears the new threshold. At the floor the search stops and returns the best
+// configuration seen, with converged = false. So a factorization always ends, after at most
+// max_inits * (1 + (threshold - floor) / step) initializations.
+#pragma once
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "cmlarm/hypervector.hpp"
+
+namespace cmlarm {
+
+/// n codebooks of possibly different sizes, all of dimension d (no padding).
+template <class T>
+class Codebooks {
+ public:
+  explicit Codebooks(std::vector<Matrix<T>> books);
+  Index dim() const { return books_.front().rows(); }
+  Index count() const { return static_cast<Index>(books_.size()); }
+  Index size(Index k) const { return books_[static_cast<std::size_t>(k)].cols(); }
+  const Matrix<T>& operator[](Index k) const { return books_[static_cast<std::size_t>(k)]; }
+  const std::vector<Matrix<T>>& books() const { return books_; }
+  /// The product of one entry per codebook (Eq. 17).
+  Vector<T> product(const std::vector<Index>& indices) const;
+  /// Number of configurations, prod m_k (as a double: it can be large).
+  double configurations() const;
+  void check_indices(const std::vector<Index>& indices, const std::string& name) const;
+
+ private:
+  std::vector<Matrix<T>> books_;
+};
+
+enum class Method { Resonator, Hopfield };
+enum class Order { Sequential, Synchronous };
+enum class Acceptance { Real, Magnitude };
+/// The resonator's cleanup through a codebook B: Adjoint is B B^H u (Eq. 16 as printed); Pinv is
+/// B B^+ u, the least-squares projection onto the span of B ("OLS weights"), which keeps a codebook
+/// entry a fixed point even when the entries are strongly correlated, as FPE arm states are.
+enum class Projection { Adjoint, Pinv };
+
+/// Settings; the defaults are the paper's values where it gives them.
+struct FactorizeConfig {
+  Method method = Method::Resonator;
+  /// Sequential: each factor sees the others' newest estimates (Gauss-Seidel). Synchronous: all
+  /// factors update from the previous iteration's estimates (Jacobi), as Eq. 16 is printed.
+  /// Sequential by default: synchronous never solved an arm target on its first initialization and
+  /// needed 133 +- 94 initializations (with Pinv, Magnitude), sequential 5.3 +- 5.2.
+  Order order = Order::Sequential;
+  /// Pinv by default: on the paper's arm codebooks Adjoint (Eq. 16 as printed) solved only 63 % of
+  /// targets within 0.1 after 216 +- 391 initializations; Pinv, 100 % after 5.3 +- 5.2 (cmlarm
+  /// experiment factorize). Random uncorrelated codebooks are solved by both.
+  Projection projection = Projection::Pinv;
+  Index max_iterations = 50;      ///< per initialization
+  Index check_every = 10;         ///< resonator: compare decoded indices every this many iterations
+  double beta = 40.0;             ///< Hopfield: softmax inverse temperature on cosine similarities
+  double hopfield_converged = 0.75;  ///< Hopfield: converged when every factor's best |sim| reaches it
+  Index max_inits = 50;           ///< initializations per threshold
+  double threshold = 0.99;        ///< acceptance threshold on sim(decoded product, p)
+  double threshold_step = 0.01;   ///< drop after max_inits failures
+  double threshold_floor = 0.5;   ///< lowest threshold tried; the search ends there
+  /// Magnitude by default: on the arm codebooks it accepted on the first initialization 24 % of the
+  /// time against 5 % for Real, for a mean displacement of 0.052 against 0.041 (cmlarm experiment factorize).
+  Acceptance acceptance = Acceptance::Magnitude;
+  double randomize_probability = 0.5;  ///< chance that a factor is re-drawn at a restart (>= 1 factor is)
+  std::uint64_t seed = 0;         ///< seeds the random restarts
+  bool trace = false;             ///< record per-iteration similarities of the final initialization
+};
+
+/// What a factorization achieved.
+struct FactorizeResult {
+  std::vector<Index> indices;         ///< one per codebook
+  double similarity = 0.0;            ///< sim(decoded product, p) by the acceptance measure
+  double similarity_real = 0.0;       ///< Re(p^H p_hat) / d
+  double similarity_magnitude = 0.0;  ///< |p^H p_hat| / d
+  double threshold = 0.0;             ///< the threshold in force when it ended
+  Index inits = 0;                    ///< initializations run, in all
+  Index iterations = 0;               ///< iterations run, in all
+  Index first_init_iterations = 0;    ///< iterations of the first initialization
+  bool converged = false;             ///< accepted at a threshold >= threshold_floor
+  bool first_init = false;            ///< accepted on the first initialization at the first threshold
+  std::string reason;
+  /// |similarity| of each factor's final estimate with its decoded entry (the paper's Fig. 8a/d).
+  std::vector<double> factor_similarities;
+  /// With config.trace: for each codebook, (iterations + 1) x m_k real similarities Re(b^H x)/(|b||x|)
+  /// of the estimate with every entry, from the start of the last initialization (Fig. 5).
+  std::vector<Eigen::MatrixXd> trace;
+};
+
+/// Factorizes p. `current` (optional, one index per codebook) seeds the first initialization.
+template <class T>
+FactorizeResult factorize(const Codebooks<T>& books, const Eigen::Ref<const Vector<T>>& p,
+                          const FactorizeConfig& config = {}, const std::vector<Index>& current = {});
+
+/// Factorizes the columns of targets (d x N). Target i uses seed config.seed + i, so the results do
+/// not depend on the thread count; threads = 0 uses the hardware's.
+template <class T>
+std::vector<FactorizeResult> factorize_batch(const Codebooks<T>& books, const Eigen::Ref<const Matrix<T>>& targets,
+                                             const FactorizeConfig& config = {}, unsigned threads = 0,
+                                             const std::vector<std::vector<Index>>& current = {});
+
+/// Runs `inits` initializations at the config's threshold (no relaxation; the first one from the
+/// superposition or `current`, the rest randomized) and returns the distinct accepted configurations,
+/// best similarity first.
+template <class T>
+std::vector<FactorizeResult> factorize_solutions(const Codebooks<T>& books, const Eigen::Ref<const Vector<T>>& p,
+                                                 Index inits, const FactorizeConfig& config = {},
+                                                 const std::vector<Index>& current = {});
+
+/// The configuration of `candidates` that changes the state indices least from `current`: the sum
+/// over factors of the index distance, on a ring of m_k states where ring[k] is true, else |i - j|.
+/// Ties go to the higher similarity. Returns the position in candidates, or -1 if it is empty.
+Index closest_configuration(const std::vector<std::vector<Index>>& candidates, const std::vector<Index>& current,
+                            const std::vector<Index>& sizes, const std::vector<bool>& ring);
+
+/// The exhaustive reference: the configuration of largest similarity with p over the full product of
+/// the codebooks, and how many configurations reach `threshold`.
+struct ExhaustiveResult {
+  std::vector<Index> indices;
+  double similarity = 0.0;
+  double configurations = 0.0;
+  Index above_threshold = 0;
+};
+template <class T>
+ExhaustiveResult exhaustive_search(const Codebooks<T>& books, const Eigen::Ref<const Vector<T>>& p,
+                                   double threshold = 0.99, Acceptance acceptance = Acceptance::Real);
+
+void check_config(const FactorizeConfig& c);
+
+}  // namespace cmlarm

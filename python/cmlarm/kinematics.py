@@ -1,0 +1,64 @@
+"""Analytic planar kinematics, written independently of the C++ arm model to check it.
+
+Angles are each segment's absolute orientation in radians (the paper's allocentric frame, Eq. 11):
+segment k runs from joint k to joint k+1 along (cos a_k, sin a_k) * length_k, starting at the origin.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+def joint_positions(lengths, angles) -> np.ndarray:
+    """(n + 1, 2) positions: the base at the origin, then each joint, the last row the end effector.
+
+    ``angles`` may be (n,) or (T, n) for a trajectory, giving (T, n + 1, 2)."""
+    lengths = np.asarray(lengths, dtype=float)
+    angles = np.asarray(angles, dtype=float)
+    steps = lengths * np.stack([np.cos(angles), np.sin(angles)], axis=-1).swapaxes(-1, -2)  # (..., 2, n)
+    steps = steps.swapaxes(-1, -2)  # (..., n, 2)
+    zero = np.zeros(steps.shape[:-2] + (1, 2))
+    return np.concatenate([zero, np.cumsum(steps, axis=-2)], axis=-2)
+
+
+def end_effector(lengths, angles) -> np.ndarray:
+    """(2,) end point, or (T, 2) for a (T, n) trajectory."""
+    return joint_positions(lengths, angles)[..., -1, :]
+
+
+def relative_joint_angles(angles) -> np.ndarray:
+    """Joint angles a motor is driven to: the first segment's absolute angle, then each segment's
+    angle relative to the previous one, wrapped to (-pi, pi]."""
+    angles = np.asarray(angles, dtype=float)
+    rel = np.diff(angles, axis=-1, prepend=0.0)
+    return -((-rel + np.pi) % (2 * np.pi) - np.pi)
+
+
+def segments_cross(p, q) -> bool:
+    """Do the closed segments p0-p1 and q0-q1 (each (2, 2)) intersect?"""
+    (a, b), (c, d) = np.asarray(p, float), np.asarray(q, float)
+
+    def orient(u, v, w):
+        return np.sign((v[0] - u[0]) * (w[1] - u[1]) - (v[1] - u[1]) * (w[0] - u[0]))
+
+    def on(u, v, w):  # w on segment u-v, given collinear
+        return min(u[0], v[0]) - 1e-12 <= w[0] <= max(u[0], v[0]) + 1e-12 and \
+            min(u[1], v[1]) - 1e-12 <= w[1] <= max(u[1], v[1]) + 1e-12
+
+    o1, o2, o3, o4 = orient(a, b, c), orient(a, b, d), orient(c, d, a), orient(c, d, b)
+    if o1 != o2 and o3 != o4 and 0 not in (o1, o2, o3, o4):
+        return True
+    return any(o == 0 and on(*seg, w) for o, seg, w in
+               ((o1, (a, b), c), (o2, (a, b), d), (o3, (c, d), a), (o4, (c, d), b)))
+
+
+def self_crossing(joints) -> bool:
+    """Does any pair of non-adjacent segments of the arm (joints (n + 1, 2)) intersect?"""
+    joints = np.asarray(joints, float)
+    n = len(joints) - 1
+    return any(segments_cross(joints[i:i + 2], joints[j:j + 2]) for i in range(n) for j in range(i + 2, n))
+
+
+def below_floor(joints, tol: float = 1e-9) -> bool:
+    """Is any joint or the end effector below height 0?"""
+    return bool(np.any(np.asarray(joints)[..., 1] < -tol))

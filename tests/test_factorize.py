@@ -1,0 +1,150 @@
+import numpy as np
+import pytest
+
+import cmlarm
+from cmlarm import experiments
+
+
+@pytest.fixture(scope="module")
+def books():
+    return cmlarm.Codebooks([cmlarm.random_phasors(1024, m, seed=20 + m) for m in (19, 23, 29)])
+
+
+def numpy_resonator_step(books_np, p, x):
+    """Reference sequential resonator iteration with B B^+ projection (the library default)."""
+    out = [v.copy() for v in x]
+    for k, B in enumerate(books_np):
+        u = p.copy()
+        for j in range(len(out)):
+            if j != k:
+                u = u * np.conj(out[j])
+        z = B @ (np.linalg.pinv(B, rcond=1e-6) @ u)
+        out[k] = z / np.abs(z)
+    return out
+
+
+def test_codebooks_basics(books):
+    assert books.sizes == [19, 23, 29] and books.count == 3 and len(books) == 3 and books.d == 1024
+    assert books.configurations == 19 * 23 * 29
+    np.testing.assert_allclose(books.product([1, 2, 3]), books.book(0)[1] * books.book(1)[2] * books.book(2)[3], rtol=1e-5)
+
+
+@pytest.mark.parametrize("method", ["resonator", "hopfield"])
+def test_exact_recovery_random_codebooks(books, method):
+    rng = np.random.default_rng(0)
+    truth = np.stack([rng.integers(0, m, 60) for m in (19, 23, 29)], axis=1)
+    targets = np.stack([books.product(list(map(int, t))) for t in truth])
+    res = cmlarm.factorize_batch(books, targets, cmlarm.FactorizeConfig(method=method))
+    exact = np.mean([r.indices == list(map(int, t)) for r, t in zip(res, truth)])
+    assert exact >= 0.98
+    assert all(r.converged and r.similarity >= 0.99 for r in res)
+
+
+def test_first_iteration_matches_numpy_reference():
+    """One initialization, one iteration: the library's estimate equals the numpy reference."""
+    enc = cmlarm.Encoder(d=512, seed=3)
+    bks = [cmlarm.ring_cml128(enc, m).states for m in (5, 7)]
+    B = cmlarm.Codebooks128(bks)
+    p = enc.encode([0.4, 1.1], dtype=np.complex128)
+    r = cmlarm.factorize(B, p, cmlarm.FactorizeConfig(max_iterations=1, max_inits=1, threshold=1.0,
+                                                      threshold_floor=1.0, trace=True))
+    books_np = [b.T for b in bks]
+    x0 = [s / np.abs(s) for s in (b.sum(axis=1) for b in books_np)]
+    x1 = numpy_resonator_step(books_np, p, x0)
+    for k, B_k in enumerate(books_np):
+        ref = np.real(B_k.conj().T @ x1[k]) / (np.linalg.norm(B_k, axis=0) * np.linalg.norm(x1[k]))
+        np.testing.assert_allclose(r.trace[k][1], ref, atol=1e-8)
+
+
+def test_result_record_and_trace(books):
+    p = books.product([3, 4, 5])
+    r = cmlarm.factorize(books, p, cmlarm.FactorizeConfig(trace=True))
+    d = r.to_dict()
+    for key in ("indices", "similarity", "similarity_real", "similarity_magnitude", "threshold", "inits",
+                "iterations", "converged", "reason", "factor_similarities", "first_init"):
+        assert key in d
+    assert d["indices"] == [3, 4, 5] and d["inits"] == 1 and d["first_init"]
+    assert [t.shape[1] for t in r.trace] == [19, 23, 29] and r.trace[0].shape[0] == r.iterations + 1
+    assert cmlarm.FactorizeConfig().to_dict()["projection"] == "pinv"
+
+
+def test_acceptance_real_vs_magnitude(books):
+    p = books.product([1, 2, 3]) * np.complex64(np.exp(1j * 2.5))
+    mag = cmlarm.factorize(books, p, cmlarm.FactorizeConfig(acceptance="magnitude"))
+    assert mag.indices == [1, 2, 3] and mag.first_init
+    real = cmlarm.factorize(books, p, cmlarm.FactorizeConfig(acceptance="real", max_inits=2, threshold_floor=0.9))
+    assert not real.converged and real.inits == 20 and real.similarity < 0.9
+
+
+def test_solutions_and_closest():
+    enc = cmlarm.Encoder(seed=0)
+    cmls = [cmlarm.ring_cml(enc, m) for m in (19, 23, 29)]
+    B = cmlarm.Codebooks([c.states for c in cmls])
+    sols = cmlarm.factorize_solutions(B, enc.encode([1.0, 1.5]), inits=20, config=cmlarm.FactorizeConfig(seed=3))
+    configs = [s.indices for s in sols]
+    assert len(configs) == len({tuple(c) for c in configs}) and len(configs) >= 1
+    assert all(s.similarity >= 0.99 for s in sols)
+    i = cmlarm.closest_configuration(configs, [0, 0, 0], [19, 23, 29], [True, True, True])
+    cost = lambda c: sum(min(abs(a), m - abs(a)) for a, m in zip(c, (19, 23, 29)))
+    assert cost(configs[i]) == min(cost(c) for c in configs)
+
+
+def test_exhaustive_is_optimal(books):
+    r = cmlarm.exhaustive_search(books, books.product([7, 8, 9]))
+    assert r.indices == [7, 8, 9] and r.similarity == pytest.approx(1.0, abs=1e-5) and r.above_threshold == 1
+    assert r.configurations == 19 * 23 * 29
+
+
+def test_arm_factorization_small():
+    recs = experiments.factorizer_on_arm(ms=(7, 9), targets=10, d=512,
+                                         configs={"resonator": {}, "hopfield": {"method": "hopfield"}})
+    names = [r["name"] for r in recs]
+    assert names == ["resonator", "hopfield", "exhaustive"]
+    for r in recs:
+        assert r["targets"] == 10 and 0 <= r["displacement_mean"] < 0.5
+
+
+def test_batch_is_independent_of_threads(books):
+    t = np.stack([books.product([i, i, i]) for i in range(5)])
+    a = cmlarm.factorize_batch(books, t, threads=1)
+    b = cmlarm.factorize_batch(books, t, threads=2)
+    assert [r.indices for r in a] == [r.indices for r in b] == [[i, i, i] for i in range(5)]
+
+
+P = cmlarm.random_phasors(64, seed=1)
+B64 = cmlarm.Codebooks([cmlarm.random_phasors(64, 3, seed=2), cmlarm.random_phasors(64, 4, seed=3)])
+
+
+@pytest.mark.parametrize(
+    "call, name",
+    [
+        (lambda: cmlarm.Codebooks([]), "codebooks"),
+        (lambda: cmlarm.Codebooks([np.zeros((0, 64), np.complex64)]), r"codebooks\[0\]"),
+        (lambda: cmlarm.Codebooks([cmlarm.random_phasors(64, 3), cmlarm.random_phasors(32, 3)]), r"codebooks\[1\]"),
+        (lambda: cmlarm.Codebooks([np.full((3, 64), np.nan, np.complex64)]), r"codebooks\[0\]"),
+        (lambda: cmlarm.Codebooks([np.ones((3, 64))]), r"codebooks\[0\]"),
+        (lambda: cmlarm.factorize(B64, P[:10]), "p"),
+        (lambda: cmlarm.factorize(B64, np.where(np.arange(64) == 0, 0, P).astype(np.complex64)), "p"),
+        (lambda: cmlarm.factorize(B64, np.where(np.arange(64) == 0, np.nan, P).astype(np.complex64)), "p"),
+        (lambda: cmlarm.FactorizeConfig(threshold=0), "threshold"),
+        (lambda: cmlarm.FactorizeConfig(threshold=1.01), "threshold"),
+        (lambda: cmlarm.FactorizeConfig(beta=0), "beta"),
+        (lambda: cmlarm.FactorizeConfig(beta=-1), "beta"),
+        (lambda: cmlarm.FactorizeConfig(max_iterations=0), "max_iterations"),
+        (lambda: cmlarm.FactorizeConfig(max_inits=0), "max_inits"),
+        (lambda: cmlarm.FactorizeConfig(threshold_floor=0), "threshold_floor"),
+        (lambda: cmlarm.FactorizeConfig(method="annealing"), "method"),
+        (lambda: cmlarm.FactorizeConfig(order="random"), "order"),
+        (lambda: cmlarm.FactorizeConfig(acceptance="cosine"), "acceptance"),
+        (lambda: cmlarm.FactorizeConfig(projection="svd"), "projection"),
+        (lambda: cmlarm.factorize(B64, P, current=[0]), "current"),
+        (lambda: cmlarm.factorize(B64, P, current=[0, 9]), "current"),
+        (lambda: cmlarm.factorize_batch(B64, np.zeros((0, 64), np.complex64)), "targets"),
+        (lambda: cmlarm.factorize_solutions(B64, P, inits=0), "inits"),
+        (lambda: cmlarm.exhaustive_search(B64, P, acceptance="x"), "acceptance"),
+        (lambda: cmlarm.closest_configuration([[0, 9]], [0, 0], [3, 4], [True, True]), "candidates"),
+    ],
+)
+def test_bad_input_names_argument(call, name):
+    with pytest.raises(ValueError, match=rf"^{name}: "):
+        call()
