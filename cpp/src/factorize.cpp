@@ -19,6 +19,8 @@ Codebooks<T>::Codebooks(std::vector<Matrix<T>> books) : books_(std::move(books))
       fail(name, "has dimension " + show(books_[k].rows()) + " but codebooks[0] has " + show(books_.front().rows()));
     for (Index j = 0; j < books_[k].cols(); ++j)
       if (books_[k].col(j).norm() == RealOf<T>(0)) fail(name, "entry " + show(j) + " is the zero vector");
+    pinvs_.push_back(pseudo_inverse<T>(books_[k]).transpose());
+    norms_.push_back(books_[k].colwise().norm().transpose().template cast<double>());
   }
 }
 
@@ -80,10 +82,7 @@ class Engine {
  public:
   Engine(const Codebooks<T>& books, const Eigen::Ref<const Vector<T>>& p, const FactorizeConfig& c)
       : books_(books), p_(p), c_(c), n_(books.count()), x_(static_cast<std::size_t>(n_)) {
-    for (Index k = 0; k < n_; ++k) {
-      norms_.push_back(books_[k].colwise().norm().transpose().template cast<double>());
-      if (c_.method == Method::Resonator && c_.projection == Projection::Pinv) weights_.push_back(pseudo_inverse<T>(books_[k]));
-    }
+    for (Index k = 0; k < n_; ++k) norms_.push_back(books_.norms(k));
     p_norm_ = static_cast<double>(p_.norm());
   }
 
@@ -115,10 +114,8 @@ class Engine {
     Index it = 0;
     while (it < c_.max_iterations) {
       ++it;
-      for (Index k = 0; k < n_; ++k) {
-        Vector<T>& target = c_.order == Order::Sequential ? x_[static_cast<std::size_t>(k)] : next[static_cast<std::size_t>(k)];
-        target = update(k);
-      }
+      for (Index k = 0; k < n_; ++k)
+        update(k, c_.order == Order::Sequential ? x_[static_cast<std::size_t>(k)] : next[static_cast<std::size_t>(k)]);
       if (c_.order == Order::Synchronous) std::swap(x_, next);
       if (trace) record(*trace, it);
       if (c_.method == Method::Resonator) {
@@ -158,27 +155,33 @@ class Engine {
   }
 
  private:
-  Vector<T> unbound_for(Index k) const {
-    Vector<T> u = p_;
+  /// u = p (.) prod_{j != k} conj(x_j), into the scratch vector u_.
+  void unbind_others(Index k) {
+    u_ = p_;
     for (Index j = 0; j < n_; ++j)
-      if (j != k) u = u.cwiseProduct(x_[static_cast<std::size_t>(j)].conjugate());
-    return u;
+      if (j != k) u_.array() *= x_[static_cast<std::size_t>(j)].array().conjugate();
   }
 
-  Vector<T> update(Index k) const {
-    const Vector<T> u = unbound_for(k);
+  /// The new estimate of factor k, written into out (no allocation once the scratch has grown).
+  void update(Index k, Vector<T>& out) {
+    unbind_others(k);
     const Matrix<T>& b = books_[k];
     if (c_.method == Method::Resonator) {
-      const Vector<T> coef = weights_.empty() ? Vector<T>(b.adjoint() * u)  // complex coefficients: B B^H u
-                                              : Vector<T>(weights_[static_cast<std::size_t>(k)] * u);  // B B^+ u
-      return normalize<T>(Matrix<T>(b * coef)).col(0);
+      if (c_.projection == Projection::Adjoint)
+        coef_.noalias() = b.adjoint() * u_;  // B B^H u
+      else
+        coef_.noalias() = books_.pinv_transposed(k).transpose() * u_;  // B B^+ u
+      out.noalias() = b * coef_;
+      normalize_in_place<T>(out);  // f of Eq. 16
+      return;
     }
-    const double un = static_cast<double>(u.norm());
-    Eigen::VectorXd s = (b.adjoint() * u).real().template cast<double>().cwiseQuotient(norms_[static_cast<std::size_t>(k)]);
+    const double un = static_cast<double>(u_.norm());
+    coef_.noalias() = b.adjoint() * u_;
+    Eigen::VectorXd s = coef_.real().template cast<double>().cwiseQuotient(norms_[static_cast<std::size_t>(k)]);
     if (un > 0) s /= un;
     s = (c_.beta * (s.array() - s.maxCoeff())).exp().matrix();
     s /= s.sum();
-    return b * s.template cast<T>();
+    out.noalias() = b * s.template cast<T>();
   }
 
   Eigen::VectorXd abs_cos(Index k) const {
@@ -211,7 +214,7 @@ class Engine {
   Index n_;
   std::vector<Vector<T>> x_;
   std::vector<Eigen::VectorXd> norms_;
-  std::vector<Matrix<T>> weights_;  // B_k^+ for Projection::Pinv
+  Vector<T> u_, coef_;  // scratch
   double p_norm_ = 1.0;
 };
 

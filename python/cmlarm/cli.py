@@ -9,6 +9,8 @@ from typing import Sequence
 
 import numpy as np
 
+from ._progress import progress
+
 from . import _core
 
 
@@ -55,6 +57,19 @@ def _cmd_experiment(args: argparse.Namespace) -> int:
             for memory in (True, False):
                 records.append(experiments.learned_cml_quality("graph", 32, pairs=args.pairs, d=args.d,
                                                                seed=args.seed + g, avoid_revisits=memory))
+    elif args.name == "factorize":
+        records += experiments.random_codebook_recovery(trials=args.trials, d=args.d, seed=args.seed)
+        variants = experiments.FACTORIZER_VARIANTS if args.variants == "all" else {
+            k: experiments.FACTORIZER_VARIANTS[k] for k in ("resonator", "hopfield")}
+        for name, kw in progress(list(variants.items()), "factorizer variants", enabled=not args.quiet):
+            recs = experiments.factorizer_on_arm(targets=args.targets, d=args.d, seed=args.seed,
+                                                 target_seed=args.target_seed, configs={name: kw},
+                                                 exhaustive=False)
+            for r in recs:
+                r["paper"] = experiments.PAPER_FACTORIZER.get(name)
+            records += recs
+        records += experiments.factorizer_on_arm(targets=args.targets, d=args.d, seed=args.seed,
+                                                 target_seed=args.target_seed, configs={}, exhaustive=True)[-1:]
     for r in records:
         print(json.dumps(r))
     return 0
@@ -75,12 +90,18 @@ def build_parser() -> argparse.ArgumentParser:
     enc.set_defaults(func=_cmd_encode)
 
     exp = sub.add_parser("experiment", help="run an experiment and print one JSON record per line")
-    exp.add_argument("name", choices=["cml"], help="cml: ring optimality, linear ranges, learned CMLs")
+    exp.add_argument("name", choices=["cml", "factorize"],
+                     help="cml: ring optimality, linear ranges, learned CMLs; "
+                          "factorize: random codebooks and the arm's codebooks, beside the paper")
     exp.add_argument("--d", type=_positive_int, default=1024)
     exp.add_argument("--seed", type=int, default=0)
     exp.add_argument("--m", type=_positive_int, nargs="+", default=[19, 23, 29], help="ring sizes")
     exp.add_argument("--pairs", type=_positive_int, default=1000, help="random pairs per learned CML")
     exp.add_argument("--graphs", type=_positive_int, default=5, help="random 32-node graphs")
+    exp.add_argument("--trials", type=_positive_int, default=1000, help="random-codebook trials")
+    exp.add_argument("--targets", type=_positive_int, default=100, help="arm targets")
+    exp.add_argument("--target-seed", type=int, default=1, help="seed of the arm targets")
+    exp.add_argument("--variants", choices=["main", "all"], default="all", help="factorizer variants")
     exp.add_argument("--quiet", action="store_true", help="no progress bar")
     exp.set_defaults(func=_cmd_experiment)
     return parser

@@ -182,3 +182,46 @@ def factorizer_on_arm(ms: Sequence[int] = (19, 23, 29), targets: int = 100, d: i
             "similarity_mean": float(np.mean([r.similarity for r in ex])),
             "above_0.99_mean": float(np.mean([r.above_threshold for r in ex]))}))
     return out
+
+
+def random_codebook_recovery(sizes: Sequence[int] = (19, 23, 29), trials: int = 1000, d: int = 1024,
+                             seed: int = 0, configs: Optional[dict] = None, threads: int = 0) -> List[dict]:
+    """Random, uncorrelated codebooks and exact products: the share recovered exactly, and the
+    iterations and initializations each method needs."""
+    rng = np.random.default_rng(seed)
+    books = _core.Codebooks([_core.random_phasors(d, m, seed=seed * 100 + k) for k, m in enumerate(sizes)])
+    truth = np.stack([rng.integers(0, m, trials) for m in sizes], axis=1)
+    targets = np.stack([books.product([int(v) for v in t]) for t in truth])
+    configs = configs or {"resonator": {}, "hopfield": {"method": "hopfield"}}
+    out = []
+    for name, kw in configs.items():
+        cfg = _core.FactorizeConfig(**kw)
+        res = _core.factorize_batch(books, targets, cfg, threads=threads)
+        exact = np.array([r.indices == [int(v) for v in t] for r, t in zip(res, truth)])
+        its = np.array([r.iterations for r in res])
+        out.append({"experiment": "random_codebook_recovery", "name": name, "sizes": list(sizes), "d": d,
+                    "seed": seed, "trials": trials, **cfg.to_dict(), "exact": float(exact.mean()),
+                    "first_init": float(np.mean([r.first_init for r in res])),
+                    "first_init_iterations_mean": float(np.mean([r.first_init_iterations for r in res])),
+                    "iterations_mean": float(its.mean()), "iterations_std": float(its.std()),
+                    "inits_mean": float(np.mean([r.inits for r in res]))})
+    return out
+
+
+#: The factorizer settings compared in `cmlarm experiment factorize`.
+FACTORIZER_VARIANTS = {
+    "resonator": {},
+    "resonator (Eq. 16 as printed: B B^H, real acceptance)": {"projection": "adjoint", "acceptance": "real"},
+    "resonator, real acceptance": {"acceptance": "real"},
+    "resonator, synchronous": {"order": "synchronous"},
+    "hopfield": {"method": "hopfield"},
+    "hopfield, real acceptance": {"method": "hopfield", "acceptance": "real"},
+}
+
+#: The paper's Sec. IV.A figures for the unconstrained arm, m = [19, 23, 29].
+PAPER_FACTORIZER = {
+    "resonator": {"first_init": 0.14, "inits_mean": 15.0, "inits_std": 12.1, "displacement_mean": 0.071,
+                  "displacement_std": 0.036},
+    "hopfield": {"first_init": 0.10, "inits_mean": 31.6, "inits_std": 25.9, "displacement_mean": 0.061,
+                 "displacement_std": 0.030},
+}

@@ -41,6 +41,11 @@ class Codebooks {
   Index size(Index k) const { return books_[static_cast<std::size_t>(k)].cols(); }
   const Matrix<T>& operator[](Index k) const { return books_[static_cast<std::size_t>(k)]; }
   const std::vector<Matrix<T>>& books() const { return books_; }
+  /// (B_k^+)^T (d x m_k), computed once at construction, for the resonator's Projection::Pinv.
+  /// Stored transposed so that B^+ u runs as m_k dot products of length d.
+  const Matrix<T>& pinv_transposed(Index k) const { return pinvs_[static_cast<std::size_t>(k)]; }
+  /// Column norms of codebook k.
+  const Eigen::VectorXd& norms(Index k) const { return norms_[static_cast<std::size_t>(k)]; }
   /// The product of one entry per codebook (Eq. 17).
   Vector<T> product(const std::vector<Index>& indices) const;
   /// Number of configurations, prod m_k (as a double: it can be large).
@@ -48,7 +53,8 @@ class Codebooks {
   void check_indices(const std::vector<Index>& indices, const std::string& name) const;
 
  private:
-  std::vector<Matrix<T>> books_;
+  std::vector<Matrix<T>> books_, pinvs_;
+  std::vector<Eigen::VectorXd> norms_;
 };
 
 enum class Method { Resonator, Hopfield };

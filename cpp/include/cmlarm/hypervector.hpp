@@ -113,13 +113,27 @@ Vector<T> bundle(const Eigen::Ref<const Matrix<T>>& m) {
   return m.rowwise().sum();
 }
 
+/// z / |z|, with 0 -> 1 (phase 0). |z| as sqrt(re^2 + im^2): std::abs's overflow-safe hypot is
+/// several times slower and phasor entries are far from overflow.
+template <class T>
+T unit(const T& z) {
+  const auto r2 = z.real() * z.real() + z.imag() * z.imag();
+  return r2 > RealOf<T>(0) ? T(z / std::sqrt(r2)) : T(1);
+}
+
+/// Elementwise a / |a| in place; an element of modulus 0 becomes exactly 1.
+template <class T, class Derived>
+void normalize_in_place(Eigen::MatrixBase<Derived>& a) {
+  for (Index c = 0; c < a.cols(); ++c)
+    for (Index r = 0; r < a.rows(); ++r) a(r, c) = unit(T(a(r, c)));
+}
+
 /// Elementwise a / |a|; an element of modulus 0 becomes exactly 1 (phase 0).
 template <class T>
 Matrix<T> normalize(const Eigen::Ref<const Matrix<T>>& a) {
-  return a.unaryExpr([](const T& z) {
-    const auto r = std::abs(z);
-    return r > RealOf<T>(0) ? T(z / r) : T(1);
-  });
+  Matrix<T> out = a;
+  normalize_in_place<T>(out);
+  return out;
 }
 
 /// Re(a^H b) / d for two vectors of length d.
