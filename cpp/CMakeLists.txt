@@ -4,6 +4,7 @@ add_library(cmlarm
   src/fpe.cpp
   src/cml.cpp
   src/factorize.cpp
+  src/arm.cpp
 )
 add_library(cmlarm::cmlarm ALIAS cmlarm)
 target_include_directories(cmlarm PUBLIC

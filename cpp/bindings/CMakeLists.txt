@@ -7,6 +7,7 @@ pybind11_add_module(_core MODULE
   fpe.cpp
   cml.cpp
   factorize.cpp
+  arm.cpp
 )
 target_link_libraries(_core PRIVATE cmlarm::cmlarm)
 cmlarm_warnings(_core)

@@ -81,5 +81,6 @@ void init_hypervector(py::module_& m);
 void init_fpe(py::module_& m);
 void init_cml(py::module_& m);
 void init_factorize(py::module_& m);
+void init_arm(py::module_& m);
 
 }  // namespace cmlarm::py_bind

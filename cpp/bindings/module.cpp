@@ -7,4 +7,5 @@ PYBIND11_MODULE(_core, m) {
   cmlarm::py_bind::init_fpe(m);
   cmlarm::py_bind::init_cml(m);
   cmlarm::py_bind::init_factorize(m);
+  cmlarm::py_bind::init_arm(m);
 }

@@ -249,8 +249,8 @@ FactorizeResult factorize(const Codebooks<T>& books, const Eigen::Ref<const Vect
     if (level > 0 && best.similarity >= theta) {  // the best seen clears the relaxed threshold
       best.threshold = theta;
       best.converged = true;
-      best.reason = "accepted the best configuration seen (similarity " + show(best.similarity) +
-                    ") at the relaxed threshold " + show(theta);
+      best.reason = "accepted the best configuration seen (similarity " + show_short(best.similarity) +
+                    ") at the relaxed threshold " + show_short(theta);
       break;
     }
     bool accepted = false;
@@ -277,7 +277,7 @@ FactorizeResult factorize(const Codebooks<T>& books, const Eigen::Ref<const Vect
         best.threshold = theta;
         best.converged = true;
         best.first_init = total_inits == 1;
-        best.reason = "accepted on initialization " + show(total_inits) + " at threshold " + show(theta);
+        best.reason = "accepted on initialization " + show(total_inits) + " at threshold " + show_short(theta);
         accepted = true;
         break;
       }
@@ -288,7 +288,7 @@ FactorizeResult factorize(const Codebooks<T>& books, const Eigen::Ref<const Vect
   best.inits = total_inits;
   best.iterations = total_iterations;
   if (!best.converged)
-    best.reason = "no configuration reached the threshold floor " + show(config.threshold_floor) + " in " +
+    best.reason = "no configuration reached the threshold floor " + show_short(config.threshold_floor) + " in " +
                   show(total_inits) + " initializations; returning the best seen (similarity " +
                   show(best.similarity) + ")";
   return best;
@@ -357,7 +357,7 @@ std::vector<FactorizeResult> factorize_solutions(const Codebooks<T>& books, cons
     r.converged = true;
     r.first_init = i == 0;
     r.factor_similarities = engine.factor_similarities(idx);
-    r.reason = "found on initialization " + show(i + 1);
+    r.reason = "found on initialization " + show_short(i + 1);
     found.emplace(idx, std::move(r));
   }
   std::vector<FactorizeResult> out;

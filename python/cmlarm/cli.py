@@ -75,6 +75,112 @@ def _cmd_experiment(args: argparse.Namespace) -> int:
     return 0
 
 
+def _print_reach(rec: dict) -> None:
+    dims = len(rec["target"])
+    print(f"target {tuple(round(v, 4) for v in rec['target'])}  preset {rec['preset']}  method {rec['method']}  "
+          f"seed {rec['seed']}")
+    print(f"status       {rec['status']} ({'success' if rec['success'] else 'failure'}): {rec['reason']}")
+    names = (["base"] if dims == 3 else []) + [f"segment {k}" for k in range(len(rec['indices']) - (dims == 3))]
+    for name, i, a, j in zip(names, rec["indices"], rec["angles_rad"], rec["joint_rad"]):
+        print(f"  {name:<10} state {i:3d}  angle {np.degrees(a):8.2f} deg  joint {np.degrees(j):8.2f} deg")
+    print(f"end effector {tuple(round(v, 4) for v in rec['end_effector'])}  displacement {rec['displacement']:.4f}")
+    print(f"steps        {rec['steps']} ({rec['schedule'] or 'parallel'})")
+    print(f"factorizer   similarity {rec['similarity']:.4f} at threshold {rec['threshold']:.2f}, "
+          f"{rec['inits']} initializations, {rec['iterations']} iterations")
+
+
+def _reacher(args: argparse.Namespace, dims: int):
+    from .arm import Arm3D, make_controller
+
+    if dims == 3:
+        arm3 = Arm3D(args.preset, base_states=args.base_states, method=args.method, seed=args.seed, d=args.d)
+        return arm3.reach, arm3.controller, lambda: setattr(arm3, "base_index", 0)
+    from .arm import reach_record
+
+    ctl = make_controller(args.preset, method=args.method, seed=args.seed, d=args.d, tolerance=args.tolerance)
+    start = list(ctl.current)
+
+    def one(target):
+        return reach_record(ctl, ctl.reach(target), args.preset, args.method, args.seed)
+
+    return one, ctl, lambda: ctl.set_current(start)
+
+
+def _read_targets(path: str) -> np.ndarray:
+    import csv
+
+    with open(path, newline="") as fh:
+        rows = list(csv.reader(fh))
+    if not rows:
+        raise ValueError(f"targets: {path} is empty")
+    header = [h.strip().lower() for h in rows[0]]
+    if header not in (["x", "y"], ["x", "y", "z"]):
+        raise ValueError(f"targets: {path} must start with a header x,y or x,y,z (got {','.join(rows[0])})")
+    try:
+        data = np.array([[float(v) for v in r] for r in rows[1:] if r], dtype=float)
+    except ValueError as err:
+        raise ValueError(f"targets: {path}: {err}") from None
+    if data.ndim != 2 or data.shape[0] == 0 or data.shape[1] != len(header):
+        raise ValueError(f"targets: {path} has no rows of {len(header)} numbers")
+    return data
+
+
+def _cmd_reach(args: argparse.Namespace) -> int:
+    from .arm import preset_record
+
+    lengths = preset_record(args.preset)["lengths"]
+    if args.targets:
+        if args.point:
+            raise ValueError("targets: give either X Y [Z] or --targets FILE, not both")
+        if not args.out:
+            raise ValueError("out: --targets needs --out FILE.jsonl")
+        data = _read_targets(args.targets)
+        one, _, reset = _reacher(args, data.shape[1])
+        ok = 0
+        with open(args.out, "w") as fh:
+            for row in progress(list(data), f"reach {len(data)} targets", enabled=not args.quiet):
+                if not args.chain:
+                    reset()
+                rec = one(row)
+                ok += rec["success"]
+                fh.write(json.dumps(rec) + "\n")
+        print(f"{ok}/{len(data)} targets reached within tolerance; wrote {args.out}", file=sys.stderr)
+        return 0
+    if len(args.point) not in (2, 3):
+        raise ValueError(f"target: give X Y or X Y Z, got {len(args.point)} numbers")
+    one, _, _ = _reacher(args, len(args.point))
+    rec = one(np.array(args.point, float))
+    if args.json:
+        print(json.dumps(rec))
+    else:
+        _print_reach(rec)
+    if args.plot:
+        from .plots import plot_reach
+
+        plot_reach(rec, lengths, args.plot)
+        print(f"wrote {args.plot}", file=sys.stderr)
+    if args.animate:
+        from .plots import animate_reach
+
+        animate_reach(rec, lengths, args.animate)
+        print(f"wrote {args.animate}", file=sys.stderr)
+    return 0
+
+
+def _cmd_presets(args: argparse.Namespace) -> int:
+    from .arm import preset_record
+
+    recs = [preset_record(n) for n in ("paper", "uniform29", "constrained")]
+    if args.json:
+        print(json.dumps(recs))
+        return 0
+    for r in recs:
+        segs = ", ".join(f"{s['graph']} m={s['states']} r={s['length']:g}" for s in r["segments"])
+        print(f"{r['name']:<12} {segs}{'  (floor and self-crossing limits)' if r['constrained'] else ''}")
+    print("ring<N>      N unit ring segments with m = 19, 23, 29, 31, 37, ... (N = 1..12)")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="cmlarm", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True)
@@ -88,6 +194,27 @@ def build_parser() -> argparse.ArgumentParser:
     enc.add_argument("--offsets", type=float, nargs="+", default=[-0.5, -0.1, 0.0, 0.1, 0.5])
     enc.add_argument("--json", action="store_true", help="print one JSON object")
     enc.set_defaults(func=_cmd_encode)
+
+    rch = sub.add_parser("reach", help="reach a target with an arm (the main job)")
+    rch.add_argument("point", type=float, nargs="*", metavar="X Y [Z]", help="the target; Z for the 3D arm")
+    rch.add_argument("--preset", default="paper", help="paper (default), uniform29, constrained, ring<N>")
+    rch.add_argument("--method", default="resonator", choices=["resonator", "hopfield"])
+    rch.add_argument("--seed", type=int, default=0, help="seeds the FPE basis and the restarts (default 0)")
+    rch.add_argument("--d", type=_positive_int, default=1024, help="hypervector dimension (default 1024)")
+    rch.add_argument("--tolerance", type=float, default=0.1, help="acceptable displacement (default 0.1)")
+    rch.add_argument("--base-states", type=int, default=64, help="3D: states of the rotating base")
+    rch.add_argument("--json", action="store_true", help="print one JSON object")
+    rch.add_argument("--plot", metavar="FILE", help="write a picture of the arm's path (PNG)")
+    rch.add_argument("--animate", metavar="FILE.gif", help="write an animation of the arm's path")
+    rch.add_argument("--targets", metavar="FILE.csv", help="reach every row of a CSV with header x,y or x,y,z")
+    rch.add_argument("--out", metavar="FILE.jsonl", help="with --targets: one JSON object per line")
+    rch.add_argument("--chain", action="store_true", help="with --targets: start each reach where the last ended")
+    rch.add_argument("--quiet", action="store_true", help="no progress bar")
+    rch.set_defaults(func=_cmd_reach)
+
+    pre = sub.add_parser("presets", help="list the arm presets")
+    pre.add_argument("--json", action="store_true")
+    pre.set_defaults(func=_cmd_presets)
 
     exp = sub.add_parser("experiment", help="run an experiment and print one JSON record per line")
     exp.add_argument("name", choices=["cml", "factorize"],
@@ -112,7 +239,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = parser.parse_args(argv)
     try:
         return args.func(args)
-    except ValueError as err:
+    except (ValueError, OSError) as err:
         print(f"cmlarm: error: {err}", file=sys.stderr)
         return 2
 

@@ -26,6 +26,14 @@ std::string show(const V& v) {
   return os.str();
 }
 
+/// A number for a human-readable reason: 4 significant digits.
+inline std::string show_short(double v) {
+  std::ostringstream os;
+  os.precision(4);
+  os << v;
+  return os.str();
+}
+
 inline bool finite_value(double v) { return std::isfinite(v); }
 inline bool finite_value(float v) { return std::isfinite(v); }
 template <class R>
