@@ -33,4 +33,6 @@ ctest --test-dir build/ctest --output-on-failure -j "$JOBS"
 
 echo "== Python: pytest"
 # Run from outside the source tree so that the installed package (with its compiled _core) is tested.
+# CMLARM_EXAMPLE: the C++ example program, for the test that Python and C++ reach the same configuration.
+export CMLARM_EXAMPLE="$PWD/build/ctest/cpp/examples/reach_example"
 cd tests && "$PY" -m pytest -q -p no:cacheprovider .

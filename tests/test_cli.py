@@ -37,3 +37,59 @@ def test_experiment_cml_small(capsys):
     ring = [r for r in recs if r["experiment"] == "ring_plan_optimality"]
     assert ring[0]["m"] == 7 and ring[0]["equal_fraction"] == 1.0
     assert {r["experiment"] for r in recs} == {"ring_plan_optimality", "linear_range_check", "learned_cml_quality"}
+
+
+def test_reach_json(capsys):
+    assert cli.main(["reach", "1.5", "1.2", "--json"]) == 0
+    rec = json.loads(capsys.readouterr().out)
+    assert rec["preset"] == "paper" and rec["method"] == "resonator" and len(rec["indices"]) == 3
+    assert rec["success"] and rec["displacement"] <= 0.1
+
+
+def test_reach_text_plot_and_animation(tmp_path, capsys):
+    png, gif = tmp_path / "r.png", tmp_path / "r.gif"
+    assert cli.main(["reach", "1.0", "0.8", "--preset", "constrained", "--method", "hopfield",
+                     "--plot", str(png), "--animate", str(gif)]) == 0
+    out = capsys.readouterr().out
+    assert "segment 2" in out and "displacement" in out
+    assert png.stat().st_size > 1000 and gif.read_bytes()[:3] == b"GIF"
+
+
+def test_reach_3d(capsys):
+    assert cli.main(["reach", "1.0", "0.5", "0.8", "--preset", "constrained", "--json"]) == 0
+    rec = json.loads(capsys.readouterr().out)
+    assert len(rec["indices"]) == 4 and len(rec["end_effector"]) == 3
+
+
+def test_reach_csv_batch_and_chain(tmp_path):
+    csv = tmp_path / "t.csv"
+    csv.write_text("x,y\n1.5,1.2\n-1.0,0.5\n0.2,2.4\n")
+    out = tmp_path / "o.jsonl"
+    assert cli.main(["reach", "--targets", str(csv), "--out", str(out), "--quiet"]) == 0
+    recs = [json.loads(line) for line in out.read_text().splitlines()]
+    assert len(recs) == 3 and all(r["start"] == recs[0]["start"] for r in recs)
+    assert cli.main(["reach", "--targets", str(csv), "--out", str(out), "--chain", "--quiet"]) == 0
+    chained = [json.loads(line) for line in out.read_text().splitlines()]
+    assert chained[1]["start"] == chained[0]["indices"] and chained[2]["start"] == chained[1]["indices"]
+
+
+def test_reach_errors(tmp_path):
+    assert run("reach", "nan", "1").returncode == 2
+    r = run("reach", "1")
+    assert r.returncode == 2 and "target:" in r.stderr
+    r = run("reach", "1", "1", "--preset", "octopus")
+    assert r.returncode == 2 and "preset:" in r.stderr
+    bad = tmp_path / "bad.csv"
+    bad.write_text("a,b\n1,2\n")
+    r = run("reach", "--targets", str(bad), "--out", str(tmp_path / "o.jsonl"))
+    assert r.returncode == 2 and "header" in r.stderr
+    r = run("reach", "--targets", str(tmp_path / "missing.csv"), "--out", str(tmp_path / "o.jsonl"))
+    assert r.returncode == 2
+    r = run("reach", "--targets", str(bad))
+    assert r.returncode == 2 and "out:" in r.stderr
+
+
+def test_presets_json(capsys):
+    assert cli.main(["presets", "--json"]) == 0
+    recs = json.loads(capsys.readouterr().out)
+    assert [r["name"] for r in recs] == ["paper", "uniform29", "constrained"]

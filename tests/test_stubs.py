@@ -9,7 +9,7 @@ import cmlarm
 from cmlarm import _core
 
 STUB = Path(cmlarm.__file__).with_name("_core.pyi")
-ALIASES = {"DTypeLike", "Complex", "Real", "ArrayLike", "EdgesLike", "AnyBooks"}
+ALIASES = {"DTypeLike", "Complex", "Real", "ArrayLike", "EdgesLike", "AnyBooks", "Point"}
 
 
 def _stub_tree():

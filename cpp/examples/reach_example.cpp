@@ -1,19 +1,25 @@
-// A minimal controller that embeds cmlarm through find_package(cmlarm).
-// For now it encodes a target point and prints its similarity to nearby points.
+// A minimal controller that embeds cmlarm through find_package(cmlarm): the paper's default arm
+// reaches a target. Usage: reach_example [X Y [SEED]]. Prints the configuration on one line
+// ("indices i j k"), then a summary; tests/test_arm.py checks that Python gives the same configuration.
 #include <cstdio>
+#include <cstdlib>
 
-#include "cmlarm/fpe.hpp"
+#include "cmlarm/arm.hpp"
 
-int main() {
-  const cmlarm::Encoder enc(1024, 2, 0);
-  const Eigen::Vector2d target(1.5, 1.2);
-  const cmlarm::Vector<cmlarm::c64> p = enc.encode_point<cmlarm::c64>(target);
-  std::printf("target (%.2f, %.2f), d = %ld\n", target.x(), target.y(), static_cast<long>(enc.dim()));
-  for (double dx : {0.0, 0.1, 0.5}) {
-    const Eigen::Vector2d q = target + Eigen::Vector2d(dx, 0.0);
-    const double s = cmlarm::similarity<cmlarm::c64>(p, enc.encode_point<cmlarm::c64>(q));
-    std::printf("dx = %.2f  similarity = %.4f  expected = %.4f\n", dx, s, enc.kernel(Eigen::Vector2d(dx, 0.0)));
-    if (dx == 0.0 && s < 0.999) return 1;
-  }
-  return 0;
+int main(int argc, char** argv) {
+  const double x = argc > 2 ? std::atof(argv[1]) : 1.5;
+  const double y = argc > 2 ? std::atof(argv[2]) : 1.2;
+  const unsigned long seed = argc > 3 ? std::strtoul(argv[3], nullptr, 10) : 0;
+  cmlarm::ArmSpec spec = cmlarm::preset("paper");
+  spec.seed = seed;
+  cmlarm::ReachConfig config;
+  config.factorize.seed = seed;
+  cmlarm::Controller controller(cmlarm::Arm(spec), config);
+  const cmlarm::ReachResult r = controller.reach(Eigen::Vector2d(x, y));
+  std::printf("indices");
+  for (auto i : r.indices) std::printf(" %ld", static_cast<long>(i));
+  std::printf("\nstatus %s, end effector (%.4f, %.4f), displacement %.4f, %zu steps, %ld initializations\n",
+              r.status.c_str(), r.end_effector.x(), r.end_effector.y(), r.displacement, r.trajectory.size() - 1,
+              static_cast<long>(r.factorization.inits));
+  return r.success ? 0 : 1;
 }

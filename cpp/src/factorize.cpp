@@ -357,7 +357,7 @@ std::vector<FactorizeResult> factorize_solutions(const Codebooks<T>& books, cons
     r.converged = true;
     r.first_init = i == 0;
     r.factor_similarities = engine.factor_similarities(idx);
-    r.reason = "found on initialization " + show_short(i + 1);
+    r.reason = "found on initialization " + show(i + 1);
     found.emplace(idx, std::move(r));
   }
   std::vector<FactorizeResult> out;

@@ -5,6 +5,7 @@ set(CMLARM_TESTS
   test_fpe
   test_cml
   test_factorize
+  test_arm
 )
 foreach(t IN LISTS CMLARM_TESTS)
   add_executable(${t} ${t}.cpp)

@@ -70,6 +70,14 @@ def _cmd_experiment(args: argparse.Namespace) -> int:
             records += recs
         records += experiments.factorizer_on_arm(targets=args.targets, d=args.d, seed=args.seed,
                                                  target_seed=args.target_seed, configs={}, exhaustive=True)[-1:]
+    elif args.name == "arm":
+        for preset in ("uniform29", "paper", "constrained"):
+            records.append(experiments.coverage(preset))
+        for preset in ("paper", "uniform29", "constrained"):
+            for method in ("resonator", "hopfield"):
+                records.append(experiments.reach_evaluation(preset, targets=args.targets, method=method, d=args.d,
+                                                            seed=args.seed, target_seed=args.target_seed,
+                                                            show_progress=not args.quiet))
     for r in records:
         print(json.dumps(r))
     return 0
@@ -217,9 +225,10 @@ def build_parser() -> argparse.ArgumentParser:
     pre.set_defaults(func=_cmd_presets)
 
     exp = sub.add_parser("experiment", help="run an experiment and print one JSON record per line")
-    exp.add_argument("name", choices=["cml", "factorize"],
+    exp.add_argument("name", choices=["cml", "factorize", "arm"],
                      help="cml: ring optimality, linear ranges, learned CMLs; "
-                          "factorize: random codebooks and the arm's codebooks, beside the paper")
+                          "factorize: random codebooks and the arm's codebooks, beside the paper; "
+                          "arm: coverage (Fig. 6) and reaching with every preset")
     exp.add_argument("--d", type=_positive_int, default=1024)
     exp.add_argument("--seed", type=int, default=0)
     exp.add_argument("--m", type=_positive_int, nargs="+", default=[19, 23, 29], help="ring sizes")

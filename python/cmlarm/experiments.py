@@ -225,3 +225,86 @@ PAPER_FACTORIZER = {
     "hopfield": {"first_init": 0.10, "inits_mean": 31.6, "inits_std": 25.9, "displacement_mean": 0.061,
                  "displacement_std": 0.030},
 }
+
+
+# ---- The arm: coverage (Fig. 6) and reaching ------------------------------------------------------
+
+#: The paper's Fig. 6 figures.
+PAPER_COVERAGE = {"uniform29": {"points": 24389, "coverage": 0.745}, "paper": {"points": 12673, "coverage": 0.988},
+                  "constrained": {"coverage": 0.994}}
+
+
+def _valid_attainable(arm) -> np.ndarray:
+    pts = arm.attainable()
+    if not arm.spec.constrained:
+        return pts
+    keep = np.array([arm.valid(arm.unflatten(i)) for i in range(len(pts))])
+    return pts[keep]
+
+
+def coverage(preset: str, d: int = 256, seed: int = 0, cell: float = 0.1) -> dict:
+    """Fig. 6: attainable end-effector points and the share of grid cells they cover.
+
+    Cell rule: the grid points are (i, j) * cell with |(i, j)| * cell <= reach (the sum of the
+    lengths; for the constrained arm also i, j >= 0, the first quadrant); the cell of a grid point is the
+    square of side `cell` centred on it; a cell is covered when at least one attainable point (of a
+    configuration that respects the arm's limits) falls in it. Coverage = covered / grid points."""
+    arm = _core.Arm(_core.preset(preset, d=d, seed=seed))
+    pts = _valid_attainable(arm)
+    grid, acc = accessible_grid_points(pts, reach=arm.reach, cell=cell, quadrant=arm.spec.constrained)
+    distinct = len({tuple(c) for c in np.round(pts, 9)})
+    return {"experiment": "coverage", "preset": preset, "configurations": int(len(arm.attainable())),
+            "valid_configurations": int(len(pts)), "distinct_points": distinct, "grid_points": int(len(grid)),
+            "covered": int(len(acc)), "coverage": len(acc) / len(grid), "cell": cell,
+            "paper": PAPER_COVERAGE.get(preset)}
+
+
+def trajectory_violations(record: dict, lengths: Sequence[float]) -> dict:
+    """Independent analytic check of a reach record: floor contacts and self-crossings at every step."""
+    from .kinematics import below_floor, joint_positions, self_crossing
+
+    traj = np.asarray(record["trajectory_rad"], float)
+    if len(record["target"]) == 3:
+        traj = traj[:, 1:]
+    floor = crossing = 0
+    for angles in traj:
+        j = joint_positions(lengths, angles)
+        floor += below_floor(j)
+        rel = np.diff(angles)
+        folded = np.any(np.abs(np.abs((rel + np.pi) % (2 * np.pi) - np.pi) - np.pi) < 1e-9)
+        crossing += bool(self_crossing(j) or folded)
+    return {"floor": int(floor), "crossing": int(crossing), "steps": int(len(traj))}
+
+
+def reach_evaluation(preset: str, targets: int = 1000, method: str = "resonator", d: int = 1024, seed: int = 0,
+                     target_seed: int = 1, show_progress: bool = False, keep_records: bool = False) -> dict:
+    """Reach `targets` random accessible grid points (cells holding a valid attainable point), chained
+    from one controller: share within 0.1, displacement, and the independent check of every step."""
+    from .arm import make_controller, preset_record, reach_record
+
+    ctl = make_controller(preset, method=method, seed=seed, d=d)
+    lengths = preset_record(preset)["lengths"]
+    _, acc = accessible_grid_points(_valid_attainable(ctl.arm), reach=ctl.arm.reach, quadrant=ctl.arm.spec.constrained)
+    rng = np.random.default_rng(target_seed)
+    pts = acc[rng.choice(len(acc), size=targets, replace=targets > len(acc))]
+    recs, disp, ok, floor, crossing, statuses = [], [], 0, 0, 0, {}
+    for t in progress(list(pts), f"{preset}/{method}", enabled=show_progress):
+        rec = reach_record(ctl, ctl.reach(t), preset, method, seed)
+        v = trajectory_violations(rec, lengths)
+        floor += v["floor"]
+        crossing += v["crossing"]
+        ok += rec["success"]
+        disp.append(rec["displacement"])
+        statuses[rec["status"]] = statuses.get(rec["status"], 0) + 1
+        if keep_records:
+            recs.append(rec)
+    disp = np.array(disp)
+    out = {"experiment": "reach_evaluation", "preset": preset, "method": method, "d": d, "seed": seed,
+           "target_seed": target_seed, "targets": targets, "accessible_grid_points": int(len(acc)),
+           "within_0.1": float(np.mean(disp <= 0.1)), "success": ok / targets,
+           "displacement_mean": float(disp.mean()), "displacement_std": float(disp.std()),
+           "floor_violations": floor if ctl.arm.spec.constrained else None,
+           "crossing_violations": crossing if ctl.arm.spec.constrained else None, "statuses": statuses}
+    if keep_records:
+        out["records"] = recs
+    return out
