@@ -100,15 +100,15 @@ void init_arm(py::module_& m) {
       .def_readonly("displacement", &ReachResult::displacement);
 
   py::class_<Controller>(m, "Controller", "Reaches targets with one arm, remembering its configuration between reaches.")
-      .def(py::init([](const Arm& arm, const FactorizeConfig& factorize, double tolerance, Index alternatives,
+      .def(py::init([](const Arm& arm, const FactorizeConfig& factorize, double tolerance,
                        Index max_steps, const std::vector<Index>& start) {
              ReachConfig c;
-             c.factorize = factorize, c.tolerance = tolerance, c.alternatives = alternatives;
+             c.factorize = factorize, c.tolerance = tolerance;
              c.plan.max_steps = max_steps;
              return Controller(arm, c, start);
            }),
            py::arg("arm"), py::arg("factorize") = FactorizeConfig{}, py::arg("tolerance") = 0.1,
-           py::arg("alternatives") = 20, py::arg("max_steps") = 1000, py::arg("start") = std::vector<Index>{})
+           py::arg("max_steps") = 1000, py::arg("start") = std::vector<Index>{})
       .def_property_readonly("arm", py::overload_cast<>(&Controller::arm), py::return_value_policy::reference_internal)
       .def_property_readonly("current", &Controller::current)
       .def("set_current", &Controller::set_current, py::arg("indices"))

@@ -209,7 +209,6 @@ Controller::Controller(Arm arm, ReachConfig config, std::vector<Index> start)
   check_config(config_.factorize);
   if (!(std::isfinite(config_.tolerance) && config_.tolerance > 0))
     fail("tolerance", "is " + show(config_.tolerance) + "; must be finite and > 0");
-  require_positive_count(config_.alternatives, "alternatives");
   if (start.empty()) {  // rings: index 0 (stretched along +x); linear graphs: the middle of the range
     for (const auto& g : arm_.spec().segments) start.push_back(g.ring ? 0 : g.states / 2);
     if (!arm_.valid(start)) start = arm_.nearest_configuration(arm_.end_effector(start));
@@ -294,18 +293,13 @@ ReachResult Controller::reach(const Eigen::Vector2d& target) {
     FactorizeConfig fc = config_.factorize;
     fc.seed = config_.factorize.seed + static_cast<std::uint64_t>(reaches_);
     const Vector<c64> p = arm_.encoder().encode_point<c64>(target);
-    r.factorization = factorize<c64>(arm_.codebooks(), p, fc, current_);
+    // On an arm with limits, a configuration that breaks them is never accepted: the restart policy
+    // goes on until a valid one clears the (possibly relaxed) threshold.
+    Admissible ok;
+    if (constrained) ok = [this](const std::vector<Index>& idx) { return arm_.valid(idx); };
+    r.factorization = factorize<c64>(arm_.codebooks(), p, fc, current_, ok);
     r.indices = r.factorization.indices;
-    if (constrained && !arm_.valid(r.indices)) {
-      // Other accepted configurations from more initializations; the valid one nearest in state index.
-      const auto sols = factorize_solutions<c64>(arm_.codebooks(), p, config_.alternatives, fc, current_);
-      std::vector<std::vector<Index>> ok;
-      for (const auto& s : sols)
-        if (arm_.valid(s.indices)) ok.push_back(s.indices);
-      const Index pick = closest_configuration(ok, current_, arm_.sizes(), arm_.rings());
-      if (pick >= 0) r.indices = ok[static_cast<std::size_t>(pick)];
-      else nearest("nearest", "no factorized configuration respects the limits; moving to the nearest valid configuration");
-    }
+    if (r.indices.empty()) nearest("nearest", "the factorizer decoded no valid configuration; moving to the nearest valid configuration");
     if (!r.used_nearest) {
       const double disp = (arm_.end_effector(r.indices) - target).norm();
       if (disp <= tol) {

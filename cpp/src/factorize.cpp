@@ -231,7 +231,8 @@ std::vector<char> draw_subset(Index n, double prob, Rng& rng) {
 
 template <class T>
 FactorizeResult factorize(const Codebooks<T>& books, const Eigen::Ref<const Vector<T>>& p,
-                          const FactorizeConfig& config, const std::vector<Index>& current) {
+                          const FactorizeConfig& config, const std::vector<Index>& current,
+                          const Admissible& admissible) {
   check_config(config);
   check_target(books, p, "p");
   if (!current.empty()) books.check_indices(current, "current");
@@ -263,6 +264,7 @@ FactorizeResult factorize(const Codebooks<T>& books, const Eigen::Ref<const Vect
       total_iterations += iters;
       if (first) best.first_init_iterations = iters;
       const auto idx = engine.decode();
+      if (admissible && !admissible(idx)) continue;  // as if it had missed the threshold
       const auto [sr, sm] = engine.product_similarity(idx);
       const double s = config.acceptance == Acceptance::Real ? sr : sm;
       if (s > best.similarity) {
@@ -287,7 +289,10 @@ FactorizeResult factorize(const Codebooks<T>& books, const Eigen::Ref<const Vect
   }
   best.inits = total_inits;
   best.iterations = total_iterations;
-  if (!best.converged)
+  if (best.indices.empty()) {
+    best.similarity = 0.0;
+    best.reason = "no admissible configuration was decoded in " + show(total_inits) + " initializations";
+  } else if (!best.converged)
     best.reason = "no configuration reached the threshold floor " + show_short(config.threshold_floor) + " in " +
                   show(total_inits) + " initializations; returning the best seen (similarity " +
                   show(best.similarity) + ")";
@@ -432,7 +437,7 @@ ExhaustiveResult exhaustive_search(const Codebooks<T>& books, const Eigen::Ref<c
 #define CMLARM_INSTANTIATE(T)                                                                                     \
   template class Codebooks<T>;                                                                                    \
   template FactorizeResult factorize<T>(const Codebooks<T>&, const Eigen::Ref<const Vector<T>>&,                  \
-                                        const FactorizeConfig&, const std::vector<Index>&);                       \
+                                        const FactorizeConfig&, const std::vector<Index>&, const Admissible&);    \
   template std::vector<FactorizeResult> factorize_batch<T>(const Codebooks<T>&, const Eigen::Ref<const Matrix<T>>&, \
                                                            const FactorizeConfig&, unsigned,                      \
                                                            const std::vector<std::vector<Index>>&);               \

@@ -92,7 +92,6 @@ struct ReachConfig {
   FactorizeConfig factorize;
   PlanConfig plan;
   double tolerance = 0.1;  ///< the paper's acceptable displacement
-  Index alternatives = 20; ///< constrained arm: initializations searched for a valid configuration
 };
 
 /// What one reach did. The trajectory is the played-together sequence of configurations, one per

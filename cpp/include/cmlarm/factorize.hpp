@@ -24,6 +24,7 @@
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -113,10 +114,16 @@ struct FactorizeResult {
   std::vector<Eigen::MatrixXd> trace;
 };
 
+/// Which decoded configurations may be accepted (for an arm with limits: the valid ones).
+using Admissible = std::function<bool(const std::vector<Index>&)>;
+
 /// Factorizes p. `current` (optional, one index per codebook) seeds the first initialization.
+/// `admissible` (optional) rejects configurations as if they had missed the threshold; when no
+/// admissible configuration is ever decoded, the result has no indices and converged = false.
 template <class T>
 FactorizeResult factorize(const Codebooks<T>& books, const Eigen::Ref<const Vector<T>>& p,
-                          const FactorizeConfig& config = {}, const std::vector<Index>& current = {});
+                          const FactorizeConfig& config = {}, const std::vector<Index>& current = {},
+                          const Admissible& admissible = {});
 
 /// Factorizes the columns of targets (d x N). Target i uses seed config.seed + i, so the results do
 /// not depend on the thread count; threads = 0 uses the hardware's.
