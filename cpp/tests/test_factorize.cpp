@@ -161,3 +161,25 @@ TEST(Factorize, BadInput) {
   EXPECT_THROW(factorize<c64>(b, p, {}, {0, 0}), std::invalid_argument);
   EXPECT_THROW(factorize_batch<c64>(b, Matrix<c64>(1024, 0), {}), std::invalid_argument);
 }
+
+TEST(Factorize, AdmissibleFilterRejectsConfigurations) {
+  const auto b = random_books(10);
+  const Vector<c64> p = b.product({2, 3, 4});
+  FactorizeConfig cfg;
+  cfg.max_inits = 3;
+  cfg.threshold_floor = 0.95;
+  const auto none = factorize<c64>(b, p, cfg, {}, [](const std::vector<Index>&) { return false; });
+  EXPECT_TRUE(none.indices.empty());
+  EXPECT_FALSE(none.converged);
+  EXPECT_EQ(none.inits, 3 * 5);  // 0.99 .. 0.95
+  // Random codebooks have one solution, which every initialization finds: rejecting it leaves none.
+  int calls = 0;
+  const auto other = factorize<c64>(b, p, cfg, {}, [&](const std::vector<Index>& i) {
+    ++calls;
+    return i[0] != 2;
+  });
+  EXPECT_TRUE(other.indices.empty());
+  EXPECT_EQ(calls, 15);
+  const auto all = factorize<c64>(b, p, cfg, {}, [](const std::vector<Index>&) { return true; });
+  EXPECT_EQ(all.indices, (std::vector<Index>{2, 3, 4}));
+}
