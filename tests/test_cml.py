@@ -181,6 +181,9 @@ S4 = cmlarm.random_phasors(64, 4, seed=0)
         (lambda: cmlarm.learn_cml(5, cmlarm.ring_edges(5), d=0), "d"),
         (lambda: cmlarm.learn_cml(5, [[0, 7]]), "edges"),
         (lambda: cmlarm.random_connected_graph(1), "n"),
+        (lambda: cmlarm.bfs_hops(3, [[0, 7]], 0), "edges"),
+        (lambda: cmlarm.bfs_hops(3, [[0, 1]], 5), "start"),
+        (lambda: cmlarm.bfs_hops(0, [[0, 1]], 0), "n"),
         (lambda: cmlarm.circular_cml(64, 1), "m"),
     ],
 )

@@ -18,6 +18,13 @@ double wrap_angle(double a) {  // to (-pi, pi]
 }
 }  // namespace
 
+void check_edges(const std::vector<Edge>& edges, Index n) {
+  for (std::size_t e = 0; e < edges.size(); ++e)
+    if (edges[e].from < 0 || edges[e].from >= n || edges[e].to < 0 || edges[e].to >= n)
+      fail("edges", "edge " + show(e) + " (" + show(edges[e].from) + " -> " + show(edges[e].to) +
+                        ") names a node outside 0.." + show(n - 1));
+}
+
 const char* to_string(PlanStatus s) {
   switch (s) {
     case PlanStatus::Arrived: return "arrived";
@@ -36,12 +43,7 @@ Cml<T>::Cml(Matrix<T> states, std::vector<Edge> edges, Eigen::VectorXd node_angl
   require_nonempty(states_, "states");
   require_finite(states_, "states");
   if (edges_.empty()) fail("edges", "is empty; a CML needs at least one edge");
-  for (std::size_t e = 0; e < edges_.size(); ++e) {
-    const auto& ed = edges_[e];
-    if (ed.from < 0 || ed.from >= states_.cols() || ed.to < 0 || ed.to >= states_.cols())
-      fail("edges", "edge " + show(e) + " (" + show(ed.from) + " -> " + show(ed.to) +
-                        ") names a node outside 0.." + show(states_.cols() - 1));
-  }
+  check_edges(edges_, states_.cols());
   actions_.resize(states_.rows(), static_cast<Index>(edges_.size()));
   for (std::size_t e = 0; e < edges_.size(); ++e)
     actions_.col(static_cast<Index>(e)) = states_.col(edges_[e].to) - states_.col(edges_[e].from);
@@ -59,12 +61,7 @@ Cml<T>::Cml(Matrix<T> states, Matrix<T> actions, std::vector<Edge> edges, Eigen:
   require_rows(actions_, states_.rows(), "actions");
   if (static_cast<Index>(edges_.size()) != actions_.cols())
     fail("edges", "has " + show(edges_.size()) + " edges but actions has " + show(actions_.cols()) + " columns");
-  for (std::size_t e = 0; e < edges_.size(); ++e) {
-    const auto& ed = edges_[e];
-    if (ed.from < 0 || ed.from >= states_.cols() || ed.to < 0 || ed.to >= states_.cols())
-      fail("edges", "edge " + show(e) + " (" + show(ed.from) + " -> " + show(ed.to) +
-                        ") names a node outside 0.." + show(states_.cols() - 1));
-  }
+  check_edges(edges_, states_.cols());
   init();
 }
 
@@ -374,6 +371,8 @@ std::vector<Edge> linear_edges(Index m) {
 }
 
 std::vector<Index> bfs_hops(Index n, const std::vector<Edge>& edges, Index start) {
+  require_positive_count(n, "n");
+  check_edges(edges, n);
   if (start < 0 || start >= n) fail("start", "is " + show(start) + "; nodes are 0.." + show(n - 1));
   std::vector<std::vector<Index>> out(static_cast<std::size_t>(n));
   for (const auto& e : edges) out[static_cast<std::size_t>(e.from)].push_back(e.to);
@@ -503,12 +502,8 @@ Cml<T> learn_cml(Index n, const std::vector<Edge>& edges, const LearnConfig& c) 
     if (!(std::isfinite(v) && v > 0)) fail(name, "is " + show(v) + "; must be finite and > 0");
   if (edges.empty()) fail("edges", "is empty");
   std::vector<std::vector<Index>> out(static_cast<std::size_t>(n));
-  for (std::size_t e = 0; e < edges.size(); ++e) {
-    if (edges[e].from < 0 || edges[e].from >= n || edges[e].to < 0 || edges[e].to >= n)
-      fail("edges", "edge " + show(e) + " (" + show(edges[e].from) + " -> " + show(edges[e].to) +
-                        ") names a node outside 0.." + show(n - 1));
-    out[static_cast<std::size_t>(edges[e].from)].push_back(static_cast<Index>(e));
-  }
+  check_edges(edges, n);
+  for (std::size_t e = 0; e < edges.size(); ++e) out[static_cast<std::size_t>(edges[e].from)].push_back(static_cast<Index>(e));
   Rng rng(c.seed);
   Eigen::MatrixXd q(c.d, n), v(c.d, static_cast<Index>(edges.size()));
   for (Index j = 0; j < n; ++j)

@@ -64,7 +64,8 @@ def _cmd_experiment(args: argparse.Namespace) -> int:
         for name, kw in progress(list(variants.items()), "factorizer variants", enabled=not args.quiet):
             recs = experiments.factorizer_on_arm(targets=args.targets, d=args.d, seed=args.seed,
                                                  target_seed=args.target_seed, configs={name: kw},
-                                                 exhaustive=False)
+                                                 exhaustive=False,
+                                                 solutions=20 if name in experiments.PAPER_FACTORIZER else 0)
             for r in recs:
                 r["paper"] = experiments.PAPER_FACTORIZER.get(name)
             records += recs

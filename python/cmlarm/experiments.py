@@ -138,11 +138,13 @@ def accessible_grid_points(points: np.ndarray, reach: float, cell: float = 0.1,
 
 def factorizer_on_arm(ms: Sequence[int] = (19, 23, 29), targets: int = 100, d: int = 1024, seed: int = 0,
                       target_seed: int = 1, configs: Optional[dict] = None, exhaustive: bool = True,
-                      threads: int = 0) -> List[dict]:
+                      threads: int = 0, solutions: int = 0) -> List[dict]:
     """The paper's Sec. IV.A factorization figures on the unconstrained arm (unit ring segments):
     `targets` random accessible grid points; for each factorizer configuration the share solved on
     the first initialization, initializations (mean, std), displacement of the decoded configuration
-    (mean, std) and the share within 0.1; and the exhaustive-search reference."""
+    (mean, std) and the share within 0.1; and the exhaustive-search reference. With `solutions` > 0,
+    also the number of distinct accepted configurations per target in that many initializations
+    (the paper's Fig. 8c: 20 initializations)."""
     from .kinematics import end_effector
 
     enc = _core.Encoder(d=d, seed=seed)
@@ -176,6 +178,10 @@ def factorizer_on_arm(ms: Sequence[int] = (19, 23, 29), targets: int = 100, d: i
             "threshold_mean": float(np.mean([r.threshold for r in res])),
             "similarity_mean": float(np.mean([r.similarity for r in res])),
             "converged": float(np.mean([r.converged for r in res]))}))
+        if solutions:
+            counts = np.array([len(_core.factorize_solutions(books, p[i], solutions, cfg)) for i in range(len(pts))])
+            out[-1].update({"solutions_inits": solutions, "solutions_mean": float(counts.mean()),
+                            "solutions_std": float(counts.std())})
     if exhaustive:
         ex = [_core.exhaustive_search(books, p[i]) for i in range(len(pts))]
         out.append(summarize("exhaustive", {"method": "exhaustive"}, [r.indices for r in ex], {
@@ -221,9 +227,9 @@ FACTORIZER_VARIANTS = {
 #: The paper's Sec. IV.A figures for the unconstrained arm, m = [19, 23, 29].
 PAPER_FACTORIZER = {
     "resonator": {"first_init": 0.14, "inits_mean": 15.0, "inits_std": 12.1, "displacement_mean": 0.071,
-                  "displacement_std": 0.036},
+                  "displacement_std": 0.036, "solutions_mean": 5.1, "solutions_std": 2.3},
     "hopfield": {"first_init": 0.10, "inits_mean": 31.6, "inits_std": 25.9, "displacement_mean": 0.061,
-                 "displacement_std": 0.030},
+                 "displacement_std": 0.030, "solutions_mean": 5.8, "solutions_std": 2.2},
 }
 
 

@@ -37,6 +37,9 @@ struct Edge {
   Index to = 0;
 };
 
+/// Throws unless every edge names nodes in 0..n-1.
+void check_edges(const std::vector<Edge>& edges, Index n);
+
 /// Why a plan ended.
 enum class PlanStatus { Arrived, Unreachable, MaxSteps, Loop, NoAction, Lost };
 const char* to_string(PlanStatus s);
