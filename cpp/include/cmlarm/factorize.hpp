@@ -86,7 +86,7 @@ struct FactorizeConfig {
   double threshold = 0.99;        ///< acceptance threshold on sim(decoded product, p)
   double threshold_step = 0.01;   ///< drop after max_inits failures
   double threshold_floor = 0.5;   ///< lowest threshold tried; the search ends there
-  /// Magnitude by default: on the arm codebooks it accepted on the first initialization 24 % of the
+  /// Magnitude by default: on the arm codebooks it accepted on the first initialization 26 % of the
   /// time against 7 % for Real, for a mean displacement of 0.052 against 0.041 (cmlarm experiment factorize).
   Acceptance acceptance = Acceptance::Magnitude;
   double randomize_probability = 0.5;  ///< chance that a factor is re-drawn at a restart (>= 1 factor is)
