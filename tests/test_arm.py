@@ -95,9 +95,11 @@ def test_out_of_reach_hole_and_below_floor():
     assert not far.success and far.status == "out_of_reach" and far.used_nearest
     low = ctl.reach([1.0, -0.3])
     assert low.status == "below_floor" and not low.success
+    # (0, 0.1) is inside the reach but no valid configuration ends within 0.39 of it: a hole.
+    hole = ctl.reach([0.0, 0.1])
+    assert hole.status == "nearest" and hole.used_nearest and not hole.success
+    assert 0.35 < hole.displacement < 0.45 and "no configuration reaches" in hole.reason
     ctl2 = make_controller("paper")
-    hole = ctl2.reach([0.0, 0.0])  # the centre: is it attainable within 0.1?
-    assert hole.status in ("reached", "nearest", "beyond_tolerance")
     with pytest.raises(ValueError, match="^target: "):
         ctl2.reach([np.nan, 0.0])
     with pytest.raises(ValueError, match="^target: "):
