@@ -93,3 +93,26 @@ def test_presets_json(capsys):
     assert cli.main(["presets", "--json"]) == 0
     recs = json.loads(capsys.readouterr().out)
     assert [r["name"] for r in recs] == ["paper", "uniform29", "constrained"]
+
+
+def test_reach_csv_3d_resets_base_and_arm(tmp_path):
+    csv = tmp_path / "t3.csv"
+    csv.write_text("x,y,z\n1.0,0.5,0.8\n-0.5,1.0,1.2\n")
+    out = tmp_path / "o.jsonl"
+    assert cli.main(["reach", "--targets", str(csv), "--out", str(out), "--preset", "constrained", "--quiet"]) == 0
+    recs = [json.loads(line) for line in out.read_text().splitlines()]
+    assert len(recs[0]["start"]) == 4 and recs[0]["start"] == recs[1]["start"]
+    assert cli.main(["reach", "--targets", str(csv), "--out", str(out), "--preset", "constrained", "--chain",
+                     "--quiet"]) == 0
+    chained = [json.loads(line) for line in out.read_text().splitlines()]
+    assert chained[1]["start"] == chained[0]["indices"]
+
+
+def test_progress_bar_draws_final_state_once():
+    import io
+
+    from cmlarm._progress import progress
+
+    buf = io.StringIO()
+    assert list(progress(range(3), "x", stream=buf)) == [0, 1, 2]
+    assert buf.getvalue().count("3/3") == 1 and buf.getvalue().endswith("\n")

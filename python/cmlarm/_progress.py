@@ -23,10 +23,10 @@ def progress(items: Iterable[T], label: str = "", enabled: bool = True, total: O
     for k, item in enumerate(items, 1):
         yield item
         now = time.monotonic()
-        if now - last >= 0.1 or (total is not None and k == total):
+        if now - last >= 0.1:
             last = now
             _draw(stream, label, k, total, now - start)
-    _draw(stream, label, k, total, time.monotonic() - start)
+    _draw(stream, label, k, total, time.monotonic() - start)  # the final state, once
     stream.write("\n")
     stream.flush()
 

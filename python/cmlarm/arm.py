@@ -87,6 +87,12 @@ class Arm3D:
         self.controller = make_controller(preset, method=method, seed=seed, d=d, tolerance=tolerance)
         self.base = _core.circular_cml(d, base_states, seed=seed + 1)
         self.base_index = 0
+        self._start = list(self.controller.current)
+
+    def reset(self) -> None:
+        """Back to the start configuration (base state 0, the arm's default start)."""
+        self.base_index = 0
+        self.controller.set_current(self._start)
 
     @staticmethod
     def split(target) -> tuple:
@@ -105,6 +111,7 @@ class Arm3D:
         if t.shape != (3,) or not np.all(np.isfinite(t)):
             raise ValueError(f"target: must be three finite coordinates, got {target!r}")
         azimuth, plane = self.split(t)
+        base_start = self.base_index
         goal = self.base.nearest_node(azimuth)
         base_plan = self.base.plan(self.base_index, goal)
         if not base_plan.arrived:
@@ -122,6 +129,7 @@ class Arm3D:
         ee = self.lift(result.end_effector, final_phi)
         rec.update({
             "target": [float(v) for v in t], "plane_target": list(plane), "azimuth_target": azimuth,
+            "start": [int(base_start)] + rec["start"],
             "indices": [int(self.base_index)] + rec["indices"],
             "angles_rad": [final_phi] + rec["angles_rad"],
             "joint_rad": [final_phi] + rec["joint_rad"],

@@ -103,7 +103,7 @@ def _reacher(args: argparse.Namespace, dims: int):
 
     if dims == 3:
         arm3 = Arm3D(args.preset, base_states=args.base_states, method=args.method, seed=args.seed, d=args.d)
-        return arm3.reach, arm3.controller, lambda: setattr(arm3, "base_index", 0)
+        return arm3.reach, arm3.controller, arm3.reset
     from .arm import reach_record
 
     ctl = make_controller(args.preset, method=args.method, seed=args.seed, d=args.d, tolerance=args.tolerance)
