@@ -70,7 +70,9 @@ class Arm {
   bool valid(const std::vector<Index>& indices) const;
   /// Why a configuration is invalid ("" if valid): "below the floor" or "segments i and j cross".
   std::string violation(const std::vector<Index>& indices) const;
-  /// Every configuration's end effector, 2 x prod m_k (first segment's index slowest).
+  /// Every configuration's end effector, 2 x prod m_k (first segment's index slowest). Computed on
+  /// the first call and cached (as is each configuration's validity): that first call, and so the first
+  /// nearest_configuration(), must not race with another on the same Arm.
   Eigen::Matrix2Xd attainable() const;
   /// The configuration of flat index i in attainable().
   std::vector<Index> unflatten(Index i) const;
