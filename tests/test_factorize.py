@@ -89,6 +89,22 @@ def test_solutions_and_closest():
     assert cost(configs[i]) == min(cost(c) for c in configs)
 
 
+def test_admissible_filter_from_python():
+    enc = cmlarm.Encoder(seed=0)
+    B = cmlarm.Codebooks([cmlarm.ring_cml(enc, m).states for m in (19, 23, 29)])
+    p = enc.encode([1.0, 1.5])
+    seen = []
+
+    def only_first_segment_up(idx):
+        seen.append(list(idx))
+        return idx[0] < 10  # first segment in the upper half-plane
+    r = cmlarm.factorize(B, p, cmlarm.FactorizeConfig(seed=2), admissible=only_first_segment_up)
+    assert seen and r.indices and r.indices[0] < 10 and r.converged
+    none = cmlarm.factorize(B, p, cmlarm.FactorizeConfig(max_inits=2, threshold_floor=0.98),
+                            admissible=lambda idx: False)
+    assert none.indices == [] and not none.converged and none.inits == 4
+
+
 def test_exhaustive_is_optimal(books):
     r = cmlarm.exhaustive_search(books, books.product([7, 8, 9]))
     assert r.indices == [7, 8, 9] and r.similarity == pytest.approx(1.0, abs=1e-5) and r.above_threshold == 1

@@ -1,10 +1,13 @@
 // Binding section for factorize.hpp. Codebooks (complex64) and Codebooks128 share one template;
 // the functions are overloaded on the codebook type.
+#include <pybind11/functional.h>
 #include <pybind11/stl.h>
 
 #include "common.hpp"
 
 #include "cmlarm/factorize.hpp"
+
+#include <optional>
 
 namespace cmlarm::py_bind {
 
@@ -91,13 +94,14 @@ void bind_codebooks(py::module_& m, const char* name) {
       .def("__len__", &B::count);
 
   m.def("factorize", [](const B& books, const py::array& p, const FactorizeConfig& config,
-                        const std::vector<Index>& current) {
+                        const std::vector<Index>& current, const std::optional<Admissible>& admissible) {
           const Vector<T> pv = target_arg<T>(p, "p");
-          py::gil_scoped_release release;
-          return factorize<T>(books, pv, config, current);
+          py::gil_scoped_release release;  // a Python `admissible` takes the GIL back for each call
+          return factorize<T>(books, pv, config, current, admissible.value_or(Admissible{}));
         }, py::arg("codebooks"), py::arg("p"), py::arg("config") = FactorizeConfig{},
-        py::arg("current") = std::vector<Index>{},
-        "Factorize p into one index per codebook with the restart and threshold-relaxation policy.");
+        py::arg("current") = std::vector<Index>{}, py::arg("admissible") = py::none(),
+        "Factorize p into one index per codebook with the restart and threshold-relaxation policy. "
+        "admissible(indices) -> bool, if given, rejects configurations as if they missed the threshold.");
   m.def("factorize_batch", [](const B& books, const py::array& targets, const FactorizeConfig& config,
                               unsigned threads, const std::vector<std::vector<Index>>& current) {
           const auto c = as_array<T>(targets);
