@@ -49,6 +49,7 @@ def test_reach_record_fields_and_frame():
     np.testing.assert_allclose(kinematics.end_effector(lengths, rec["angles_rad"]), rec["end_effector"], atol=1e-9)
     np.testing.assert_allclose(np.cumsum(rec["joint_rad"]), rec["angles_rad"], atol=1e-9)
     assert rec["trajectory_rad"][-1] == rec["angles_rad"]
+    assert rec["attempts"] >= 1
     assert rec["displacement"] == pytest.approx(np.linalg.norm(np.subtract(rec["end_effector"], [1.5, 1.2])))
 
 
@@ -145,6 +146,11 @@ def test_bad_arm_specifications():
         make_controller("paper", method="newton")
     with pytest.raises(ValueError, match="^start: "):
         make_controller("constrained", start=[0, 0, 14])
+    arm = cmlarm.Arm(cmlarm.preset("paper", d=256))
+    with pytest.raises(ValueError, match="^retries: "):
+        cmlarm.Controller(arm, retries=-1)
+    with pytest.raises(ValueError, match="^tolerance: "):
+        cmlarm.Controller(arm, tolerance=0)
     with pytest.raises(ValueError, match="^base_states: "):
         Arm3D(base_states=1)
 

@@ -91,6 +91,7 @@ void init_arm(py::module_& m) {
       .def_readonly("start", &ReachResult::start)
       .def_readonly("indices", &ReachResult::indices)
       .def_readonly("factorization", &ReachResult::factorization)
+      .def_readonly("attempts", &ReachResult::attempts)
       .def_readonly("used_nearest", &ReachResult::used_nearest)
       .def_readonly("segment_paths", &ReachResult::segment_paths)
       .def_readonly("trajectory", &ReachResult::trajectory)
@@ -100,15 +101,15 @@ void init_arm(py::module_& m) {
       .def_readonly("displacement", &ReachResult::displacement);
 
   py::class_<Controller>(m, "Controller", "Reaches targets with one arm, remembering its configuration between reaches.")
-      .def(py::init([](const Arm& arm, const FactorizeConfig& factorize, double tolerance,
+      .def(py::init([](const Arm& arm, const FactorizeConfig& factorize, double tolerance, Index retries,
                        Index max_steps, const std::vector<Index>& start) {
              ReachConfig c;
-             c.factorize = factorize, c.tolerance = tolerance;
+             c.factorize = factorize, c.tolerance = tolerance, c.retries = retries;
              c.plan.max_steps = max_steps;
              return Controller(arm, c, start);
            }),
            py::arg("arm"), py::arg("factorize") = FactorizeConfig{}, py::arg("tolerance") = 0.1,
-           py::arg("max_steps") = 1000, py::arg("start") = std::vector<Index>{})
+           py::arg("retries") = 2, py::arg("max_steps") = 1000, py::arg("start") = std::vector<Index>{})
       .def_property_readonly("arm", py::overload_cast<>(&Controller::arm), py::return_value_policy::reference_internal)
       .def_property_readonly("current", &Controller::current)
       .def("set_current", &Controller::set_current, py::arg("indices"))

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numeric>
 
 namespace cmlarm {
@@ -209,6 +210,7 @@ Controller::Controller(Arm arm, ReachConfig config, std::vector<Index> start)
   check_config(config_.factorize);
   if (!(std::isfinite(config_.tolerance) && config_.tolerance > 0))
     fail("tolerance", "is " + show(config_.tolerance) + "; must be finite and > 0");
+  if (config_.retries < 0) fail("retries", "is " + show(config_.retries) + "; must be >= 0");
   if (start.empty()) {  // rings: index 0 (stretched along +x); linear graphs: the middle of the range
     for (const auto& g : arm_.spec().segments) start.push_back(g.ring ? 0 : g.states / 2);
     if (!arm_.valid(start)) start = arm_.nearest_configuration(arm_.end_effector(start));
@@ -297,22 +299,43 @@ ReachResult Controller::reach(const Eigen::Vector2d& target) {
     // goes on until a valid one clears the (possibly relaxed) threshold.
     Admissible ok;
     if (constrained) ok = [this](const std::vector<Index>& idx) { return arm_.valid(idx); };
-    r.factorization = factorize<c64>(arm_.codebooks(), p, fc, current_, ok);
-    r.indices = r.factorization.indices;
-    if (r.indices.empty()) nearest("nearest", "the factorizer decoded no valid configuration; moving to the nearest valid configuration");
-    if (!r.used_nearest) {
-      const double disp = (arm_.end_effector(r.indices) - target).norm();
-      if (disp <= tol) {
+    // A target that no valid configuration reaches within the tolerance (a hole, or the rim) is known
+    // from the workspace; the factorizer is then not asked at all.
+    const auto best = arm_.nearest_configuration(target);
+    if ((arm_.end_effector(best) - target).norm() > tol) {
+      nearest("nearest", "no configuration reaches within the tolerance " + show_short(tol) +
+                             "; moving to the nearest valid configuration");
+    } else {
+      // The arm sees where its end effector would be: a factorization that lands beyond the tolerance
+      // (accepted at a relaxed threshold) is retried with fresh restarts, up to `retries` times.
+      const auto displacement = [&](const FactorizeResult& f) {
+        return f.indices.empty() ? std::numeric_limits<double>::infinity() : (arm_.end_effector(f.indices) - target).norm();
+      };
+      r.factorization = factorize<c64>(arm_.codebooks(), p, fc, current_, ok);
+      double disp = displacement(r.factorization);
+      for (Index attempt = 1; disp > tol && attempt <= config_.retries; ++attempt) {
+        FactorizeConfig again = fc;
+        again.seed = fc.seed + 1000003ULL * static_cast<std::uint64_t>(attempt);
+        FactorizeResult f = factorize<c64>(arm_.codebooks(), p, again, current_, ok);
+        const Index inits = r.factorization.inits + f.inits, iterations = r.factorization.iterations + f.iterations;
+        if (displacement(f) < disp) {
+          disp = displacement(f);
+          r.factorization = std::move(f);
+        }
+        r.factorization.inits = inits;  // the record counts every initialization spent
+        r.factorization.iterations = iterations;
+        r.attempts = attempt + 1;
+      }
+      r.indices = r.factorization.indices;
+      if (r.indices.empty()) {
+        nearest("nearest", "the factorizer decoded no valid configuration; moving to the nearest valid configuration");
+      } else if (disp <= tol) {
         r.status = "reached";
         r.reason = "reached within " + show_short(disp) + " (" + r.factorization.reason + ")";
       } else {
-        const auto best = arm_.nearest_configuration(target);
-        if ((arm_.end_effector(best) - target).norm() > tol)
-          nearest("nearest", "no configuration reaches within the tolerance " + show_short(tol) + "; moving to the nearest valid configuration");
-        else {
-          r.status = "beyond_tolerance";
-          r.reason = "the factorized configuration ends " + show_short(disp) + " from the target, beyond the tolerance " + show_short(tol);
-        }
+        r.status = "beyond_tolerance";
+        r.reason = "the factorized configuration ends " + show_short(disp) + " from the target, beyond the tolerance " +
+                   show_short(tol) + " after " + show(r.attempts) + " factorizations";
       }
     }
   }

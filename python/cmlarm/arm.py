@@ -62,7 +62,8 @@ def reach_record(controller: _core.Controller, result: _core.ReachResult, preset
         "end_effector": [float(v) for v in result.end_effector],
         "displacement": float(result.displacement), "used_nearest": bool(result.used_nearest),
         "similarity": float(f.similarity), "threshold": float(f.threshold), "inits": int(f.inits),
-        "iterations": int(f.iterations), "steps": len(result.trajectory) - 1, "schedule": result.schedule,
+        "iterations": int(f.iterations), "attempts": int(result.attempts),
+        "steps": len(result.trajectory) - 1, "schedule": result.schedule,
         "trajectory_rad": [[float(a) for a in arm.angles(c)] for c in result.trajectory],
     }
 

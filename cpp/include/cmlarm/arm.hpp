@@ -94,6 +94,8 @@ struct ReachConfig {
   FactorizeConfig factorize;
   PlanConfig plan;
   double tolerance = 0.1;  ///< the paper's acceptable displacement
+  /// Fresh factorizations (new restart seeds) when one lands beyond the tolerance; the closest wins.
+  Index retries = 2;
 };
 
 /// What one reach did. The trajectory is the played-together sequence of configurations, one per
@@ -105,7 +107,8 @@ struct ReachResult {
   Eigen::Vector2d target = Eigen::Vector2d::Zero();
   std::vector<Index> start;
   std::vector<Index> indices;  ///< the final configuration
-  FactorizeResult factorization;
+  FactorizeResult factorization;  ///< the factorization used; inits and iterations count all attempts
+  Index attempts = 1;             ///< factorizations run (1 + retries used)
   bool used_nearest = false;   ///< the configuration is the nearest valid one, not the factorizer's
   std::vector<std::vector<Index>> segment_paths;  ///< each CML's node sequence
   std::vector<std::vector<Index>> trajectory;     ///< configurations played together
