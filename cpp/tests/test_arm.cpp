@@ -105,4 +105,7 @@ TEST(Arm, BadSpecifications) {
   ReachConfig rc;
   rc.tolerance = 0;
   EXPECT_THROW(Controller(Arm(preset("paper")), rc), std::invalid_argument);
+  rc.tolerance = 0.1;
+  rc.retries = -1;
+  EXPECT_THROW(Controller(Arm(preset("paper")), rc), std::invalid_argument);
 }
