@@ -147,6 +147,14 @@ def test_bad_arm_specifications():
     with pytest.raises(ValueError, match="^start: "):
         make_controller("constrained", start=[0, 0, 14])
     arm = cmlarm.Arm(cmlarm.preset("paper", d=256))
+    with pytest.raises(ValueError, match="^k: "):
+        arm.cml(3)
+    with pytest.raises(ValueError, match="^indices: "):
+        arm.end_effector([0, 0])
+    with pytest.raises(ValueError, match="^indices: "):
+        arm.angles([0, 0, 99])
+    with pytest.raises(ValueError, match="^target: "):
+        arm.nearest_configuration([np.nan, 0.0])
     with pytest.raises(ValueError, match="^retries: "):
         cmlarm.Controller(arm, retries=-1)
     with pytest.raises(ValueError, match="^tolerance: "):

@@ -159,6 +159,12 @@ B64 = cmlarm.Codebooks([cmlarm.random_phasors(64, 3, seed=2), cmlarm.random_phas
         (lambda: cmlarm.factorize_solutions(B64, P, inits=0), "inits"),
         (lambda: cmlarm.exhaustive_search(B64, P, acceptance="x"), "acceptance"),
         (lambda: cmlarm.closest_configuration([[0, 9]], [0, 0], [3, 4], [True, True]), "candidates"),
+        (lambda: cmlarm.closest_configuration([[0, 1]], [0, 0], [3], [True, True]), "sizes"),
+        (lambda: cmlarm.closest_configuration([[0, 1]], [0, 0], [3, 4], [True]), "ring"),
+        (lambda: cmlarm.closest_configuration([[0]], [0, 0], [3, 4], [True, True]), "candidates"),
+        (lambda: B64.book(5), "k"),
+        (lambda: B64.product([0]), "indices"),
+        (lambda: cmlarm.factorize_batch(B64, np.stack([P, P]), current=[[0, 0]]), "current"),
     ],
 )
 def test_bad_input_names_argument(call, name):
