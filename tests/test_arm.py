@@ -83,9 +83,15 @@ def test_violation_check_detects_floor_and_crossing():
     assert experiments.trajectory_violations(folded, [1, 1, 0.5])["crossing"] == 1
 
 
+def test_coverage_plot(tmp_path):
+    png = tmp_path / "c.png"
+    rec = experiments.coverage("constrained", plot=str(png))
+    assert png.stat().st_size > 5000 and rec["covered"] <= rec["grid_points"]
+
+
 def test_coverage_records():
     c = experiments.coverage("paper")
-    assert c["configurations"] == 12673 and c["grid_points"] == 2821 and 0.9 < c["coverage"] <= 1.0
+    assert c["configurations"] == 12673 and c["grid_points"] == 2809 and 0.9 < c["coverage"] <= 1.0
     u = experiments.coverage("uniform29")
     assert u["configurations"] == 24389 and u["coverage"] < c["coverage"]
 

@@ -73,7 +73,8 @@ def _cmd_experiment(args: argparse.Namespace) -> int:
                                                  target_seed=args.target_seed, configs={}, exhaustive=True)[-1:]
     elif args.name == "arm":
         for preset in ("uniform29", "paper", "constrained"):
-            records.append(experiments.coverage(preset))
+            plot = f"{args.plots}/coverage_{preset}.png" if args.plots else None
+            records.append(experiments.coverage(preset, plot=plot))
         for preset in ("paper", "uniform29", "constrained"):
             for method in ("resonator", "hopfield"):
                 records.append(experiments.reach_evaluation(preset, targets=args.targets, method=method, d=args.d,
@@ -239,6 +240,7 @@ def build_parser() -> argparse.ArgumentParser:
     exp.add_argument("--targets", type=_positive_int, default=100, help="arm targets")
     exp.add_argument("--target-seed", type=int, default=1, help="seed of the arm targets")
     exp.add_argument("--variants", choices=["main", "all"], default="all", help="factorizer variants")
+    exp.add_argument("--plots", metavar="DIR", help="arm: write the coverage pictures (Fig. 6) into DIR")
     exp.add_argument("--quiet", action="store_true", help="no progress bar")
     exp.set_defaults(func=_cmd_experiment)
     return parser

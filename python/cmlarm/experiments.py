@@ -122,12 +122,13 @@ def grid_cells(points: np.ndarray, cell: float = 0.1) -> np.ndarray:
 
 def accessible_grid_points(points: np.ndarray, reach: float, cell: float = 0.1,
                            quadrant: bool = False) -> tuple:
-    """Grid points within `reach` of the origin (first quadrant only if `quadrant`), and the subset
+    """Grid points strictly within `reach` of the origin (first quadrant only if `quadrant`), and the subset
     whose cell holds at least one attainable point. Returns (all_grid (G, 2), accessible (A, 2))."""
     k = int(np.floor(reach / cell + 1e-9))
     i, j = np.meshgrid(np.arange(-k, k + 1), np.arange(-k, k + 1), indexing="ij")
     ij = np.stack([i.ravel(), j.ravel()], axis=1)
-    inside = (ij[:, 0] ** 2 + ij[:, 1] ** 2) * cell * cell <= reach * reach + 1e-9
+    k2 = (reach / cell) ** 2  # strictly inside the reach circle: 2,809 grid points for reach 3, as in the paper
+    inside = ij[:, 0] ** 2 + ij[:, 1] ** 2 < k2 - 1e-9
     if quadrant:
         inside &= (ij[:, 0] >= 0) & (ij[:, 1] >= 0)
     ij = ij[inside]
@@ -248,10 +249,10 @@ def _valid_attainable(arm) -> np.ndarray:
     return pts[keep]
 
 
-def coverage(preset: str, d: int = 256, seed: int = 0, cell: float = 0.1) -> dict:
+def coverage(preset: str, d: int = 256, seed: int = 0, cell: float = 0.1, plot: Optional[str] = None) -> dict:
     """Fig. 6: attainable end-effector points and the share of grid cells they cover.
 
-    Cell rule: the grid points are (i, j) * cell with |(i, j)| * cell <= reach (the sum of the
+    Cell rule: the grid points are (i, j) * cell with |(i, j)| * cell < reach (the sum of the
     lengths; for the constrained arm also i, j >= 0, the first quadrant); the cell of a grid point is the
     square of side `cell` centred on it; a cell is covered when at least one attainable point (of a
     configuration that respects the arm's limits) falls in it. Coverage = covered / grid points."""
@@ -259,6 +260,10 @@ def coverage(preset: str, d: int = 256, seed: int = 0, cell: float = 0.1) -> dic
     pts = _valid_attainable(arm)
     grid, acc = accessible_grid_points(pts, reach=arm.reach, cell=cell, quadrant=arm.spec.constrained)
     distinct = len({tuple(c) for c in np.round(pts, 9)})
+    if plot:
+        from .plots import plot_coverage
+
+        plot_coverage(pts, grid, acc, cell, f"{preset}: coverage of 0.1 x 0.1 cells", plot)
     return {"experiment": "coverage", "preset": preset, "configurations": int(len(arm.attainable())),
             "valid_configurations": int(len(pts)), "distinct_points": distinct, "grid_points": int(len(grid)),
             "covered": int(len(acc)), "coverage": len(acc) / len(grid), "cell": cell,

@@ -80,3 +80,33 @@ def animate_reach(record: dict, lengths: Sequence[float], path: str, fps: int = 
     anim = FuncAnimation(fig, draw, frames=len(frames), blit=False)
     anim.save(path, writer=PillowWriter(fps=fps))
     plt.close(fig)
+
+
+def plot_coverage(points, grid, covered, cell: float, title: str, path: str) -> None:
+    """Fig. 6: the attainable end-effector points (left) and the grid cells they cover (right;
+    white = a grid cell inside the reach that no attainable point falls in)."""
+    plt = _pyplot()
+    pts, grid, covered = (np.asarray(a, float) for a in (points, grid, covered))
+    fig, (a, b) = plt.subplots(1, 2, figsize=(10, 5))
+    a.scatter(pts[:, 0], pts[:, 1], s=0.3, color="tab:blue")
+    a.set_title(f"{len(pts):,} attainable points", fontsize=10)
+    ij = np.round(grid / cell).astype(int)
+    lo = ij.min(axis=0)
+    img = np.full(tuple(ij.max(axis=0) - lo + 1), np.nan)
+    counts = {}
+    for c in np.floor(pts / cell + 0.5).astype(int):
+        counts[tuple(c)] = counts.get(tuple(c), 0) + 1
+    for c in ij:
+        img[tuple(c - lo)] = counts.get(tuple(c), 0)
+    img[img == 0] = np.nan
+    im = b.imshow(img.T, origin="lower", cmap="viridis",
+                  extent=[(lo[0] - 0.5) * cell, (lo[0] + img.shape[0] - 0.5) * cell,
+                          (lo[1] - 0.5) * cell, (lo[1] + img.shape[1] - 0.5) * cell])
+    fig.colorbar(im, ax=b, shrink=0.8, label="attainable points per cell")
+    b.set_title(f"{len(covered)} of {len(grid)} cells covered ({len(covered) / len(grid):.1%})", fontsize=10)
+    for ax in (a, b):
+        ax.set_aspect("equal")
+    fig.suptitle(title)
+    fig.tight_layout()
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
