@@ -106,14 +106,6 @@ def learned_cml_quality(graph: str, n: int, pairs: int = 1000, seed: int = 0, d:
 
 # ---- Arm workspace and factorization on the arm ----------------------------------------------------
 
-def attainable_points(lengths: Sequence[float], angle_lists: Sequence[np.ndarray]) -> np.ndarray:
-    """All end-effector points of the configurations (prod m_k, 2), index order: first segment slowest."""
-    grids = np.meshgrid(*[np.asarray(a, float) for a in angle_lists], indexing="ij")
-    x = sum(r * np.cos(g) for r, g in zip(lengths, grids))
-    y = sum(r * np.sin(g) for r, g in zip(lengths, grids))
-    return np.stack([x.ravel(), y.ravel()], axis=1)
-
-
 def grid_cells(points: np.ndarray, cell: float = 0.1) -> np.ndarray:
     """The grid cell (i, j) of each point: the cell of grid point (i, j) * cell is the square of side
     `cell` centred on it, [i - 1/2, i + 1/2) x [j - 1/2, j + 1/2) in cell units."""
@@ -146,21 +138,16 @@ def factorizer_on_arm(ms: Sequence[int] = (19, 23, 29), targets: int = 100, d: i
     (mean, std) and the share within 0.1; and the exhaustive-search reference. With `solutions` > 0,
     also the number of distinct accepted configurations per target in that many initializations
     (the paper's Fig. 8c: 20 initializations)."""
-    from .kinematics import end_effector
-
-    enc = _core.Encoder(d=d, seed=seed)
-    cmls = [_core.ring_cml(enc, m) for m in ms]
-    books = _core.Codebooks([c.states for c in cmls])
-    angles = [c.node_angles for c in cmls]
-    lengths = np.ones(len(ms))
-    _, acc = accessible_grid_points(attainable_points(lengths, angles), reach=float(len(ms)))
+    arm = _core.Arm(_core.ArmSpec([_core.Segment(states=m) for m in ms], d=d, seed=seed))
+    enc, books = arm.encoder, arm.codebooks
+    _, acc = accessible_grid_points(arm.attainable(), reach=arm.reach)
     rng = np.random.default_rng(target_seed)
     pts = acc[rng.choice(len(acc), size=min(targets, len(acc)), replace=False)]
     p = enc.encode(pts)
     configs = configs or {"resonator": {}}
 
     def summarize(name, cfg, indices, extra):
-        ee = np.array([end_effector(lengths, [angles[k][i] for k, i in enumerate(idx)]) for idx in indices])
+        ee = np.array([arm.end_effector(idx) for idx in indices])
         disp = np.linalg.norm(ee - pts, axis=1)
         return {"experiment": "factorizer_on_arm", "name": name, "ms": list(ms), "d": d, "seed": seed,
                 "target_seed": target_seed, "targets": len(pts), **cfg,

@@ -72,10 +72,10 @@ struct FactorizeConfig {
   /// Sequential: each factor sees the others' newest estimates (Gauss-Seidel). Synchronous: all
   /// factors update from the previous iteration's estimates (Jacobi), as Eq. 16 is printed.
   /// Sequential by default: synchronous never solved an arm target on its first initialization and
-  /// needed 133 +- 84 initializations (with Pinv, Magnitude), sequential 5.0 +- 5.2.
+  /// needed 138 +- 77 initializations (with Pinv, Magnitude), sequential 5.4 +- 5.7.
   Order order = Order::Sequential;
-  /// Pinv by default: on the paper's arm codebooks Adjoint (Eq. 16 as printed) solved only 63 % of
-  /// targets within 0.1 after 216 +- 391 initializations; Pinv, 100 % after 5.0 +- 5.2 (cmlarm
+  /// Pinv by default: on the paper's arm codebooks Adjoint (Eq. 16 as printed) solved only 61 % of
+  /// targets within 0.1 after 223 +- 402 initializations; Pinv, 100 % after 5.4 +- 5.7 (cmlarm
   /// experiment factorize). Random uncorrelated codebooks are solved by both.
   Projection projection = Projection::Pinv;
   Index max_iterations = 50;      ///< per initialization
@@ -87,7 +87,7 @@ struct FactorizeConfig {
   double threshold_step = 0.01;   ///< drop after max_inits failures
   double threshold_floor = 0.5;   ///< lowest threshold tried; the search ends there
   /// Magnitude by default: on the arm codebooks it accepted on the first initialization 26 % of the
-  /// time against 7 % for Real, for a mean displacement of 0.052 against 0.041 (cmlarm experiment factorize).
+  /// time against 9 % for Real, for a mean displacement of 0.053 against 0.043 (cmlarm experiment factorize).
   Acceptance acceptance = Acceptance::Magnitude;
   double randomize_probability = 0.5;  ///< chance that a factor is re-drawn at a restart (>= 1 factor is)
   std::uint64_t seed = 0;         ///< seeds the random restarts
