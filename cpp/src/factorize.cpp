@@ -82,7 +82,6 @@ class Engine {
  public:
   Engine(const Codebooks<T>& books, const Eigen::Ref<const Vector<T>>& p, const FactorizeConfig& c)
       : books_(books), p_(p), c_(c), n_(books.count()), x_(static_cast<std::size_t>(n_)) {
-    for (Index k = 0; k < n_; ++k) norms_.push_back(books_.norms(k));
     p_norm_ = static_cast<double>(p_.norm());
   }
 
@@ -177,26 +176,22 @@ class Engine {
     }
     const double un = static_cast<double>(u_.norm());
     coef_.noalias() = b.adjoint() * u_;
-    Eigen::VectorXd s = coef_.real().template cast<double>().cwiseQuotient(norms_[static_cast<std::size_t>(k)]);
+    Eigen::VectorXd s = coef_.real().template cast<double>().cwiseQuotient(books_.norms(k));
     if (un > 0) s /= un;
     s = (c_.beta * (s.array() - s.maxCoeff())).exp().matrix();
     s /= s.sum();
     out.noalias() = b * s.template cast<T>();
   }
 
-  Eigen::VectorXd abs_cos(Index k) const {
+  /// Complex cosines b_j^H x / (|b_j| |x|) of factor k's estimate with every entry of its codebook.
+  Vector<T> cosines(Index k) const {
     const auto& x = x_[static_cast<std::size_t>(k)];
     const double xn = static_cast<double>(x.norm());
-    Eigen::VectorXd c = (books_[k].adjoint() * x).cwiseAbs().template cast<double>().cwiseQuotient(norms_[static_cast<std::size_t>(k)]);
-    return xn > 0 ? Eigen::VectorXd(c / xn) : c;
+    Vector<T> c = (books_[k].adjoint() * x).cwiseQuotient(books_.norms(k).template cast<T>());
+    return xn > 0 ? Vector<T>(c / RealOf<T>(xn)) : c;
   }
-
-  Eigen::VectorXd real_cos(Index k) const {
-    const auto& x = x_[static_cast<std::size_t>(k)];
-    const double xn = static_cast<double>(x.norm());
-    Eigen::VectorXd c = (books_[k].adjoint() * x).real().template cast<double>().cwiseQuotient(norms_[static_cast<std::size_t>(k)]);
-    return xn > 0 ? Eigen::VectorXd(c / xn) : c;
-  }
+  Eigen::VectorXd abs_cos(Index k) const { return cosines(k).cwiseAbs().template cast<double>(); }
+  Eigen::VectorXd real_cos(Index k) const { return cosines(k).real().template cast<double>(); }
 
   bool hopfield_converged() const {
     for (Index k = 0; k < n_; ++k)
@@ -213,7 +208,6 @@ class Engine {
   const FactorizeConfig& c_;
   Index n_;
   std::vector<Vector<T>> x_;
-  std::vector<Eigen::VectorXd> norms_;
   Vector<T> u_, coef_;  // scratch
   double p_norm_ = 1.0;
 };
