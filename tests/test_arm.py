@@ -83,6 +83,15 @@ def test_violation_check_detects_floor_and_crossing():
     assert experiments.trajectory_violations(folded, [1, 1, 0.5])["crossing"] == 1
 
 
+def test_valid_mask_matches_valid():
+    arm = cmlarm.Arm(cmlarm.preset("constrained", d=128))
+    mask = arm.valid_mask()
+    assert mask.shape == (19 * 23 * 29,) and 0 < mask.sum() < len(mask)
+    for i in (0, 1, 500, 7000, len(mask) - 1):
+        assert mask[i] == arm.valid(arm.unflatten(i))
+    assert cmlarm.Arm(cmlarm.preset("paper", d=128)).valid_mask().all()
+
+
 def test_coverage_plot(tmp_path):
     png = tmp_path / "c.png"
     rec = experiments.coverage("constrained", plot=str(png))

@@ -79,6 +79,12 @@ void init_arm(py::module_& m) {
       .def("valid", &Arm::valid, py::arg("indices"))
       .def("violation", &Arm::violation, py::arg("indices"))
       .def("attainable", [](const Arm& a) { return points_rows(a.attainable()); }, "(prod m_k, 2), first segment's index slowest.")
+      .def("valid_mask", [](const Arm& a) {
+        const auto& v = a.valid_mask();
+        py::array_t<bool> out(static_cast<py::ssize_t>(v.size()));
+        std::copy(v.begin(), v.end(), out.mutable_data());
+        return out;
+      }, "Per configuration of attainable(): does it respect the limits?")
       .def("unflatten", &Arm::unflatten, py::arg("i"))
       .def("nearest_configuration", [](const Arm& a, const py::object& t) { return a.nearest_configuration(point_arg(t, "target")); },
            py::arg("target"));

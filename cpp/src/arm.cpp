@@ -117,12 +117,6 @@ std::vector<Index> Arm::sizes() const {
   return s;
 }
 
-std::vector<bool> Arm::rings() const {
-  std::vector<bool> s;
-  for (const auto& g : spec_.segments) s.push_back(g.ring);
-  return s;
-}
-
 void Arm::check_indices(const std::vector<Index>& indices, const std::string& name) const { books_.check_indices(indices, name); }
 
 Eigen::VectorXd Arm::angles(const std::vector<Index>& indices) const {
@@ -189,6 +183,11 @@ Eigen::Matrix2Xd Arm::attainable() const {
     }
   }
   return attainable_;
+}
+
+const std::vector<char>& Arm::valid_mask() const {
+  attainable();
+  return valid_;
 }
 
 std::vector<Index> Arm::nearest_configuration(const Eigen::Vector2d& target) const {

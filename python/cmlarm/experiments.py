@@ -229,11 +229,7 @@ PAPER_COVERAGE = {"uniform29": {"points": 24389, "coverage": 0.745}, "paper": {"
 
 
 def _valid_attainable(arm) -> np.ndarray:
-    pts = arm.attainable()
-    if not arm.spec.constrained:
-        return pts
-    keep = np.array([arm.valid(arm.unflatten(i)) for i in range(len(pts))])
-    return pts[keep]
+    return arm.attainable()[arm.valid_mask()]
 
 
 def coverage(preset: str, d: int = 256, seed: int = 0, cell: float = 0.1, plot: Optional[str] = None) -> dict:

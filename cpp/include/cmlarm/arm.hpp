@@ -59,7 +59,6 @@ class Arm {
   const Codebooks<c64>& codebooks() const { return books_; }
   double reach() const;  ///< sum of the lengths
   std::vector<Index> sizes() const;
-  std::vector<bool> rings() const;
 
   /// Absolute segment orientations (radians) of a configuration.
   Eigen::VectorXd angles(const std::vector<Index>& indices) const;
@@ -74,6 +73,8 @@ class Arm {
   /// the first call and cached (as is each configuration's validity): that first call, and so the first
   /// nearest_configuration(), must not race with another on the same Arm.
   Eigen::Matrix2Xd attainable() const;
+  /// Whether each configuration of attainable() respects the limits (all true when unconstrained).
+  const std::vector<char>& valid_mask() const;
   /// The configuration of flat index i in attainable().
   std::vector<Index> unflatten(Index i) const;
   /// The valid configuration whose end effector is nearest to target (brute force over attainable()).
