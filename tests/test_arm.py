@@ -108,13 +108,16 @@ def test_coverage_records():
 def test_out_of_reach_hole_and_below_floor():
     ctl = make_controller("constrained")
     far = ctl.reach([4.0, 1.0])
-    assert not far.success and far.status == "out_of_reach" and far.used_nearest
+    assert not far.success and str(far.status) == "out_of_reach" and far.used_nearest
+    assert ctl.arm.bounds.contains(far.aim)
     low = ctl.reach([1.0, -0.3])
-    assert low.status == "below_floor" and not low.success
-    # (0, 0.1) is inside the reach but no valid configuration ends within 0.39 of it: a hole.
+    assert low.status == cmlarm.ReachStatus.below_floor and not low.success and low.aim[1] >= 0
+    # (0, 0.1) is within the bounds but no valid configuration ends within 0.39 of it (the workspace
+    # table says so): a hole, found by the factorizer in a bounded number of initializations.
     hole = ctl.reach([0.0, 0.1])
-    assert hole.status == "nearest" and hole.used_nearest and not hole.success
-    assert 0.35 < hole.displacement < 0.45 and "no configuration reaches" in hole.reason
+    assert hole.status == cmlarm.ReachStatus.beyond_tolerance and not hole.used_nearest and not hole.success
+    assert hole.displacement > 0.35 and "hole" in hole.reason
+    assert hole.attempts == 3 and hole.factorization.inits <= 3 * 50 * 4
     ctl2 = make_controller("paper")
     with pytest.raises(ValueError, match="^target: "):
         ctl2.reach([np.nan, 0.0])
@@ -125,8 +128,8 @@ def test_out_of_reach_hole_and_below_floor():
 def test_3d_reach_matches_analytic_3d_kinematics():
     arm3 = Arm3D("constrained", base_states=64, d=1024)
     target = [1.0, 0.5, 0.8]
-    rec = arm3.reach(target)
-    joints = joints_3d([1, 1, 0.5], rec["angles_rad"])
+    rec = arm3.reach(target).to_dict()
+    joints = joints_3d(rec["lengths"], rec["angles_rad"])
     np.testing.assert_allclose(joints[-1], rec["end_effector"], atol=1e-9)
     az = math.atan2(0.5, 1.0)
     assert abs(rec["angles_rad"][0] - az) <= math.pi / 64 + 1e-9  # the nearest of 64 base states
@@ -171,9 +174,31 @@ def test_bad_arm_specifications():
     with pytest.raises(ValueError, match="^target: "):
         arm.nearest_configuration([np.nan, 0.0])
     with pytest.raises(ValueError, match="^retries: "):
-        cmlarm.Controller(arm, retries=-1)
+        cmlarm.ReachConfig(retries=-1)
+    for bad in (0, -0.1, float("nan"), float("inf")):
+        with pytest.raises(ValueError, match="^tolerance: "):
+            cmlarm.ReachConfig(tolerance=bad)
+    for bad in (0, 1.5, float("nan")):
+        with pytest.raises(ValueError, match="^aim: "):
+            cmlarm.ReachConfig(aim=bad)
+    with pytest.raises(ValueError, match="^max_steps: "):
+        cmlarm.PlanConfig(max_steps=-1)
     with pytest.raises(ValueError, match="^tolerance: "):
-        cmlarm.Controller(arm, tolerance=0)
+        make_controller("paper", tolerance=0)
+    with pytest.raises(ValueError, match="^arm: "):
+        cmlarm.Controller(None)
+    with pytest.raises(ValueError, match="^segments: "):
+        cmlarm.Arm(cmlarm.ArmSpec([cmlarm.Segment()] * 13))
+    with pytest.raises(ValueError, match="^i: "):
+        arm.unflatten(-1)
+    with pytest.raises(ValueError, match="^i: "):
+        arm.unflatten(19 * 23 * 29)
+    with pytest.raises(ValueError, match="^node: "):
+        arm.cml(0).block_node(19)
+    with pytest.raises(ValueError, match="^edge: "):
+        arm.cml(2).block_edge(2 * 29)
+    with pytest.raises(ValueError, match="^node: "):
+        arm.cml(1).unblock_node(-1)
     with pytest.raises(ValueError, match="^base_states: "):
         Arm3D(base_states=1)
 
@@ -188,3 +213,160 @@ def test_python_and_cpp_example_agree():
         cpp = [int(v) for v in out.splitlines()[0].split()[1:]]
         ctl = make_controller("paper", seed=seed)
         assert ctl.reach([x, y]).indices == cpp
+
+
+# ---- The controller for any arm ----------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("n", [1, 2, 6, 12])
+def test_ring_arms_reach_without_the_workspace_table(n):
+    """ring1..ring12 reach through the factorizer; from 6 segments on the table cannot even be built."""
+    ctl = make_controller(f"ring{n}", seed=2)
+    rng = np.random.default_rng(n)
+    bounds = ctl.arm.bounds
+    if n >= 6:
+        with pytest.raises(ValueError, match="^segments: .*capped"):
+            ctl.arm.attainable()
+    for _ in range(3):
+        # (a single unit segment reaches only its circle)
+        r = 1.0 if n == 1 else np.sqrt(rng.uniform(max(bounds.inner_radius, 0.1 * n) ** 2, (0.9 * n) ** 2))
+        t = r * np.array([np.cos(a := rng.uniform(0, 2 * np.pi)), np.sin(a)])
+        res = ctl.reach(t)
+        assert res.status == cmlarm.ReachStatus.reached, res.reason
+        assert res.displacement <= 0.1
+        # independent kinematics: the record's angles and lengths give its end effector
+        rec = reach_record(ctl, res)
+        np.testing.assert_allclose(kinematics.end_effector(rec["lengths"], rec["angles_rad"]), rec["end_effector"],
+                                   atol=1e-9)
+        assert np.linalg.norm(np.subtract(rec["end_effector"], t)) == pytest.approx(rec["displacement"])
+
+
+def test_bounds_of_rings_and_of_the_constrained_arm():
+    ring = cmlarm.Arm(cmlarm.preset("paper", d=64)).bounds
+    assert ring.outer_radius == 3 and ring.inner_radius == 0 and ring.contains([0, 0]) and not ring.contains([0, 3.01])
+    np.testing.assert_allclose(ring.nearest([0, 6]), [0, 3], atol=1e-12)
+    uneven = cmlarm.Arm(cmlarm.ArmSpec([cmlarm.Segment(length=2.0), cmlarm.Segment(length=0.5)], d=64)).bounds
+    assert uneven.inner_radius == 1.5 and not uneven.contains([0.0, -1.0])
+    np.testing.assert_allclose(uneven.nearest([0.0, -1.0]), [0.0, -1.5], atol=1e-12)
+    floor = cmlarm.Arm(cmlarm.preset("constrained", d=64)).bounds
+    hull = floor.hull
+    assert hull.shape[1] == 2 and len(hull) > 100 and hull[:, 1].min() >= 0
+    assert floor.contains([1.2, 0.9]) and not floor.contains([1.0, -0.01]) and not floor.contains([-1.5, 0.5])
+    # Every valid configuration of the constrained arm ends within the bounds (checked on the table).
+    arm = cmlarm.Arm(cmlarm.preset("constrained", d=64))
+    pts = arm.attainable()[arm.valid_mask()]
+    assert all(floor.contains(p) for p in pts[::37])
+    with pytest.raises(ValueError, match="^point: "):
+        floor.contains([1.0])
+
+
+def test_controller_shares_the_users_arm():
+    arm = cmlarm.Arm(cmlarm.preset("paper"))
+    ctl = cmlarm.Controller(arm)
+    assert ctl.arm is arm
+    arm.cml(1).block_node(4)
+    assert ctl.arm.cml(1).node_blocked(4) and ctl.arm.any_blocked
+    ctl.arm.cml(1).unblock_all()
+    assert not arm.cml(1).node_blocked(4) and not arm.any_blocked
+
+
+def test_blocked_states_are_never_entered_and_another_configuration_is_chosen():
+    arm = cmlarm.Arm(cmlarm.preset("paper", seed=4))
+    ctl = cmlarm.Controller(arm, cmlarm.ReachConfig(factorize=cmlarm.FactorizeConfig(seed=4)))
+    target = [-1.1, 1.5]
+    first = ctl.reach(target)
+    assert first.status == cmlarm.ReachStatus.reached
+    blocked = {}
+    for k, i in enumerate(first.indices):  # block the states it chose (and their neighbours) after the fact
+        m = arm.sizes[k]
+        if i == first.start[k]:
+            continue
+        blocked[k] = {(i - 1) % m, i, (i + 1) % m} - {first.start[k]}
+        for j in blocked[k]:
+            arm.cml(k).block_node(j)
+    assert blocked
+    ctl.set_current(first.start)
+    second = ctl.reach(target)
+    assert second.status == cmlarm.ReachStatus.reached, second.reason
+    assert second.indices != first.indices and second.displacement <= 0.1
+    for cfg in second.trajectory:
+        for k, nodes in blocked.items():
+            assert cfg[k] not in nodes
+    # Blocked edges count too: cut both edges out of segment 0's current state, so it cannot move.
+    for k, nodes in blocked.items():
+        for j in nodes:
+            arm.cml(k).unblock_node(j)
+    c0 = arm.cml(0)
+    here = ctl.current[0]
+    out = [e for e, (a, b) in enumerate(c0.edges) if a == here]
+    for e in out:
+        c0.block_edge(e)
+    third = ctl.reach([0.5, -2.0])
+    assert all(cfg[0] == here for cfg in third.trajectory)
+    assert third.status in (cmlarm.ReachStatus.reached, cmlarm.ReachStatus.beyond_tolerance,
+                            cmlarm.ReachStatus.blocked)
+    assert third.indices[0] == here
+
+
+def test_tolerance_sets_the_acceptance_threshold():
+    arm = cmlarm.Arm(cmlarm.preset("ring6"))
+    ctl = cmlarm.Controller(arm, cmlarm.ReachConfig(tolerance=0.02))
+    r = ctl.reach([2.2, 1.3])
+    assert r.threshold_start == pytest.approx(arm.similarity_at(0.02 * r.config.aim))
+    assert r.threshold_floor == pytest.approx(arm.similarity_at(0.02))
+    assert r.status == cmlarm.ReachStatus.reached and r.displacement <= 0.02, r.reason
+    loose = cmlarm.Controller(arm).reach([2.2, 1.3])
+    assert loose.threshold_start < r.threshold_start and loose.displacement <= 0.1
+
+
+def test_one_reach_record_for_2d_and_3d():
+    ctl = make_controller("constrained")
+    r2 = reach_record(ctl, ctl.reach([1.2, 0.9]), "constrained")
+    r3 = Arm3D("constrained", tolerance=0.3).reach([1.0, 0.5, 0.8]).to_dict()
+    extra = {"plane_target", "azimuth_target", "plane_displacement", "base_steps", "base_states"}
+    assert set(r3) == set(r2) | extra
+    for rec in (r2, r3):
+        json.loads(json.dumps(rec, allow_nan=False))
+        assert rec["status"] in cmlarm.ReachStatus.__members__
+        assert rec["lengths"] == [1.0, 1.0, 0.5] and rec["settings"]["arm"]["constrained"]
+    assert r3["tolerance"] == 0.3 and r3["settings"]["tolerance"] == 0.3 and r2["tolerance"] == 0.1
+    # 3D success is judged on the 3D end effector
+    assert r3["success"] == (r3["displacement"] <= 0.3)
+
+
+def test_3d_errors_are_value_errors():
+    arm3 = Arm3D("paper", base_states=8, d=256)
+    for k in range(8):
+        if k != 0:
+            arm3.base.block_node(k)
+    with pytest.raises(ValueError, match="^base: "):
+        arm3.reach([0.0, 1.5, 0.5])
+    with pytest.raises(ValueError, match="^target: "):
+        arm3.reach(["a", "b", "c"])
+    with pytest.raises(ValueError, match="^base_states: "):
+        Arm3D(base_states=10**9)
+
+
+def test_custom_spec_records_round_trip():
+    from cmlarm.arm import spec_from_record, spec_record
+
+    rec = spec_record(cmlarm.preset("constrained"))
+    spec = spec_from_record(rec)
+    assert spec_record(spec) == rec
+    ctl = make_controller({"segments": [{"length": 1.5, "states": 31}, {"length": 0.7, "states": 17}]})
+    assert ctl.arm.lengths == [1.5, 0.7] and ctl.arm.bounds.inner_radius == pytest.approx(0.8)
+    with pytest.raises(ValueError, match="^spec: "):
+        spec_from_record({"segments": [{"length": 1}]})
+    with pytest.raises(ValueError, match="^spec: "):
+        spec_from_record({"segments": [{"states": 5, "graph": "tree"}]})
+
+
+def test_one_version_number():
+    import importlib.metadata
+    import re
+    from pathlib import Path
+
+    assert cmlarm.__version__ == importlib.metadata.version("cmlarm")
+    cmake = Path(__file__).resolve().parents[1] / "CMakeLists.txt"
+    if cmake.is_file():
+        assert re.search(r"project\(cmlarm VERSION ([0-9.]+)", cmake.read_text()).group(1) == cmlarm.__version__

@@ -116,3 +116,40 @@ def test_progress_bar_draws_final_state_once():
     buf = io.StringIO()
     assert list(progress(range(3), "x", stream=buf)) == [0, 1, 2]
     assert buf.getvalue().count("3/3") == 1 and buf.getvalue().endswith("\n")
+
+
+def test_reach_any_ring_arm_and_a_custom_spec(tmp_path, capsys):
+    assert cli.main(["reach", "2.0", "1.5", "--preset", "ring6", "--json"]) == 0
+    rec = json.loads(capsys.readouterr().out)
+    assert rec["status"] == "reached" and len(rec["indices"]) == 6 and rec["lengths"] == [1.0] * 6
+    spec = tmp_path / "arm.json"
+    spec.write_text(json.dumps({"name": "two", "segments": [{"length": 1.5, "states": 31}, {"length": 1.0, "states": 29}]}))
+    assert cli.main(["reach", "1.2", "1.4", "--spec", str(spec), "--json", "--tolerance", "0.05"]) == 0
+    rec = json.loads(capsys.readouterr().out)
+    assert rec["preset"] == "two" and rec["lengths"] == [1.5, 1.0] and rec["tolerance"] == 0.05
+    assert rec["success"] == (rec["displacement"] <= 0.05)
+
+
+def test_reach_tolerance_and_spec_errors(tmp_path):
+    for bad in ("0", "-1", "nan"):
+        r = run("reach", "1", "1", "--tolerance", bad)
+        assert r.returncode == 2 and "tolerance:" in r.stderr, r.stderr
+    r = run("reach", "1", "1", "1", "--tolerance", "0")
+    assert r.returncode == 2 and "tolerance:" in r.stderr
+    r = run("reach", "1", "1", "--preset", "ring13")
+    assert r.returncode == 2 and "preset:" in r.stderr
+    bad = tmp_path / "bad.json"
+    bad.write_text("{not json")
+    r = run("reach", "1", "1", "--spec", str(bad))
+    assert r.returncode == 2 and "spec:" in r.stderr
+    bad.write_text(json.dumps({"segments": [{"states": 19}] * 13}))
+    r = run("reach", "1", "1", "--spec", str(bad))
+    assert r.returncode == 2 and "segments:" in r.stderr
+    r = run("reach", "1", "1", "1", "--base-states", "0")
+    assert r.returncode == 2
+
+
+def test_reach_3d_honours_tolerance(capsys):
+    assert cli.main(["reach", "1.0", "0.5", "0.8", "--preset", "constrained", "--json", "--tolerance", "0.25"]) == 0
+    rec = json.loads(capsys.readouterr().out)
+    assert rec["tolerance"] == 0.25 and rec["success"] == (rec["displacement"] <= 0.25)

@@ -51,7 +51,7 @@ def test_step_matches_numpy_reference(enc):
 
 def test_plan_keeps_states_and_nodes(enc):
     c = cmlarm.ring_cml(enc, 19)
-    p = c.plan(2, 6, keep_states=True)
+    p = c.plan(2, 6, cmlarm.PlanConfig(keep_states=True))
     assert p.arrived and p.status == "arrived" and p.nodes == [2, 3, 4, 5, 6] and p.steps == 4
     assert p.states.shape == (5, 1024)
     np.testing.assert_allclose(p.states, c.states[p.nodes], atol=1e-5)
@@ -60,7 +60,7 @@ def test_plan_keeps_states_and_nodes(enc):
 
 
 def test_max_steps_bounds_plan(enc):
-    p = cmlarm.ring_cml(enc, 19).plan(0, 9, max_steps=2)
+    p = cmlarm.ring_cml(enc, 19).plan(0, 9, cmlarm.PlanConfig(max_steps=2))
     assert p.status == "max_steps" and p.steps == 2 and not p.arrived and "max_steps" in p.reason
 
 
@@ -139,8 +139,9 @@ def test_explicit_cml_from_arrays():
     s = cmlarm.random_phasors(256, 4, seed=1)
     c = cmlarm.Cml(s, [[0, 1], [1, 2], [2, 3], [1, 0], [2, 1], [3, 2]])
     assert c.plan(0, 3).steps == 3
-    c128 = cmlarm.Cml128(s.astype(np.complex128), np.array([[0, 1], [1, 0]]))
-    assert c128.plan(0, 1).steps == 1
+    with pytest.raises(ValueError, match="^states: .*complex64"):  # Python's CMLs are complex64 only
+        cmlarm.Cml(s.astype(np.complex128), np.array([[0, 1], [1, 0]]))
+    assert not hasattr(cmlarm, "Cml128") and not hasattr(cmlarm, "Codebooks128")
     assert cmlarm.random_connected_graph(10, 2, 4, seed=1).shape[1] == 2
     assert cmlarm.bfs_hops(3, [[0, 1], [1, 2]], 0) == [0, 1, 2]
 
@@ -171,7 +172,7 @@ S4 = cmlarm.random_phasors(64, 4, seed=0)
         (lambda: cmlarm.ring_cml(cmlarm.Encoder(64, axes=3), 5), "encoder"),
         (lambda: cmlarm.ring_cml(cmlarm.Encoder(64), 5).plan(0, 5), "goal"),
         (lambda: cmlarm.ring_cml(cmlarm.Encoder(64), 5).plan(-1, 2), "start"),
-        (lambda: cmlarm.ring_cml(cmlarm.Encoder(64), 5).plan(0, 2, max_steps=-1), "max_steps"),
+        (lambda: cmlarm.ring_cml(cmlarm.Encoder(64), 5).plan(0, 2, cmlarm.PlanConfig(max_steps=-1)), "max_steps"),
         (lambda: cmlarm.ring_cml(cmlarm.Encoder(64), 5).plan(0, S4[0]), "goal"),
         (lambda: cmlarm.ring_cml(cmlarm.Encoder(64), 5).block_node(7), "node"),
         (lambda: cmlarm.ring_cml(cmlarm.Encoder(64), 5).block_edge(10), "edge"),

@@ -43,17 +43,17 @@ def test_exact_recovery_random_codebooks(books, method):
 def test_first_iteration_matches_numpy_reference():
     """One initialization, one iteration: the library's estimate equals the numpy reference."""
     enc = cmlarm.Encoder(d=512, seed=3)
-    bks = [cmlarm.ring_cml128(enc, m).states for m in (5, 7)]
-    B = cmlarm.Codebooks128(bks)
-    p = enc.encode([0.4, 1.1], dtype=np.complex128)
+    bks = [cmlarm.ring_cml(enc, m).states for m in (5, 7)]
+    B = cmlarm.Codebooks(bks)
+    p = enc.encode([0.4, 1.1])
     r = cmlarm.factorize(B, p, cmlarm.FactorizeConfig(max_iterations=1, max_inits=1, threshold=1.0,
                                                       threshold_floor=1.0, trace=True))
-    books_np = [b.T for b in bks]
+    books_np = [b.T.astype(np.complex128) for b in bks]  # the reference in double, on the same complex64 entries
     x0 = [s / np.abs(s) for s in (b.sum(axis=1) for b in books_np)]
-    x1 = numpy_resonator_step(books_np, p, x0)
+    x1 = numpy_resonator_step(books_np, p.astype(np.complex128), x0)
     for k, B_k in enumerate(books_np):
         ref = np.real(B_k.conj().T @ x1[k]) / (np.linalg.norm(B_k, axis=0) * np.linalg.norm(x1[k]))
-        np.testing.assert_allclose(r.trace[k][1], ref, atol=1e-8)
+        np.testing.assert_allclose(r.trace[k][1], ref, atol=1e-5)  # complex64 arithmetic
 
 
 def test_result_record_and_trace(books):

@@ -73,6 +73,10 @@ def test_stub_signatures_match_module():
                 if isinstance(base, ast.Name) and base.id in classes:
                     body += classes[base.id].body
             for item in body:
+                if isinstance(item, ast.AnnAssign) and isinstance(item.target, ast.Name):  # enum values
+                    stub_members.add(item.target.id)
+                    assert isinstance(getattr(cls, item.target.id), cls), f"{node.name}.{item.target.id}"
+                    continue
                 if not isinstance(item, ast.FunctionDef):
                     continue
                 if item.name.startswith("__") and item.name not in ("__init__", "__bool__"):

@@ -62,14 +62,27 @@ void init_arm(py::module_& m) {
       "A named arm: paper, uniform29, constrained, ring<N>.");
   m.def("preset_names", &preset_names);
 
-  py::class_<Arm>(m, "Arm", "Segments with their CMLs over one shared encoder, forward kinematics and limits.")
+  py::class_<Bounds>(m, "Bounds", "Where the continuous arm's end effector can be, from geometry alone (no enumeration).")
+      .def("contains", [](const Bounds& b, const py::object& p) { return b.contains(point_arg(p, "point")); }, py::arg("point"))
+      .def("nearest", [](const Bounds& b, const py::object& p) { return to_numpy(Eigen::VectorXd(b.nearest(point_arg(p, "point")))); },
+           py::arg("point"), "The nearest point within the bounds (the point itself when inside).")
+      .def_property_readonly("outer_radius", &Bounds::outer_radius)
+      .def_property_readonly("inner_radius", &Bounds::inner_radius)
+      .def_property_readonly("hull", [](const Bounds& b) { return points_rows(b.hull()); },
+                             "(k, 2) hull vertices, counter-clockwise (empty for a disk: a chain of full rings).");
+
+  // shared_ptr holder: a Controller holds the very Arm the user holds (blocks made through either reach both).
+  py::class_<Arm, std::shared_ptr<Arm>>(m, "Arm", "Segments with their CMLs over one shared encoder, forward kinematics and limits.")
       .def(py::init<ArmSpec>(), py::arg("spec"))
       .def_property_readonly("spec", &Arm::spec)
       .def_property_readonly("num_segments", &Arm::num_segments)
       .def_property_readonly("encoder", &Arm::encoder, py::return_value_policy::reference_internal)
       .def_property_readonly("codebooks", &Arm::codebooks, py::return_value_policy::reference_internal)
+      .def_property_readonly("bounds", &Arm::bounds, py::return_value_policy::reference_internal)
       .def_property_readonly("reach", &Arm::reach)
+      .def_property_readonly("lengths", &Arm::lengths)
       .def_property_readonly("sizes", &Arm::sizes)
+      .def_property_readonly("any_blocked", &Arm::any_blocked)
       .def("cml", py::overload_cast<Index>(&Arm::cml), py::arg("k"), py::return_value_policy::reference_internal)
       .def("angles", [](const Arm& a, const std::vector<Index>& i) { return to_numpy(a.angles(i)); }, py::arg("indices"))
       .def("joints", [](const Arm& a, const std::vector<Index>& i) { return points_rows(a.joints(i)); }, py::arg("indices"),
@@ -78,27 +91,84 @@ void init_arm(py::module_& m) {
            py::arg("indices"))
       .def("valid", &Arm::valid, py::arg("indices"))
       .def("violation", &Arm::violation, py::arg("indices"))
-      .def("attainable", [](const Arm& a) { return points_rows(a.attainable()); }, "(prod m_k, 2), first segment's index slowest.")
+      .def("similarity_at", [](const Arm& a, double distance, const std::string& acceptance) {
+        return a.similarity_at(distance, parse_acceptance(acceptance));
+      }, py::arg("distance"), py::arg("acceptance") = "magnitude",
+      "The similarity above which a configuration's end effector is within distance of the target.")
+      .def("attainable", [](const Arm& a) {
+        const Eigen::Matrix2Xd* pts;
+        {
+          py::gil_scoped_release release;
+          pts = &a.attainable();
+        }
+        return points_rows(*pts);
+      }, "(prod m_k, 2), first segment's index slowest. Opt-in: builds the workspace table (capped).")
       .def("valid_mask", [](const Arm& a) {
-        const auto& v = a.valid_mask();
-        py::array_t<bool> out(static_cast<py::ssize_t>(v.size()));
-        std::copy(v.begin(), v.end(), out.mutable_data());
+        const std::vector<char>* v;
+        {
+          py::gil_scoped_release release;
+          v = &a.valid_mask();
+        }
+        py::array_t<bool> out(static_cast<py::ssize_t>(v->size()));
+        std::copy(v->begin(), v->end(), out.mutable_data());
         return out;
       }, "Per configuration of attainable(): does it respect the limits?")
       .def("unflatten", &Arm::unflatten, py::arg("i"))
-      .def("nearest_configuration", [](const Arm& a, const py::object& t) { return a.nearest_configuration(point_arg(t, "target")); },
-           py::arg("target"));
+      .def("nearest_configuration", [](const Arm& a, const py::object& t) {
+        const Eigen::Vector2d p = point_arg(t, "target");
+        py::gil_scoped_release release;
+        return a.nearest_configuration(p);
+      }, py::arg("target"), "Brute force over the workspace table (opt-in, capped).");
+
+  py::enum_<ReachStatus>(m, "ReachStatus", "How a reach ended; str() and .name give the record's string.")
+      .value("reached", ReachStatus::Reached)
+      .value("beyond_tolerance", ReachStatus::BeyondTolerance)
+      .value("out_of_reach", ReachStatus::OutOfReach)
+      .value("below_floor", ReachStatus::BelowFloor)
+      .value("blocked", ReachStatus::Blocked)
+      .def("__str__", [](ReachStatus s) { return std::string(to_string(s)); });
+
+  const ReachConfig def{};  // the one source of every default
+  py::class_<ReachConfig>(m, "ReachConfig", "Controller settings: the factorizer's and planner's, the tolerance, retries.")
+      .def(py::init([](const FactorizeConfig& factorize, const PlanConfig& plan, double tolerance, double aim, Index retries) {
+             ReachConfig c;
+             c.factorize = factorize, c.plan = plan, c.tolerance = tolerance, c.aim = aim, c.retries = retries;
+             check_config(c);
+             return c;
+           }),
+           py::arg("factorize") = def.factorize, py::arg("plan") = def.plan, py::arg("tolerance") = def.tolerance,
+           py::arg("aim") = def.aim, py::arg("retries") = def.retries)
+      .def_readonly("factorize", &ReachConfig::factorize)
+      .def_readonly("plan", &ReachConfig::plan)
+      .def_readonly("tolerance", &ReachConfig::tolerance)
+      .def_readonly("aim", &ReachConfig::aim)
+      .def_readonly("retries", &ReachConfig::retries)
+      .def("to_dict", [](const ReachConfig& c) {
+        py::dict d;
+        d["factorize"] = config_dict(c.factorize);
+        d["plan"] = config_dict(c.plan);
+        d["tolerance"] = c.tolerance;
+        d["aim"] = c.aim;
+        d["retries"] = c.retries;
+        return d;
+      }, "A JSON-able record of the settings.");
 
   py::class_<ReachResult>(m, "ReachResult", "What one reach did.")
       .def_readonly("success", &ReachResult::success)
       .def_readonly("status", &ReachResult::status)
       .def_readonly("reason", &ReachResult::reason)
       .def_property_readonly("target", [](const ReachResult& r) { return to_numpy(Eigen::VectorXd(r.target)); })
+      .def_property_readonly("aim", [](const ReachResult& r) { return to_numpy(Eigen::VectorXd(r.aim)); },
+                             "The point factorized: the target, or the nearest point within the bounds.")
+      .def_readonly("used_nearest", &ReachResult::used_nearest)
+      .def_readonly("lengths", &ReachResult::lengths)
+      .def_readonly("config", &ReachResult::config)
+      .def_readonly("threshold_start", &ReachResult::threshold_start)
+      .def_readonly("threshold_floor", &ReachResult::threshold_floor)
       .def_readonly("start", &ReachResult::start)
       .def_readonly("indices", &ReachResult::indices)
       .def_readonly("factorization", &ReachResult::factorization)
       .def_readonly("attempts", &ReachResult::attempts)
-      .def_readonly("used_nearest", &ReachResult::used_nearest)
       .def_readonly("segment_paths", &ReachResult::segment_paths)
       .def_readonly("trajectory", &ReachResult::trajectory)
       .def_readonly("schedule", &ReachResult::schedule)
@@ -106,24 +176,21 @@ void init_arm(py::module_& m) {
       .def_property_readonly("end_effector", [](const ReachResult& r) { return to_numpy(Eigen::VectorXd(r.end_effector)); })
       .def_readonly("displacement", &ReachResult::displacement);
 
-  py::class_<Controller>(m, "Controller", "Reaches targets with one arm, remembering its configuration between reaches.")
-      .def(py::init([](const Arm& arm, const FactorizeConfig& factorize, double tolerance, Index retries,
-                       Index max_steps, const std::vector<Index>& start) {
-             ReachConfig c;
-             c.factorize = factorize, c.tolerance = tolerance, c.retries = retries;
-             c.plan.max_steps = max_steps;
-             return Controller(arm, c, start);
+  py::class_<Controller>(m, "Controller", "Reaches targets with one arm (shared, not copied), remembering its configuration.")
+      .def(py::init([](std::shared_ptr<Arm> arm, const ReachConfig& config, const std::vector<Index>& start) {
+             if (!arm) fail("arm", "is None; pass an Arm");
+             return Controller(std::move(arm), config, start);
            }),
-           py::arg("arm"), py::arg("factorize") = FactorizeConfig{}, py::arg("tolerance") = 0.1,
-           py::arg("retries") = 2, py::arg("max_steps") = 1000, py::arg("start") = std::vector<Index>{})
-      .def_property_readonly("arm", py::overload_cast<>(&Controller::arm), py::return_value_policy::reference_internal)
+           py::arg("arm"), py::arg("config") = def, py::arg("start") = std::vector<Index>{})
+      .def_property_readonly("arm", &Controller::shared_arm, "The controller's arm: the object it was given.")
+      .def_property_readonly("config", &Controller::config)
       .def_property_readonly("current", &Controller::current)
       .def("set_current", &Controller::set_current, py::arg("indices"))
       .def("reach", [](Controller& c, const py::object& target) {
         const Eigen::Vector2d t = point_arg(target, "target");
         py::gil_scoped_release release;
         return c.reach(t);
-      }, py::arg("target"), "Encode, factorize, plan every segment in parallel, move.");
+      }, py::arg("target"), "Classify against the bounds, factorize, plan every segment, schedule, move.");
 }
 
 }  // namespace cmlarm::py_bind

@@ -1,4 +1,4 @@
-// Binding section for cml.hpp. Cml (complex64) and Cml128 (complex128) share one template.
+// Binding section for cml.hpp. Python sees complex64 CMLs only (see README: the scalar story).
 #include <pybind11/stl.h>
 
 #include "common.hpp"
@@ -39,7 +39,7 @@ template <class T>
 Matrix<T> states_arg(const py::array& a, const char* name) {
   if (dtype_of(a, name) != (std::is_same_v<T, c64> ? Dtype::c64 : Dtype::c128))
     fail(name, "has dtype " + std::string(py::str(a.dtype())) + "; this class takes " +
-                   (std::is_same_v<T, c64> ? "complex64 (use Cml128 for complex128)" : "complex128"));
+                   (std::is_same_v<T, c64> ? "complex64 (convert with .astype(numpy.complex64))" : "complex128"));
   const auto c = as_array<T>(a);
   return rows<T>(c, name);
 }
@@ -118,13 +118,7 @@ void bind_cml(py::module_& m, const char* name, const char* plan_name) {
         return c.choose_edge(current, c.states().col(desired));
       }, py::arg("current"), py::arg("desired"), "One step (Eq. 3-4): the chosen edge, or -1.")
       .def("hops_from", &C::hops_from, py::arg("start"), "Breadth-first hop counts over available edges (-1 unreachable).")
-      .def("plan", [](const C& c, const py::object& start, const py::object& goal, Index max_steps,
-                      double cleanup_threshold, bool keep_states, bool avoid_revisits) {
-        PlanConfig cfg;
-        cfg.avoid_revisits = avoid_revisits;
-        cfg.max_steps = max_steps;
-        cfg.cleanup_threshold = cleanup_threshold;
-        cfg.keep_states = keep_states;
+      .def("plan", [](const C& c, const py::object& start, const py::object& goal, const PlanConfig& cfg) {
         const bool by_index = py::isinstance<py::int_>(start) && py::isinstance<py::int_>(goal);
         if (by_index) {
           const Index s = start.cast<Index>(), g = goal.cast<Index>();
@@ -139,8 +133,7 @@ void bind_cml(py::module_& m, const char* name, const char* plan_name) {
         const auto gv = vector<T>(ga, "goal");
         py::gil_scoped_release release;
         return c.plan(sv, gv, cfg);
-      }, py::arg("start"), py::arg("goal"), py::arg("max_steps") = 1000, py::arg("cleanup_threshold") = 0.3,
-      py::arg("keep_states") = false, py::arg("avoid_revisits") = true,
+      }, py::arg("start"), py::arg("goal"), py::arg("config") = PlanConfig{},
       "Plan from start to goal: node indices, or (noisy) state vectors that are cleaned up first.")
       .def("__repr__", [name](const C& c) {
         return std::string(name) + "(d=" + show(c.dim()) + ", nodes=" + show(c.num_nodes()) + ", edges=" + show(c.num_edges()) + ")";
@@ -178,11 +171,34 @@ void bind_builders(py::module_& m, const char* suffix) {
 
 }  // namespace
 
+py::dict config_dict(const PlanConfig& c) {
+  py::dict d;
+  d["max_steps"] = c.max_steps;
+  d["cleanup_threshold"] = c.cleanup_threshold;
+  d["keep_states"] = c.keep_states;
+  d["avoid_revisits"] = c.avoid_revisits;
+  return d;
+}
+
 void init_cml(py::module_& m) {
+  const PlanConfig def{};  // the one source of every default
+  py::class_<PlanConfig>(m, "PlanConfig", "Planner settings.")
+      .def(py::init([](Index max_steps, double cleanup_threshold, bool keep_states, bool avoid_revisits) {
+             PlanConfig c;
+             c.max_steps = max_steps, c.cleanup_threshold = cleanup_threshold;
+             c.keep_states = keep_states, c.avoid_revisits = avoid_revisits;
+             check_config(c);
+             return c;
+           }),
+           py::arg("max_steps") = def.max_steps, py::arg("cleanup_threshold") = def.cleanup_threshold,
+           py::arg("keep_states") = def.keep_states, py::arg("avoid_revisits") = def.avoid_revisits)
+      .def_readonly("max_steps", &PlanConfig::max_steps)
+      .def_readonly("cleanup_threshold", &PlanConfig::cleanup_threshold)
+      .def_readonly("keep_states", &PlanConfig::keep_states)
+      .def_readonly("avoid_revisits", &PlanConfig::avoid_revisits)
+      .def("to_dict", py::overload_cast<const PlanConfig&>(&config_dict), "A JSON-able record of the settings.");
   bind_cml<c64>(m, "Cml", "Plan");
-  bind_cml<c128>(m, "Cml128", "Plan128");
   bind_builders<c64>(m, "");
-  bind_builders<c128>(m, "128");
   m.def("ring_edges", [](Index mm) { return from_edges(ring_edges(mm)); }, py::arg("m"),
         "(2m, 2): k -> k+1 for every k, then k+1 -> k.");
   m.def("linear_edges", [](Index mm) { return from_edges(linear_edges(mm)); }, py::arg("m"),

@@ -1,5 +1,4 @@
-// Binding section for factorize.hpp. Codebooks (complex64) and Codebooks128 share one template;
-// the functions are overloaded on the codebook type.
+// Binding section for factorize.hpp. Python sees complex64 codebooks only (see README: the scalar story).
 #include <pybind11/functional.h>
 #include <pybind11/stl.h>
 
@@ -28,16 +27,39 @@ Projection parse_projection(const std::string& s) {
   if (s == "pinv") return Projection::Pinv;
   fail("projection", "is '" + s + "'; use 'adjoint' or 'pinv'");
 }
-Acceptance parse_acceptance(const std::string& s) {
-  if (s == "real") return Acceptance::Real;
-  if (s == "magnitude") return Acceptance::Magnitude;
-  fail("acceptance", "is '" + s + "'; use 'real' or 'magnitude'");
-}
 std::string name_of(Method m) { return m == Method::Resonator ? "resonator" : "hopfield"; }
 std::string name_of(Order o) { return o == Order::Sequential ? "sequential" : "synchronous"; }
 std::string name_of(Projection p) { return p == Projection::Adjoint ? "adjoint" : "pinv"; }
 std::string name_of(Acceptance a) { return a == Acceptance::Real ? "real" : "magnitude"; }
 
+}  // namespace
+
+Acceptance parse_acceptance(const std::string& s) {
+  if (s == "real") return Acceptance::Real;
+  if (s == "magnitude") return Acceptance::Magnitude;
+  fail("acceptance", "is '" + s + "'; use 'real' or 'magnitude'");
+}
+py::dict config_dict(const FactorizeConfig& c) {
+  py::dict d;
+  d["method"] = name_of(c.method);
+  d["order"] = name_of(c.order);
+  d["projection"] = name_of(c.projection);
+  d["max_iterations"] = c.max_iterations;
+  d["check_every"] = c.check_every;
+  d["beta"] = c.beta;
+  d["hopfield_converged"] = c.hopfield_converged;
+  d["max_inits"] = c.max_inits;
+  d["threshold"] = c.threshold;
+  d["threshold_step"] = c.threshold_step;
+  d["threshold_floor"] = c.threshold_floor;
+  d["acceptance"] = name_of(c.acceptance);
+  d["randomize_probability"] = c.randomize_probability;
+  d["seed"] = c.seed;
+  d["trace"] = c.trace;
+  return d;
+}
+
+namespace {
 py::dict result_dict(const FactorizeResult& r) {
   py::dict d;
   d["indices"] = r.indices;
@@ -132,6 +154,7 @@ void bind_codebooks(py::module_& m, const char* name) {
 }  // namespace
 
 void init_factorize(py::module_& m) {
+  const FactorizeConfig def{};  // the one source of every default
   py::class_<FactorizeConfig>(m, "FactorizeConfig", "Factorizer settings; defaults are the paper's values.")
       .def(py::init([](const std::string& method, const std::string& order, const std::string& projection, Index max_iterations, Index check_every,
                        double beta, double hopfield_converged, Index max_inits, double threshold, double threshold_step,
@@ -156,12 +179,14 @@ void init_factorize(py::module_& m) {
              check_config(c);
              return c;
            }),
-           py::arg("method") = "resonator", py::arg("order") = "sequential", py::arg("projection") = "pinv",
-           py::arg("max_iterations") = 50,
-           py::arg("check_every") = 10, py::arg("beta") = 40.0, py::arg("hopfield_converged") = 0.75,
-           py::arg("max_inits") = 50, py::arg("threshold") = 0.99, py::arg("threshold_step") = 0.01,
-           py::arg("threshold_floor") = 0.5, py::arg("acceptance") = "magnitude", py::arg("randomize_probability") = 0.5,
-           py::arg("seed") = 0, py::arg("trace") = false)
+           py::arg("method") = name_of(def.method), py::arg("order") = name_of(def.order),
+           py::arg("projection") = name_of(def.projection), py::arg("max_iterations") = def.max_iterations,
+           py::arg("check_every") = def.check_every, py::arg("beta") = def.beta,
+           py::arg("hopfield_converged") = def.hopfield_converged, py::arg("max_inits") = def.max_inits,
+           py::arg("threshold") = def.threshold, py::arg("threshold_step") = def.threshold_step,
+           py::arg("threshold_floor") = def.threshold_floor, py::arg("acceptance") = name_of(def.acceptance),
+           py::arg("randomize_probability") = def.randomize_probability, py::arg("seed") = def.seed,
+           py::arg("trace") = def.trace)
       .def_property_readonly("method", [](const FactorizeConfig& c) { return name_of(c.method); })
       .def_property_readonly("order", [](const FactorizeConfig& c) { return name_of(c.order); })
       .def_property_readonly("acceptance", [](const FactorizeConfig& c) { return name_of(c.acceptance); })
@@ -177,25 +202,7 @@ void init_factorize(py::module_& m) {
       .def_readonly("randomize_probability", &FactorizeConfig::randomize_probability)
       .def_readonly("seed", &FactorizeConfig::seed)
       .def_readonly("trace", &FactorizeConfig::trace)
-      .def("to_dict", [](const FactorizeConfig& c) {
-        py::dict d;
-        d["method"] = name_of(c.method);
-        d["order"] = name_of(c.order);
-        d["projection"] = name_of(c.projection);
-        d["max_iterations"] = c.max_iterations;
-        d["check_every"] = c.check_every;
-        d["beta"] = c.beta;
-        d["hopfield_converged"] = c.hopfield_converged;
-        d["max_inits"] = c.max_inits;
-        d["threshold"] = c.threshold;
-        d["threshold_step"] = c.threshold_step;
-        d["threshold_floor"] = c.threshold_floor;
-        d["acceptance"] = name_of(c.acceptance);
-        d["randomize_probability"] = c.randomize_probability;
-        d["seed"] = c.seed;
-        d["trace"] = c.trace;
-        return d;
-      });
+      .def("to_dict", py::overload_cast<const FactorizeConfig&>(&config_dict), "A JSON-able record of the settings.");
 
   py::class_<FactorizeResult>(m, "FactorizeResult", "What a factorization achieved.")
       .def_readonly("indices", &FactorizeResult::indices)
@@ -232,7 +239,6 @@ void init_factorize(py::module_& m) {
       .def_readonly("above_threshold", &ExhaustiveResult::above_threshold);
 
   bind_codebooks<c64>(m, "Codebooks");
-  bind_codebooks<c128>(m, "Codebooks128");
 
   m.def("closest_configuration", &closest_configuration, py::arg("candidates"), py::arg("current"), py::arg("sizes"),
         py::arg("ring"), "Position of the candidate with the least total index change from current (-1 if none).");

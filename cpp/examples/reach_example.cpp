@@ -19,7 +19,7 @@ int main(int argc, char** argv) {
   std::printf("indices");
   for (auto i : r.indices) std::printf(" %ld", static_cast<long>(i));
   std::printf("\nstatus %s, end effector (%.4f, %.4f), displacement %.4f, %zu steps, %ld initializations\n",
-              r.status.c_str(), r.end_effector.x(), r.end_effector.y(), r.displacement, r.trajectory.size() - 1,
+              cmlarm::to_string(r.status), r.end_effector.x(), r.end_effector.y(), r.displacement, r.trajectory.size() - 1,
               static_cast<long>(r.factorization.inits));
   return r.success ? 0 : 1;
 }

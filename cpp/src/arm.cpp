@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <mutex>
 #include <numeric>
 
 namespace cmlarm {
@@ -78,23 +79,132 @@ ArmSpec preset(const std::string& name) {
   fail("preset", "is '" + name + "'; known presets: paper, uniform29, constrained, ring<N> (N = 1..12)");
 }
 
-Arm::Arm(ArmSpec spec) : spec_(std::move(spec)), encoder_(spec_.d, 2, spec_.seed, spec_.bandwidth), books_([&] {
-  if (spec_.segments.empty()) fail("segments", "is empty; an arm needs at least one segment");
-  std::vector<Matrix<c64>> states;
-  for (std::size_t k = 0; k < spec_.segments.size(); ++k) {
-    const Segment& g = spec_.segments[k];
+namespace {
+/// The angle of [start, start + span] nearest to theta (on the circle); theta itself when inside.
+double nearest_in_range(double theta, double start, double span) {
+  const double off = std::remainder(theta - start - span / 2, 2 * kPi);  // from the middle, in [-pi, pi]
+  return start + span / 2 + std::clamp(off, -span / 2, span / 2);
+}
+
+/// p projected onto the closed segment a-b.
+Eigen::Vector2d project_on_segment(const Eigen::Vector2d& p, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+  const Eigen::Vector2d ab = b - a;
+  const double len2 = ab.squaredNorm();
+  if (len2 == 0) return a;
+  return a + std::clamp((p - a).dot(ab) / len2, 0.0, 1.0) * ab;
+}
+
+const ArmSpec& checked(const ArmSpec& spec) {
+  if (spec.segments.empty()) fail("segments", "is empty; an arm needs at least one segment");
+  if (static_cast<Index>(spec.segments.size()) > kMaxSegments)
+    fail("segments", "has " + show(spec.segments.size()) + " segments; at most " + show(kMaxSegments) + " are supported");
+  for (std::size_t k = 0; k < spec.segments.size(); ++k) {
+    const Segment& g = spec.segments[k];
     const std::string nm = "segments[" + show(k) + "]";
     if (!(std::isfinite(g.length) && g.length > 0)) fail(nm + ".length", "is " + show(g.length) + "; must be finite and > 0");
     if (g.states < 2) fail(nm + ".states", "is " + show(g.states) + "; a segment needs m >= 2 states");
     if (!std::isfinite(g.start)) fail(nm + ".start", "is " + show(g.start) + "; must be finite");
     if (!g.ring && !(std::isfinite(g.span) && g.span > 0 && g.span <= 2 * kPi + 1e-12))
       fail(nm + ".span", "is " + show(g.span) + "; a range must be non-empty, in (0, 2 pi]");
-    cmls_.push_back(g.ring ? ring_cml<c64>(encoder_, g.states, g.length, g.start)
-                           : linear_cml<c64>(encoder_, g.states, g.length, g.start, g.start + g.span));
-    states.push_back(cmls_.back().states());
   }
-  return Codebooks<c64>(std::move(states));
-}()) {}
+  return spec;
+}
+}  // namespace
+
+Bounds::Bounds(const ArmSpec& spec) : floor_(spec.constrained) {
+  double longest = 0;
+  for (const auto& g : spec.segments) {
+    outer_ += g.length;
+    longest = std::max(longest, g.length);
+    disk_ = disk_ && (g.ring || g.span >= 2 * kPi - 1e-12);
+  }
+  inner_ = disk_ ? std::max(0.0, 2 * longest - outer_) : 0.0;
+  if (disk_ && !floor_) return;
+  // The support point of the Minkowski sum of the segments' arcs in each of 720 directions: the
+  // vertices of the hull, counter-clockwise.
+  constexpr Index kDirections = 720;
+  std::vector<Eigen::Vector2d> poly;
+  for (Index i = 0; i < kDirections; ++i) {
+    const double theta = 2 * kPi * static_cast<double>(i) / kDirections;
+    Eigen::Vector2d v = Eigen::Vector2d::Zero();
+    for (const auto& g : spec.segments) {
+      const double a = (g.ring || g.span >= 2 * kPi - 1e-12) ? theta : nearest_in_range(theta, g.start, g.span);
+      v += g.length * Eigen::Vector2d(std::cos(a), std::sin(a));
+    }
+    if (poly.empty() || (v - poly.back()).norm() > 1e-12) poly.push_back(v);
+  }
+  if (poly.size() > 1 && (poly.front() - poly.back()).norm() <= 1e-12) poly.pop_back();
+  if (floor_) {  // clip at y >= 0 (one step of Sutherland-Hodgman)
+    std::vector<Eigen::Vector2d> clipped;
+    for (std::size_t i = 0; i < poly.size(); ++i) {
+      const Eigen::Vector2d& a = poly[i];
+      const Eigen::Vector2d& b = poly[(i + 1) % poly.size()];
+      if (a.y() >= 0) clipped.push_back(a);
+      if ((a.y() >= 0) != (b.y() >= 0)) clipped.push_back(a + (b - a) * (a.y() / (a.y() - b.y())));
+    }
+    poly = clipped;
+  }
+  hull_.resize(2, static_cast<Index>(poly.size()));
+  for (std::size_t i = 0; i < poly.size(); ++i) hull_.col(static_cast<Index>(i)) = poly[i];
+}
+
+bool Bounds::contains(const Eigen::Vector2d& p) const {
+  if (!p.allFinite()) return false;
+  const double r = p.norm();
+  if (r < inner_ - 1e-12) return false;
+  if (disk_ && !floor_) return r <= outer_ + 1e-12;
+  const Index k = hull_.cols();
+  if (k < 3) return false;
+  if (floor_ && p.y() < -1e-9) return false;  // the floor's own tolerance (Arm::violation)
+  // The hull's edges are chords of its boundary: allow 1e-4 of the reach (the chords of 720 directions
+  // sag by less than 4e-5 of it, measured on the constrained preset's table).
+  const double sag = 1e-4 * outer_;
+  for (Index i = 0; i < k; ++i) {
+    const Eigen::Vector2d a = hull_.col(i), b = hull_.col((i + 1) % k);
+    const double len = (b - a).norm();
+    if (len == 0) continue;
+    const double cross = (b.x() - a.x()) * (p.y() - a.y()) - (b.y() - a.y()) * (p.x() - a.x());
+    if (cross < -sag * len) return false;
+  }
+  return true;
+}
+
+Eigen::Vector2d Bounds::nearest(const Eigen::Vector2d& p) const {
+  if (!p.allFinite()) fail("target", "must be finite");
+  if (contains(p)) return p;
+  const double r = p.norm();
+  if (disk_ && !floor_) {  // the annulus inner_ <= |p| <= outer_
+    const Eigen::Vector2d dir = r > 0 ? Eigen::Vector2d(p / r) : Eigen::Vector2d(1, 0);
+    return dir * std::clamp(r, inner_, outer_);
+  }
+  Eigen::Vector2d best = hull_.col(0);
+  for (Index i = 0; i < hull_.cols(); ++i) {
+    const Eigen::Vector2d q = project_on_segment(p, hull_.col(i), hull_.col((i + 1) % hull_.cols()));
+    if ((q - p).squaredNorm() < (best - p).squaredNorm()) best = q;
+  }
+  if (best.norm() < inner_) best = (r > 0 ? Eigen::Vector2d(p / r) : Eigen::Vector2d(1, 0)) * inner_;
+  return best;
+}
+
+/// The workspace table of attainable(), filled once.
+struct Arm::Table {
+  std::once_flag once;
+  Eigen::Matrix2Xd points;
+  std::vector<char> valid;
+};
+
+Arm::Arm(ArmSpec spec)
+    : spec_(checked(spec)), encoder_(spec_.d, 2, spec_.seed, spec_.bandwidth), books_([&] {
+        std::vector<Matrix<c64>> states;
+        for (const Segment& g : spec_.segments) {
+          cmls_.push_back(g.ring ? ring_cml<c64>(encoder_, g.states, g.length, g.start)
+                                 : linear_cml<c64>(encoder_, g.states, g.length, g.start, g.start + g.span));
+          states.push_back(cmls_.back().states());
+        }
+        return Codebooks<c64>(std::move(states));
+      }()),
+      bounds_(spec_),
+      table_(std::make_shared<Table>()) {}
 
 const Cml<c64>& Arm::cml(Index k) const {
   if (k < 0 || k >= num_segments()) fail("k", "is " + show(k) + "; segments are 0.." + show(num_segments() - 1));
@@ -115,6 +225,32 @@ std::vector<Index> Arm::sizes() const {
   std::vector<Index> s;
   for (const auto& g : spec_.segments) s.push_back(g.states);
   return s;
+}
+
+std::vector<double> Arm::lengths() const {
+  std::vector<double> l;
+  for (const auto& g : spec_.segments) l.push_back(g.length);
+  return l;
+}
+
+bool Arm::any_blocked() const {
+  return std::any_of(cmls_.begin(), cmls_.end(), [](const Cml<c64>& c) { return c.any_blocked(); });
+}
+
+double Arm::similarity_at(double distance, Acceptance acceptance) const {
+  if (!(std::isfinite(distance) && distance >= 0)) fail("distance", "is " + show(distance) + "; must be finite and >= 0");
+  // The product of a configuration's states is the encoding of its end effector, so its similarity
+  // with the target's encoding is this basis's own kernel at their displacement.
+  const Eigen::MatrixXd& u = encoder_.phases();
+  const double scale = 2 * kPi * distance / encoder_.bandwidth();
+  double best = -1;
+  for (int i = 0; i < 72; ++i) {
+    const double theta = 2 * kPi * i / 72.0;
+    const Eigen::ArrayXd phase = scale * (std::cos(theta) * u.col(0) + std::sin(theta) * u.col(1)).array();
+    const double re = phase.cos().mean(), im = phase.sin().mean();
+    best = std::max(best, acceptance == Acceptance::Real ? re : std::hypot(re, im));
+  }
+  return best;
 }
 
 void Arm::check_indices(const std::vector<Index>& indices, const std::string& name) const { books_.check_indices(indices, name); }
@@ -160,6 +296,8 @@ std::string Arm::violation(const std::vector<Index>& indices) const {
 bool Arm::valid(const std::vector<Index>& indices) const { return violation(indices).empty(); }
 
 std::vector<Index> Arm::unflatten(Index i) const {
+  if (i < 0 || static_cast<double>(i) >= books_.configurations())
+    fail("i", "is " + show(i) + "; flat indices are 0.." + show(books_.configurations() - 1));
   std::vector<Index> idx(static_cast<std::size_t>(num_segments()));
   for (Index k = num_segments() - 1; k >= 0; --k) {
     const Index m = spec_.segments[static_cast<std::size_t>(k)].states;
@@ -169,57 +307,79 @@ std::vector<Index> Arm::unflatten(Index i) const {
   return idx;
 }
 
-Eigen::Matrix2Xd Arm::attainable() const {
-  if (attainable_.cols() == 0) {
-    const double total = books_.configurations();
-    if (total > 5e7) fail("segments", "give " + show(total) + " configurations; attainable() is capped at 5e7");
+const Arm::Table& Arm::table() const {
+  const double total = books_.configurations();
+  if (total > kMaxTable)
+    fail("segments", "give " + show(total) + " configurations; the workspace table is capped at " + show(kMaxTable) +
+                         " (it is an opt-in tool: reaching never needs it)");
+  std::call_once(table_->once, [&] {
     const Index count = static_cast<Index>(total);
-    attainable_.resize(2, count);
-    valid_.assign(static_cast<std::size_t>(count), 1);
+    table_->points.resize(2, count);
+    table_->valid.assign(static_cast<std::size_t>(count), 1);
     for (Index i = 0; i < count; ++i) {
       const auto idx = unflatten(i);
-      attainable_.col(i) = end_effector(idx);
-      if (spec_.constrained) valid_[static_cast<std::size_t>(i)] = valid(idx);
+      table_->points.col(i) = end_effector(idx);
+      if (spec_.constrained) table_->valid[static_cast<std::size_t>(i)] = valid(idx);
     }
-  }
-  return attainable_;
+  });
+  return *table_;
 }
 
-const std::vector<char>& Arm::valid_mask() const {
-  attainable();
-  return valid_;
-}
+const Eigen::Matrix2Xd& Arm::attainable() const { return table().points; }
+
+const std::vector<char>& Arm::valid_mask() const { return table().valid; }
 
 std::vector<Index> Arm::nearest_configuration(const Eigen::Vector2d& target) const {
   if (!target.allFinite()) fail("target", "must be finite");
-  const Eigen::Matrix2Xd& pts = attainable();
+  const Table& t = table();
   Index best = -1;
   double best_d = 0;
-  for (Index i = 0; i < pts.cols(); ++i) {
-    if (!valid_[static_cast<std::size_t>(i)]) continue;
-    const double dd = (pts.col(i) - target).squaredNorm();
+  for (Index i = 0; i < t.points.cols(); ++i) {
+    if (!t.valid[static_cast<std::size_t>(i)]) continue;
+    const double dd = (t.points.col(i) - target).squaredNorm();
     if (best < 0 || dd < best_d) best = i, best_d = dd;
   }
   if (best < 0) fail("segments", "admit no valid configuration");
   return unflatten(best);
 }
 
-Controller::Controller(Arm arm, ReachConfig config, std::vector<Index> start)
+const char* to_string(ReachStatus s) {
+  switch (s) {
+    case ReachStatus::Reached: return "reached";
+    case ReachStatus::BeyondTolerance: return "beyond_tolerance";
+    case ReachStatus::OutOfReach: return "out_of_reach";
+    case ReachStatus::BelowFloor: return "below_floor";
+    case ReachStatus::Blocked: return "blocked";
+  }
+  return "unknown";
+}
+
+void check_config(const ReachConfig& c) {
+  check_config(c.factorize);
+  check_config(c.plan);
+  if (!(std::isfinite(c.tolerance) && c.tolerance > 0)) fail("tolerance", "is " + show(c.tolerance) + "; must be finite and > 0");
+  if (!(std::isfinite(c.aim) && c.aim > 0 && c.aim <= 1)) fail("aim", "is " + show(c.aim) + "; must be in (0, 1]");
+  if (c.retries < 0) fail("retries", "is " + show(c.retries) + "; must be >= 0");
+}
+
+Controller::Controller(std::shared_ptr<Arm> arm, ReachConfig config, std::vector<Index> start)
     : arm_(std::move(arm)), config_(std::move(config)) {
-  check_config(config_.factorize);
-  if (!(std::isfinite(config_.tolerance) && config_.tolerance > 0))
-    fail("tolerance", "is " + show(config_.tolerance) + "; must be finite and > 0");
-  if (config_.retries < 0) fail("retries", "is " + show(config_.retries) + "; must be >= 0");
+  if (!arm_) fail("arm", "is null");
+  check_config(config_);
   if (start.empty()) {  // rings: index 0 (stretched along +x); linear graphs: the middle of the range
-    for (const auto& g : arm_.spec().segments) start.push_back(g.ring ? 0 : g.states / 2);
-    if (!arm_.valid(start)) start = arm_.nearest_configuration(arm_.end_effector(start));
+    for (const auto& g : arm_->spec().segments) start.push_back(g.ring ? 0 : g.states / 2);
+    const std::string why = arm_->violation(start);
+    if (!why.empty()) fail("start", "is needed: the default start (index 0 of rings, the middle of ranges) is not valid: " + why);
   }
   set_current(start);
 }
 
+Controller::Controller(Arm arm, ReachConfig config, std::vector<Index> start)
+    : Controller(std::make_shared<Arm>(std::move(arm)), std::move(config), std::move(start)) {}
+
 void Controller::set_current(const std::vector<Index>& indices) {
-  arm_.check_indices(indices, "start");
-  const std::string why = arm_.violation(indices);
+  arm_->check_indices(indices, "start");
+  const std::string why = arm_->violation(indices);
   if (!why.empty()) fail("start", "is not a valid configuration: " + why);
   current_ = indices;
 }
@@ -248,7 +408,7 @@ std::vector<std::vector<Index>> Controller::schedule(const std::vector<std::vect
     return traj;
   };
   auto all_valid = [&](const std::vector<std::vector<Index>>& traj) {
-    return std::all_of(traj.begin(), traj.end(), [&](const auto& c) { return arm_.valid(c); });
+    return std::all_of(traj.begin(), traj.end(), [&](const auto& c) { return arm_->valid(c); });
   };
   auto traj = play(nullptr);
   if (all_valid(traj)) {
@@ -271,102 +431,138 @@ std::vector<std::vector<Index>> Controller::schedule(const std::vector<std::vect
   return {};
 }
 
+void Controller::classify(ReachResult& r) const {
+  const Bounds& b = arm_->bounds();
+  const Eigen::Vector2d t = r.target;
+  r.aim = b.nearest(t);
+  r.used_nearest = r.aim != t;
+  if (arm_->spec().constrained && t.y() < 0) {
+    r.status = ReachStatus::BelowFloor;
+    r.reason = "the target is below the floor (y = " + show_short(t.y()) + "); aiming at the nearest point above it";
+  } else if (t.norm() < b.inner_radius()) {
+    r.status = ReachStatus::OutOfReach;
+    r.reason = "the target is " + show_short(t.norm()) + " from the base, inside the inner radius " +
+               show_short(b.inner_radius()) + "; aiming at the nearest point outside it";
+  } else if (r.used_nearest) {
+    r.status = ReachStatus::OutOfReach;
+    r.reason = "the target is beyond the arm's reach (" + show_short(t.norm()) + " from the base, reach " +
+               show_short(arm_->reach()) + "); aiming at the nearest point within it";
+  } else {
+    r.status = ReachStatus::Reached;  // provisional: decided by the factorization
+  }
+}
+
+Admissible Controller::admissible() const {
+  const bool limits = arm_->spec().constrained, blocks = arm_->any_blocked();
+  if (!limits && !blocks) return {};
+  // Per segment, the states its CML can get to from where it stands now (O(n + e) each).
+  std::vector<std::vector<Index>> hops;
+  if (blocks)
+    for (Index k = 0; k < arm_->num_segments(); ++k) hops.push_back(arm_->cml(k).hops_from(current_[static_cast<std::size_t>(k)]));
+  return [this, limits, hops = std::move(hops)](const std::vector<Index>& idx) {
+    for (std::size_t k = 0; k < hops.size(); ++k)
+      if (hops[k][static_cast<std::size_t>(idx[k])] < 0) return false;
+    return !limits || arm_->valid(idx);
+  };
+}
+
+void Controller::factorize_with_retries(ReachResult& r) {
+  const double tol = config_.tolerance;
+  FactorizeConfig fc = config_.factorize;
+  fc.seed = config_.factorize.seed + static_cast<std::uint64_t>(reaches_);
+  r.threshold_start = arm_->similarity_at(config_.aim * tol, fc.acceptance);
+  r.threshold_floor = std::min(r.threshold_start, arm_->similarity_at(tol, fc.acceptance));
+  fc.threshold = r.threshold_start;
+  fc.threshold_floor = r.threshold_floor;
+  const Vector<c64> p = arm_->encoder().encode_point<c64>(r.aim);
+  const Admissible ok = admissible();
+  const auto distance = [&](const FactorizeResult& f) {
+    return f.indices.empty() ? std::numeric_limits<double>::infinity() : (arm_->end_effector(f.indices) - r.aim).norm();
+  };
+  // The arm sees where its end effector would be: a factorization that lands beyond the tolerance of
+  // the aim is retried with fresh restarts, up to `retries` times; the closest wins.
+  r.factorization = factorize<c64>(arm_->codebooks(), p, fc, current_, ok);
+  r.attempts = 1;
+  double best = distance(r.factorization);
+  for (Index attempt = 1; best > tol && attempt <= config_.retries; ++attempt) {
+    FactorizeConfig again = fc;
+    again.seed = fc.seed + 1000003ULL * static_cast<std::uint64_t>(attempt);
+    FactorizeResult f = factorize<c64>(arm_->codebooks(), p, again, current_, ok);
+    const Index inits = r.factorization.inits + f.inits, iterations = r.factorization.iterations + f.iterations;
+    if (distance(f) < best) {
+      best = distance(f);
+      r.factorization = std::move(f);
+    }
+    r.factorization.inits = inits;  // the record counts every initialization spent
+    r.factorization.iterations = iterations;
+    r.attempts = attempt + 1;
+  }
+  r.indices = r.factorization.indices;
+  if (r.indices.empty()) {
+    r.status = ReachStatus::Blocked;
+    r.reason = std::string("no admissible configuration: every one decoded ") +
+               (arm_->spec().constrained ? "broke the limits" : "") +
+               (arm_->spec().constrained && arm_->any_blocked() ? " or " : "") +
+               (arm_->any_blocked() ? "needs a state some segment cannot get to" : "") + " (" + r.factorization.reason + ")";
+  } else if (r.status == ReachStatus::Reached) {
+    if (best <= tol) {
+      r.reason = "reached within " + show_short(best) + " (" + r.factorization.reason + ")";
+    } else {
+      r.status = ReachStatus::BeyondTolerance;
+      r.reason = "the best configuration found ends " + show_short(best) + " from the target, beyond the tolerance " +
+                 show_short(tol) + ", after " + show(r.attempts) + " factorizations (" + show(r.factorization.inits) +
+                 " initializations): a hole of the workspace, or a target the factorizer missed";
+    }
+  }
+}
+
+bool Controller::plan_segments(ReachResult& r) const {
+  // Each segment's CML plans from its current state to the desired one; all of them in parallel.
+  for (Index k = 0; k < arm_->num_segments(); ++k) {
+    const auto plan = arm_->cml(k).plan(current_[static_cast<std::size_t>(k)], r.indices[static_cast<std::size_t>(k)], config_.plan);
+    if (!plan.arrived()) {
+      r.status = ReachStatus::Blocked;
+      r.reason = "segment " + show(k) + " cannot get there: " + plan.reason;
+      r.segment_paths.clear();
+      return false;
+    }
+    r.segment_paths.push_back(plan.nodes);
+  }
+  return true;
+}
+
+void Controller::play(ReachResult& r) {
+  if (r.status == ReachStatus::Blocked) {  // the arm stays where it is
+    r.indices = current_;
+    r.trajectory = {current_};
+  }
+  r.end_effector_path.resize(2, static_cast<Index>(r.trajectory.size()));
+  for (std::size_t t = 0; t < r.trajectory.size(); ++t) r.end_effector_path.col(static_cast<Index>(t)) = arm_->end_effector(r.trajectory[t]);
+  current_ = r.trajectory.back();
+  r.end_effector = arm_->end_effector(current_);
+  r.displacement = (r.end_effector - r.target).norm();
+  r.success = r.status == ReachStatus::Reached;
+}
+
 ReachResult Controller::reach(const Eigen::Vector2d& target) {
   if (!target.allFinite())
     fail("target", "is (" + show(target.x()) + ", " + show(target.y()) + "); coordinates must be finite");
   ReachResult r;
   r.target = target;
   r.start = current_;
-  const double tol = config_.tolerance;
-  const bool constrained = arm_.spec().constrained;
-  auto nearest = [&](const std::string& status, const std::string& why) {
-    r.indices = arm_.nearest_configuration(target);
-    r.used_nearest = true;
-    r.status = status;
-    r.reason = why;
-  };
-  if (constrained && target.y() < 0) {
-    nearest("below_floor", "the target is below the floor (y = " + show_short(target.y()) + "); moving to the nearest valid configuration");
-  } else if (target.norm() > arm_.reach() + tol) {
-    nearest("out_of_reach", "the target is " + show_short(target.norm()) + " from the base, beyond the reach " + show_short(arm_.reach()) +
-                                "; moving to the nearest configuration");
-  } else {
-    FactorizeConfig fc = config_.factorize;
-    fc.seed = config_.factorize.seed + static_cast<std::uint64_t>(reaches_);
-    const Vector<c64> p = arm_.encoder().encode_point<c64>(target);
-    // On an arm with limits, a configuration that breaks them is never accepted: the restart policy
-    // goes on until a valid one clears the (possibly relaxed) threshold.
-    Admissible ok;
-    if (constrained) ok = [this](const std::vector<Index>& idx) { return arm_.valid(idx); };
-    // A target that no valid configuration reaches within the tolerance (a hole, or the rim) is known
-    // from the workspace; the factorizer is then not asked at all.
-    const auto best = arm_.nearest_configuration(target);
-    if ((arm_.end_effector(best) - target).norm() > tol) {
-      nearest("nearest", "no configuration reaches within the tolerance " + show_short(tol) +
-                             "; moving to the nearest valid configuration");
-    } else {
-      // The arm sees where its end effector would be: a factorization that lands beyond the tolerance
-      // (accepted at a relaxed threshold) is retried with fresh restarts, up to `retries` times.
-      const auto displacement = [&](const FactorizeResult& f) {
-        return f.indices.empty() ? std::numeric_limits<double>::infinity() : (arm_.end_effector(f.indices) - target).norm();
-      };
-      r.factorization = factorize<c64>(arm_.codebooks(), p, fc, current_, ok);
-      double disp = displacement(r.factorization);
-      for (Index attempt = 1; disp > tol && attempt <= config_.retries; ++attempt) {
-        FactorizeConfig again = fc;
-        again.seed = fc.seed + 1000003ULL * static_cast<std::uint64_t>(attempt);
-        FactorizeResult f = factorize<c64>(arm_.codebooks(), p, again, current_, ok);
-        const Index inits = r.factorization.inits + f.inits, iterations = r.factorization.iterations + f.iterations;
-        if (displacement(f) < disp) {
-          disp = displacement(f);
-          r.factorization = std::move(f);
-        }
-        r.factorization.inits = inits;  // the record counts every initialization spent
-        r.factorization.iterations = iterations;
-        r.attempts = attempt + 1;
-      }
-      r.indices = r.factorization.indices;
-      if (r.indices.empty()) {
-        nearest("nearest", "the factorizer decoded no valid configuration; moving to the nearest valid configuration");
-      } else if (disp <= tol) {
-        r.status = "reached";
-        r.reason = "reached within " + show_short(disp) + " (" + r.factorization.reason + ")";
-      } else {
-        r.status = "beyond_tolerance";
-        r.reason = "the factorized configuration ends " + show_short(disp) + " from the target, beyond the tolerance " +
-                   show_short(tol) + " after " + show(r.attempts) + " factorizations";
-      }
-    }
-  }
+  r.lengths = arm_->lengths();
+  r.config = config_;
+  classify(r);
+  factorize_with_retries(r);
   ++reaches_;
-  // Each segment's CML plans from its current state to the desired one; all of them in parallel.
-  for (Index k = 0; k < arm_.num_segments(); ++k) {
-    const auto plan = arm_.cml(k).plan(current_[static_cast<std::size_t>(k)], r.indices[static_cast<std::size_t>(k)], config_.plan);
-    if (!plan.arrived()) {
-      r.status = "blocked";
-      r.reason = "segment " + show(k) + " cannot get there: " + plan.reason;
-      r.segment_paths.clear();
-      break;
-    }
-    r.segment_paths.push_back(plan.nodes);
-  }
-  if (r.status != "blocked") {
+  if (r.status != ReachStatus::Blocked && plan_segments(r)) {
     r.trajectory = schedule(r.segment_paths, r.schedule);
     if (r.trajectory.empty()) {
-      r.status = "blocked";
+      r.status = ReachStatus::Blocked;
       r.reason = "no schedule of the segment plans keeps the arm off the floor and uncrossed";
     }
   }
-  if (r.status == "blocked") {  // the arm stays where it is
-    r.indices = current_;
-    r.trajectory = {current_};
-  }
-  r.end_effector_path.resize(2, static_cast<Index>(r.trajectory.size()));
-  for (std::size_t t = 0; t < r.trajectory.size(); ++t) r.end_effector_path.col(static_cast<Index>(t)) = arm_.end_effector(r.trajectory[t]);
-  current_ = r.trajectory.back();
-  r.end_effector = arm_.end_effector(current_);
-  r.displacement = (r.end_effector - target).norm();
-  r.success = r.status == "reached";
+  play(r);
   return r;
 }
 

@@ -18,6 +18,11 @@ double wrap_angle(double a) {  // to (-pi, pi]
 }
 }  // namespace
 
+void check_config(const PlanConfig& c) {
+  if (c.max_steps < 0) fail("max_steps", "is " + show(c.max_steps) + "; must be >= 0");
+  if (!std::isfinite(c.cleanup_threshold)) fail("cleanup_threshold", "is " + show(c.cleanup_threshold) + "; must be finite");
+}
+
 void check_edges(const std::vector<Edge>& edges, Index n) {
   for (std::size_t e = 0; e < edges.size(); ++e)
     if (edges[e].from < 0 || edges[e].from >= n || edges[e].to < 0 || edges[e].to >= n)
@@ -276,9 +281,7 @@ template <class T>
 Plan<T> Cml<T>::plan(Index start, Index goal, const PlanConfig& config) const {
   check_node(start, "start");
   check_node(goal, "goal");
-  if (config.max_steps < 0) fail("max_steps", "is " + show(config.max_steps) + "; must be >= 0");
-  if (!std::isfinite(config.cleanup_threshold))
-    fail("cleanup_threshold", "is " + show(config.cleanup_threshold) + "; must be finite");
+  check_config(config);
   Plan<T> p;
   p.nodes.push_back(start);
   std::vector<Vector<T>> kept;
@@ -341,6 +344,7 @@ Plan<T> Cml<T>::plan(const Eigen::Ref<const Vector<T>>& start, const Eigen::Ref<
   require_rows(goal, dim(), "goal");
   require_finite(start, "start");
   require_finite(goal, "goal");
+  check_config(config);
   const Match a = locate(start, config.cleanup_threshold);
   if (!a.found)
     fail("start", "matches no node state (best similarity " + show(a.similarity) + " < cleanup threshold " +

@@ -238,9 +238,15 @@ FactorizeResult factorize(const Codebooks<T>& books, const Eigen::Ref<const Vect
   std::vector<Eigen::MatrixXd> trace;
   Index total_inits = 0, total_iterations = 0;
   // Thresholds are computed from the start value, not by repeated subtraction, so 0.99 - 3 * 0.01 is 0.96.
+  // The floor itself is the last level tried, even when it is not a whole number of steps below the start.
+  double previous = 2.0;
   for (Index level = 0;; ++level) {
-    const double theta = config.threshold - static_cast<double>(level) * config.threshold_step;
-    if (theta < config.threshold_floor - 1e-12) break;
+    double theta = config.threshold - static_cast<double>(level) * config.threshold_step;
+    if (theta < config.threshold_floor - 1e-12) {
+      if (previous <= config.threshold_floor + 1e-12) break;
+      theta = config.threshold_floor;
+    }
+    previous = theta;
     if (level > 0 && best.similarity >= theta) {  // the best seen clears the relaxed threshold
       best.threshold = theta;
       best.converged = true;

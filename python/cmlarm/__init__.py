@@ -11,6 +11,6 @@ vectors, as in numpy and torchhd). complex64 is the default dtype; complex128 is
 from . import _core
 from ._core import *  # noqa: F401,F403  (every public name of the compiled core; typed in _core.pyi)
 
-__version__ = "0.1.0"
+__version__ = _core.__version__  # the CMake project version, the package metadata's too
 
 __all__ = [name for name in dir(_core) if not name.startswith("_")]

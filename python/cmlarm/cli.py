@@ -95,25 +95,41 @@ def _print_reach(rec: dict) -> None:
         print(f"  {name:<10} state {i:3d}  angle {np.degrees(a):8.2f} deg  joint {np.degrees(j):8.2f} deg")
     print(f"end effector {tuple(round(v, 4) for v in rec['end_effector'])}  displacement {rec['displacement']:.4f}")
     print(f"steps        {rec['steps']} ({rec['schedule'] or 'parallel'})")
-    print(f"factorizer   similarity {rec['similarity']:.4f} at threshold {rec['threshold']:.2f}, "
+    print(f"factorizer   similarity {rec['similarity']:.4f} at threshold {rec['threshold']:.4f}, "
           f"{rec['inits']} initializations, {rec['iterations']} iterations")
 
 
+def _arm_arg(args: argparse.Namespace):
+    """The arm of --spec FILE.json (a spec record) or --preset NAME."""
+    if not getattr(args, "spec", None):
+        return args.preset
+    try:
+        with open(args.spec) as fh:
+            record = json.load(fh)
+    except json.JSONDecodeError as err:
+        raise ValueError(f"spec: {args.spec} is not JSON: {err}") from None
+    return record
+
+
 def _reacher(args: argparse.Namespace, dims: int):
-    from .arm import Arm3D, make_controller
+    """(reach one target -> record dict, reset to the start) for the arm of the arguments."""
+    from .arm import Arm3D, Reach, make_controller
 
+    if not (np.isfinite(args.tolerance) and args.tolerance > 0):
+        raise ValueError(f"tolerance: is {args.tolerance}; must be finite and > 0")
+    arm = _arm_arg(args)
+    name = args.preset if isinstance(arm, str) else str(arm.get("name", "custom"))
     if dims == 3:
-        arm3 = Arm3D(args.preset, base_states=args.base_states, method=args.method, seed=args.seed, d=args.d)
-        return arm3.reach, arm3.controller, arm3.reset
-    from .arm import reach_record
-
-    ctl = make_controller(args.preset, method=args.method, seed=args.seed, d=args.d, tolerance=args.tolerance)
+        arm3 = Arm3D(arm, base_states=args.base_states, method=args.method, seed=args.seed, d=args.d,
+                     tolerance=args.tolerance)
+        return (lambda target: arm3.reach(target).to_dict()), arm3.reset
+    ctl = make_controller(arm, method=args.method, seed=args.seed, d=args.d, tolerance=args.tolerance)
     start = list(ctl.current)
 
     def one(target):
-        return reach_record(ctl, ctl.reach(target), args.preset, args.method, args.seed)
+        return Reach.planar(ctl, ctl.reach(target), name, args.method, args.seed).to_dict()
 
-    return one, ctl, lambda: ctl.set_current(start)
+    return one, lambda: ctl.set_current(start)
 
 
 def _read_targets(path: str) -> np.ndarray:
@@ -136,16 +152,13 @@ def _read_targets(path: str) -> np.ndarray:
 
 
 def _cmd_reach(args: argparse.Namespace) -> int:
-    from .arm import preset_record
-
-    lengths = preset_record(args.preset)["lengths"]
     if args.targets:
         if args.point:
             raise ValueError("targets: give either X Y [Z] or --targets FILE, not both")
         if not args.out:
             raise ValueError("out: --targets needs --out FILE.jsonl")
         data = _read_targets(args.targets)
-        one, _, reset = _reacher(args, data.shape[1])
+        one, reset = _reacher(args, data.shape[1])
         ok = 0
         with open(args.out, "w") as fh:
             for row in progress(list(data), f"reach {len(data)} targets", enabled=not args.quiet):
@@ -153,26 +166,28 @@ def _cmd_reach(args: argparse.Namespace) -> int:
                     reset()
                 rec = one(row)
                 ok += rec["success"]
-                fh.write(json.dumps(rec) + "\n")
+                fh.write(json.dumps(rec, allow_nan=False) + "\n")
         print(f"{ok}/{len(data)} targets reached within tolerance; wrote {args.out}", file=sys.stderr)
         return 0
     if len(args.point) not in (2, 3):
         raise ValueError(f"target: give X Y or X Y Z, got {len(args.point)} numbers")
-    one, _, _ = _reacher(args, len(args.point))
+    if not np.all(np.isfinite(args.point)):
+        raise ValueError(f"target: coordinates must be finite, got {' '.join(map(str, args.point))}")
+    one, _ = _reacher(args, len(args.point))
     rec = one(np.array(args.point, float))
     if args.json:
-        print(json.dumps(rec))
+        print(json.dumps(rec, allow_nan=False))
     else:
         _print_reach(rec)
     if args.plot:
         from .plots import plot_reach
 
-        plot_reach(rec, lengths, args.plot)
+        plot_reach(rec, rec["lengths"], args.plot)
         print(f"wrote {args.plot}", file=sys.stderr)
     if args.animate:
         from .plots import animate_reach
 
-        animate_reach(rec, lengths, args.animate)
+        animate_reach(rec, rec["lengths"], args.animate)
         print(f"wrote {args.animate}", file=sys.stderr)
     return 0
 
@@ -207,12 +222,13 @@ def build_parser() -> argparse.ArgumentParser:
 
     rch = sub.add_parser("reach", help="reach a target with an arm (the main job)")
     rch.add_argument("point", type=float, nargs="*", metavar="X Y [Z]", help="the target; Z for the 3D arm")
-    rch.add_argument("--preset", default="paper", help="paper (default), uniform29, constrained, ring<N>")
+    rch.add_argument("--preset", default="paper", help="paper (default), uniform29, constrained, ring<N> (N = 1..12)")
+    rch.add_argument("--spec", metavar="FILE.json", help="a custom arm: one object as `cmlarm presets --json` prints")
     rch.add_argument("--method", default="resonator", choices=["resonator", "hopfield"])
     rch.add_argument("--seed", type=int, default=0, help="seeds the FPE basis and the restarts (default 0)")
     rch.add_argument("--d", type=_positive_int, default=1024, help="hypervector dimension (default 1024)")
     rch.add_argument("--tolerance", type=float, default=0.1, help="acceptable displacement (default 0.1)")
-    rch.add_argument("--base-states", type=int, default=64, help="3D: states of the rotating base")
+    rch.add_argument("--base-states", type=_positive_int, default=64, help="3D: states of the rotating base (default 64)")
     rch.add_argument("--json", action="store_true", help="print one JSON object")
     rch.add_argument("--plot", metavar="FILE", help="write a picture of the arm's path (PNG)")
     rch.add_argument("--animate", metavar="FILE.gif", help="write an animation of the arm's path")

@@ -90,7 +90,7 @@ def learned_cml_quality(graph: str, n: int, pairs: int = 1000, seed: int = 0, d:
     hops = [cml.hops_from(s) for s in range(n)]
     for _ in range(pairs):
         s, g = (int(v) for v in rng.choice(n, 2, replace=False))
-        p = cml.plan(s, g, avoid_revisits=avoid_revisits)
+        p = cml.plan(s, g, _core.PlanConfig(avoid_revisits=avoid_revisits))
         statuses[p.status] = statuses.get(p.status, 0) + 1
         if p.arrived:
             arrived += 1

@@ -68,6 +68,9 @@ struct PlanConfig {
   bool avoid_revisits = true;
 };
 
+/// Throws unless max_steps >= 0 and cleanup_threshold is finite.
+void check_config(const PlanConfig& c);
+
 template <class T>
 class Cml {
  public:
@@ -97,6 +100,8 @@ class Cml {
   void unblock_all();
   bool node_blocked(Index i) const;
   bool edge_blocked(Index e) const;
+  /// Is any node or edge blocked?
+  bool any_blocked() const { return any_blocked_; }
   /// True when edge e is unblocked and leads to an unblocked node.
   bool edge_available(Index e) const;
 

@@ -19,7 +19,7 @@
 // to threshold_floor. The best configuration seen so far is kept: when the threshold drops it is
 // accepted at once if it clears the new threshold. At the floor the search stops and returns the best
 // configuration seen, with converged = false. So a factorization always ends, after at most
-// max_inits * (1 + (threshold - floor) / step) initializations.
+// max_inits * (2 + (threshold - floor) / step) initializations (the floor is always the last level tried).
 #pragma once
 
 #include <Eigen/Core>
