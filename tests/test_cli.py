@@ -153,3 +153,13 @@ def test_reach_3d_honours_tolerance(capsys):
     assert cli.main(["reach", "1.0", "0.5", "0.8", "--preset", "constrained", "--json", "--tolerance", "0.25"]) == 0
     rec = json.loads(capsys.readouterr().out)
     assert rec["tolerance"] == 0.25 and rec["success"] == (rec["displacement"] <= 0.25)
+
+
+def test_experiment_segments_small(capsys):
+    assert cli.main(["experiment", "segments", "--segments", "2", "4", "--targets", "3", "--methods", "hopfield",
+                     "--quiet"]) == 0
+    recs = [json.loads(line) for line in capsys.readouterr().out.splitlines()]
+    assert [r["segments"] for r in recs] == [2, 4] and all(r["targets"] == 3 for r in recs)
+    for r in recs:
+        assert 0 <= r["within_tolerance"] <= 1 and r["peak_rss_mb"] >= r["baseline_rss_mb"] > 0
+        assert sum(r["statuses"].values()) == 3

@@ -87,3 +87,17 @@ def test_stub_signatures_match_module():
                     continue
                 assert _params(item) in _doc_params(attr, item.name), f"{node.name}.{item.name}"
             assert members <= stub_members, f"{node.name}: missing {members - stub_members}"
+
+
+def test_config_defaults_have_one_source():
+    """The settings classes take their defaults from the C++ structs: the stubs repeat none of them."""
+    tree = _stub_tree()
+    for node in tree.body:
+        if isinstance(node, ast.ClassDef) and node.name in ("FactorizeConfig", "PlanConfig", "ReachConfig"):
+            init = next(n for n in node.body if isinstance(n, ast.FunctionDef) and n.name == "__init__")
+            defaults = init.args.defaults
+            assert defaults and all(isinstance(d, ast.Constant) and d.value is Ellipsis for d in defaults), node.name
+    # and the Python defaults are the struct's (a default-constructed ReachConfig carries the others')
+    cfg = _core.ReachConfig()
+    assert cfg.factorize.to_dict() == _core.FactorizeConfig().to_dict()
+    assert cfg.plan.to_dict() == _core.PlanConfig().to_dict()

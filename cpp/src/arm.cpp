@@ -366,6 +366,8 @@ Controller::Controller(std::shared_ptr<Arm> arm, ReachConfig config, std::vector
     : arm_(std::move(arm)), config_(std::move(config)) {
   if (!arm_) fail("arm", "is null");
   check_config(config_);
+  threshold_start_ = arm_->similarity_at(config_.aim * config_.tolerance, config_.factorize.acceptance);
+  threshold_floor_ = std::min(threshold_start_, arm_->similarity_at(config_.tolerance, config_.factorize.acceptance));
   if (start.empty()) {  // rings: index 0 (stretched along +x); linear graphs: the middle of the range
     for (const auto& g : arm_->spec().segments) start.push_back(g.ring ? 0 : g.states / 2);
     const std::string why = arm_->violation(start);
@@ -470,8 +472,8 @@ void Controller::factorize_with_retries(ReachResult& r) {
   const double tol = config_.tolerance;
   FactorizeConfig fc = config_.factorize;
   fc.seed = config_.factorize.seed + static_cast<std::uint64_t>(reaches_);
-  r.threshold_start = arm_->similarity_at(config_.aim * tol, fc.acceptance);
-  r.threshold_floor = std::min(r.threshold_start, arm_->similarity_at(tol, fc.acceptance));
+  r.threshold_start = threshold_start_;
+  r.threshold_floor = threshold_floor_;
   fc.threshold = r.threshold_start;
   fc.threshold_floor = r.threshold_floor;
   const Vector<c64> p = arm_->encoder().encode_point<c64>(r.aim);

@@ -71,6 +71,10 @@ def _cmd_experiment(args: argparse.Namespace) -> int:
             records += recs
         records += experiments.factorizer_on_arm(targets=args.targets, d=args.d, seed=args.seed,
                                                  target_seed=args.target_seed, configs={}, exhaustive=True)[-1:]
+    elif args.name == "segments":
+        records += experiments.segments_scaling(segments=args.segments, methods=args.methods, targets=args.targets,
+                                                d=args.d, seed=args.seed, target_seed=args.target_seed,
+                                                tolerance=args.tolerance, show_progress=not args.quiet)
     elif args.name == "arm":
         for preset in ("uniform29", "paper", "constrained"):
             plot = f"{args.plots}/coverage_{preset}.png" if args.plots else None
@@ -243,10 +247,11 @@ def build_parser() -> argparse.ArgumentParser:
     pre.set_defaults(func=_cmd_presets)
 
     exp = sub.add_parser("experiment", help="run an experiment and print one JSON record per line")
-    exp.add_argument("name", choices=["cml", "factorize", "arm"],
+    exp.add_argument("name", choices=["cml", "factorize", "arm", "segments"],
                      help="cml: ring optimality, linear ranges, learned CMLs; "
                           "factorize: random codebooks and the arm's codebooks, beside the paper; "
-                          "arm: coverage (Fig. 6) and reaching with every preset")
+                          "arm: coverage (Fig. 6) and reaching with every preset; "
+                          "segments: ring<N> arms reaching random targets (time, memory, displacement)")
     exp.add_argument("--d", type=_positive_int, default=1024)
     exp.add_argument("--seed", type=int, default=0)
     exp.add_argument("--m", type=_positive_int, nargs="+", default=[19, 23, 29], help="ring sizes")
@@ -256,6 +261,11 @@ def build_parser() -> argparse.ArgumentParser:
     exp.add_argument("--targets", type=_positive_int, default=100, help="arm targets")
     exp.add_argument("--target-seed", type=int, default=1, help="seed of the arm targets")
     exp.add_argument("--variants", choices=["main", "all"], default="all", help="factorizer variants")
+    exp.add_argument("--segments", type=_positive_int, nargs="+", default=list(range(3, 13)),
+                     help="segments: the N of ring<N> (default 3..12)")
+    exp.add_argument("--methods", nargs="+", choices=["resonator", "hopfield"], default=["resonator", "hopfield"],
+                     help="segments: the factorizers")
+    exp.add_argument("--tolerance", type=float, default=0.1, help="segments: the reach tolerance (default 0.1)")
     exp.add_argument("--plots", metavar="DIR", help="arm: write the coverage pictures (Fig. 6) into DIR")
     exp.add_argument("--quiet", action="store_true", help="no progress bar")
     exp.set_defaults(func=_cmd_experiment)

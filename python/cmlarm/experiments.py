@@ -302,3 +302,79 @@ def reach_evaluation(preset: str, targets: int = 1000, method: str = "resonator"
     if keep_records:
         out["records"] = recs
     return out
+
+
+# ---- Arms of many segments: reaching without the workspace table --------------------------------------
+
+
+def random_targets_in_reach(arm, count: int, seed: int, fraction: float = 0.9) -> np.ndarray:
+    """`count` points uniform in area over the annulus between the arm's inner radius and `fraction`
+    of its reach (the plane of an unconstrained arm), from numpy's generator seeded with `seed`."""
+    rng = np.random.default_rng(seed)
+    lo, hi = arm.bounds.inner_radius, fraction * arm.reach
+    if hi <= lo:
+        lo = hi = arm.reach  # a one-segment ring reaches only its circle
+    r = np.sqrt(rng.uniform(lo ** 2, hi ** 2, count))
+    a = rng.uniform(0, 2 * np.pi, count)
+    return np.stack([r * np.cos(a), r * np.sin(a)], axis=1)
+
+
+def _segments_run(preset: str, method: str, targets: int, d: int, seed: int, target_seed: int,
+                  tolerance: float) -> dict:
+    """One arm in this process: reach `targets` random targets (chained), time each reach."""
+    import resource
+    import time
+
+    from .arm import make_controller
+
+    ctl = make_controller(preset, method=method, seed=seed, d=d, tolerance=tolerance)
+    pts = random_targets_in_reach(ctl.arm, targets, target_seed)
+    disp, times, inits, statuses = [], [], [], {}
+    for t in pts:
+        t0 = time.perf_counter()
+        r = ctl.reach(t)
+        times.append(time.perf_counter() - t0)
+        # displacement recomputed here from the final configuration's angles (independent kinematics)
+        from .kinematics import end_effector
+
+        disp.append(float(np.linalg.norm(end_effector(ctl.arm.lengths, ctl.arm.angles(r.indices)) - t)))
+        inits.append(r.factorization.inits)
+        statuses[str(r.status)] = statuses.get(str(r.status), 0) + 1
+    disp, times = np.array(disp), np.array(times)
+    return {"experiment": "segments", "preset": preset, "segments": ctl.arm.num_segments, "method": method,
+            "d": d, "seed": seed, "target_seed": target_seed, "targets": targets, "tolerance": tolerance,
+            "configurations": ctl.arm.codebooks.configurations,
+            "within_tolerance": float(np.mean(disp <= tolerance)), "within_0.1": float(np.mean(disp <= 0.1)),
+            "displacement_mean": float(disp.mean()), "displacement_std": float(disp.std()),
+            "inits_mean": float(np.mean(inits)), "time_median_s": float(np.median(times)),
+            "time_p95_s": float(np.percentile(times, 95)), "statuses": statuses,
+            "peak_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0}
+
+
+def _baseline_rss() -> float:
+    """Peak RSS of a fresh process that has imported cmlarm and numpy, and nothing more."""
+    import resource
+
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
+
+
+def segments_scaling(segments: Sequence[int] = tuple(range(3, 13)), methods: Sequence[str] = ("resonator", "hopfield"),
+                     targets: int = 100, d: int = 1024, seed: int = 0, target_seed: int = 1, tolerance: float = 0.1,
+                     show_progress: bool = False) -> List[dict]:
+    """ring<N> arms: share of random targets within 0.9 of the reach reached within the tolerance, mean
+    displacement, median time per reach, and the peak resident memory of a fresh process (spawned, so
+    that each arm's peak is its own) that builds the arm and runs the reaches; `baseline_rss_mb` is that
+    of a fresh process that only imports cmlarm."""
+    import multiprocessing as mp
+
+    ctx = mp.get_context("spawn")
+    jobs = [(f"ring{n}", m) for n in segments for m in methods]
+    out = []
+    with ctx.Pool(1, maxtasksperchild=1) as pool:
+        base = pool.apply(_baseline_rss)
+    for preset, method in progress(jobs, f"ring arms, {targets} targets each", enabled=show_progress):
+        with ctx.Pool(1, maxtasksperchild=1) as pool:
+            rec = pool.apply(_segments_run, (preset, method, targets, d, seed, target_seed, tolerance))
+        rec["baseline_rss_mb"] = base
+        out.append(rec)
+    return out

@@ -1,5 +1,12 @@
-// The arm: segments, forward kinematics, constraints, and the controller that chains FPE,
-// factorization and the segment CMLs (paper Sec. III.B, III.D, IV).
+// The arm: segments, forward kinematics, constraints, geometric bounds, and the controller that
+// chains FPE, factorization and the segment CMLs (paper Sec. III.B, III.D, IV).
+//
+// A reach, in named steps: classify the target against the bounds (aim at the nearest point within
+// them when it lies outside); factorize the aim with the thresholds that follow from the tolerance,
+// accepting only admissible configurations (valid, and reachable by every segment's CML given its
+// blocks), retried when it lands beyond the tolerance; plan each segment; schedule the plans (in
+// parallel, or one segment after another when the limits demand it); play. No step enumerates the
+// configurations; the workspace table is an opt-in tool.
 //
 // Frame and order: segment 0 is attached to the base at the origin; segment k runs from joint k to
 // joint k+1 along (cos a_k, sin a_k) * length_k, where a_k is its absolute orientation in the plane
@@ -217,6 +224,7 @@ class Controller {
 
   std::shared_ptr<Arm> arm_;
   ReachConfig config_;
+  double threshold_start_ = 0, threshold_floor_ = 0;  // from the tolerance, computed once
   std::vector<Index> current_;
   Index reaches_ = 0;
 };
