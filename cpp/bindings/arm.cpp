@@ -24,14 +24,16 @@ Eigen::Vector2d point_arg(const py::object& obj, const char* name) {
 }  // namespace
 
 void init_arm(py::module_& m) {
+  const Segment seg{};  // the one source of these defaults
+  const ArmSpec spec{};
   py::class_<Segment>(m, "Segment", "One arm segment: length, m states, ring or linear range [start, start + span].")
       .def(py::init([](double length, Index states, bool ring, double start, double span) {
              Segment s;
              s.length = length, s.states = states, s.ring = ring, s.start = start, s.span = span;
              return s;
            }),
-           py::arg("length") = 1.0, py::arg("states") = 19, py::arg("ring") = true, py::arg("start") = 0.0,
-           py::arg("span") = 6.283185307179586)
+           py::arg("length") = seg.length, py::arg("states") = seg.states, py::arg("ring") = seg.ring,
+           py::arg("start") = seg.start, py::arg("span") = seg.span)
       .def_readonly("length", &Segment::length)
       .def_readonly("states", &Segment::states)
       .def_readonly("ring", &Segment::ring)
@@ -45,8 +47,8 @@ void init_arm(py::module_& m) {
              s.segments = segments, s.d = d, s.seed = seed, s.bandwidth = bandwidth, s.constrained = constrained, s.name = name;
              return s;
            }),
-           py::arg("segments"), py::arg("d") = 1024, py::arg("seed") = 0, py::arg("bandwidth") = 1.0,
-           py::arg("constrained") = false, py::arg("name") = "custom")
+           py::arg("segments"), py::arg("d") = spec.d, py::arg("seed") = spec.seed, py::arg("bandwidth") = spec.bandwidth,
+           py::arg("constrained") = spec.constrained, py::arg("name") = spec.name)
       .def_readonly("segments", &ArmSpec::segments)
       .def_readonly("d", &ArmSpec::d)
       .def_readonly("seed", &ArmSpec::seed)
@@ -58,7 +60,7 @@ void init_arm(py::module_& m) {
         ArmSpec s = preset(name);
         s.d = d, s.seed = seed;
         return s;
-      }, py::arg("name") = "paper", py::arg("d") = 1024, py::arg("seed") = 0,
+      }, py::arg("name") = "paper", py::arg("d") = spec.d, py::arg("seed") = spec.seed,
       "A named arm: paper, uniform29, constrained, ring<N>.");
   m.def("preset_names", &preset_names);
 
