@@ -351,30 +351,40 @@ def _segments_run(preset: str, method: str, targets: int, d: int, seed: int, tar
             "peak_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0}
 
 
-def _baseline_rss() -> float:
+def _fresh_process(call: str) -> dict:
+    """Runs `call` (an expression of cmlarm.experiments returning a JSON-able dict) in a fresh
+    interpreter and returns its value: a process of its own, so that its peak memory is its own."""
+    import json
+    import subprocess
+    import sys
+
+    code = f"import json; from cmlarm import experiments as e; print(json.dumps(e.{call}))"
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    if done.returncode != 0:
+        raise RuntimeError(f"experiment process failed: {done.stderr.strip()[-2000:]}")
+    return json.loads(done.stdout.strip().splitlines()[-1])
+
+
+def _baseline_rss() -> dict:
     """Peak RSS of a fresh process that has imported cmlarm and numpy, and nothing more."""
     import resource
 
-    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
+    return {"peak_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0}
 
 
 def segments_scaling(segments: Sequence[int] = tuple(range(3, 13)), methods: Sequence[str] = ("resonator", "hopfield"),
                      targets: int = 100, d: int = 1024, seed: int = 0, target_seed: int = 1, tolerance: float = 0.1,
                      show_progress: bool = False) -> List[dict]:
     """ring<N> arms: share of random targets within 0.9 of the reach reached within the tolerance, mean
-    displacement, median time per reach, and the peak resident memory of a fresh process (spawned, so
-    that each arm's peak is its own) that builds the arm and runs the reaches; `baseline_rss_mb` is that
-    of a fresh process that only imports cmlarm."""
-    import multiprocessing as mp
-
-    ctx = mp.get_context("spawn")
-    jobs = [(f"ring{n}", m) for n in segments for m in methods]
+    displacement, median time per reach, and the peak resident memory (ru_maxrss) of a fresh process
+    that builds the arm and runs the reaches; `baseline_rss_mb` is that of a fresh process that only
+    imports cmlarm."""
+    base = _fresh_process("_baseline_rss()")["peak_rss_mb"]
     out = []
-    with ctx.Pool(1, maxtasksperchild=1) as pool:
-        base = pool.apply(_baseline_rss)
+    jobs = [(f"ring{n}", m) for n in segments for m in methods]
     for preset, method in progress(jobs, f"ring arms, {targets} targets each", enabled=show_progress):
-        with ctx.Pool(1, maxtasksperchild=1) as pool:
-            rec = pool.apply(_segments_run, (preset, method, targets, d, seed, target_seed, tolerance))
+        rec = _fresh_process(f"_segments_run({preset!r}, {method!r}, {int(targets)}, {int(d)}, {int(seed)}, "
+                             f"{int(target_seed)}, {float(tolerance)!r})")
         rec["baseline_rss_mb"] = base
         out.append(rec)
     return out
