@@ -6,6 +6,7 @@
 
 #include "cmlarm/factorize.hpp"
 
+#include <cmath>
 #include <optional>
 
 namespace cmlarm::py_bind {
@@ -15,7 +16,8 @@ namespace {
 Method parse_method(const std::string& s) {
   if (s == "resonator") return Method::Resonator;
   if (s == "hopfield") return Method::Hopfield;
-  fail("method", "is '" + s + "'; use 'resonator' or 'hopfield'");
+  if (s == "exhaustive") return Method::Exhaustive;
+  fail("method", "is '" + s + "'; use 'resonator', 'hopfield' or 'exhaustive'");
 }
 Order parse_order(const std::string& s) {
   if (s == "sequential") return Order::Sequential;
@@ -27,7 +29,9 @@ Projection parse_projection(const std::string& s) {
   if (s == "pinv") return Projection::Pinv;
   fail("projection", "is '" + s + "'; use 'adjoint' or 'pinv'");
 }
-std::string name_of(Method m) { return m == Method::Resonator ? "resonator" : "hopfield"; }
+std::string name_of(Method m) {
+  return m == Method::Resonator ? "resonator" : m == Method::Hopfield ? "hopfield" : "exhaustive";
+}
 std::string name_of(Order o) { return o == Order::Sequential ? "sequential" : "synchronous"; }
 std::string name_of(Projection p) { return p == Projection::Adjoint ? "adjoint" : "pinv"; }
 std::string name_of(Acceptance a) { return a == Acceptance::Real ? "real" : "magnitude"; }
@@ -56,6 +60,10 @@ py::dict config_dict(const FactorizeConfig& c) {
   d["randomize_probability"] = c.randomize_probability;
   d["seed"] = c.seed;
   d["trace"] = c.trace;
+  d["parallel"] = c.parallel;
+  d["budget"] = c.budget;
+  d["deadline"] = std::isfinite(c.deadline) ? py::object(py::float_(c.deadline)) : py::object(py::none());
+  d["exhaustive_limit"] = c.exhaustive_limit;
   return d;
 }
 
@@ -72,6 +80,8 @@ py::dict result_dict(const FactorizeResult& r) {
   d["first_init_iterations"] = r.first_init_iterations;
   d["converged"] = r.converged;
   d["first_init"] = r.first_init;
+  d["first_round"] = r.first_round;
+  d["rounds"] = r.rounds;
   d["reason"] = r.reason;
   d["factor_similarities"] = r.factor_similarities;
   return d;
@@ -159,7 +169,8 @@ void init_factorize(py::module_& m) {
       .def(py::init([](const std::string& method, const std::string& order, const std::string& projection, Index max_iterations, Index check_every,
                        double beta, double hopfield_converged, Index max_inits, double threshold, double threshold_step,
                        double threshold_floor, const std::string& acceptance, double randomize_probability,
-                       std::uint64_t seed, bool trace) {
+                       std::uint64_t seed, bool trace, Index parallel, Index budget, double deadline,
+                       double exhaustive_limit) {
              FactorizeConfig c;
              c.method = parse_method(method);
              c.order = parse_order(order);
@@ -176,6 +187,10 @@ void init_factorize(py::module_& m) {
              c.randomize_probability = randomize_probability;
              c.seed = seed;
              c.trace = trace;
+             c.parallel = parallel;
+             c.budget = budget;
+             c.deadline = deadline;
+             c.exhaustive_limit = exhaustive_limit;
              check_config(c);
              return c;
            }),
@@ -186,7 +201,8 @@ void init_factorize(py::module_& m) {
            py::arg("threshold") = def.threshold, py::arg("threshold_step") = def.threshold_step,
            py::arg("threshold_floor") = def.threshold_floor, py::arg("acceptance") = name_of(def.acceptance),
            py::arg("randomize_probability") = def.randomize_probability, py::arg("seed") = def.seed,
-           py::arg("trace") = def.trace)
+           py::arg("trace") = def.trace, py::arg("parallel") = def.parallel, py::arg("budget") = def.budget,
+           py::arg("deadline") = def.deadline, py::arg("exhaustive_limit") = def.exhaustive_limit)
       .def_property_readonly("method", [](const FactorizeConfig& c) { return name_of(c.method); })
       .def_property_readonly("order", [](const FactorizeConfig& c) { return name_of(c.order); })
       .def_property_readonly("acceptance", [](const FactorizeConfig& c) { return name_of(c.acceptance); })
@@ -202,6 +218,10 @@ void init_factorize(py::module_& m) {
       .def_readonly("randomize_probability", &FactorizeConfig::randomize_probability)
       .def_readonly("seed", &FactorizeConfig::seed)
       .def_readonly("trace", &FactorizeConfig::trace)
+      .def_readonly("parallel", &FactorizeConfig::parallel)
+      .def_readonly("budget", &FactorizeConfig::budget)
+      .def_readonly("deadline", &FactorizeConfig::deadline)
+      .def_readonly("exhaustive_limit", &FactorizeConfig::exhaustive_limit)
       .def("to_dict", py::overload_cast<const FactorizeConfig&>(&config_dict), "A JSON-able record of the settings.");
 
   py::class_<FactorizeResult>(m, "FactorizeResult", "What a factorization achieved.")
@@ -215,6 +235,8 @@ void init_factorize(py::module_& m) {
       .def_readonly("first_init_iterations", &FactorizeResult::first_init_iterations)
       .def_readonly("converged", &FactorizeResult::converged)
       .def_readonly("first_init", &FactorizeResult::first_init)
+      .def_readonly("first_round", &FactorizeResult::first_round)
+      .def_readonly("rounds", &FactorizeResult::rounds)
       .def_readonly("reason", &FactorizeResult::reason)
       .def_readonly("factor_similarities", &FactorizeResult::factor_similarities)
       .def_property_readonly("trace", [](const FactorizeResult& r) {

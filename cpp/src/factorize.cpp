@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <chrono>
 #include <cmath>
 #include <map>
 #include <thread>
@@ -64,6 +65,11 @@ void check_config(const FactorizeConfig& c) {
     fail("hopfield_converged", "is " + show(c.hopfield_converged) + "; must be in (0, 1]");
   if (!(std::isfinite(c.randomize_probability) && c.randomize_probability >= 0 && c.randomize_probability <= 1))
     fail("randomize_probability", "is " + show(c.randomize_probability) + "; must be in [0, 1]");
+  require_positive_count(c.parallel, "parallel");
+  if (c.parallel > 4096) fail("parallel", "is " + show(c.parallel) + "; at most 4096 initializations per round");
+  require_positive_count(c.budget, "budget");
+  if (!(c.deadline > 0)) fail("deadline", "is " + show(c.deadline) + "; must be > 0 seconds (inf for none)");
+  if (!(c.exhaustive_limit > 0)) fail("exhaustive_limit", "is " + show(c.exhaustive_limit) + "; must be > 0");
 }
 
 namespace {
@@ -76,19 +82,38 @@ void check_target(const Codebooks<T>& books, const Eigen::Ref<const Vector<T>>& 
     if (p(i) == T(0)) fail(name, "element " + show(i) + " is zero; a target must be a phasor vector");
 }
 
-/// One factorization engine: codebooks with their column norms, the target, and scratch space.
+/// The factorization engine: a block of K estimates per factor advanced together (column j of X_k is
+/// factor k's estimate in the j-th initialization of a round), so that every codebook product is one
+/// matrix-matrix product (m_k x d)(d x w) through Eigen's GEMM. A round uses the first w <= K columns.
+/// Allocation-free per iteration once constructed.
 template <class T>
 class Engine {
  public:
-  Engine(const Codebooks<T>& books, const Eigen::Ref<const Vector<T>>& p, const FactorizeConfig& c)
-      : books_(books), p_(p), c_(c), n_(books.count()), x_(static_cast<std::size_t>(n_)) {
+  Engine(const Codebooks<T>& books, const Eigen::Ref<const Vector<T>>& p, const FactorizeConfig& c, Index K)
+      : books_(books), p_(p), c_(c), n_(books.count()), K_(K), w_(K), x_(static_cast<std::size_t>(n_)),
+        next_(static_cast<std::size_t>(n_)), cos_(static_cast<std::size_t>(n_)) {
+    const Index d = books.dim();
+    for (Index k = 0; k < n_; ++k) {
+      x_[static_cast<std::size_t>(k)].resize(d, K);
+      if (c_.order == Order::Synchronous) next_[static_cast<std::size_t>(k)].resize(d, K);
+      cos_[static_cast<std::size_t>(k)].resize(books.size(k), K);
+    }
+    u_.resize(d, K);
+    Index m_max = 0;
+    for (Index k = 0; k < n_; ++k) m_max = std::max(m_max, books.size(k));
+    coef_.resize(m_max, K);
+    weights_.resize(m_max, K);
     p_norm_ = static_cast<double>(p_.norm());
   }
 
-  /// Estimates for an initialization: superposition / current entry, or random phasors where drawn.
-  void init(const std::vector<Index>& current, const std::vector<char>& randomize, Rng& rng) {
+  Index capacity() const { return K_; }
+  Index width() const { return w_; }
+  void set_width(Index w) { w_ = std::clamp<Index>(w, 1, K_); }
+
+  /// Column j's estimates for an initialization: superposition / current entry, or random phasors where drawn.
+  void init(Index j, const std::vector<Index>& current, const std::vector<char>& randomize, Rng& rng) {
     for (Index k = 0; k < n_; ++k) {
-      auto& x = x_[static_cast<std::size_t>(k)];
+      auto x = x_[static_cast<std::size_t>(k)].col(j);
       if (randomize[static_cast<std::size_t>(k)]) {
         x = random_phasors<T>(books_.dim(), 1, rng).col(0);
       } else if (!current.empty()) {
@@ -101,48 +126,59 @@ class Engine {
     }
   }
 
-  /// Runs one initialization from the current estimates; returns the iterations used.
-  Index run(std::vector<Eigen::MatrixXd>* trace) {
-    if (trace) {
-      trace->assign(static_cast<std::size_t>(n_), {});
-      for (Index k = 0; k < n_; ++k) (*trace)[static_cast<std::size_t>(k)].resize(c_.max_iterations + 1, books_.size(k));
-      record(*trace, 0);
+  /// One iteration of every column: sequential (each factor sees the others' newest estimates) or synchronous.
+  void iterate() {
+    for (Index k = 0; k < n_; ++k) {
+      auto& out = c_.order == Order::Sequential ? x_[static_cast<std::size_t>(k)] : next_[static_cast<std::size_t>(k)];
+      update(k, out);
     }
-    std::vector<Index> last_check = decode();
-    std::vector<Vector<T>> next(x_.size());
-    Index it = 0;
-    while (it < c_.max_iterations) {
-      ++it;
-      for (Index k = 0; k < n_; ++k)
-        update(k, c_.order == Order::Sequential ? x_[static_cast<std::size_t>(k)] : next[static_cast<std::size_t>(k)]);
-      if (c_.order == Order::Synchronous) std::swap(x_, next);
-      if (trace) record(*trace, it);
-      if (c_.method == Method::Resonator) {
-        if (it % c_.check_every == 0) {
-          const auto now = decode();
-          if (now == last_check) break;
-          last_check = now;
+    if (c_.order == Order::Synchronous) std::swap(x_, next_);
+  }
+
+  /// |b^H x| / (|b| |x|) of every factor's estimates with its entries, for the decoding (one GEMM per factor).
+  void compute_cosines() {
+    for (Index k = 0; k < n_; ++k) {
+      const auto x = x_[static_cast<std::size_t>(k)].leftCols(w_);
+      auto& cs = cos_[static_cast<std::size_t>(k)];
+      coef_.topLeftCorner(books_.size(k), w_).noalias() = books_[k].adjoint() * x;
+      cs.leftCols(w_) = coef_.topLeftCorner(books_.size(k), w_).cwiseAbs().template cast<double>();
+      for (Index j = 0; j < w_; ++j) {
+        const double xn = static_cast<double>(x.col(j).norm());
+        cs.col(j).array() /= books_.norms(k).array() * (xn > 0 ? xn : 1.0);
+      }
+      if (trace_real_) {  // the real parts too, for Fig. 5
+        auto& rs = real_[static_cast<std::size_t>(k)];
+        rs.resize(books_.size(k), w_);
+        rs = coef_.topLeftCorner(books_.size(k), w_).real().template cast<double>();
+        for (Index j = 0; j < w_; ++j) {
+          const double xn = static_cast<double>(x.col(j).norm());
+          rs.col(j).array() /= books_.norms(k).array() * (xn > 0 ? xn : 1.0);
         }
-      } else if (hopfield_converged()) {
-        break;
       }
     }
-    if (trace)
-      for (auto& t : *trace) t.conservativeResize(it + 1, Eigen::NoChange);
-    return it;
   }
+  void keep_real_cosines(bool on) {
+    trace_real_ = on;
+    real_.assign(static_cast<std::size_t>(n_), {});
+  }
+  /// Real cosines of factor k (m_k x w), valid after compute_cosines with keep_real_cosines(true).
+  const Eigen::MatrixXd& real_cosines(Index k) const { return real_[static_cast<std::size_t>(k)]; }
 
-  /// The decoded indices: largest |b^H x| / (|b| |x|) per codebook.
-  std::vector<Index> decode() const {
+  /// Column j's decoded indices: the largest |cosine| per codebook (after compute_cosines).
+  std::vector<Index> decode(Index j) const {
     std::vector<Index> idx(static_cast<std::size_t>(n_));
-    for (Index k = 0; k < n_; ++k) abs_cos(k).maxCoeff(&idx[static_cast<std::size_t>(k)]);
+    for (Index k = 0; k < n_; ++k) cos_[static_cast<std::size_t>(k)].col(j).maxCoeff(&idx[static_cast<std::size_t>(k)]);
     return idx;
   }
-
-  std::vector<double> factor_similarities(const std::vector<Index>& idx) const {
+  std::vector<double> factor_similarities(Index j, const std::vector<Index>& idx) const {
     std::vector<double> s;
-    for (Index k = 0; k < n_; ++k) s.push_back(abs_cos(k)(idx[static_cast<std::size_t>(k)]));
+    for (Index k = 0; k < n_; ++k) s.push_back(cos_[static_cast<std::size_t>(k)](idx[static_cast<std::size_t>(k)], j));
     return s;
+  }
+  bool hopfield_converged(Index j) const {
+    for (Index k = 0; k < n_; ++k)
+      if (cos_[static_cast<std::size_t>(k)].col(j).maxCoeff() < c_.hopfield_converged) return false;
+    return true;
   }
 
   /// Real and magnitude similarity of the product of the entries with p.
@@ -154,61 +190,53 @@ class Engine {
   }
 
  private:
-  /// u = p (.) prod_{j != k} conj(x_j), into the scratch vector u_.
+  /// U = p (.) prod_{j != k} conj(X_j), for the round's columns, into the scratch block u_.
   void unbind_others(Index k) {
-    u_ = p_;
+    auto u = u_.leftCols(w_);
+    u.colwise() = p_;
     for (Index j = 0; j < n_; ++j)
-      if (j != k) u_.array() *= x_[static_cast<std::size_t>(j)].array().conjugate();
+      if (j != k) u.array() *= x_[static_cast<std::size_t>(j)].leftCols(w_).array().conjugate();
   }
 
-  /// The new estimate of factor k, written into out (no allocation once the scratch has grown).
-  void update(Index k, Vector<T>& out) {
+  /// The new estimates of factor k, written into out.
+  void update(Index k, Matrix<T>& out) {
     unbind_others(k);
+    const auto u = u_.leftCols(w_);
     const Matrix<T>& b = books_[k];
+    const Index m = b.cols();
+    auto coef = coef_.topLeftCorner(m, w_);
+    auto o = out.leftCols(w_);
     if (c_.method == Method::Resonator) {
       if (c_.projection == Projection::Adjoint)
-        coef_.noalias() = b.adjoint() * u_;  // B B^H u
+        coef.noalias() = b.adjoint() * u;  // B B^H U
       else
-        coef_.noalias() = books_.pinv_transposed(k).transpose() * u_;  // B B^+ u
-      out.noalias() = b * coef_;
-      normalize_in_place<T>(out);  // f of Eq. 16
+        coef.noalias() = books_.pinv_transposed(k).transpose() * u;  // B B^+ U
+      o.noalias() = b * coef;
+      normalize_in_place<T>(o);  // f of Eq. 16
       return;
     }
-    const double un = static_cast<double>(u_.norm());
-    coef_.noalias() = b.adjoint() * u_;
-    Eigen::VectorXd s = coef_.real().template cast<double>().cwiseQuotient(books_.norms(k));
-    if (un > 0) s /= un;
-    s = (c_.beta * (s.array() - s.maxCoeff())).exp().matrix();
-    s /= s.sum();
-    out.noalias() = b * s.template cast<T>();
-  }
-
-  /// Complex cosines b_j^H x / (|b_j| |x|) of factor k's estimate with every entry of its codebook.
-  Vector<T> cosines(Index k) const {
-    const auto& x = x_[static_cast<std::size_t>(k)];
-    const double xn = static_cast<double>(x.norm());
-    Vector<T> c = (books_[k].adjoint() * x).cwiseQuotient(books_.norms(k).template cast<T>());
-    return xn > 0 ? Vector<T>(c / RealOf<T>(xn)) : c;
-  }
-  Eigen::VectorXd abs_cos(Index k) const { return cosines(k).cwiseAbs().template cast<double>(); }
-  Eigen::VectorXd real_cos(Index k) const { return cosines(k).real().template cast<double>(); }
-
-  bool hopfield_converged() const {
-    for (Index k = 0; k < n_; ++k)
-      if (abs_cos(k).maxCoeff() < c_.hopfield_converged) return false;
-    return true;
-  }
-
-  void record(std::vector<Eigen::MatrixXd>& trace, Index row) const {
-    for (Index k = 0; k < n_; ++k) trace[static_cast<std::size_t>(k)].row(row) = real_cos(k).transpose();
+    coef.noalias() = b.adjoint() * u;
+    auto wts = weights_.topLeftCorner(m, w_);
+    for (Index j = 0; j < w_; ++j) {
+      const double un = static_cast<double>(u.col(j).norm());
+      auto s = wts.col(j);
+      s = coef.col(j).real().template cast<double>().cwiseQuotient(books_.norms(k));
+      if (un > 0) s /= un;
+      s = (c_.beta * (s.array() - s.maxCoeff())).exp().matrix();
+      s /= s.sum();
+    }
+    o.noalias() = b * wts.template cast<T>();
   }
 
   const Codebooks<T>& books_;
   const Eigen::Ref<const Vector<T>> p_;
   const FactorizeConfig& c_;
-  Index n_;
-  std::vector<Vector<T>> x_;
-  Vector<T> u_, coef_;  // scratch
+  Index n_, K_, w_;
+  std::vector<Matrix<T>> x_, next_;
+  std::vector<Eigen::MatrixXd> cos_, real_;
+  Matrix<T> u_, coef_;  // scratch
+  Eigen::MatrixXd weights_;
+  bool trace_real_ = false;
   double p_norm_ = 1.0;
 };
 
@@ -223,6 +251,80 @@ std::vector<char> draw_subset(Index n, double prob, Rng& rng) {
 
 }  // namespace
 
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+template <class T>
+FactorizeResult exhaustive_factorize(const Codebooks<T>& books, const Eigen::Ref<const Vector<T>>& p,
+                                     const FactorizeConfig& config, const Admissible& admissible);
+
+/// One round: the engine's first w columns, initialized, advanced together until each has converged
+/// (resonator: the same decoding at two checks check_every apart; Hopfield: every factor's best
+/// |cosine| >= hopfield_converged) or reached max_iterations. on_done(j, iterations) evaluates column j
+/// when it finishes and returns whether it was accepted; with stop_on_accept the round ends at the check
+/// where the first column is accepted. traces (optional): per column, per factor, the real cosines of
+/// every iteration. Returns the iterations run, summed over the columns.
+template <class T, class OnDone>
+Index run_round(Engine<T>& engine, const FactorizeConfig& c, bool stop_on_accept, const Clock::time_point* deadline,
+                std::vector<std::vector<Eigen::MatrixXd>>* traces, OnDone&& on_done, bool& timed_out) {
+  const Index w = engine.width();
+  std::vector<char> done(static_cast<std::size_t>(w), 0);
+  std::vector<std::vector<Index>> last(static_cast<std::size_t>(w));
+  engine.compute_cosines();
+  const auto record = [&](Index row) {
+    for (Index j = 0; j < w; ++j)
+      for (std::size_t k = 0; k < (*traces)[static_cast<std::size_t>(j)].size(); ++k)
+        (*traces)[static_cast<std::size_t>(j)][k].row(row) = engine.real_cosines(static_cast<Index>(k)).col(j).transpose();
+  };
+  if (traces) record(0);
+  for (Index j = 0; j < w; ++j) last[static_cast<std::size_t>(j)] = engine.decode(j);
+  Index remaining = w, iterations = 0;
+  for (Index it = 1; it <= c.max_iterations && remaining > 0; ++it) {
+    engine.iterate();
+    const bool check = c.method == Method::Hopfield || it % c.check_every == 0 || it == c.max_iterations;
+    if (traces || check) engine.compute_cosines();
+    if (traces) record(it);
+    if (!check) continue;
+    bool accepted = false;
+    for (Index j = 0; j < w; ++j) {
+      if (done[static_cast<std::size_t>(j)]) continue;
+      bool finished = it == c.max_iterations;
+      if (c.method == Method::Resonator) {
+        auto now = engine.decode(j);
+        if (now == last[static_cast<std::size_t>(j)]) finished = true;
+        last[static_cast<std::size_t>(j)] = std::move(now);
+      } else if (engine.hopfield_converged(j)) {
+        finished = true;
+      }
+      if (!finished) continue;
+      done[static_cast<std::size_t>(j)] = 1;
+      --remaining;
+      iterations += it;
+      if (traces)
+        for (auto& t : (*traces)[static_cast<std::size_t>(j)]) t.conservativeResize(it + 1, Eigen::NoChange);
+      accepted = on_done(j, it) || accepted;
+    }
+    timed_out = deadline && Clock::now() >= *deadline;
+    if ((accepted && stop_on_accept) || timed_out) {
+      iterations += remaining * it;  // the columns still running stop here
+      break;
+    }
+  }
+  return iterations;
+}
+
+/// Per column, per factor, (max_iterations + 1) x m_k rows for the traces of a round.
+template <class T>
+std::vector<std::vector<Eigen::MatrixXd>> trace_buffers(const Codebooks<T>& books, const FactorizeConfig& c, Index w) {
+  std::vector<std::vector<Eigen::MatrixXd>> t(static_cast<std::size_t>(w));
+  for (auto& col : t)
+    for (Index k = 0; k < books.count(); ++k) col.emplace_back(c.max_iterations + 1, books.size(k));
+  return t;
+}
+
+}  // namespace
+
 template <class T>
 FactorizeResult factorize(const Codebooks<T>& books, const Eigen::Ref<const Vector<T>>& p,
                           const FactorizeConfig& config, const std::vector<Index>& current,
@@ -230,72 +332,99 @@ FactorizeResult factorize(const Codebooks<T>& books, const Eigen::Ref<const Vect
   check_config(config);
   check_target(books, p, "p");
   if (!current.empty()) books.check_indices(current, "current");
-  Engine<T> engine(books, p, config);
+  if (config.method == Method::Exhaustive) return exhaustive_factorize<T>(books, p, config, admissible);
+  const auto start = Clock::now();
+  const bool timed = std::isfinite(config.deadline);
+  const Clock::time_point deadline =
+      timed ? start + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(config.deadline)) : start;
+  Engine<T> engine(books, p, config, config.parallel);
+  if (config.trace) engine.keep_real_cosines(true);
   Rng rng(config.seed);
   const Index n = books.count();
   FactorizeResult best;
   best.similarity = -2.0;
-  std::vector<Eigen::MatrixXd> trace;
-  Index total_inits = 0, total_iterations = 0;
+  Index total_inits = 0, total_iterations = 0, rounds = 0;
+  bool timed_out = false, out_of_budget = false, accepted = false;
   // Thresholds are computed from the start value, not by repeated subtraction, so 0.99 - 3 * 0.01 is 0.96.
   // The floor itself is the last level tried, even when it is not a whole number of steps below the start.
   double previous = 2.0;
-  for (Index level = 0;; ++level) {
+  for (Index level = 0; !accepted && !timed_out && !out_of_budget; ++level) {
     double theta = config.threshold - static_cast<double>(level) * config.threshold_step;
     if (theta < config.threshold_floor - 1e-12) {
       if (previous <= config.threshold_floor + 1e-12) break;
       theta = config.threshold_floor;
     }
     previous = theta;
+    best.threshold = theta;
     if (level > 0 && best.similarity >= theta) {  // the best seen clears the relaxed threshold
-      best.threshold = theta;
       best.converged = true;
       best.reason = "accepted the best configuration seen (similarity " + show_short(best.similarity) +
                     ") at the relaxed threshold " + show_short(theta);
+      accepted = true;
       break;
     }
-    bool accepted = false;
-    for (Index i = 0; i < config.max_inits; ++i) {
-      const bool first = total_inits == 0;
-      engine.init(current, first ? std::vector<char>(static_cast<std::size_t>(n), 0)
-                                 : draw_subset(n, config.randomize_probability, rng), rng);
-      const Index iters = engine.run(config.trace ? &trace : nullptr);
-      ++total_inits;
-      total_iterations += iters;
-      if (first) best.first_init_iterations = iters;
-      const auto idx = engine.decode();
-      if (admissible && !admissible(idx)) continue;  // as if it had missed the threshold
-      const auto [sr, sm] = engine.product_similarity(idx);
-      const double s = config.acceptance == Acceptance::Real ? sr : sm;
-      if (s > best.similarity) {
-        best.indices = idx;
-        best.similarity = s;
-        best.similarity_real = sr;
-        best.similarity_magnitude = sm;
-        best.factor_similarities = engine.factor_similarities(idx);
-        if (config.trace) best.trace = trace;
-      }
-      if (s >= theta) {
-        best.threshold = theta;
-        best.converged = true;
-        best.first_init = total_inits == 1;
-        best.reason = "accepted on initialization " + show(total_inits) + " at threshold " + show_short(theta);
-        accepted = true;
+    // Rounds of up to `parallel` initializations, max_inits of them at this threshold.
+    for (Index left = config.max_inits; left > 0 && !accepted && !timed_out;) {
+      Index w = std::min(left, config.parallel);
+      if (config.budget - total_inits < w) w = config.budget - total_inits;
+      if (w <= 0) {
+        out_of_budget = true;
         break;
       }
+      engine.set_width(w);
+      for (Index j = 0; j < w; ++j) {
+        const bool first = total_inits + j == 0;
+        engine.init(j, current, first ? std::vector<char>(static_cast<std::size_t>(n), 0)
+                                      : draw_subset(n, config.randomize_probability, rng), rng);
+      }
+      auto traces = config.trace ? trace_buffers(books, config, w) : std::vector<std::vector<Eigen::MatrixXd>>{};
+      const Index round = rounds;
+      const auto on_done = [&](Index j, Index iters) {
+        if (round == 0 && j == 0) best.first_init_iterations = iters;
+        const auto idx = engine.decode(j);
+        if (admissible && !admissible(idx)) return false;  // as if it had missed the threshold
+        const auto [sr, sm] = engine.product_similarity(idx);
+        const double s = config.acceptance == Acceptance::Real ? sr : sm;
+        if (s > best.similarity) {
+          best.indices = idx;
+          best.similarity = s;
+          best.similarity_real = sr;
+          best.similarity_magnitude = sm;
+          best.factor_similarities = engine.factor_similarities(j, idx);
+          best.first_init = round == 0 && j == 0 && level == 0 && s >= theta;
+          if (config.trace) best.trace = traces[static_cast<std::size_t>(j)];
+        }
+        return s >= theta;
+      };
+      total_iterations += run_round(engine, config, true, timed ? &deadline : nullptr,
+                                    config.trace ? &traces : nullptr, on_done, timed_out);
+      total_inits += w;
+      left -= w;
+      ++rounds;
+      if (best.similarity >= theta) {
+        accepted = true;
+        best.converged = true;
+        best.first_round = round == 0;
+        best.reason = "accepted in round " + show(rounds) + " (initializations " + show(total_inits - w + 1) + ".." +
+                      show(total_inits) + ") at threshold " + show_short(theta);
+      }
     }
-    if (accepted) break;
-    best.threshold = theta;
   }
   best.inits = total_inits;
   best.iterations = total_iterations;
+  best.rounds = rounds;
+  if (!best.converged) best.first_init = false;
+  const std::string why = timed_out ? "the deadline of " + show_short(config.deadline) + " s passed after " + show(total_inits) + " initializations"
+                        : out_of_budget ? "the budget of " + show(config.budget) + " initializations is spent"
+                                        : "no configuration reached the threshold floor " + show_short(config.threshold_floor) + " in " +
+                                              show(total_inits) + " initializations";
   if (best.indices.empty()) {
     best.similarity = 0.0;
-    best.reason = "no admissible configuration was decoded in " + show(total_inits) + " initializations";
-  } else if (!best.converged)
-    best.reason = "no configuration reached the threshold floor " + show_short(config.threshold_floor) + " in " +
-                  show(total_inits) + " initializations; returning the best seen (similarity " +
-                  show(best.similarity) + ")";
+    best.reason = (timed_out || out_of_budget ? why + "; " : "") + "no admissible configuration was decoded in " +
+                  show(total_inits) + " initializations";
+  } else if (!best.converged) {
+    best.reason = why + "; returning the best seen (similarity " + show(best.similarity) + ")";
+  }
   return best;
 }
 
@@ -339,31 +468,40 @@ std::vector<FactorizeResult> factorize_solutions(const Codebooks<T>& books, cons
   require_positive_count(inits, "inits");
   check_target(books, p, "p");
   if (!current.empty()) books.check_indices(current, "current");
-  Engine<T> engine(books, p, config);
+  if (config.method == Method::Exhaustive) fail("method", "is 'exhaustive'; solutions come from restarts of an iterative method");
+  Engine<T> engine(books, p, config, config.parallel);
   Rng rng(config.seed);
   const Index n = books.count();
   std::map<std::vector<Index>, FactorizeResult> found;
-  for (Index i = 0; i < inits; ++i) {
-    engine.init(current, i == 0 ? std::vector<char>(static_cast<std::size_t>(n), 0)
-                                : draw_subset(n, config.randomize_probability, rng), rng);
-    const Index iters = engine.run(nullptr);
-    const auto idx = engine.decode();
-    const auto [sr, sm] = engine.product_similarity(idx);
-    const double s = config.acceptance == Acceptance::Real ? sr : sm;
-    if (s < config.threshold || found.count(idx)) continue;
-    FactorizeResult r;
-    r.indices = idx;
-    r.similarity = s;
-    r.similarity_real = sr;
-    r.similarity_magnitude = sm;
-    r.threshold = config.threshold;
-    r.inits = i + 1;
-    r.iterations = iters;
-    r.converged = true;
-    r.first_init = i == 0;
-    r.factor_similarities = engine.factor_similarities(idx);
-    r.reason = "found on initialization " + show(i + 1);
-    found.emplace(idx, std::move(r));
+  bool timed_out = false;
+  for (Index done = 0; done < inits;) {
+    const Index w = std::min(config.parallel, inits - done);
+    engine.set_width(w);
+    for (Index j = 0; j < w; ++j)
+      engine.init(j, current, done + j == 0 ? std::vector<char>(static_cast<std::size_t>(n), 0)
+                                            : draw_subset(n, config.randomize_probability, rng), rng);
+    const auto on_done = [&](Index j, Index iters) {
+      const auto idx = engine.decode(j);
+      const auto [sr, sm] = engine.product_similarity(idx);
+      const double s = config.acceptance == Acceptance::Real ? sr : sm;
+      if (s < config.threshold || found.count(idx)) return false;
+      FactorizeResult r;
+      r.indices = idx;
+      r.similarity = s;
+      r.similarity_real = sr;
+      r.similarity_magnitude = sm;
+      r.threshold = config.threshold;
+      r.inits = done + j + 1;
+      r.iterations = iters;
+      r.converged = true;
+      r.first_init = done + j == 0;
+      r.factor_similarities = engine.factor_similarities(j, idx);
+      r.reason = "found on initialization " + show(done + j + 1);
+      found.emplace(idx, std::move(r));
+      return true;
+    };
+    run_round(engine, config, false, nullptr, nullptr, on_done, timed_out);
+    done += w;
   }
   std::vector<FactorizeResult> out;
   for (auto& kv : found) out.push_back(std::move(kv.second));
@@ -393,6 +531,64 @@ Index closest_configuration(const std::vector<std::vector<Index>>& candidates, c
   return best;
 }
 
+namespace {
+/// Visits every configuration's similarity with p, best first not guaranteed: the products of all but
+/// the last factor, a chunk of columns at a time (d x chunk), are unbound from p and multiplied with the
+/// last codebook as one GEMM (chunk x d)(d x m_last). visit(prefix_flat, j, similarity) for each.
+template <class T, class Visit>
+void scan_configurations(const Codebooks<T>& books, const Eigen::Ref<const Vector<T>>& p, Acceptance acceptance, Visit&& visit) {
+  const Index n = books.count(), d = books.dim();
+  const Matrix<T>& last = books[n - 1];
+  const Eigen::Matrix<RealOf<T>, Eigen::Dynamic, Eigen::Dynamic> last_abs2 = last.cwiseAbs2();
+  double prefixes = 1;
+  for (Index k = 0; k + 1 < n; ++k) prefixes *= static_cast<double>(books.size(k));
+  const Index total = static_cast<Index>(prefixes);
+  const Index chunk = std::min<Index>(total, std::max<Index>(1, (Index{1} << 22) / std::max<Index>(d, 1)));  // ~32 MB
+  Matrix<T> q(d, chunk), sims(chunk, last.cols());
+  Eigen::Matrix<RealOf<T>, Eigen::Dynamic, Eigen::Dynamic> norms(chunk, last.cols()), qa(d, chunk);
+  const Eigen::Matrix<RealOf<T>, Eigen::Dynamic, 1> p_abs2 = p.cwiseAbs2();
+  const double p_norm = static_cast<double>(p.norm());
+  std::vector<Index> idx(static_cast<std::size_t>(std::max<Index>(n - 1, 0)), 0);
+  for (Index first = 0; first < total; first += chunk) {
+    const Index c = std::min(chunk, total - first);
+    for (Index i = 0; i < c; ++i) {  // column i: conj(p) (.) the product of the first n - 1 entries
+      auto col = q.col(i);
+      col = p.conjugate();
+      for (Index k = 0; k + 1 < n; ++k) col.array() *= books[k].col(idx[static_cast<std::size_t>(k)]).array();
+      for (Index k = n - 2; k >= 0; --k) {  // odometer, last prefix factor fastest
+        if (++idx[static_cast<std::size_t>(k)] < books.size(k)) break;
+        idx[static_cast<std::size_t>(k)] = 0;
+      }
+    }
+    sims.topRows(c).noalias() = q.leftCols(c).transpose() * last;  // sum_r conj(p_r) q_r b_rj = p^H (q (.) b_j)
+    // |prefix (.) b_j|^2 = sum_r |prefix_r|^2 |b_rj|^2, where |prefix_r|^2 = |q_r|^2 / |p_r|^2.
+    qa.leftCols(c) = q.leftCols(c).cwiseAbs2();
+    qa.leftCols(c).array().colwise() /= p_abs2.array();
+    norms.topRows(c).noalias() = qa.leftCols(c).transpose() * last_abs2;
+    for (Index i = 0; i < c; ++i)
+      for (Index j = 0; j < last.cols(); ++j) {
+        const T z = sims(i, j);
+        const double dot = acceptance == Acceptance::Real ? static_cast<double>(z.real()) : static_cast<double>(std::abs(z));
+        visit(first + i, j, dot / (p_norm * std::sqrt(static_cast<double>(norms(i, j)))));
+      }
+  }
+}
+
+/// The configuration of flat prefix index i and last index j.
+template <class T>
+std::vector<Index> unflatten_prefix(const Codebooks<T>& books, Index i, Index j) {
+  const Index n = books.count();
+  std::vector<Index> idx(static_cast<std::size_t>(n));
+  idx[static_cast<std::size_t>(n - 1)] = j;
+  for (Index k = n - 2; k >= 0; --k) {
+    idx[static_cast<std::size_t>(k)] = i % books.size(k);
+    i /= books.size(k);
+  }
+  return idx;
+}
+
+}  // namespace
+
 template <class T>
 ExhaustiveResult exhaustive_search(const Codebooks<T>& books, const Eigen::Ref<const Vector<T>>& p, double threshold,
                                    Acceptance acceptance) {
@@ -400,39 +596,51 @@ ExhaustiveResult exhaustive_search(const Codebooks<T>& books, const Eigen::Ref<c
   if (!std::isfinite(threshold)) fail("threshold", "is " + show(threshold) + "; must be finite");
   if (books.configurations() > 1e9)
     fail("codebooks", "have " + show(books.configurations()) + " configurations; exhaustive search is capped at 1e9");
-  const Index n = books.count();
   ExhaustiveResult r;
   r.configurations = books.configurations();
   r.similarity = -2.0;
-  std::vector<Index> idx(static_cast<std::size_t>(n), 0);
-  const Matrix<T>& last = books[n - 1];
-  const Matrix<RealOf<T>> last_abs2 = last.cwiseAbs2();
-  const double p_norm = static_cast<double>(p.norm());
-  Vector<T> v(p.size()), prefix(p.size());
-  // Odometer over all but the last codebook; the last one in one matrix-vector product.
-  for (;;) {
-    prefix.setOnes();
-    for (Index k = 0; k + 1 < n; ++k) prefix = prefix.cwiseProduct(books[k].col(idx[static_cast<std::size_t>(k)]));
-    v = p.cwiseProduct(prefix.conjugate());
-    const Vector<T> c = last.adjoint() * v;  // conj(p^H (prefix (.) last_j)) for every j
-    // |prefix (.) last_j|^2 = sum_i |prefix_i|^2 |last_ij|^2, for every j at once.
-    const Eigen::VectorXd norms = (last_abs2.transpose() * prefix.cwiseAbs2()).template cast<double>().cwiseSqrt();
-    for (Index j = 0; j < last.cols(); ++j) {
-      const double dot = acceptance == Acceptance::Real ? static_cast<double>(c(j).real()) : static_cast<double>(std::abs(c(j)));
-      const double s = dot / (p_norm * norms(j));
-      if (s >= threshold) ++r.above_threshold;
-      if (s > r.similarity) {
-        r.similarity = s;
-        r.indices = idx;
-        r.indices.back() = j;
-      }
-    }
-    Index k = n - 2;
-    while (k >= 0 && ++idx[static_cast<std::size_t>(k)] == books.size(k)) idx[static_cast<std::size_t>(k--)] = 0;
-    if (k < 0) break;
-  }
+  Index best_i = 0, best_j = 0;
+  scan_configurations<T>(books, p, acceptance, [&](Index i, Index j, double s) {
+    if (s >= threshold) ++r.above_threshold;
+    if (s > r.similarity) r.similarity = s, best_i = i, best_j = j;
+  });
+  r.indices = unflatten_prefix(books, best_i, best_j);
   return r;
 }
+
+namespace {
+template <class T>
+FactorizeResult exhaustive_factorize(const Codebooks<T>& books, const Eigen::Ref<const Vector<T>>& p,
+                                     const FactorizeConfig& config, const Admissible& admissible) {
+  if (books.configurations() > config.exhaustive_limit)
+    fail("method", "is 'exhaustive' over " + show(books.configurations()) + " configurations, above exhaustive_limit = " +
+                       show(config.exhaustive_limit));
+  FactorizeResult r;
+  double best = -2.0;
+  Index best_i = -1, best_j = -1;
+  scan_configurations<T>(books, p, config.acceptance, [&](Index i, Index j, double s) {
+    if (s <= best || (admissible && !admissible(unflatten_prefix(books, i, j)))) return;
+    best = s, best_i = i, best_j = j;
+  });
+  if (best_i >= 0) r.indices = unflatten_prefix(books, best_i, best_j);
+  r.inits = 0;
+  r.rounds = 0;
+  r.threshold = config.threshold;
+  if (r.indices.empty()) {
+    r.reason = "no admissible configuration among " + show(books.configurations());
+    return r;
+  }
+  Engine<T> engine(books, p, config, 1);
+  const auto [sr, sm] = engine.product_similarity(r.indices);
+  r.similarity = config.acceptance == Acceptance::Real ? sr : sm;
+  r.similarity_real = sr;
+  r.similarity_magnitude = sm;
+  r.converged = r.similarity >= config.threshold_floor;
+  r.first_init = r.first_round = r.converged;
+  r.reason = "the best of all " + show(books.configurations()) + " configurations (exhaustive search)";
+  return r;
+}
+}  // namespace
 
 #define CMLARM_INSTANTIATE(T)                                                                                     \
   template class Codebooks<T>;                                                                                    \

@@ -25,6 +25,7 @@
 #include <Eigen/Core>
 #include <cstdint>
 #include <functional>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -58,7 +59,9 @@ class Codebooks {
   std::vector<Eigen::VectorXd> norms_;
 };
 
-enum class Method { Resonator, Hopfield };
+/// Exhaustive: the best of all prod m_k configurations by one GEMM scan (exhaustive_search), for small
+/// arms; refused above FactorizeConfig::exhaustive_limit.
+enum class Method { Resonator, Hopfield, Exhaustive };
 enum class Order { Sequential, Synchronous };
 enum class Acceptance { Real, Magnitude };
 /// The resonator's cleanup through a codebook B: Adjoint is B B^H u (Eq. 16 as printed); Pinv is
@@ -91,7 +94,19 @@ struct FactorizeConfig {
   Acceptance acceptance = Acceptance::Magnitude;
   double randomize_probability = 0.5;  ///< chance that a factor is re-drawn at a restart (>= 1 factor is)
   std::uint64_t seed = 0;         ///< seeds the random restarts
-  bool trace = false;             ///< record per-iteration similarities of the final initialization
+  /// Record per-iteration similarities of the initialization that gave the returned configuration.
+  bool trace = false;
+  /// Initializations advanced together as one block (a round: K columns, GEMMs of (m x d)(d x K)): the
+  /// first round holds the superposition (or current configuration) and K - 1 randomized ones; a round
+  /// ends as soon as one member is accepted, and the best accepted similarity wins. max_inits still
+  /// counts initializations per threshold.
+  Index parallel = 1;
+  /// At most this many initializations in all, then the best configuration so far (converged = false).
+  Index budget = std::numeric_limits<Index>::max();
+  /// Wall-clock limit in seconds, checked at every check of a round (inf: none).
+  double deadline = std::numeric_limits<double>::infinity();
+  /// Method::Exhaustive refuses codebooks of more configurations than this.
+  double exhaustive_limit = 2e7;
 };
 
 /// What a factorization achieved.
@@ -106,6 +121,8 @@ struct FactorizeResult {
   Index first_init_iterations = 0;    ///< iterations of the first initialization
   bool converged = false;             ///< accepted at a threshold >= threshold_floor
   bool first_init = false;            ///< accepted on the first initialization at the first threshold
+  bool first_round = false;           ///< accepted in the first round (of `parallel` initializations)
+  Index rounds = 0;                   ///< rounds run
   std::string reason;
   /// |similarity| of each factor's final estimate with its decoded entry (the paper's Fig. 8a/d).
   std::vector<double> factor_similarities;
