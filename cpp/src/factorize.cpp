@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cmath>
 #include <map>
+#include <numeric>
 #include <thread>
 
 namespace cmlarm {
@@ -109,6 +110,11 @@ class Engine {
   Index capacity() const { return K_; }
   Index width() const { return w_; }
   void set_width(Index w) { w_ = std::clamp<Index>(w, 1, K_); }
+  /// Exchanges the estimates of columns a and b (to keep the running columns first).
+  void swap_columns(Index a, Index b) {
+    if (a == b) return;
+    for (auto& x : x_) x.col(a).swap(x.col(b));
+  }
 
   /// Column j's estimates for an initialization: superposition / current entry, or random phasors where drawn.
   void init(Index j, const std::vector<Index>& current, const std::vector<char>& randomize, Rng& rng) {
@@ -268,46 +274,59 @@ FactorizeResult exhaustive_factorize(const Codebooks<T>& books, const Eigen::Ref
 template <class T, class OnDone>
 Index run_round(Engine<T>& engine, const FactorizeConfig& c, bool stop_on_accept, const Clock::time_point* deadline,
                 std::vector<std::vector<Eigen::MatrixXd>>* traces, OnDone&& on_done, bool& timed_out) {
-  const Index w = engine.width();
-  std::vector<char> done(static_cast<std::size_t>(w), 0);
-  std::vector<std::vector<Index>> last(static_cast<std::size_t>(w));
+  Index active = engine.width();
+  // Finished columns are swapped behind the running ones and the block shrinks: id[pos] is the
+  // initialization (0..w-1) whose estimates sit in column pos.
+  std::vector<Index> id(static_cast<std::size_t>(active));
+  std::iota(id.begin(), id.end(), Index{0});
+  std::vector<std::vector<Index>> last(static_cast<std::size_t>(active));
+  std::vector<char> finished(static_cast<std::size_t>(active), 0);
   engine.compute_cosines();
   const auto record = [&](Index row) {
-    for (Index j = 0; j < w; ++j)
-      for (std::size_t k = 0; k < (*traces)[static_cast<std::size_t>(j)].size(); ++k)
-        (*traces)[static_cast<std::size_t>(j)][k].row(row) = engine.real_cosines(static_cast<Index>(k)).col(j).transpose();
+    for (Index pos = 0; pos < active; ++pos)
+      for (std::size_t k = 0; k < (*traces)[static_cast<std::size_t>(id[pos])].size(); ++k)
+        (*traces)[static_cast<std::size_t>(id[pos])][k].row(row) = engine.real_cosines(static_cast<Index>(k)).col(pos).transpose();
   };
   if (traces) record(0);
-  for (Index j = 0; j < w; ++j) last[static_cast<std::size_t>(j)] = engine.decode(j);
-  Index remaining = w, iterations = 0;
-  for (Index it = 1; it <= c.max_iterations && remaining > 0; ++it) {
+  for (Index pos = 0; pos < active; ++pos) last[static_cast<std::size_t>(pos)] = engine.decode(pos);
+  Index iterations = 0;
+  for (Index it = 1; it <= c.max_iterations && active > 0; ++it) {
     engine.iterate();
     const bool check = c.method == Method::Hopfield || it % c.check_every == 0 || it == c.max_iterations;
     if (traces || check) engine.compute_cosines();
     if (traces) record(it);
     if (!check) continue;
     bool accepted = false;
-    for (Index j = 0; j < w; ++j) {
-      if (done[static_cast<std::size_t>(j)]) continue;
-      bool finished = it == c.max_iterations;
+    for (Index pos = 0; pos < active; ++pos) {
+      bool done = it == c.max_iterations;
       if (c.method == Method::Resonator) {
-        auto now = engine.decode(j);
-        if (now == last[static_cast<std::size_t>(j)]) finished = true;
-        last[static_cast<std::size_t>(j)] = std::move(now);
-      } else if (engine.hopfield_converged(j)) {
-        finished = true;
+        auto now = engine.decode(pos);
+        if (now == last[static_cast<std::size_t>(pos)]) done = true;
+        last[static_cast<std::size_t>(pos)] = std::move(now);
+      } else if (engine.hopfield_converged(pos)) {
+        done = true;
       }
-      if (!finished) continue;
-      done[static_cast<std::size_t>(j)] = 1;
-      --remaining;
+      finished[static_cast<std::size_t>(pos)] = done;
+      if (!done) continue;
       iterations += it;
       if (traces)
-        for (auto& t : (*traces)[static_cast<std::size_t>(j)]) t.conservativeResize(it + 1, Eigen::NoChange);
-      accepted = on_done(j, it) || accepted;
+        for (auto& t : (*traces)[static_cast<std::size_t>(id[pos])]) t.conservativeResize(it + 1, Eigen::NoChange);
+      accepted = on_done(pos, id[pos], it) || accepted;
     }
+    for (Index pos = active - 1; pos >= 0; --pos) {  // compact: the running columns first
+      if (!finished[static_cast<std::size_t>(pos)]) continue;
+      const Index tail = active - 1;
+      engine.swap_columns(pos, tail);
+      std::swap(id[pos], id[tail]);
+      std::swap(last[static_cast<std::size_t>(pos)], last[static_cast<std::size_t>(tail)]);
+      finished[static_cast<std::size_t>(pos)] = finished[static_cast<std::size_t>(tail)];
+      finished[static_cast<std::size_t>(tail)] = 0;
+      --active;
+    }
+    if (active > 0) engine.set_width(active);
     timed_out = deadline && Clock::now() >= *deadline;
     if ((accepted && stop_on_accept) || timed_out) {
-      iterations += remaining * it;  // the columns still running stop here
+      iterations += active * it;  // the columns still running stop here
       break;
     }
   }
@@ -379,9 +398,9 @@ FactorizeResult factorize(const Codebooks<T>& books, const Eigen::Ref<const Vect
       }
       auto traces = config.trace ? trace_buffers(books, config, w) : std::vector<std::vector<Eigen::MatrixXd>>{};
       const Index round = rounds;
-      const auto on_done = [&](Index j, Index iters) {
+      const auto on_done = [&](Index pos, Index j, Index iters) {
         if (round == 0 && j == 0) best.first_init_iterations = iters;
-        const auto idx = engine.decode(j);
+        const auto idx = engine.decode(pos);
         if (admissible && !admissible(idx)) return false;  // as if it had missed the threshold
         const auto [sr, sm] = engine.product_similarity(idx);
         const double s = config.acceptance == Acceptance::Real ? sr : sm;
@@ -390,7 +409,7 @@ FactorizeResult factorize(const Codebooks<T>& books, const Eigen::Ref<const Vect
           best.similarity = s;
           best.similarity_real = sr;
           best.similarity_magnitude = sm;
-          best.factor_similarities = engine.factor_similarities(j, idx);
+          best.factor_similarities = engine.factor_similarities(pos, idx);
           best.first_init = round == 0 && j == 0 && level == 0 && s >= theta;
           if (config.trace) best.trace = traces[static_cast<std::size_t>(j)];
         }
@@ -480,8 +499,8 @@ std::vector<FactorizeResult> factorize_solutions(const Codebooks<T>& books, cons
     for (Index j = 0; j < w; ++j)
       engine.init(j, current, done + j == 0 ? std::vector<char>(static_cast<std::size_t>(n), 0)
                                             : draw_subset(n, config.randomize_probability, rng), rng);
-    const auto on_done = [&](Index j, Index iters) {
-      const auto idx = engine.decode(j);
+    const auto on_done = [&](Index pos, Index j, Index iters) {
+      const auto idx = engine.decode(pos);
       const auto [sr, sm] = engine.product_similarity(idx);
       const double s = config.acceptance == Acceptance::Real ? sr : sm;
       if (s < config.threshold || found.count(idx)) return false;
@@ -495,7 +514,7 @@ std::vector<FactorizeResult> factorize_solutions(const Codebooks<T>& books, cons
       r.iterations = iters;
       r.converged = true;
       r.first_init = done + j == 0;
-      r.factor_similarities = engine.factor_similarities(j, idx);
+      r.factor_similarities = engine.factor_similarities(pos, idx);
       r.reason = "found on initialization " + show(done + j + 1);
       found.emplace(idx, std::move(r));
       return true;

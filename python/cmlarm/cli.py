@@ -76,14 +76,15 @@ def _cmd_experiment(args: argparse.Namespace) -> int:
                                                 d=args.d, seed=args.seed, target_seed=args.target_seed,
                                                 tolerance=args.tolerance, show_progress=not args.quiet)
     elif args.name == "arm":
-        for preset in ("uniform29", "paper", "constrained"):
-            plot = f"{args.plots}/coverage_{preset}.png" if args.plots else None
-            records.append(experiments.coverage(preset, plot=plot))
-        for preset in ("paper", "uniform29", "constrained"):
-            for method in ("resonator", "hopfield"):
+        if args.aim is None:  # coverage does not depend on the controller's settings
+            for preset in [p for p in ("uniform29", "paper", "constrained") if p in args.presets]:
+                plot = f"{args.plots}/coverage_{preset}.png" if args.plots else None
+                records.append(experiments.coverage(preset, plot=plot))
+        for preset in [p for p in ("paper", "uniform29", "constrained") if p in args.presets]:
+            for method in args.methods:
                 records.append(experiments.reach_evaluation(preset, targets=args.targets, method=method, d=args.d,
                                                             seed=args.seed, target_seed=args.target_seed,
-                                                            show_progress=not args.quiet))
+                                                            show_progress=not args.quiet, aim=args.aim))
     for r in records:
         print(json.dumps(r))
     return 0
@@ -264,8 +265,11 @@ def build_parser() -> argparse.ArgumentParser:
     exp.add_argument("--segments", type=_positive_int, nargs="+", default=list(range(3, 13)),
                      help="segments: the N of ring<N> (default 3..12)")
     exp.add_argument("--methods", nargs="+", choices=["resonator", "hopfield"], default=["resonator", "hopfield"],
-                     help="segments: the factorizers")
+                     help="segments, arm: the factorizers")
     exp.add_argument("--tolerance", type=float, default=0.1, help="segments: the reach tolerance (default 0.1)")
+    exp.add_argument("--presets", nargs="+", choices=["paper", "uniform29", "constrained"],
+                     default=["paper", "uniform29", "constrained"], help="arm: the presets")
+    exp.add_argument("--aim", type=float, help="arm: the controller's aim (ReachConfig.aim; default its own)")
     exp.add_argument("--plots", metavar="DIR", help="arm: write the coverage pictures (Fig. 6) into DIR")
     exp.add_argument("--quiet", action="store_true", help="no progress bar")
     exp.set_defaults(func=_cmd_experiment)

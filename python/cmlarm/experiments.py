@@ -271,19 +271,21 @@ def trajectory_violations(record: dict, lengths: Sequence[float]) -> dict:
 
 
 def reach_evaluation(preset: str, targets: int = 1000, method: str = "resonator", d: int = 1024, seed: int = 0,
-                     target_seed: int = 1, show_progress: bool = False, keep_records: bool = False) -> dict:
+                     target_seed: int = 1, show_progress: bool = False, keep_records: bool = False,
+                     aim: Optional[float] = None) -> dict:
     """Reach `targets` random accessible grid points (cells holding a valid attainable point), chained
     from one controller: share within 0.1, displacement, and the independent check of every step."""
     from .arm import make_controller, preset_record, reach_record
 
-    ctl = make_controller(preset, method=method, seed=seed, d=d)
+    ctl = make_controller(preset, method=method, seed=seed, d=d, aim=aim)
     lengths = preset_record(preset)["lengths"]
     _, acc = accessible_grid_points(_valid_attainable(ctl.arm), reach=ctl.arm.reach, quadrant=ctl.arm.spec.constrained)
     rng = np.random.default_rng(target_seed)
     pts = acc[rng.choice(len(acc), size=targets, replace=targets > len(acc))]
-    recs, disp, ok, floor, crossing, statuses = [], [], 0, 0, 0, {}
+    recs, disp, inits, ok, floor, crossing, statuses = [], [], [], 0, 0, 0, {}
     for t in progress(list(pts), f"{preset}/{method}", enabled=show_progress):
         rec = reach_record(ctl, ctl.reach(t), preset, method, seed)
+        inits.append(rec["inits"])
         v = trajectory_violations(rec, lengths)
         floor += v["floor"]
         crossing += v["crossing"]
@@ -294,6 +296,7 @@ def reach_evaluation(preset: str, targets: int = 1000, method: str = "resonator"
             recs.append(rec)
     disp = np.array(disp)
     out = {"experiment": "reach_evaluation", "preset": preset, "method": method, "d": d, "seed": seed,
+           "aim": ctl.config.aim, "inits_mean": float(np.mean(inits)),
            "target_seed": target_seed, "targets": targets, "accessible_grid_points": int(len(acc)),
            "within_0.1": float(np.mean(disp <= 0.1)), "success": ok / targets,
            "displacement_mean": float(disp.mean()), "displacement_std": float(disp.std()),
