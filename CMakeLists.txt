@@ -5,6 +5,11 @@ option(CMLARM_BUILD_TESTS "Build the C++ unit tests (GoogleTest) and register th
 option(CMLARM_BUILD_PYTHON "Build the pybind11 module cmlarm._core" OFF)
 option(CMLARM_BUILD_EXAMPLES "Build the example controller and test it against the installed package" OFF)
 option(CMLARM_WERROR "Treat compiler warnings as errors" OFF)
+# -march=native lets Eigen use the machine's vector units (AVX2/AVX-512, FMA): 2-4x faster codebook
+# products (benchmarks/bench_factorize.py). The flag is a PUBLIC requirement of cmlarm::cmlarm, so that
+# every user of the headers agrees on Eigen's alignment. Turn it off for binaries that must run on
+# other machines: pip install . -Ccmake.define.CMLARM_NATIVE=OFF
+option(CMLARM_NATIVE "Compile for this machine's instruction set (-march=native)" ON)
 
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -26,6 +31,11 @@ function(cmlarm_warnings target)
   target_compile_options(${target} PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Wpedantic>)
   if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_GREATER_EQUAL 12)
     target_compile_options(${target} PRIVATE -Wno-use-after-free)
+  endif()
+  # With -march=native on AVX-512 machines GCC 12 reports false -W(maybe-)uninitialized inside its own
+  # intrinsics header (avx512fintrin.h, reached through Eigen's packet math).
+  if(CMLARM_NATIVE AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+    target_compile_options(${target} PRIVATE -Wno-maybe-uninitialized -Wno-uninitialized)
   endif()
   if(CMLARM_WERROR)
     target_compile_options(${target} PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Werror>)

@@ -124,6 +124,26 @@ def main() -> None:
     gemm = best_time(lambda: a @ a, repeat=5)
     gemm_rate = 8 * 512 ** 3 / gemm
 
+    # Batched: one iteration of a block of N estimates (a round of N initializations advanced together),
+    # against the same block iteration in numpy ((m x d) @ (d x N) products).
+    batched = []
+    for N in (1, 8, 64, 512):
+        block = cmlarm.FactorizeConfig(max_iterations=20, check_every=1000, max_inits=N, parallel=N, threshold=1.0,
+                                       threshold_floor=1.0)
+        t_blk = best_time(lambda: cmlarm.factorize(books, P[0], block), repeat=3) / (20 * N)
+
+        def np_block():
+            X = [np.repeat(np.exp(1j * np.angle(B.sum(axis=1))).astype(np.complex64)[:, None], N, axis=1)
+                 for B in books_np]
+            for _ in range(20):
+                for k in range(3):
+                    U = P[0][:, None] * np.conj(X[(k + 1) % 3]) * np.conj(X[(k + 2) % 3])
+                    Z = books_np[k] @ (weights[k] @ U)
+                    X[k] = Z / np.abs(Z)
+        t_npb = best_time(np_block, repeat=3) / (20 * N)
+        batched.append({"op": f"iteration per estimate, block of {N}", "cmlarm_s": t_blk, "numpy_s": t_npb,
+                        "speedup": t_npb / t_blk, "cmlarm_gflops": flops / t_blk / 1e9})
+
     records = [
         {"op": "one resonator iteration (3 factors)", "cmlarm_s": t_lib, "numpy_s": t_np, "speedup": t_np / t_lib,
          "cmlarm_gflops": flops / t_lib / 1e9, "numpy_gflops": flops / t_np / 1e9},
@@ -131,7 +151,7 @@ def main() -> None:
          "speedup": t_np_target / t_single, "cmlarm_iterations": float(lib_iters), "numpy_iterations": float(np_iters)},
         {"op": "solved target, batch, 1 thread", "cmlarm_s": t_batch1},
         {"op": "solved target, batch, all threads", "cmlarm_s": t_batch, "speedup_vs_single": t_single / t_batch},
-    ]
+    ] + batched
     report(records, args.out)
     print(f"iterations per solved target: cmlarm {lib_iters:.0f}, numpy reference {np_iters:.0f} "
           f"(different random restarts, same policy)")
@@ -140,6 +160,9 @@ def main() -> None:
           f"{gemm_rate / 1e9:.1f} GFLOP/s for a 512^3 complex64 GEMM")
     print(f"cmlarm iteration at {flops / t_lib / mv_rate:.0%} of the matrix-vector rate, "
           f"{flops / t_lib / gemm_rate:.1%} of GEMM peak")
+    for b in batched:
+        print(f"{b['op']}: {b['cmlarm_gflops']:.1f} GFLOP/s, {b['cmlarm_gflops'] * 1e9 / gemm_rate:.0%} of the 512^3 GEMM rate, "
+              f"{b['speedup']:.2f}x numpy's block iteration")
 
 
 if __name__ == "__main__":

@@ -12,6 +12,13 @@ target_include_directories(cmlarm PUBLIC
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(cmlarm PUBLIC Eigen3::Eigen Threads::Threads)
 set_target_properties(cmlarm PROPERTIES POSITION_INDEPENDENT_CODE ON)
+if(CMLARM_NATIVE)
+  include(CheckCXXCompilerFlag)
+  check_cxx_compiler_flag("-march=native" CMLARM_HAS_MARCH_NATIVE)
+  if(CMLARM_HAS_MARCH_NATIVE)
+    target_compile_options(cmlarm PUBLIC -march=native)
+  endif()
+endif()
 cmlarm_warnings(cmlarm)
 
 # Installed as a CMake package, for controllers that find_package(cmlarm). Not part of the wheel.

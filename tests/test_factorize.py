@@ -58,12 +58,12 @@ def test_first_iteration_matches_numpy_reference():
 
 def test_result_record_and_trace(books):
     p = books.product([3, 4, 5])
-    r = cmlarm.factorize(books, p, cmlarm.FactorizeConfig(trace=True))
+    r = cmlarm.factorize(books, p, cmlarm.FactorizeConfig(trace=True, parallel=1))  # one initialization at a time
     d = r.to_dict()
     for key in ("indices", "similarity", "similarity_real", "similarity_magnitude", "threshold", "inits",
-                "iterations", "converged", "reason", "factor_similarities", "first_init"):
+                "iterations", "converged", "reason", "factor_similarities", "first_init", "first_round", "rounds"):
         assert key in d
-    assert d["indices"] == [3, 4, 5] and d["inits"] == 1 and d["first_init"]
+    assert d["indices"] == [3, 4, 5] and d["inits"] == 1 and d["first_init"] and d["rounds"] == 1
     assert [t.shape[1] for t in r.trace] == [19, 23, 29] and r.trace[0].shape[0] == r.iterations + 1
     assert cmlarm.FactorizeConfig().to_dict()["projection"] == "pinv"
 
@@ -71,7 +71,7 @@ def test_result_record_and_trace(books):
 def test_acceptance_real_vs_magnitude(books):
     p = books.product([1, 2, 3]) * np.complex64(np.exp(1j * 2.5))
     mag = cmlarm.factorize(books, p, cmlarm.FactorizeConfig(acceptance="magnitude"))
-    assert mag.indices == [1, 2, 3] and mag.first_init
+    assert mag.indices == [1, 2, 3] and mag.first_round
     real = cmlarm.factorize(books, p, cmlarm.FactorizeConfig(acceptance="real", max_inits=2, threshold_floor=0.9))
     assert not real.converged and real.inits == 20 and real.similarity < 0.9
 
@@ -165,8 +165,54 @@ B64 = cmlarm.Codebooks([cmlarm.random_phasors(64, 3, seed=2), cmlarm.random_phas
         (lambda: B64.book(5), "k"),
         (lambda: B64.product([0]), "indices"),
         (lambda: cmlarm.factorize_batch(B64, np.stack([P, P]), current=[[0, 0]]), "current"),
+        (lambda: cmlarm.FactorizeConfig(parallel=0), "parallel"),
+        (lambda: cmlarm.FactorizeConfig(parallel=5000), "parallel"),
+        (lambda: cmlarm.FactorizeConfig(budget=0), "budget"),
+        (lambda: cmlarm.FactorizeConfig(budget=-3), "budget"),
+        (lambda: cmlarm.FactorizeConfig(deadline=0), "deadline"),
+        (lambda: cmlarm.FactorizeConfig(deadline=float("nan")), "deadline"),
+        (lambda: cmlarm.FactorizeConfig(exhaustive_limit=0), "exhaustive_limit"),
+        (lambda: cmlarm.factorize(B64, P, cmlarm.FactorizeConfig(method="exhaustive", exhaustive_limit=5)), "method"),
+        (lambda: cmlarm.factorize_solutions(B64, P, 3, cmlarm.FactorizeConfig(method="exhaustive")), "method"),
     ],
 )
 def test_bad_input_names_argument(call, name):
     with pytest.raises(ValueError, match=rf"^{name}: "):
         call()
+
+
+def test_a_round_advances_its_initializations_like_single_runs(books):
+    """A block of 8 initializations gives the configurations that 8 one-at-a-time runs give (same draws)."""
+    p = books.product([7, 11, 13]) * 0.8 + books.product([1, 2, 3]) * 0.6  # two good configurations
+    p = (p / np.abs(p)).astype(np.complex64)
+    one = dict(max_iterations=30, readout_every_iteration=False, threshold=0.3, threshold_floor=0.3, seed=5)
+    single = cmlarm.factorize_solutions(books, p, 16, cmlarm.FactorizeConfig(parallel=1, **one))
+    block = cmlarm.factorize_solutions(books, p, 16, cmlarm.FactorizeConfig(parallel=8, **one))
+    assert {tuple(r.indices) for r in single} == {tuple(r.indices) for r in block}
+    assert [r.inits for r in single] == [r.inits for r in block]
+
+
+def test_rounds_budget_and_deadline(books):
+    noise = cmlarm.random_phasors(1024, seed=99)  # no configuration matches
+    r = cmlarm.factorize(books, noise, cmlarm.FactorizeConfig(budget=12, parallel=8))
+    assert not r.converged and r.inits == 12 and r.rounds == 2 and "budget" in r.reason and len(r.indices) == 3
+    t = cmlarm.factorize(books, noise, cmlarm.FactorizeConfig(deadline=1e-4, parallel=4))
+    assert not t.converged and "deadline" in t.reason and t.inits < 50
+    ok = cmlarm.factorize(books, books.product([4, 5, 6]), cmlarm.FactorizeConfig(parallel=8))
+    assert ok.converged and ok.first_round and ok.rounds == 1 and ok.inits == 8 and ok.indices == [4, 5, 6]
+
+
+def test_exhaustive_method_is_the_exhaustive_search():
+    arm = cmlarm.Arm(cmlarm.preset("paper", d=512, seed=3))
+    p = arm.encoder.encode([1.1, -0.7])
+    r = cmlarm.factorize(arm.codebooks, p, cmlarm.FactorizeConfig(method="exhaustive"))
+    e = cmlarm.exhaustive_search(arm.codebooks, p, acceptance="magnitude")
+    assert r.indices == e.indices and r.similarity == pytest.approx(e.similarity, abs=1e-5) and r.inits == 0
+    # the admissible filter picks the best admissible configuration
+    f = cmlarm.factorize(arm.codebooks, p, cmlarm.FactorizeConfig(method="exhaustive"),
+                         admissible=lambda idx: idx[0] != e.indices[0])
+    assert f.indices[0] != e.indices[0] and f.similarity <= r.similarity
+    # the GEMM scan agrees with a direct numpy computation on a few configurations
+    B = [arm.codebooks.book(k).astype(np.complex128) for k in range(3)]
+    q = B[0][e.indices[0]] * B[1][e.indices[1]] * B[2][e.indices[2]]
+    assert abs(np.vdot(p.astype(np.complex128), q)) / 512 == pytest.approx(e.similarity, abs=1e-5)

@@ -64,6 +64,7 @@ py::dict config_dict(const FactorizeConfig& c) {
   d["budget"] = c.budget;
   d["deadline"] = std::isfinite(c.deadline) ? py::object(py::float_(c.deadline)) : py::object(py::none());
   d["exhaustive_limit"] = c.exhaustive_limit;
+  d["readout_every_iteration"] = c.readout_every_iteration;
   return d;
 }
 
@@ -170,7 +171,7 @@ void init_factorize(py::module_& m) {
                        double beta, double hopfield_converged, Index max_inits, double threshold, double threshold_step,
                        double threshold_floor, const std::string& acceptance, double randomize_probability,
                        std::uint64_t seed, bool trace, Index parallel, Index budget, double deadline,
-                       double exhaustive_limit) {
+                       double exhaustive_limit, bool readout_every_iteration) {
              FactorizeConfig c;
              c.method = parse_method(method);
              c.order = parse_order(order);
@@ -191,6 +192,7 @@ void init_factorize(py::module_& m) {
              c.budget = budget;
              c.deadline = deadline;
              c.exhaustive_limit = exhaustive_limit;
+             c.readout_every_iteration = readout_every_iteration;
              check_config(c);
              return c;
            }),
@@ -202,7 +204,8 @@ void init_factorize(py::module_& m) {
            py::arg("threshold_floor") = def.threshold_floor, py::arg("acceptance") = name_of(def.acceptance),
            py::arg("randomize_probability") = def.randomize_probability, py::arg("seed") = def.seed,
            py::arg("trace") = def.trace, py::arg("parallel") = def.parallel, py::arg("budget") = def.budget,
-           py::arg("deadline") = def.deadline, py::arg("exhaustive_limit") = def.exhaustive_limit)
+           py::arg("deadline") = def.deadline, py::arg("exhaustive_limit") = def.exhaustive_limit,
+           py::arg("readout_every_iteration") = def.readout_every_iteration)
       .def_property_readonly("method", [](const FactorizeConfig& c) { return name_of(c.method); })
       .def_property_readonly("order", [](const FactorizeConfig& c) { return name_of(c.order); })
       .def_property_readonly("acceptance", [](const FactorizeConfig& c) { return name_of(c.acceptance); })
@@ -222,6 +225,7 @@ void init_factorize(py::module_& m) {
       .def_readonly("budget", &FactorizeConfig::budget)
       .def_readonly("deadline", &FactorizeConfig::deadline)
       .def_readonly("exhaustive_limit", &FactorizeConfig::exhaustive_limit)
+      .def_readonly("readout_every_iteration", &FactorizeConfig::readout_every_iteration)
       .def("to_dict", py::overload_cast<const FactorizeConfig&>(&config_dict), "A JSON-able record of the settings.");
 
   py::class_<FactorizeResult>(m, "FactorizeResult", "What a factorization achieved.")

@@ -140,7 +140,8 @@ Bounds::Bounds(const ArmSpec& spec) : floor_(spec.constrained) {
       const Eigen::Vector2d& a = poly[i];
       const Eigen::Vector2d& b = poly[(i + 1) % poly.size()];
       if (a.y() >= 0) clipped.push_back(a);
-      if ((a.y() >= 0) != (b.y() >= 0)) clipped.push_back(a + (b - a) * (a.y() / (a.y() - b.y())));
+      if ((a.y() >= 0) != (b.y() >= 0))  // the crossing, on the floor exactly
+        clipped.emplace_back(a.x() + (b.x() - a.x()) * (a.y() / (a.y() - b.y())), 0.0);
     }
     poly = clipped;
   }

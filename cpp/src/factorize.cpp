@@ -273,8 +273,11 @@ FactorizeResult exhaustive_factorize(const Codebooks<T>& books, const Eigen::Ref
 /// every iteration. Returns the iterations run, summed over the columns.
 template <class T, class OnDone>
 Index run_round(Engine<T>& engine, const FactorizeConfig& c, bool stop_on_accept, const Clock::time_point* deadline,
-                std::vector<std::vector<Eigen::MatrixXd>>* traces, OnDone&& on_done, bool& timed_out) {
+                std::vector<std::vector<Eigen::MatrixXd>>* traces, OnDone&& on_done, bool& timed_out,
+                std::vector<Index>* iters = nullptr) {
   Index active = engine.width();
+  std::vector<Index> changed_at(static_cast<std::size_t>(active), 0);
+  if (iters) iters->assign(static_cast<std::size_t>(active), 0);
   // Finished columns are swapped behind the running ones and the block shrinks: id[pos] is the
   // initialization (0..w-1) whose estimates sit in column pos.
   std::vector<Index> id(static_cast<std::size_t>(active));
@@ -288,30 +291,44 @@ Index run_round(Engine<T>& engine, const FactorizeConfig& c, bool stop_on_accept
         (*traces)[static_cast<std::size_t>(id[pos])][k].row(row) = engine.real_cosines(static_cast<Index>(k)).col(pos).transpose();
   };
   if (traces) record(0);
-  for (Index pos = 0; pos < active; ++pos) last[static_cast<std::size_t>(pos)] = engine.decode(pos);
+  // With a read-out every iteration the first iteration's decoding always counts as new, so it is tested.
+  if (!(c.readout_every_iteration && c.method == Method::Resonator))
+    for (Index pos = 0; pos < active; ++pos) last[static_cast<std::size_t>(pos)] = engine.decode(pos);
   Index iterations = 0;
   for (Index it = 1; it <= c.max_iterations && active > 0; ++it) {
     engine.iterate();
-    const bool check = c.method == Method::Hopfield || it % c.check_every == 0 || it == c.max_iterations;
+    const bool check = c.method == Method::Hopfield || c.readout_every_iteration || it % c.check_every == 0 ||
+                       it == c.max_iterations;
     if (traces || check) engine.compute_cosines();
     if (traces) record(it);
     if (!check) continue;
     bool accepted = false;
     for (Index pos = 0; pos < active; ++pos) {
-      bool done = it == c.max_iterations;
+      bool done = it == c.max_iterations, ok = false;
       if (c.method == Method::Resonator) {
         auto now = engine.decode(pos);
-        if (now == last[static_cast<std::size_t>(pos)]) done = true;
+        const bool changed = now != last[static_cast<std::size_t>(pos)];
+        if (changed) changed_at[static_cast<std::size_t>(id[pos])] = it;
         last[static_cast<std::size_t>(pos)] = std::move(now);
-      } else if (engine.hopfield_converged(pos)) {
-        done = true;
+        if (c.readout_every_iteration) {
+          // Read out every new decoding; stop when it is accepted, or when it has not changed in check_every iterations.
+          if (changed) ok = on_done(pos, id[pos], it);
+          done = done || ok || it - changed_at[static_cast<std::size_t>(id[pos])] >= c.check_every;
+        } else {
+          done = done || !changed;
+          if (done) ok = on_done(pos, id[pos], it);
+        }
+      } else {
+        done = done || engine.hopfield_converged(pos);
+        if (done) ok = on_done(pos, id[pos], it);
       }
       finished[static_cast<std::size_t>(pos)] = done;
+      accepted = accepted || ok;
       if (!done) continue;
       iterations += it;
+      if (iters) (*iters)[static_cast<std::size_t>(id[pos])] = it;
       if (traces)
         for (auto& t : (*traces)[static_cast<std::size_t>(id[pos])]) t.conservativeResize(it + 1, Eigen::NoChange);
-      accepted = on_done(pos, id[pos], it) || accepted;
     }
     for (Index pos = active - 1; pos >= 0; --pos) {  // compact: the running columns first
       if (!finished[static_cast<std::size_t>(pos)]) continue;
@@ -327,6 +344,11 @@ Index run_round(Engine<T>& engine, const FactorizeConfig& c, bool stop_on_accept
     timed_out = deadline && Clock::now() >= *deadline;
     if ((accepted && stop_on_accept) || timed_out) {
       iterations += active * it;  // the columns still running stop here
+      for (Index pos = 0; pos < active; ++pos) {
+        if (iters) (*iters)[static_cast<std::size_t>(id[pos])] = it;
+        if (traces)
+          for (auto& t : (*traces)[static_cast<std::size_t>(id[pos])]) t.conservativeResize(it + 1, Eigen::NoChange);
+      }
       break;
     }
   }
@@ -363,7 +385,7 @@ FactorizeResult factorize(const Codebooks<T>& books, const Eigen::Ref<const Vect
   FactorizeResult best;
   best.similarity = -2.0;
   Index total_inits = 0, total_iterations = 0, rounds = 0;
-  bool timed_out = false, out_of_budget = false, accepted = false;
+  bool timed_out = false, out_of_budget = false, accepted = false, first_accepted = false;
   // Thresholds are computed from the start value, not by repeated subtraction, so 0.99 - 3 * 0.01 is 0.96.
   // The floor itself is the last level tried, even when it is not a whole number of steps below the start.
   double previous = 2.0;
@@ -398,8 +420,8 @@ FactorizeResult factorize(const Codebooks<T>& books, const Eigen::Ref<const Vect
       }
       auto traces = config.trace ? trace_buffers(books, config, w) : std::vector<std::vector<Eigen::MatrixXd>>{};
       const Index round = rounds;
-      const auto on_done = [&](Index pos, Index j, Index iters) {
-        if (round == 0 && j == 0) best.first_init_iterations = iters;
+      Index traced = -1;
+      const auto on_done = [&](Index pos, Index j, Index) {
         const auto idx = engine.decode(pos);
         if (admissible && !admissible(idx)) return false;  // as if it had missed the threshold
         const auto [sr, sm] = engine.product_similarity(idx);
@@ -410,13 +432,16 @@ FactorizeResult factorize(const Codebooks<T>& books, const Eigen::Ref<const Vect
           best.similarity_real = sr;
           best.similarity_magnitude = sm;
           best.factor_similarities = engine.factor_similarities(pos, idx);
-          best.first_init = round == 0 && j == 0 && level == 0 && s >= theta;
-          if (config.trace) best.trace = traces[static_cast<std::size_t>(j)];
+          traced = j;  // its trace is copied when the round ends (complete then)
         }
+        if (round == 0 && j == 0 && s >= theta) first_accepted = true;
         return s >= theta;
       };
+      std::vector<Index> iters;
       total_iterations += run_round(engine, config, true, timed ? &deadline : nullptr,
-                                    config.trace ? &traces : nullptr, on_done, timed_out);
+                                    config.trace ? &traces : nullptr, on_done, timed_out, &iters);
+      if (config.trace && traced >= 0) best.trace = traces[static_cast<std::size_t>(traced)];
+      if (round == 0) best.first_init_iterations = iters[0];
       total_inits += w;
       left -= w;
       ++rounds;
@@ -432,7 +457,7 @@ FactorizeResult factorize(const Codebooks<T>& books, const Eigen::Ref<const Vect
   best.inits = total_inits;
   best.iterations = total_iterations;
   best.rounds = rounds;
-  if (!best.converged) best.first_init = false;
+  best.first_init = best.converged && first_accepted;  // the first initialization itself cleared the first threshold
   const std::string why = timed_out ? "the deadline of " + show_short(config.deadline) + " s passed after " + show(total_inits) + " initializations"
                         : out_of_budget ? "the budget of " + show(config.budget) + " initializations is spent"
                                         : "no configuration reached the threshold floor " + show_short(config.threshold_floor) + " in " +

@@ -59,7 +59,7 @@ TEST(Factorize, AntiParallelAndRotatedEstimatesDecodeByMagnitude) {
   EXPECT_EQ(r.indices, (std::vector<Index>{1, 2, 3}));
   EXPECT_NEAR(r.similarity_magnitude, 1.0, 1e-4);
   EXPECT_NEAR(r.similarity_real, std::cos(2.5), 1e-4);
-  EXPECT_TRUE(r.first_init);
+  EXPECT_TRUE(r.first_round);  // (another initialization of the round may have been accepted first)
 }
 
 TEST(Factorize, ThresholdRelaxesToTheFloorAndStops) {
@@ -172,14 +172,28 @@ TEST(Factorize, AdmissibleFilterRejectsConfigurations) {
   EXPECT_TRUE(none.indices.empty());
   EXPECT_FALSE(none.converged);
   EXPECT_EQ(none.inits, 3 * 5);  // 0.99 .. 0.95
-  // Random codebooks have one solution, which every initialization finds: rejecting it leaves none.
+  // Random codebooks have one solution, which every initialization finds: rejecting it leaves none
+  // (decoded once per initialization, at convergence, without the read-out every iteration).
   int calls = 0;
-  const auto other = factorize<c64>(b, p, cfg, {}, [&](const std::vector<Index>& i) {
+  FactorizeConfig at_end = cfg;
+  at_end.readout_every_iteration = false;
+  const auto other = factorize<c64>(b, p, at_end, {}, [&](const std::vector<Index>& i) {
     ++calls;
     return i[0] != 2;
   });
   EXPECT_TRUE(other.indices.empty());
   EXPECT_EQ(calls, 15);
+  // With the read-out every iteration, intermediate decodings are tested too: never the rejected one.
+  calls = 0;
+  const auto early = factorize<c64>(b, p, cfg, {}, [&](const std::vector<Index>& i) {
+    ++calls;
+    return i[0] != 2;
+  });
+  EXPECT_FALSE(early.converged);
+  EXPECT_GE(calls, 15);
+  if (!early.indices.empty()) {
+    EXPECT_NE(early.indices[0], 2);
+  }
   const auto all = factorize<c64>(b, p, cfg, {}, [](const std::vector<Index>&) { return true; });
   EXPECT_EQ(all.indices, (std::vector<Index>{2, 3, 4}));
 }

@@ -82,9 +82,17 @@ struct FactorizeConfig {
   /// experiment factorize). Random uncorrelated codebooks are solved by both.
   Projection projection = Projection::Pinv;
   Index max_iterations = 50;      ///< per initialization
-  Index check_every = 10;         ///< resonator: compare decoded indices every this many iterations
-  double beta = 40.0;             ///< Hopfield: softmax inverse temperature on cosine similarities
-  double hopfield_converged = 0.75;  ///< Hopfield: converged when every factor's best |sim| reaches it
+  /// Resonator: with readout_every_iteration, an initialization stops when its decoding has not changed
+  /// for this many iterations; without, decoded indices are compared every this many iterations.
+  Index check_every = 10;
+  /// Resonator: decode every iteration and test each new decoding against the threshold at once (O(m d)
+  /// per factor for the decoding, O(n d) for the product's similarity), instead of only at convergence.
+  bool readout_every_iteration = true;
+  /// Hopfield: softmax inverse temperature on cosine similarities. 160 with hopfield_converged 0.99
+  /// (README: factorizer v2): with 40 and 0.75 an initialization stopped after 1-2 iterations, which
+  /// reaches few arm targets of 8 or more segments.
+  double beta = 160.0;
+  double hopfield_converged = 0.99;  ///< Hopfield: converged when every factor's best |sim| reaches it
   Index max_inits = 50;           ///< initializations per threshold
   double threshold = 0.99;        ///< acceptance threshold on sim(decoded product, p)
   double threshold_step = 0.01;   ///< drop after max_inits failures
@@ -100,7 +108,7 @@ struct FactorizeConfig {
   /// first round holds the superposition (or current configuration) and K - 1 randomized ones; a round
   /// ends as soon as one member is accepted, and the best accepted similarity wins. max_inits still
   /// counts initializations per threshold.
-  Index parallel = 1;
+  Index parallel = 8;
   /// At most this many initializations in all, then the best configuration so far (converged = false).
   Index budget = std::numeric_limits<Index>::max();
   /// Wall-clock limit in seconds, checked at every check of a round (inf: none).
