@@ -163,3 +163,16 @@ def test_experiment_segments_small(capsys):
     for r in recs:
         assert 0 <= r["within_tolerance"] <= 1 and r["peak_rss_mb"] >= r["baseline_rss_mb"] > 0
         assert sum(r["statuses"].values()) == 3
+
+
+def test_experiment_engine_small(capsys):
+    assert cli.main(["experiment", "engine", "--presets", "paper", "--targets", "4", "--d", "256", "--quiet",
+                     "--variant", '{"method": "hopfield", "parallel": 4}']) == 0
+    recs = [json.loads(line) for line in capsys.readouterr().out.splitlines()]
+    assert [r["variant"] for r in recs] == ["exhaustive", '{"method": "hopfield", "parallel": 4}']
+    ex, hop = recs
+    assert hop["parallel"] == 4 and hop["method"] == "hopfield" and ex["method"] == "exhaustive"
+    assert ex["inits_mean"] == 0 and ex["first_round"] == 1.0 and hop["inits_mean"] >= 4
+    assert 0 <= hop["first_round"] <= 1 and hop["time_median_s"] > 0
+    r = run("experiment", "engine", "--variant", "{not json")
+    assert r.returncode == 2 and "variant:" in r.stderr

@@ -71,6 +71,18 @@ def _cmd_experiment(args: argparse.Namespace) -> int:
             records += recs
         records += experiments.factorizer_on_arm(targets=args.targets, d=args.d, seed=args.seed,
                                                  target_seed=args.target_seed, configs={}, exhaustive=True)[-1:]
+    elif args.name == "engine":
+        variants = None
+        if args.variant:
+            try:
+                variants = {v: json.loads(v) for v in args.variant}
+            except json.JSONDecodeError as err:
+                raise ValueError(f"variant: not a JSON object: {err}") from None
+        for preset in args.presets:
+            records += experiments.factorizer_engine(preset, targets=args.targets, d=args.d, seed=args.seed,
+                                                     target_seed=args.target_seed, variants=variants,
+                                                     tolerance=args.tolerance, aim=args.aim or 0.75,
+                                                     show_progress=not args.quiet)
     elif args.name == "segments":
         records += experiments.segments_scaling(segments=args.segments, methods=args.methods, targets=args.targets,
                                                 d=args.d, seed=args.seed, target_seed=args.target_seed,
@@ -248,11 +260,12 @@ def build_parser() -> argparse.ArgumentParser:
     pre.set_defaults(func=_cmd_presets)
 
     exp = sub.add_parser("experiment", help="run an experiment and print one JSON record per line")
-    exp.add_argument("name", choices=["cml", "factorize", "arm", "segments"],
+    exp.add_argument("name", choices=["cml", "factorize", "arm", "segments", "engine"],
                      help="cml: ring optimality, linear ranges, learned CMLs; "
                           "factorize: random codebooks and the arm's codebooks, beside the paper; "
                           "arm: coverage (Fig. 6) and reaching with every preset; "
-                          "segments: ring<N> arms reaching random targets (time, memory, displacement)")
+                          "segments: ring<N> arms reaching random targets (time, memory, displacement); "
+                          "engine: factorizer variants against the exhaustive search (time, quality)")
     exp.add_argument("--d", type=_positive_int, default=1024)
     exp.add_argument("--seed", type=int, default=0)
     exp.add_argument("--m", type=_positive_int, nargs="+", default=[19, 23, 29], help="ring sizes")
@@ -268,8 +281,11 @@ def build_parser() -> argparse.ArgumentParser:
                      help="segments, arm: the factorizers")
     exp.add_argument("--tolerance", type=float, default=0.1, help="segments: the reach tolerance (default 0.1)")
     exp.add_argument("--presets", nargs="+", choices=["paper", "uniform29", "constrained"],
-                     default=["paper", "uniform29", "constrained"], help="arm: the presets")
-    exp.add_argument("--aim", type=float, help="arm: the controller's aim (ReachConfig.aim; default its own)")
+                     default=["paper", "uniform29", "constrained"], help="arm, engine: the presets")
+    exp.add_argument("--aim", type=float, help="arm, engine: the controller's aim (ReachConfig.aim; default its own)")
+    exp.add_argument("--variant", action="append", metavar="JSON",
+                     help='engine: FactorizeConfig keywords of a variant, e.g. \'{"method": "hopfield", "parallel": 16}\' '
+                          "(repeatable; default: both methods, previous engine and defaults)")
     exp.add_argument("--plots", metavar="DIR", help="arm: write the coverage pictures (Fig. 6) into DIR")
     exp.add_argument("--quiet", action="store_true", help="no progress bar")
     exp.set_defaults(func=_cmd_experiment)

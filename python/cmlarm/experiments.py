@@ -391,3 +391,59 @@ def segments_scaling(segments: Sequence[int] = tuple(range(3, 13)), methods: Seq
         rec["baseline_rss_mb"] = base
         out.append(rec)
     return out
+
+
+# ---- The factorizer engine: rounds of parallel restarts against the exhaustive search ----------------
+
+#: The engine of the previous version (one initialization at a time, decoded every 10 iterations,
+#: Hopfield beta 40 converged at 0.75), for comparison with the defaults.
+ENGINE_V1 = {"parallel": 1, "readout_every_iteration": False, "beta": 40.0, "hopfield_converged": 0.75}
+
+
+def factorizer_engine(preset: str = "paper", targets: int = 300, d: int = 1024, seed: int = 0, target_seed: int = 1,
+                      variants: Optional[dict] = None, tolerance: float = 0.1, aim: float = 0.75,
+                      show_progress: bool = False) -> List[dict]:
+    """Each variant (name -> FactorizeConfig keywords, "method" among them) on the same random accessible
+    grid targets, with the thresholds the controller derives from `tolerance` and `aim`, one record per
+    variant: share accepted in the first round, rounds and initializations, displacement (recomputed from
+    the indices), share within the tolerance, median and p95 time per target; and the exhaustive search
+    (method "exhaustive") in the same run."""
+    import time
+
+    from .kinematics import end_effector
+
+    arm = _core.Arm(_core.preset(preset, d=d, seed=seed))
+    _, acc = accessible_grid_points(_valid_attainable(arm), reach=arm.reach, quadrant=arm.spec.constrained)
+    rng = np.random.default_rng(target_seed)
+    pts = acc[rng.choice(len(acc), size=targets, replace=targets > len(acc))]
+    P = arm.encoder.encode(pts)
+    variants = variants if variants is not None else {
+        "resonator (previous engine)": {"method": "resonator", **ENGINE_V1}, "resonator": {"method": "resonator"},
+        "hopfield (previous engine)": {"method": "hopfield", **ENGINE_V1}, "hopfield": {"method": "hopfield"}}
+    variants = {"exhaustive": {"method": "exhaustive"}, **variants}
+    admissible = arm.valid if arm.spec.constrained else None
+    out = []
+    for name, kw in progress(list(variants.items()), f"{preset}: factorizer variants", enabled=show_progress):
+        kw = dict(kw)
+        method = kw.pop("method", "resonator")
+        cfg = _core.FactorizeConfig(method=method, seed=kw.pop("seed", 1),
+                                    threshold=arm.similarity_at(aim * tolerance), threshold_floor=arm.similarity_at(tolerance), **kw)
+        times, disp, first, rounds, inits = [], [], [], [], []
+        for p, t in zip(P, pts):
+            t0 = time.perf_counter()
+            r = _core.factorize(arm.codebooks, p, cfg, admissible=admissible)
+            times.append(time.perf_counter() - t0)
+            ee = end_effector(arm.lengths, arm.angles(r.indices)) if r.indices else np.array([np.inf, np.inf])
+            disp.append(float(np.linalg.norm(ee - t)))
+            first.append(r.first_round)
+            rounds.append(r.rounds)
+            inits.append(r.inits)
+        disp, times = np.array(disp), np.array(times)
+        out.append({"experiment": "factorizer_engine", "preset": preset, "variant": name, "d": d, "seed": seed,
+                    "target_seed": target_seed, "targets": targets, "tolerance": tolerance, "aim": aim, **cfg.to_dict(),
+                    "first_round": float(np.mean(first)), "rounds_mean": float(np.mean(rounds)),
+                    "rounds_std": float(np.std(rounds)), "inits_mean": float(np.mean(inits)),
+                    "inits_std": float(np.std(inits)), "displacement_mean": float(disp.mean()),
+                    "displacement_std": float(disp.std()), "within_tolerance": float(np.mean(disp <= tolerance)),
+                    "time_median_s": float(np.median(times)), "time_p95_s": float(np.percentile(times, 95))})
+    return out
