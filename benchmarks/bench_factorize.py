@@ -81,8 +81,9 @@ def main() -> None:
     P = enc.encode(pts)
 
     # One iteration: a fixed-iteration run (no restarts, no early stop) divided by its iterations.
+    # (readout_every_iteration off: the iteration alone, without the decoding that the read-out adds)
     one_iter = cmlarm.FactorizeConfig(max_iterations=50, check_every=1000, max_inits=1, threshold=1.0,
-                                      threshold_floor=1.0)
+                                      threshold_floor=1.0, parallel=1, readout_every_iteration=False)
     t_lib = best_time(lambda: cmlarm.factorize(books, P[0], one_iter), repeat=5) / 50
 
     def np_fixed():
@@ -129,7 +130,7 @@ def main() -> None:
     batched = []
     for N in (1, 8, 64, 512):
         block = cmlarm.FactorizeConfig(max_iterations=20, check_every=1000, max_inits=N, parallel=N, threshold=1.0,
-                                       threshold_floor=1.0)
+                                       threshold_floor=1.0, readout_every_iteration=False)
         t_blk = best_time(lambda: cmlarm.factorize(books, P[0], block), repeat=3) / (20 * N)
 
         def np_block():

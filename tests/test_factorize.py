@@ -156,6 +156,8 @@ B64 = cmlarm.Codebooks([cmlarm.random_phasors(64, 3, seed=2), cmlarm.random_phas
         (lambda: cmlarm.factorize(B64, P, current=[0]), "current"),
         (lambda: cmlarm.factorize(B64, P, current=[0, 9]), "current"),
         (lambda: cmlarm.factorize_batch(B64, np.zeros((0, 64), np.complex64)), "targets"),
+        (lambda: cmlarm.factorize_batch(B64, np.stack([P, np.where(np.arange(64) == 3, np.nan, P)]).astype(np.complex64)),
+         r"targets\[1\]"),
         (lambda: cmlarm.factorize_solutions(B64, P, inits=0), "inits"),
         (lambda: cmlarm.exhaustive_search(B64, P, acceptance="x"), "acceptance"),
         (lambda: cmlarm.closest_configuration([[0, 9]], [0, 0], [3, 4], [True, True]), "candidates"),

@@ -482,7 +482,7 @@ std::vector<FactorizeResult> factorize_batch(const Codebooks<T>& books, const Ei
   if (!current.empty() && static_cast<Index>(current.size()) != targets.cols())
     fail("current", "has " + show(current.size()) + " configurations for " + show(targets.cols()) + " targets");
   for (Index i = 0; i < targets.cols(); ++i) {
-    check_target<T>(books, targets.col(i), "targets");
+    check_target<T>(books, targets.col(i), "targets[" + show(i) + "]");  // row i in Python
     if (!current.empty()) books.check_indices(current[static_cast<std::size_t>(i)], "current");
   }
   std::vector<FactorizeResult> out(static_cast<std::size_t>(targets.cols()));
