@@ -218,3 +218,20 @@ def test_exhaustive_method_is_the_exhaustive_search():
     B = [arm.codebooks.book(k).astype(np.complex128) for k in range(3)]
     q = B[0][e.indices[0]] * B[1][e.indices[1]] * B[2][e.indices[2]]
     assert abs(np.vdot(p.astype(np.complex128), q)) / 512 == pytest.approx(e.similarity, abs=1e-5)
+
+
+def test_pair_ascent_raises_the_similarity_and_respects_admissible():
+    arm = cmlarm.Arm(cmlarm.preset("constrained", d=512, seed=2))
+    rng = np.random.default_rng(3)
+    raised = 0
+    for t in rng.uniform([0.3, 0.3], [2.0, 1.5], size=(8, 2)):
+        p = arm.encoder.encode(t)
+        plain = cmlarm.factorize(arm.codebooks, p, cmlarm.FactorizeConfig(polish=False, seed=4), admissible=arm.valid)
+        tuned = cmlarm.factorize(arm.codebooks, p, cmlarm.FactorizeConfig(polish=True, seed=4), admissible=arm.valid)
+        assert tuned.similarity >= plain.similarity - 1e-6 and arm.valid(tuned.indices)
+        assert tuned.polished == (tuned.indices != plain.indices)
+        raised += tuned.polished
+        # the reported similarity is that of the returned configuration
+        q = np.prod([arm.codebooks.book(k)[i].astype(np.complex128) for k, i in enumerate(tuned.indices)], axis=0)
+        assert abs(np.vdot(p.astype(np.complex128), q)) / 512 == pytest.approx(tuned.similarity, abs=1e-4)
+    assert raised > 0

@@ -65,6 +65,7 @@ py::dict config_dict(const FactorizeConfig& c) {
   d["deadline"] = std::isfinite(c.deadline) ? py::object(py::float_(c.deadline)) : py::object(py::none());
   d["exhaustive_limit"] = c.exhaustive_limit;
   d["readout_every_iteration"] = c.readout_every_iteration;
+  d["polish"] = c.polish;
   return d;
 }
 
@@ -83,6 +84,7 @@ py::dict result_dict(const FactorizeResult& r) {
   d["first_init"] = r.first_init;
   d["first_round"] = r.first_round;
   d["rounds"] = r.rounds;
+  d["polished"] = r.polished;
   d["reason"] = r.reason;
   d["factor_similarities"] = r.factor_similarities;
   return d;
@@ -171,7 +173,7 @@ void init_factorize(py::module_& m) {
                        double beta, double hopfield_converged, Index max_inits, double threshold, double threshold_step,
                        double threshold_floor, const std::string& acceptance, double randomize_probability,
                        std::uint64_t seed, bool trace, Index parallel, Index budget, double deadline,
-                       double exhaustive_limit, bool readout_every_iteration) {
+                       double exhaustive_limit, bool readout_every_iteration, bool polish) {
              FactorizeConfig c;
              c.method = parse_method(method);
              c.order = parse_order(order);
@@ -193,6 +195,7 @@ void init_factorize(py::module_& m) {
              c.deadline = deadline;
              c.exhaustive_limit = exhaustive_limit;
              c.readout_every_iteration = readout_every_iteration;
+             c.polish = polish;
              check_config(c);
              return c;
            }),
@@ -205,7 +208,7 @@ void init_factorize(py::module_& m) {
            py::arg("randomize_probability") = def.randomize_probability, py::arg("seed") = def.seed,
            py::arg("trace") = def.trace, py::arg("parallel") = def.parallel, py::arg("budget") = def.budget,
            py::arg("deadline") = def.deadline, py::arg("exhaustive_limit") = def.exhaustive_limit,
-           py::arg("readout_every_iteration") = def.readout_every_iteration)
+           py::arg("readout_every_iteration") = def.readout_every_iteration, py::arg("polish") = def.polish)
       .def_property_readonly("method", [](const FactorizeConfig& c) { return name_of(c.method); })
       .def_property_readonly("order", [](const FactorizeConfig& c) { return name_of(c.order); })
       .def_property_readonly("acceptance", [](const FactorizeConfig& c) { return name_of(c.acceptance); })
@@ -226,6 +229,7 @@ void init_factorize(py::module_& m) {
       .def_readonly("deadline", &FactorizeConfig::deadline)
       .def_readonly("exhaustive_limit", &FactorizeConfig::exhaustive_limit)
       .def_readonly("readout_every_iteration", &FactorizeConfig::readout_every_iteration)
+      .def_readonly("polish", &FactorizeConfig::polish)
       .def("to_dict", py::overload_cast<const FactorizeConfig&>(&config_dict), "A JSON-able record of the settings.");
 
   py::class_<FactorizeResult>(m, "FactorizeResult", "What a factorization achieved.")
@@ -241,6 +245,7 @@ void init_factorize(py::module_& m) {
       .def_readonly("first_init", &FactorizeResult::first_init)
       .def_readonly("first_round", &FactorizeResult::first_round)
       .def_readonly("rounds", &FactorizeResult::rounds)
+      .def_readonly("polished", &FactorizeResult::polished)
       .def_readonly("reason", &FactorizeResult::reason)
       .def_readonly("factor_similarities", &FactorizeResult::factor_similarities)
       .def_property_readonly("trace", [](const FactorizeResult& r) {

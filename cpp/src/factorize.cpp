@@ -23,6 +23,7 @@ Codebooks<T>::Codebooks(std::vector<Matrix<T>> books) : books_(std::move(books))
       if (books_[k].col(j).norm() == RealOf<T>(0)) fail(name, "entry " + show(j) + " is the zero vector");
     pinvs_.push_back(pseudo_inverse<T>(books_[k]).transpose());
     norms_.push_back(books_[k].colwise().norm().transpose().template cast<double>());
+    unit_modulus_ = unit_modulus_ && ((books_[k].cwiseAbs().array() - RealOf<T>(1)).abs() < RealOf<T>(1e-4)).all();
   }
 }
 
@@ -364,6 +365,60 @@ std::vector<std::vector<Eigen::MatrixXd>> trace_buffers(const Codebooks<T>& book
   return t;
 }
 
+/// Pair ascent from idx: for every pair of factors (k, l), the best entries of both with the others
+/// fixed, all m_k x m_l of them in one product (m_k x d)(d x m_l); a move is taken when it raises the
+/// similarity (and is admissible); sweeps repeat while one does, at most n of them. Returns the similarity.
+template <class T>
+double polish_pairs(const Codebooks<T>& books, const Eigen::Ref<const Vector<T>>& p, std::vector<Index>& idx,
+                    Acceptance acceptance, const Admissible& admissible, double similarity) {
+  using R = RealOf<T>;
+  const Index n = books.count();
+  const double p_norm = static_cast<double>(p.norm());
+  const Eigen::Matrix<R, Eigen::Dynamic, 1> p_abs2 = p.cwiseAbs2();
+  const bool unit = books.unit_modulus();  // then every product of entries has norm sqrt(d)
+  const double sqrt_d = std::sqrt(static_cast<double>(books.dim()));
+  Vector<T> r(books.dim());
+  Matrix<T> left, z;
+  Eigen::Matrix<R, Eigen::Dynamic, Eigen::Dynamic> left_abs2, norms;
+  for (Index sweep = 0; sweep < std::max<Index>(n, 1); ++sweep) {
+    bool moved = false;
+    for (Index k = 0; k < n; ++k)
+      for (Index l = k + 1; l < n; ++l) {
+        r = p.conjugate();  // conj(p) (.) the entries of the other factors
+        for (Index j = 0; j < n; ++j)
+          if (j != k && j != l) r.array() *= books[j].col(idx[static_cast<std::size_t>(j)]).array();
+        left = books[k].array().colwise() * r.array();       // d x m_k
+        z.noalias() = left.transpose() * books[l];            // m_k x m_l: p^H (others (.) b_a (.) b_c)
+        if (!unit) {  // |others (.) b_a (.) b_c|^2 = sum_r |others (.) b_a|_r^2 |b_c|_r^2
+          left_abs2 = left.cwiseAbs2();
+          left_abs2.array().colwise() /= p_abs2.array();
+          norms.noalias() = left_abs2.transpose() * books[l].cwiseAbs2();
+        }
+        Index best_a = idx[static_cast<std::size_t>(k)], best_c = idx[static_cast<std::size_t>(l)];
+        double best = similarity;
+        for (Index a = 0; a < z.rows(); ++a)
+          for (Index c = 0; c < z.cols(); ++c) {
+            const double dot = acceptance == Acceptance::Real ? static_cast<double>(z(a, c).real())
+                                                              : static_cast<double>(std::abs(z(a, c)));
+            const double sim = dot / (p_norm * (unit ? sqrt_d : std::sqrt(static_cast<double>(norms(a, c)))));
+            if (sim > best + 1e-9) {
+              std::vector<Index> cand = idx;
+              cand[static_cast<std::size_t>(k)] = a, cand[static_cast<std::size_t>(l)] = c;
+              if (admissible && !admissible(cand)) continue;
+              best = sim, best_a = a, best_c = c;
+            }
+          }
+        if (best > similarity + 1e-9) {
+          idx[static_cast<std::size_t>(k)] = best_a, idx[static_cast<std::size_t>(l)] = best_c;
+          similarity = best;
+          moved = true;
+        }
+      }
+    if (!moved) break;
+  }
+  return similarity;
+}
+
 }  // namespace
 
 template <class T>
@@ -452,6 +507,19 @@ FactorizeResult factorize(const Codebooks<T>& books, const Eigen::Ref<const Vect
         best.reason = "accepted in round " + show(rounds) + " (initializations " + show(total_inits - w + 1) + ".." +
                       show(total_inits) + ") at threshold " + show_short(theta);
       }
+    }
+  }
+  if (config.polish && !best.indices.empty() && n >= 2) {  // pair ascent of the returned configuration
+    const double before = best.similarity;
+    polish_pairs<T>(books, p, best.indices, config.acceptance, admissible, best.similarity);
+    const auto [sr, sm] = engine.product_similarity(best.indices);
+    best.similarity = config.acceptance == Acceptance::Real ? sr : sm;
+    best.similarity_real = sr;
+    best.similarity_magnitude = sm;
+    if (best.similarity > before + 1e-9) best.polished = true;
+    if (!best.converged && best.similarity >= best.threshold) {
+      best.converged = true;
+      best.reason = "accepted after the pair ascent raised the best configuration's similarity to " + show_short(best.similarity);
     }
   }
   best.inits = total_inits;

@@ -48,6 +48,8 @@ class Codebooks {
   const Matrix<T>& pinv_transposed(Index k) const { return pinvs_[static_cast<std::size_t>(k)]; }
   /// Column norms of codebook k.
   const Eigen::VectorXd& norms(Index k) const { return norms_[static_cast<std::size_t>(k)]; }
+  /// Is every entry of every codebook a unit phasor (|b_ij| = 1 within 1e-4)? Then every product has norm sqrt(d).
+  bool unit_modulus() const { return unit_modulus_; }
   /// The product of one entry per codebook (Eq. 17).
   Vector<T> product(const std::vector<Index>& indices) const;
   /// Number of configurations, prod m_k (as a double: it can be large).
@@ -57,6 +59,7 @@ class Codebooks {
  private:
   std::vector<Matrix<T>> books_, pinvs_;
   std::vector<Eigen::VectorXd> norms_;
+  bool unit_modulus_ = true;
 };
 
 /// Exhaustive: the best of all prod m_k configurations by one GEMM scan (exhaustive_search), for small
@@ -115,6 +118,10 @@ struct FactorizeConfig {
   double deadline = std::numeric_limits<double>::infinity();
   /// Method::Exhaustive refuses codebooks of more configurations than this.
   double exhaustive_limit = 2e7;
+  /// Pair ascent of the returned configuration: for every pair of factors, the best entries of both with
+  /// the others fixed (one (m_k x d)(d x m_l) product a pair), while the similarity rises. A decoded
+  /// configuration is already a coordinate-wise optimum; moving two factors at once leaves it (README).
+  bool polish = true;
 };
 
 /// What a factorization achieved.
@@ -131,6 +138,7 @@ struct FactorizeResult {
   bool first_init = false;            ///< accepted on the first initialization at the first threshold
   bool first_round = false;           ///< accepted in the first round (of `parallel` initializations)
   Index rounds = 0;                   ///< rounds run
+  bool polished = false;              ///< the pair ascent (config.polish) changed the configuration
   std::string reason;
   /// |similarity| of each factor's final estimate with its decoded entry (the paper's Fig. 8a/d).
   std::vector<double> factor_similarities;
