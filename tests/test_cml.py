@@ -175,6 +175,8 @@ S4 = cmlarm.random_phasors(64, 4, seed=0)
         (lambda: cmlarm.ring_cml(cmlarm.Encoder(64), 5).plan(0, 2, cmlarm.PlanConfig(max_steps=-1)), "max_steps"),
         (lambda: cmlarm.ring_cml(cmlarm.Encoder(64), 5).plan(0, S4[0]), "goal"),
         (lambda: cmlarm.ring_cml(cmlarm.Encoder(64), 5).block_node(7), "node"),
+        (lambda: cmlarm.ring_cml(cmlarm.Encoder(8), 5).plan("abc", "def"), "start"),
+        (lambda: cmlarm.ring_cml(cmlarm.Encoder(8), 5).locate(np.array(["a"] * 8)), "state"),
         (lambda: cmlarm.ring_cml(cmlarm.Encoder(64), 5).block_edge(10), "edge"),
         (lambda: cmlarm.ring_cml(cmlarm.Encoder(64), 5).nearest_node(np.nan), "angle"),
         (lambda: cmlarm.Cml(S4, [[0, 1]]).nearest_node(0.0), "node_angles"),

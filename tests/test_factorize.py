@@ -168,6 +168,11 @@ B64 = cmlarm.Codebooks([cmlarm.random_phasors(64, 3, seed=2), cmlarm.random_phas
         (lambda: B64.product([0]), "indices"),
         (lambda: cmlarm.factorize_batch(B64, np.stack([P, P]), current=[[0, 0]]), "current"),
         (lambda: cmlarm.FactorizeConfig(parallel=0), "parallel"),
+        (lambda: cmlarm.factorize(B64, np.array(["a"] * 64)), "p"),
+        (lambda: cmlarm.factorize_solutions(B64, np.array(["a"] * 64)), "p"),
+        (lambda: cmlarm.exhaustive_search(B64, np.array(["a"] * 64)), "p"),
+        (lambda: cmlarm.factorize_batch(B64, np.array([["a"] * 64] * 2)), "targets"),
+        (lambda: cmlarm.FactorizeConfig(threshold_step=1e-300), "threshold_step"),
         (lambda: cmlarm.FactorizeConfig(parallel=5000), "parallel"),
         (lambda: cmlarm.FactorizeConfig(budget=0), "budget"),
         (lambda: cmlarm.FactorizeConfig(budget=-3), "budget"),
@@ -235,3 +240,10 @@ def test_pair_ascent_raises_the_similarity_and_respects_admissible():
         q = np.prod([arm.codebooks.book(k)[i].astype(np.complex128) for k, i in enumerate(tuned.indices)], axis=0)
         assert abs(np.vdot(p.astype(np.complex128), q)) / 512 == pytest.approx(tuned.similarity, abs=1e-4)
     assert raised > 0
+
+
+def test_an_error_in_a_worker_thread_reaches_the_caller(books):
+    """An exception inside factorize_batch's threads is raised in the caller, not an abort."""
+    huge = cmlarm.FactorizeConfig(max_iterations=2**40, trace=True)  # the trace buffer cannot be allocated
+    with pytest.raises(MemoryError):
+        cmlarm.factorize_batch(books, np.stack([books.product([1, 2, 3])] * 4), huge, threads=2)

@@ -40,7 +40,7 @@ Matrix<T> states_arg(const py::array& a, const char* name) {
   if (dtype_of(a, name) != (std::is_same_v<T, c64> ? Dtype::c64 : Dtype::c128))
     fail(name, "has dtype " + std::string(py::str(a.dtype())) + "; this class takes " +
                    (std::is_same_v<T, c64> ? "complex64 (convert with .astype(numpy.complex64))" : "complex128"));
-  const auto c = as_array<T>(a);
+  const auto c = as_array<T>(a, name);
   return rows<T>(c, name);
 }
 
@@ -104,7 +104,7 @@ void bind_cml(py::module_& m, const char* name, const char* plan_name) {
         return c.edge_available(e);
       }, py::arg("edge"))
       .def("locate", [](const C& c, const py::array& state, double threshold) {
-        const auto a = as_array<T>(state);
+        const auto a = as_array<T>(state, "state");
         return c.locate(vector<T>(a, "state"), threshold);
       }, py::arg("state"), py::arg("threshold") = 0.3, "Eq. 6 against the node states.")
       .def("nearest_node", &C::nearest_node, py::arg("angle"))
@@ -127,8 +127,8 @@ void bind_cml(py::module_& m, const char* name, const char* plan_name) {
         }
         if (py::isinstance<py::int_>(start) || py::isinstance<py::int_>(goal))
           fail("goal", "start and goal must both be node indices or both be state vectors");
-        const auto sa = as_array<T>(py::array::ensure(start));
-        const auto ga = as_array<T>(py::array::ensure(goal));
+        const auto sa = as_array<T>(py::array::ensure(start), "start");
+        const auto ga = as_array<T>(py::array::ensure(goal), "goal");
         const auto sv = vector<T>(sa, "start");
         const auto gv = vector<T>(ga, "goal");
         py::gil_scoped_release release;

@@ -71,10 +71,15 @@ py::array_t<typename Derived::Scalar> to_numpy(const Eigen::DenseBase<Derived>& 
 /// A real vector to a 1-D numpy array.
 py::array_t<double> to_numpy(const Eigen::VectorXd& v);
 
-/// Converts an array argument to the C-contiguous array of the given complex type.
+/// Converts an array argument to the C-contiguous array of the given complex type; ValueError naming the
+/// argument when numpy cannot convert it (strings, objects), instead of a null array used later.
 template <class T>
-CArray<T> as_array(const py::array& a) {
-  return CArray<T>::ensure(a);
+CArray<T> as_array(const py::array& a, const std::string& name = "array") {
+  CArray<T> c = a ? CArray<T>::ensure(a) : CArray<T>();
+  if (!c)
+    fail(name, std::string("must be a numeric array") +
+                   (a ? " (got dtype " + std::string(py::str(a.dtype())) + ")" : ""));
+  return c;
 }
 
 }  // namespace cmlarm::py_bind

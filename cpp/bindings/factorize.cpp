@@ -92,7 +92,7 @@ py::dict result_dict(const FactorizeResult& r) {
 
 template <class T>
 Vector<T> target_arg(const py::array& a, const char* name) {
-  const auto c = as_array<T>(a);
+  const auto c = as_array<T>(a, name);
   return vector<T>(c, name);
 }
 
@@ -105,7 +105,7 @@ void bind_codebooks(py::module_& m, const char* name) {
              for (std::size_t k = 0; k < books.size(); ++k) {
                const std::string nm = "codebooks[" + show(k) + "]";
                dtype_of(books[k], nm);
-               const auto c = as_array<T>(books[k]);
+               const auto c = as_array<T>(books[k], nm);
                if (c.ndim() != 2) fail(nm, "must be a 2-D array (m, d)");
                mats.push_back(rows<T>(c, nm));
              }
@@ -139,7 +139,7 @@ void bind_codebooks(py::module_& m, const char* name) {
         "admissible(indices) -> bool, if given, rejects configurations as if they missed the threshold.");
   m.def("factorize_batch", [](const B& books, const py::array& targets, const FactorizeConfig& config,
                               unsigned threads, const std::vector<std::vector<Index>>& current) {
-          const auto c = as_array<T>(targets);
+          const auto c = as_array<T>(targets, "targets");
           if (c.ndim() != 2) fail("targets", "must be (N, d)");
           const Matrix<T> t = rows<T>(c, "targets");
           py::gil_scoped_release release;

@@ -85,7 +85,7 @@ void init_fpe(py::module_& m) {
   m.def("circular_step", [](const py::array& states) -> py::array {
         return dispatch(dtype_of(states, "states"), [&](auto tag) -> py::array {
           using T = decltype(tag);
-          const auto c = as_array<T>(states);
+          const auto c = as_array<T>(states, "states");
           return to_numpy(circular_step<T>(rows<T>(c, "states")), true);
         });
       }, py::arg("states"), "The forward action binding s_k to s_{k+1}: (d,).");

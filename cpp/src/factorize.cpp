@@ -4,7 +4,9 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <exception>
 #include <map>
+#include <mutex>
 #include <numeric>
 #include <thread>
 
@@ -62,6 +64,9 @@ void check_config(const FactorizeConfig& c) {
     fail("threshold_floor", "is " + show(c.threshold_floor) + "; must be in (0, threshold]");
   if (!(std::isfinite(c.threshold_step) && c.threshold_step > 0))
     fail("threshold_step", "is " + show(c.threshold_step) + "; must be > 0");
+  if ((c.threshold - c.threshold_floor) / c.threshold_step > 1e4)
+    fail("threshold_step", "is " + show(c.threshold_step) + ": " + show((c.threshold - c.threshold_floor) / c.threshold_step) +
+                               " levels from threshold to threshold_floor; at most 10,000");
   if (!(std::isfinite(c.beta) && c.beta > 0)) fail("beta", "is " + show(c.beta) + "; must be finite and > 0");
   if (!(std::isfinite(c.hopfield_converged) && c.hopfield_converged > 0 && c.hopfield_converged <= 1))
     fail("hopfield_converged", "is " + show(c.hopfield_converged) + "; must be in (0, 1]");
@@ -557,18 +562,28 @@ std::vector<FactorizeResult> factorize_batch(const Codebooks<T>& books, const Ei
   if (threads == 0) threads = std::max(1u, std::thread::hardware_concurrency());
   threads = std::min<unsigned>(threads, static_cast<unsigned>(targets.cols()));
   std::atomic<Index> next{0};
+  std::atomic<bool> failed{false};
+  std::exception_ptr error;  // the first exception of any worker, rethrown here after all have joined
+  std::mutex error_lock;
   auto work = [&] {
-    for (Index i; (i = next++) < targets.cols();) {
-      FactorizeConfig c = config;
-      c.seed = config.seed + static_cast<std::uint64_t>(i);
-      out[static_cast<std::size_t>(i)] =
-          factorize<T>(books, Vector<T>(targets.col(i)), c, current.empty() ? std::vector<Index>{} : current[static_cast<std::size_t>(i)]);
+    for (Index i; !failed && (i = next++) < targets.cols();) {
+      try {
+        FactorizeConfig c = config;
+        c.seed = config.seed + static_cast<std::uint64_t>(i);
+        out[static_cast<std::size_t>(i)] = factorize<T>(books, Vector<T>(targets.col(i)), c,
+                                                        current.empty() ? std::vector<Index>{} : current[static_cast<std::size_t>(i)]);
+      } catch (...) {
+        const std::lock_guard<std::mutex> hold(error_lock);
+        if (!error) error = std::current_exception();
+        failed = true;
+      }
     }
   };
   std::vector<std::thread> pool;
   for (unsigned t = 1; t < threads; ++t) pool.emplace_back(work);
   work();
   for (auto& t : pool) t.join();
+  if (error) std::rethrow_exception(error);
   return out;
 }
 
