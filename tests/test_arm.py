@@ -370,3 +370,12 @@ def test_one_version_number():
     cmake = Path(__file__).resolve().parents[1] / "CMakeLists.txt"
     if cmake.is_file():
         assert re.search(r"project\(cmlarm VERSION ([0-9.]+)", cmake.read_text()).group(1) == cmlarm.__version__
+
+
+def test_far_targets_give_finite_records():
+    for preset, target in (("paper", [1e200, 0.0]), ("constrained", [1e200, 1e200]), ("constrained", [-1e300, -5.0])):
+        ctl = make_controller(preset, d=256)
+        r = ctl.reach(target)
+        assert r.status in (cmlarm.ReachStatus.out_of_reach, cmlarm.ReachStatus.below_floor)
+        assert np.all(np.isfinite(r.aim)) and ctl.arm.bounds.contains(r.aim) and np.isfinite(r.displacement)
+        json.dumps(reach_record(ctl, r), allow_nan=False)

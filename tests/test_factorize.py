@@ -247,3 +247,12 @@ def test_an_error_in_a_worker_thread_reaches_the_caller(books):
     huge = cmlarm.FactorizeConfig(max_iterations=2**40, trace=True)  # the trace buffer cannot be allocated
     with pytest.raises(MemoryError):
         cmlarm.factorize_batch(books, np.stack([books.product([1, 2, 3])] * 4), huge, threads=2)
+
+
+@pytest.mark.parametrize("scale", [1e-30, 1e30])
+def test_the_scale_of_a_target_does_not_matter(books, scale):
+    p = books.product([1, 2, 3])
+    r = cmlarm.factorize(books, (p * scale).astype(np.complex64))
+    assert r.indices == [1, 2, 3] and r.converged and r.similarity == pytest.approx(1.0, abs=1e-4)
+    e = cmlarm.exhaustive_search(books, (p * scale).astype(np.complex64))
+    assert e.indices == [1, 2, 3] and e.similarity == pytest.approx(1.0, abs=1e-4)

@@ -152,8 +152,21 @@ def test_cleanup_match_and_no_match():
         (lambda: cmlarm.cleanup(np.ones(4, np.complex64), np.ones((2, 4), np.complex64), float("nan")), "threshold"),
         (lambda: cmlarm.normalize(np.ones((2, 2, 2), np.complex64)), "a"),
         (lambda: cmlarm.Rng(1).below(0), "n"),
+        (lambda: cmlarm.similarity(np.ones(4, np.complex64), np.full(4, np.nan, np.complex64)), "b"),
+        (lambda: cmlarm.similarity_magnitude(np.full(4, np.inf, np.complex64), np.ones(4, np.complex64)), "a"),
+        (lambda: cmlarm.similarity_all(np.ones(4, np.complex64), np.full((2, 4), np.nan, np.complex64)), "vectors"),
+        (lambda: cmlarm.cleanup(np.ones(4, np.complex64), np.stack([np.full(4, np.nan), np.ones(4)]).astype(np.complex64), 0.5),
+         "vectors"),
+        (lambda: cmlarm.normalize(np.full(4, np.nan, np.complex64)), "a"),
     ],
 )
 def test_bad_input_names_argument(call, name):
     with pytest.raises(ValueError, match=rf"^{name}: "):
         call()
+
+
+def test_normalize_survives_overflow_and_underflow():
+    """|z|^2 overflows at 1e30 and underflows at 1e-30 in float32: the phase must survive both."""
+    z = np.array([1e30 + 1e30j, 3e-30 - 4e-30j, 0, 2 + 0j], np.complex64)
+    out = cmlarm.normalize(z)
+    np.testing.assert_allclose(out, [np.exp(1j * np.pi / 4), 0.6 - 0.8j, 1, 1], atol=1e-6)

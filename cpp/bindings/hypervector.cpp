@@ -30,6 +30,8 @@ template <class T>
 double sim_pair(const py::array& a, const py::array& b, bool magnitude) {
   const auto ca = as_array<T>(a), cb = as_array<T>(b);
   const auto va = vector<T>(ca, "a"), vb = vector<T>(cb, "b");
+  require_finite(va, "a");  // a NaN would otherwise come back as the similarity
+  require_finite(vb, "b");
   return magnitude ? similarity_magnitude<T>(va, vb) : similarity<T>(va, vb);
 }
 
@@ -82,8 +84,10 @@ void init_hypervector(py::module_& m) {
   m.def("normalize", [](const py::array& a) -> py::array {
         return dispatch(dtype_of(a, "a"), [&](auto tag) -> py::array {
           using T = decltype(tag);
-          const auto c = as_array<T>(a);
-          return to_numpy(normalize<T>(columns<T>(c, "a")), a.ndim() == 1);
+          const auto c = as_array<T>(a, "a");
+          const auto m = columns<T>(c, "a");
+          require_finite(m, "a");
+          return to_numpy(normalize<T>(m), a.ndim() == 1);
         });
       }, py::arg("a"), "a / |a| elementwise; an element 0 becomes 1.");
 
@@ -106,6 +110,8 @@ void init_hypervector(py::module_& m) {
           const auto cm = as_array<T>(vectors);
           const auto q = vector<T>(cq, "query");
           const auto mm = rows<T>(cm, "vectors");
+          require_finite(q, "query");
+          require_finite(mm, "vectors");
           Eigen::VectorXd s;
           {
             py::gil_scoped_release release;
@@ -131,7 +137,11 @@ void init_hypervector(py::module_& m) {
           using T = decltype(tag);
           const auto cq = as_array<T>(query);
           const auto cm = as_array<T>(vectors);
-          return cleanup<T>(vector<T>(cq, "query"), rows<T>(cm, "vectors"), threshold, magnitude);
+          const auto q = vector<T>(cq, "query");
+          const auto mm = rows<T>(cm, "vectors");
+          require_finite(q, "query");
+          require_finite(mm, "vectors");
+          return cleanup<T>(q, mm, threshold, magnitude);
         });
       }, py::arg("query"), py::arg("vectors"), py::arg("threshold"), py::arg("magnitude") = false,
       "Eq. 6: the row of vectors most similar to query; Match.found is False below threshold.");

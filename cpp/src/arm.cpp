@@ -151,7 +151,7 @@ Bounds::Bounds(const ArmSpec& spec) : floor_(spec.constrained) {
 
 bool Bounds::contains(const Eigen::Vector2d& p) const {
   if (!p.allFinite()) return false;
-  const double r = p.norm();
+  const double r = std::hypot(p.x(), p.y());  // overflow-safe for any finite target
   if (r < inner_ - 1e-12) return false;
   if (disk_ && !floor_) return r <= outer_ + 1e-12;
   const Index k = hull_.cols();
@@ -173,15 +173,18 @@ bool Bounds::contains(const Eigen::Vector2d& p) const {
 Eigen::Vector2d Bounds::nearest(const Eigen::Vector2d& p) const {
   if (!p.allFinite()) fail("target", "must be finite");
   if (contains(p)) return p;
-  const double r = p.norm();
+  const double r = std::hypot(p.x(), p.y());
   if (disk_ && !floor_) {  // the annulus inner_ <= |p| <= outer_
     const Eigen::Vector2d dir = r > 0 ? Eigen::Vector2d(p / r) : Eigen::Vector2d(1, 0);
     return dir * std::clamp(r, inner_, outer_);
   }
+  // A far target (beyond a million reaches) is brought in along its direction first, so that the
+  // squared distances below cannot overflow; its nearest hull point is then the same to within 1e-6.
+  const Eigen::Vector2d t = r > 1e6 * outer_ ? Eigen::Vector2d(p / r * (1e6 * outer_)) : p;
   Eigen::Vector2d best = hull_.col(0);
   for (Index i = 0; i < hull_.cols(); ++i) {
-    const Eigen::Vector2d q = project_on_segment(p, hull_.col(i), hull_.col((i + 1) % hull_.cols()));
-    if ((q - p).squaredNorm() < (best - p).squaredNorm()) best = q;
+    const Eigen::Vector2d q = project_on_segment(t, hull_.col(i), hull_.col((i + 1) % hull_.cols()));
+    if ((q - t).squaredNorm() < (best - t).squaredNorm()) best = q;
   }
   if (best.norm() < inner_) best = (r > 0 ? Eigen::Vector2d(p / r) : Eigen::Vector2d(1, 0)) * inner_;
   return best;
@@ -442,13 +445,13 @@ void Controller::classify(ReachResult& r) const {
   if (arm_->spec().constrained && t.y() < 0) {
     r.status = ReachStatus::BelowFloor;
     r.reason = "the target is below the floor (y = " + show_short(t.y()) + "); aiming at the nearest point above it";
-  } else if (t.norm() < b.inner_radius()) {
+  } else if (std::hypot(t.x(), t.y()) < b.inner_radius()) {
     r.status = ReachStatus::OutOfReach;
-    r.reason = "the target is " + show_short(t.norm()) + " from the base, inside the inner radius " +
+    r.reason = "the target is " + show_short(std::hypot(t.x(), t.y())) + " from the base, inside the inner radius " +
                show_short(b.inner_radius()) + "; aiming at the nearest point outside it";
   } else if (r.used_nearest) {
     r.status = ReachStatus::OutOfReach;
-    r.reason = "the target is beyond the arm's reach (" + show_short(t.norm()) + " from the base, reach " +
+    r.reason = "the target is beyond the arm's reach (" + show_short(std::hypot(t.x(), t.y())) + " from the base, reach " +
                show_short(arm_->reach()) + "); aiming at the nearest point within it";
   } else {
     r.status = ReachStatus::Reached;  // provisional: decided by the factorization
@@ -543,7 +546,7 @@ void Controller::play(ReachResult& r) {
   for (std::size_t t = 0; t < r.trajectory.size(); ++t) r.end_effector_path.col(static_cast<Index>(t)) = arm_->end_effector(r.trajectory[t]);
   current_ = r.trajectory.back();
   r.end_effector = arm_->end_effector(current_);
-  r.displacement = (r.end_effector - r.target).norm();
+  r.displacement = std::hypot(r.end_effector.x() - r.target.x(), r.end_effector.y() - r.target.y());
   r.success = r.status == ReachStatus::Reached;
 }
 

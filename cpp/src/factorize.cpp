@@ -89,6 +89,15 @@ void check_target(const Codebooks<T>& books, const Eigen::Ref<const Vector<T>>& 
     if (p(i) == T(0)) fail(name, "element " + show(i) + " is zero; a target must be a phasor vector");
 }
 
+/// p itself, or p divided by its RMS modulus when that is below 1e-12 or above 1e12: the similarities do not
+/// depend on the scale, but float sums of squares would under- or overflow (p * 1e-30 gave similarity inf).
+template <class T>
+Vector<T> well_scaled(const Eigen::Ref<const Vector<T>>& p) {
+  const double rms = std::sqrt(p.template cast<std::complex<double>>().squaredNorm() / static_cast<double>(p.size()));
+  if (rms >= 1e-12 && rms <= 1e12) return p;
+  return (p.template cast<std::complex<double>>() / rms).template cast<T>();
+}
+
 /// The factorization engine: a block of K estimates per factor advanced together (column j of X_k is
 /// factor k's estimate in the j-th initialization of a round), so that every codebook product is one
 /// matrix-matrix product (m_k x d)(d x w) through Eigen's GEMM. A round uses the first w <= K columns.
@@ -427,12 +436,13 @@ double polish_pairs(const Codebooks<T>& books, const Eigen::Ref<const Vector<T>>
 }  // namespace
 
 template <class T>
-FactorizeResult factorize(const Codebooks<T>& books, const Eigen::Ref<const Vector<T>>& p,
+FactorizeResult factorize(const Codebooks<T>& books, const Eigen::Ref<const Vector<T>>& target,
                           const FactorizeConfig& config, const std::vector<Index>& current,
                           const Admissible& admissible) {
   check_config(config);
-  check_target(books, p, "p");
+  check_target(books, target, "p");
   if (!current.empty()) books.check_indices(current, "current");
+  const Vector<T> p = well_scaled<T>(target);
   if (config.method == Method::Exhaustive) return exhaustive_factorize<T>(books, p, config, admissible);
   const auto start = Clock::now();
   const bool timed = std::isfinite(config.deadline);
@@ -588,13 +598,14 @@ std::vector<FactorizeResult> factorize_batch(const Codebooks<T>& books, const Ei
 }
 
 template <class T>
-std::vector<FactorizeResult> factorize_solutions(const Codebooks<T>& books, const Eigen::Ref<const Vector<T>>& p,
+std::vector<FactorizeResult> factorize_solutions(const Codebooks<T>& books, const Eigen::Ref<const Vector<T>>& target,
                                                  Index inits, const FactorizeConfig& config,
                                                  const std::vector<Index>& current) {
   check_config(config);
   require_positive_count(inits, "inits");
-  check_target(books, p, "p");
+  check_target(books, target, "p");
   if (!current.empty()) books.check_indices(current, "current");
+  const Vector<T> p = well_scaled<T>(target);
   if (config.method == Method::Exhaustive) fail("method", "is 'exhaustive'; solutions come from restarts of an iterative method");
   Engine<T> engine(books, p, config, config.parallel);
   Rng rng(config.seed);
@@ -717,9 +728,10 @@ std::vector<Index> unflatten_prefix(const Codebooks<T>& books, Index i, Index j)
 }  // namespace
 
 template <class T>
-ExhaustiveResult exhaustive_search(const Codebooks<T>& books, const Eigen::Ref<const Vector<T>>& p, double threshold,
+ExhaustiveResult exhaustive_search(const Codebooks<T>& books, const Eigen::Ref<const Vector<T>>& target, double threshold,
                                    Acceptance acceptance) {
-  check_target(books, p, "p");
+  check_target(books, target, "p");
+  const Vector<T> p = well_scaled<T>(target);
   if (!std::isfinite(threshold)) fail("threshold", "is " + show(threshold) + "; must be finite");
   if (books.configurations() > 1e9)
     fail("codebooks", "have " + show(books.configurations()) + " configurations; exhaustive search is capped at 1e9");

@@ -17,8 +17,8 @@ Encoder::Encoder(Index d, int axes, std::uint64_t seed, double bandwidth)
     : bandwidth_(bandwidth), seed_(seed) {
   require_positive_count(d, "d");
   require_positive_count(axes, "axes");
-  if (!(std::isfinite(bandwidth) && bandwidth > 0))
-    fail("bandwidth", "is " + show(bandwidth) + "; must be finite and > 0");
+  if (!(std::isfinite(bandwidth) && bandwidth >= 1e-100))
+    fail("bandwidth", "is " + show(bandwidth) + "; must be finite and >= 1e-100 (2 pi / bandwidth must be finite)");
   Rng rng(seed);
   phases_.resize(d, axes);
   for (int a = 0; a < axes; ++a)
@@ -37,6 +37,15 @@ void Encoder::check_points(const Eigen::Ref<const Eigen::MatrixXd>& points,
                    show(axes()) + " axes");
   if (points.cols() == 0) fail(name, "is empty (no points)");
   require_finite(points, name);
+  check_range(points, name);
+}
+
+void Encoder::check_range(const Eigen::Ref<const Eigen::MatrixXd>& points, const std::string& name) const {
+  // Beyond 1e12 bandwidths the phase 2 pi U x / L keeps no digit of the point (and overflows near 1e308).
+  const double largest = points.cwiseAbs().maxCoeff();
+  if (largest / bandwidth_ > 1e12)
+    fail(name, "has a coordinate of magnitude " + show(largest) + ", more than 1e12 bandwidths (" +
+                   show(bandwidth_) + "); the encoding would be meaningless");
 }
 
 template <class T>
@@ -75,6 +84,7 @@ double Encoder::kernel(const Eigen::Ref<const Eigen::VectorXd>& delta) const {
     fail("delta", "has " + show(delta.size()) + " coordinates, the encoder has " + show(axes()) +
                       " axes");
   require_finite(delta, "delta");
+  check_range(delta, "delta");
   std::complex<double> k(1.0, 0.0);
   for (Index a = 0; a < delta.size(); ++a) {
     const double w = kTwoPi * delta(a) / bandwidth_;

@@ -20,7 +20,8 @@ namespace cmlarm {
 
 class Encoder {
  public:
-  /// d >= 1 elements per hypervector, axes >= 1 (2 for the plane, 3 for space), bandwidth L > 0.
+  /// d >= 1 elements per hypervector, axes >= 1 (2 for the plane, 3 for space), bandwidth L >= 1e-100.
+  /// Points (and kernel displacements) must stay within 1e12 bandwidths of the origin.
   /// The bases are drawn from Rng(seed): all of x first, then all of y, then z.
   explicit Encoder(Index d = 1024, int axes = 2, std::uint64_t seed = 0, double bandwidth = 1.0);
 
@@ -49,6 +50,7 @@ class Encoder {
 
  private:
   void check_points(const Eigen::Ref<const Eigen::MatrixXd>& points, const std::string& name) const;
+  void check_range(const Eigen::Ref<const Eigen::MatrixXd>& points, const std::string& name) const;
   Eigen::MatrixXd phases_;
   double bandwidth_;
   std::uint64_t seed_;

@@ -17,6 +17,7 @@
 #include <Eigen/Core>
 #include <complex>
 #include <cstdint>
+#include <limits>
 #include <optional>
 
 #include "cmlarm/check.hpp"
@@ -113,12 +114,15 @@ Vector<T> bundle(const Eigen::Ref<const Matrix<T>>& m) {
   return m.rowwise().sum();
 }
 
-/// z / |z|, with 0 -> 1 (phase 0). |z| as sqrt(re^2 + im^2): std::abs's overflow-safe hypot is
-/// several times slower and phasor entries are far from overflow.
+/// z / |z|, with 0 -> 1 (phase 0) and NaN -> NaN. |z| as sqrt(re^2 + im^2): std::abs's overflow-safe
+/// hypot is several times slower, so it is used only where re^2 + im^2 over- or underflows.
 template <class T>
 T unit(const T& z) {
   const auto r2 = z.real() * z.real() + z.imag() * z.imag();
-  return r2 > RealOf<T>(0) ? T(z / std::sqrt(r2)) : T(1);
+  if (r2 > RealOf<T>(0) && r2 < std::numeric_limits<RealOf<T>>::infinity()) return T(z / std::sqrt(r2));  // the usual case
+  if (z == T(0)) return T(1);
+  if (std::isnan(r2)) return z;  // NaN stays NaN
+  return T(z / std::abs(z));     // |z|^2 overflowed or underflowed: the overflow-safe modulus
 }
 
 /// Elementwise a / |a| in place; an element of modulus 0 becomes exactly 1.
