@@ -155,9 +155,10 @@ def test_reach_3d_honours_tolerance(capsys):
     assert rec["tolerance"] == 0.25 and rec["success"] == (rec["displacement"] <= 0.25)
 
 
-def test_experiment_segments_small(capsys):
+def test_experiment_segments_small(capsys, tmp_path):
     assert cli.main(["experiment", "segments", "--segments", "2", "4", "--targets", "3", "--methods", "hopfield",
-                     "--quiet"]) == 0
+                     "--quiet", "--plots", str(tmp_path)]) == 0
+    assert (tmp_path / "segments.png").stat().st_size > 5000
     recs = [json.loads(line) for line in capsys.readouterr().out.splitlines()]
     assert [r["segments"] for r in recs] == [2, 4] and all(r["targets"] == 3 for r in recs)
     for r in recs:

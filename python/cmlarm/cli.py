@@ -87,6 +87,11 @@ def _cmd_experiment(args: argparse.Namespace) -> int:
         records += experiments.segments_scaling(segments=args.segments, methods=args.methods, targets=args.targets,
                                                 d=args.d, seed=args.seed, target_seed=args.target_seed,
                                                 tolerance=args.tolerance, show_progress=not args.quiet)
+        if args.plots:
+            from .plots import plot_segments
+
+            plot_segments(records, f"{args.plots}/segments.png")
+            print(f"wrote {args.plots}/segments.png", file=sys.stderr)
     elif args.name == "arm":
         if args.aim is None:  # coverage does not depend on the controller's settings
             for preset in [p for p in ("uniform29", "paper", "constrained") if p in args.presets]:
@@ -286,7 +291,8 @@ def build_parser() -> argparse.ArgumentParser:
     exp.add_argument("--variant", action="append", metavar="JSON",
                      help='engine: FactorizeConfig keywords of a variant, e.g. \'{"method": "hopfield", "parallel": 16}\' '
                           "(repeatable; default: both methods, previous engine and defaults)")
-    exp.add_argument("--plots", metavar="DIR", help="arm: write the coverage pictures (Fig. 6) into DIR")
+    exp.add_argument("--plots", metavar="DIR",
+                     help="arm: write the coverage pictures (Fig. 6) into DIR; segments: DIR/segments.png")
     exp.add_argument("--quiet", action="store_true", help="no progress bar")
     exp.set_defaults(func=_cmd_experiment)
     return parser

@@ -110,3 +110,32 @@ def plot_coverage(points, grid, covered, cell: float, title: str, path: str) -> 
     fig.tight_layout()
     fig.savefig(path, dpi=100)
     plt.close(fig)
+
+
+def plot_segments(records: Sequence[dict], path: str) -> None:
+    """ring<N> arms (records of `cmlarm experiment segments`): median time per reach (p95 as a bar) against
+    the number of segments on a log scale, and the share reached within the tolerance."""
+    plt = _pyplot()
+    fig, (a, b) = plt.subplots(1, 2, figsize=(10, 4))
+    for method, colour in (("resonator", "tab:blue"), ("hopfield", "tab:orange")):
+        recs = sorted((r for r in records if r["method"] == method), key=lambda r: r["segments"])
+        if not recs:
+            continue
+        n = np.array([r["segments"] for r in recs])
+        med = np.array([r["time_median_s"] for r in recs]) * 1e3
+        p95 = np.array([r["time_p95_s"] for r in recs]) * 1e3
+        a.errorbar(n, med, yerr=[np.zeros_like(med), p95 - med], marker="o", capsize=3, color=colour, label=method)
+        b.plot(n, [100 * r["within_tolerance"] for r in recs], marker="o", color=colour, label=method)
+    a.set_yscale("log")
+    a.set_xlabel("segments N (ring<N>)")
+    a.set_ylabel("time per reach, ms (median; bar to p95)")
+    a.set_title("time against the number of segments", fontsize=10)
+    a.legend()
+    b.set_xlabel("segments N (ring<N>)")
+    b.set_ylabel("% reached within the tolerance")
+    b.set_ylim(0, 105)
+    tol = records[0]["tolerance"] if records else 0.1
+    b.set_title(f"reached within {tol:g} ({records[0]['targets'] if records else 0} targets per arm)", fontsize=10)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
