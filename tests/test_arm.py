@@ -258,6 +258,8 @@ def test_bounds_of_rings_and_of_the_constrained_arm():
     assert all(floor.contains(p) for p in pts[::37])
     with pytest.raises(ValueError, match="^point: "):
         floor.contains([1.0])
+    with pytest.raises(ValueError, match="^point: "):
+        floor.nearest([np.nan, 1.0])
 
 
 def test_controller_shares_the_users_arm():

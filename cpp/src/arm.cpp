@@ -86,6 +86,9 @@ double nearest_in_range(double theta, double start, double span) {
   return start + span / 2 + std::clamp(off, -span / 2, span / 2);
 }
 
+/// Does the segment turn all the way round (a ring, or a range of 2 pi)?
+bool full_circle(const Segment& g) { return g.ring || g.span >= 2 * kPi - 1e-12; }
+
 /// p projected onto the closed segment a-b.
 Eigen::Vector2d project_on_segment(const Eigen::Vector2d& p, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
   const Eigen::Vector2d ab = b - a;
@@ -116,7 +119,7 @@ Bounds::Bounds(const ArmSpec& spec) : floor_(spec.constrained) {
   for (const auto& g : spec.segments) {
     outer_ += g.length;
     longest = std::max(longest, g.length);
-    disk_ = disk_ && (g.ring || g.span >= 2 * kPi - 1e-12);
+    disk_ = disk_ && full_circle(g);
   }
   inner_ = disk_ ? std::max(0.0, 2 * longest - outer_) : 0.0;
   if (disk_ && !floor_) return;
@@ -128,7 +131,7 @@ Bounds::Bounds(const ArmSpec& spec) : floor_(spec.constrained) {
     const double theta = 2 * kPi * static_cast<double>(i) / kDirections;
     Eigen::Vector2d v = Eigen::Vector2d::Zero();
     for (const auto& g : spec.segments) {
-      const double a = (g.ring || g.span >= 2 * kPi - 1e-12) ? theta : nearest_in_range(theta, g.start, g.span);
+      const double a = full_circle(g) ? theta : nearest_in_range(theta, g.start, g.span);
       v += g.length * Eigen::Vector2d(std::cos(a), std::sin(a));
     }
     if (poly.empty() || (v - poly.back()).norm() > 1e-12) poly.push_back(v);
@@ -171,7 +174,7 @@ bool Bounds::contains(const Eigen::Vector2d& p) const {
 }
 
 Eigen::Vector2d Bounds::nearest(const Eigen::Vector2d& p) const {
-  if (!p.allFinite()) fail("target", "must be finite");
+  if (!p.allFinite()) fail("point", "is (" + show(p.x()) + ", " + show(p.y()) + "); coordinates must be finite");
   if (contains(p)) return p;
   const double r = std::hypot(p.x(), p.y());
   if (disk_ && !floor_) {  // the annulus inner_ <= |p| <= outer_
@@ -440,18 +443,19 @@ std::vector<std::vector<Index>> Controller::schedule(const std::vector<std::vect
 void Controller::classify(ReachResult& r) const {
   const Bounds& b = arm_->bounds();
   const Eigen::Vector2d t = r.target;
+  const double from_base = std::hypot(t.x(), t.y());
   r.aim = b.nearest(t);
   r.used_nearest = r.aim != t;
   if (arm_->spec().constrained && t.y() < 0) {
     r.status = ReachStatus::BelowFloor;
     r.reason = "the target is below the floor (y = " + show_short(t.y()) + "); aiming at the nearest point above it";
-  } else if (std::hypot(t.x(), t.y()) < b.inner_radius()) {
+  } else if (from_base < b.inner_radius()) {
     r.status = ReachStatus::OutOfReach;
-    r.reason = "the target is " + show_short(std::hypot(t.x(), t.y())) + " from the base, inside the inner radius " +
+    r.reason = "the target is " + show_short(from_base) + " from the base, inside the inner radius " +
                show_short(b.inner_radius()) + "; aiming at the nearest point outside it";
   } else if (r.used_nearest) {
     r.status = ReachStatus::OutOfReach;
-    r.reason = "the target is beyond the arm's reach (" + show_short(std::hypot(t.x(), t.y())) + " from the base, reach " +
+    r.reason = "the target is beyond the arm's reach (" + show_short(from_base) + " from the base, reach " +
                show_short(arm_->reach()) + "); aiming at the nearest point within it";
   } else {
     r.status = ReachStatus::Reached;  // provisional: decided by the factorization

@@ -122,7 +122,6 @@ class Engine {
     p_norm_ = static_cast<double>(p_.norm());
   }
 
-  Index capacity() const { return K_; }
   Index width() const { return w_; }
   void set_width(Index w) { w_ = std::clamp<Index>(w, 1, K_); }
   /// Exchanges the estimates of columns a and b (to keep the running columns first).

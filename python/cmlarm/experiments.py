@@ -329,6 +329,7 @@ def _segments_run(preset: str, method: str, targets: int, d: int, seed: int, tar
     import time
 
     from .arm import make_controller
+    from .kinematics import end_effector
 
     ctl = make_controller(preset, method=method, seed=seed, d=d, tolerance=tolerance)
     pts = random_targets_in_reach(ctl.arm, targets, target_seed)
@@ -338,8 +339,6 @@ def _segments_run(preset: str, method: str, targets: int, d: int, seed: int, tar
         r = ctl.reach(t)
         times.append(time.perf_counter() - t0)
         # displacement recomputed here from the final configuration's angles (independent kinematics)
-        from .kinematics import end_effector
-
         disp.append(float(np.linalg.norm(end_effector(ctl.arm.lengths, ctl.arm.angles(r.indices)) - t)))
         inits.append(r.factorization.inits)
         statuses[str(r.status)] = statuses.get(str(r.status), 0) + 1
