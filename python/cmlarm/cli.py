@@ -228,6 +228,18 @@ def _cmd_presets(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_reproduce(args: argparse.Namespace) -> int:
+    from .reproduce import reproduce
+
+    command = "cmlarm reproduce" + (" --quick" if args.quick else "") + f" --seed {args.seed}" + (
+        f" --targets {args.targets}" if args.targets else "")
+    report = reproduce(args.out, seed=args.seed, quick=args.quick, targets=args.targets, force=args.force,
+                       show_progress=not args.quiet, command=command)
+    print(f"wrote {args.out}/report.md, report.json, records.jsonl and {len(report['figures'])} figures",
+          file=sys.stderr)
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="cmlarm", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True)
@@ -295,6 +307,16 @@ def build_parser() -> argparse.ArgumentParser:
                      help="arm: write the coverage pictures (Fig. 6) into DIR; segments: DIR/segments.png")
     exp.add_argument("--quiet", action="store_true", help="no progress bar")
     exp.set_defaults(func=_cmd_experiment)
+
+    rep = sub.add_parser("reproduce", help="regenerate the paper's Sec. IV (tables and Figs. 3-8) into a folder")
+    rep.add_argument("--quick", action="store_true", help="20 targets per row, no 1,000-target rows (under 2 minutes)")
+    rep.add_argument("--out", default="cmlarm-report", metavar="DIR", help="the report's folder (default ./cmlarm-report)")
+    rep.add_argument("--seed", type=int, default=0,
+                     help="S: FPE bases and restarts seeded with S, targets with S + 1 (default 0)")
+    rep.add_argument("--targets", type=_positive_int, help="targets per row (default 100, as the paper; --quick 20)")
+    rep.add_argument("--force", action="store_true", help="replace the report in a non-empty --out")
+    rep.add_argument("--quiet", action="store_true", help="no progress bar")
+    rep.set_defaults(func=_cmd_reproduce)
     return parser
 
 
@@ -306,6 +328,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     except (ValueError, OSError) as err:
         print(f"cmlarm: error: {err}", file=sys.stderr)
         return 2
+    except KeyboardInterrupt:
+        print("\ncmlarm: interrupted", file=sys.stderr)
+        return 130
 
 
 if __name__ == "__main__":

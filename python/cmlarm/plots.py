@@ -82,12 +82,10 @@ def animate_reach(record: dict, lengths: Sequence[float], path: str, fps: int = 
     plt.close(fig)
 
 
-def plot_coverage(points, grid, covered, cell: float, title: str, path: str) -> None:
-    """Fig. 6: the attainable end-effector points (left) and the grid cells they cover (right;
+def coverage_panels(a, b, points, grid, covered, cell: float) -> None:
+    """Fig. 6 on two axes: the attainable end-effector points (a) and the grid cells they cover (b;
     white = a grid cell inside the reach that no attainable point falls in)."""
-    plt = _pyplot()
-    pts, grid, covered = (np.asarray(a, float) for a in (points, grid, covered))
-    fig, (a, b) = plt.subplots(1, 2, figsize=(10, 5))
+    pts, grid, covered = (np.asarray(v, float) for v in (points, grid, covered))
     a.scatter(pts[:, 0], pts[:, 1], s=0.3, color="tab:blue")
     a.set_title(f"{len(pts):,} attainable points", fontsize=10)
     ij = np.round(grid / cell).astype(int)
@@ -102,10 +100,17 @@ def plot_coverage(points, grid, covered, cell: float, title: str, path: str) -> 
     im = b.imshow(img.T, origin="lower", cmap="viridis",
                   extent=[(lo[0] - 0.5) * cell, (lo[0] + img.shape[0] - 0.5) * cell,
                           (lo[1] - 0.5) * cell, (lo[1] + img.shape[1] - 0.5) * cell])
-    fig.colorbar(im, ax=b, shrink=0.8, label="attainable points per cell")
+    b.figure.colorbar(im, ax=b, shrink=0.8, label="attainable points per cell")
     b.set_title(f"{len(covered)} of {len(grid)} cells covered ({len(covered) / len(grid):.1%})", fontsize=10)
     for ax in (a, b):
         ax.set_aspect("equal")
+
+
+def plot_coverage(points, grid, covered, cell: float, title: str, path: str) -> None:
+    """Fig. 6 for one arm (see `coverage_panels`), as a PNG."""
+    plt = _pyplot()
+    fig, (a, b) = plt.subplots(1, 2, figsize=(10, 5))
+    coverage_panels(a, b, points, grid, covered, cell)
     fig.suptitle(title)
     fig.tight_layout()
     fig.savefig(path, dpi=100)
