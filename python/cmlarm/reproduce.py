@@ -15,15 +15,14 @@ from __future__ import annotations
 import json
 import math
 import os
-import shutil
-import tempfile
-from typing import Callable, Dict, List, Optional, Sequence
+from typing import Dict, List, Optional, Sequence
 
 import numpy as np
 
 from . import _core
+from ._output import prepare_output, write_folder
 from ._progress import progress
-from .experiments import PAPER_COVERAGE, PAPER_FACTORIZER, accessible_grid_points, coverage, grid_cells
+from .experiments import PAPER_COVERAGE, PAPER_FACTORIZER, accessible_grid_points, coverage
 
 #: The paper's Sec. IV.B figures for the constrained arm (the 3D arm's plane).
 PAPER_CONSTRAINED = {
@@ -466,35 +465,19 @@ def _figures(records: List[dict], seed: int, directory: str) -> Dict[str, str]:
     return figures.draw_all(records, seed=seed, d=D, directory=directory)
 
 
-def prepare_output(out: str, force: bool = False) -> str:
-    """Checks `out` before any work: creatable, writable, and empty unless `force`. Returns its path."""
-    out = os.path.abspath(out)
-    if os.path.exists(out) and not os.path.isdir(out):
-        raise ValueError(f"out: {out} exists and is not a folder")
-    if os.path.isdir(out) and os.listdir(out) and not force:
-        raise ValueError(f"out: {out} exists and is not empty; use --force to replace its report")
-    try:
-        os.makedirs(out, exist_ok=True)
-        probe = tempfile.mkdtemp(prefix=".cmlarm-probe-", dir=out)
-        os.rmdir(probe)
-    except OSError as err:
-        raise ValueError(f"out: cannot write into {out}: {err.strerror or err}") from None
-    return out
-
-
 def reproduce(out: str = "cmlarm-report", seed: int = 0, quick: bool = False, targets: Optional[int] = None,
               force: bool = False, show_progress: bool = False, command: str = "cmlarm reproduce") -> dict:
     """Writes report.md, report.json, records.jsonl and one PNG per figure into `out` and returns the
-    report (the content of report.json). The files are written into a hidden folder inside `out` and moved
-    into place only when all of them exist (report.json last), so an interrupted run leaves no report."""
+    report (the content of report.json). Written through `cmlarm._output.write_folder`: an interrupted run
+    leaves no report."""
     seed = check_seed(seed)
     if targets is not None and (isinstance(targets, bool) or not isinstance(targets, (int, np.integer)) or targets < 1):
         raise ValueError(f"targets: is {targets!r}; must be an integer >= 1")
     n = int(targets) if targets is not None else (QUICK_TARGETS if quick else PAPER_TARGETS)
     large = 0 if quick else max(n, LARGE_TARGETS)
     out = prepare_output(out, force)
-    stage = tempfile.mkdtemp(prefix=".cmlarm-partial-", dir=out)
-    try:
+
+    def fill(stage: str) -> dict:
         records = compute_records(seed, n, large, show_progress)
         with open(os.path.join(stage, "records.jsonl"), "w") as fh:
             for r in records:
@@ -509,12 +492,6 @@ def reproduce(out: str = "cmlarm-report", seed: int = 0, quick: bool = False, ta
             fh.write(render_markdown(report))
         with open(os.path.join(stage, "report.json"), "w") as fh:
             json.dump(report, fh, indent=1, allow_nan=False)
-        for name in ("report.json", "report.md"):  # an old report disappears before any new file lands
-            if os.path.exists(os.path.join(out, name)):
-                os.remove(os.path.join(out, name))
-        last = {"report.md": 1, "report.json": 2}
-        for name in sorted(os.listdir(stage), key=lambda f: last.get(f, 0)):
-            os.replace(os.path.join(stage, name), os.path.join(out, name))
-    finally:
-        shutil.rmtree(stage, ignore_errors=True)
-    return report
+        return report
+
+    return write_folder(out, fill, last=("report.md", "report.json"))
