@@ -240,6 +240,25 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_compare(args: argparse.Namespace) -> int:
+    from .compare import DEFAULT_SEGMENTS, compare
+
+    try:
+        segments = [int(v) for v in args.segments.split(",")] if args.segments else list(DEFAULT_SEGMENTS)
+    except ValueError:
+        raise ValueError(f"segments: {args.segments!r} is not a comma-separated list of integers") from None
+    command = "cmlarm compare" + (" --quick" if args.quick else "") + f" --seed {args.seed}" + (
+        f" --targets {args.targets}" if args.targets else "") + f" --segments {','.join(map(str, segments))}" + (
+        f" --solvers {' '.join(args.solvers)}" if args.solvers else "")
+    report = compare(args.out, solvers=args.solvers, segments=segments, targets=args.targets, quick=args.quick,
+                     seed=args.seed, force=args.force, show_progress=not args.quiet, command=command)
+    for msg in report["skipped"]:
+        print(f"cmlarm: skipped {msg}", file=sys.stderr)
+    print(f"wrote {args.out}/compare.md, compare.json, records.jsonl and {len(report['figures'])} plots "
+          f"({len(report['solvers'])} solvers)", file=sys.stderr)
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="cmlarm", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True)
@@ -317,6 +336,19 @@ def build_parser() -> argparse.ArgumentParser:
     rep.add_argument("--force", action="store_true", help="replace the report in a non-empty --out")
     rep.add_argument("--quiet", action="store_true", help="no progress bar")
     rep.set_defaults(func=_cmd_reproduce)
+
+    cmp_ = sub.add_parser("compare", help="cmlarm against IK solvers, exhaustive search and torchhd, 3 to 12 segments")
+    cmp_.add_argument("--quick", action="store_true", help="20 targets per arm")
+    cmp_.add_argument("--out", default="cmlarm-compare", metavar="DIR", help="the report's folder (default ./cmlarm-compare)")
+    cmp_.add_argument("--solvers", nargs="+", metavar="NAME",
+                      help="default: all (cmlarm-resonator, cmlarm-hopfield, their -batched forms, exhaustive, "
+                           "analytic-3r, rtb-lm, ikpy, trac-ik, torchhd); kdl is named but not installable")
+    cmp_.add_argument("--segments", metavar="N,N,...", help="ring<N> arms, N in 1..12 (default 3,4,6,8,12)")
+    cmp_.add_argument("--targets", type=_positive_int, help="targets per arm (default 100; --quick 20)")
+    cmp_.add_argument("--seed", type=int, default=0, help="FPE basis and restarts; targets with seed + 1 (default 0)")
+    cmp_.add_argument("--force", action="store_true", help="replace the report in a non-empty --out")
+    cmp_.add_argument("--quiet", action="store_true", help="no progress bar")
+    cmp_.set_defaults(func=_cmd_compare)
     return parser
 
 

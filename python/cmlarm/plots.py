@@ -144,3 +144,53 @@ def plot_segments(records: Sequence[dict], path: str) -> None:
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
+
+
+def _segments_of(arm: str) -> int:
+    return 3 if arm == "paper" else int(arm[4:]) if arm.startswith("ring") else 0
+
+
+def plot_compare_time_displacement(rows: Sequence[dict], path: str) -> None:
+    """`cmlarm compare`: median time per solve against mean displacement, one point per solver (filled:
+    as returned; hollow: snapped to the arm's states), a panel per arm of the paper."""
+    plt = _pyplot()
+    arms = [a for a in ("paper", "constrained", "3d") if any(r["arm"] == a for r in rows)]
+    fig, axes = plt.subplots(1, max(len(arms), 1), figsize=(5.2 * max(len(arms), 1), 4.6), squeeze=False)
+    solvers = list(dict.fromkeys(r["solver"] for r in rows))
+    colours = {s: f"C{k % 10}" for k, s in enumerate(solvers)}
+    for ax, arm in zip(axes[0], arms):
+        for r in (r for r in rows if r["arm"] == arm and r["displacement_mean"] is not None):
+            snapped = r["variant"] == "snapped"
+            ax.scatter(1e3 * r["time_median_s"], r["displacement_mean"], s=45, color=colours[r["solver"]],
+                       facecolors="none" if snapped else colours[r["solver"]], lw=1.5,
+                       label=None if snapped else r["solver"])
+        ax.set_xscale("log")
+        ax.set_yscale("symlog", linthresh=1e-3)
+        ax.axhline(0.1, color="0.6", ls=":", lw=1)
+        ax.set_xlabel("median time per solve, ms (log)")
+        ax.set_ylabel("mean displacement (hollow: snapped to the states)")
+        ax.set_title(arm, fontsize=10)
+        ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+
+
+def plot_compare_segments(rows: Sequence[dict], path: str) -> None:
+    """`cmlarm compare`: median time per solve against the number of segments (paper = ring3, ring<N>),
+    log scale, one line per solver (as returned)."""
+    plt = _pyplot()
+    fig, ax = plt.subplots(figsize=(7, 4.6))
+    for k, solver in enumerate(dict.fromkeys(r["solver"] for r in rows)):
+        pts = sorted((_segments_of(r["arm"]), r["time_median_s"]) for r in rows
+                     if r["solver"] == solver and r["variant"] == "as returned" and _segments_of(r["arm"]))
+        if pts:
+            ax.plot([p[0] for p in pts], [1e3 * p[1] for p in pts], "o-", color=f"C{k % 10}", label=solver)
+    ax.set_yscale("log")
+    ax.set_xlabel("segments N (ring<N>; 3 = the paper's arm)")
+    ax.set_ylabel("median time per solve, ms (log)")
+    ax.set_title("time against the number of segments", fontsize=10)
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
