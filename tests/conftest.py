@@ -1,3 +1,5 @@
+import math
+
 import numpy as np
 import pytest
 
@@ -6,3 +8,20 @@ import pytest
 def rng():
     """numpy generator for test data (the library's own randomness uses cmlarm.Rng)."""
     return np.random.default_rng(12345)
+
+
+def _end_effector(lengths, angles):
+    if len(angles) == len(lengths) + 1:  # 3D: the base azimuth first, then the arm's plane
+        phi, angles = angles[0], angles[1:]
+        u = sum(l * math.cos(a) for l, a in zip(lengths, angles))
+        v = sum(l * math.sin(a) for l, a in zip(lengths, angles))
+        return np.array([u * math.cos(phi), u * math.sin(phi), v])
+    return np.array([sum(l * math.cos(a) for l, a in zip(lengths, angles)),
+                     sum(l * math.sin(a) for l, a in zip(lengths, angles))])
+
+
+@pytest.fixture
+def end_effector():
+    """Forward kinematics written for the tests (not the library's): end_effector(lengths, absolute angles)
+    for a 2D arm, or for the 3D arm with the base azimuth first."""
+    return _end_effector

@@ -55,17 +55,6 @@ def row(report, id_):
     return rows[0]["cmlarm"]
 
 
-def end_effector(lengths, angles):
-    """Forward kinematics written for this test: 2D, or 3D with the base azimuth first."""
-    if len(angles) == len(lengths) + 1:
-        phi, angles = angles[0], angles[1:]
-        u = sum(l * math.cos(a) for l, a in zip(lengths, angles))
-        v = sum(l * math.sin(a) for l, a in zip(lengths, angles))
-        return np.array([u * math.cos(phi), u * math.sin(phi), v])
-    return np.array([sum(l * math.cos(a) for l, a in zip(lengths, angles)),
-                     sum(l * math.sin(a) for l, a in zip(lengths, angles))])
-
-
 def factorizations(records, section, method, main=True):
     return [r for r in records if r["kind"] == "factorization" and r["section"] == section and r["method"] == method
             and (r["main"] or not main)]
@@ -81,7 +70,7 @@ def test_report_has_every_row_with_the_papers_value(report):
         assert ids[id_]["paper"] is None and ids[id_]["cmlarm"] is not None, id_
 
 
-def test_rows_recomputed_from_records(report, records):
+def test_rows_recomputed_from_records(report, records, end_effector):
     for section in ("2d", "3d"):
         for method in ("resonator", "hopfield", "exhaustive"):
             recs = factorizations(records, section, method)

@@ -85,7 +85,7 @@ class Case:
 
     @property
     def configurations(self) -> float:
-        return float(np.prod([len(a) for a in self.node_angles]))
+        return float(math.prod(float(len(a)) for a in self.node_angles))
 
 
 def _wrap(a):
@@ -326,6 +326,7 @@ def _make_exhaustive(case: Case, seed: int, targets):
     arm = case.arm
     cfg = _core.FactorizeConfig(method="exhaustive", exhaustive_limit=float(EXHAUSTIVE_LIMIT))
     admissible = arm.valid if case.constrained else None
+    floor = arm.similarity_at(TOLERANCE)  # its claim: the best configuration is as similar as one at the tolerance
 
     def solve(target, start):
         t0 = time.perf_counter()
@@ -334,7 +335,8 @@ def _make_exhaustive(case: Case, seed: int, targets):
         angles = [float(a) for a in arm.angles(r.indices)] if r.indices else None
         if angles is not None and case.dims == 3:
             angles = [_nearest_base(case, az)] + angles
-        return Solve(angles, bool(r.indices), time.perf_counter() - t0, None, True, "")
+        return Solve(angles, bool(r.indices) and r.similarity >= floor, time.perf_counter() - t0, None, True,
+                     f"similarity {r.similarity:.4f}")
 
     return solve
 
@@ -694,6 +696,59 @@ def _f(v, kind: str = "") -> str:
     return f"{v:.3f}"
 
 
+_PEERS = ("analytic-3r", "rtb-lm", "ikpy", "trac-ik")
+
+
+def summary_rows(rows: List[dict]) -> List[dict]:
+    """Per arm: cmlarm's faster controller (resonator or Hopfield, one target at a time, planning included)
+    against the peers (IK solvers), from the table's rows."""
+    out = []
+    for arm in dict.fromkeys(r["arm"] for r in rows):
+        mine = [r for r in rows if r["arm"] == arm and r["solver"] in ("cmlarm-resonator", "cmlarm-hopfield")]
+        peers = [r for r in rows if r["arm"] == arm and r["solver"] in _PEERS]
+        if not mine:
+            continue
+        best = min(mine, key=lambda r: r["time_median_s"])
+        rec = {"arm": arm, "cmlarm": best["solver"], "cmlarm_success": best["success"],
+               "cmlarm_displacement": best["displacement_mean"], "cmlarm_ms": 1e3 * best["time_median_s"],
+               "cmlarm_path_violations": best["path_violations"]}
+        as_is = [r for r in peers if r["variant"] == "as returned"]
+        snapped = [r for r in peers if r["variant"] == "snapped"]
+        if as_is:
+            fast = min(as_is, key=lambda r: r["time_median_s"])
+            rec.update(fastest_peer=fast["solver"], fastest_peer_ms=1e3 * fast["time_median_s"],
+                       speed_ratio=best["time_median_s"] / fast["time_median_s"],
+                       peer_success=[min(r["success"] for r in as_is), max(r["success"] for r in as_is)],
+                       peer_path_violations=[min(r["path_violations"] for r in as_is),
+                                             max(r["path_violations"] for r in as_is)])
+        if snapped:
+            rec.update(snapped_success=[min(r["success"] for r in snapped), max(r["success"] for r in snapped)],
+                       snapped_displacement=[min(r["displacement_mean"] for r in snapped),
+                                             max(r["displacement_mean"] for r in snapped)])
+        out.append(rec)
+    return out
+
+
+def _summary_table(summary: List[dict]) -> List[str]:
+    rng = lambda v, kind="": "" if v is None else (f"{_f(v[0], kind)} - {_f(v[1], kind)}" if v[0] != v[1] else _f(v[0], kind))
+    L = ["## Summary", "",
+         "cmlarm's faster controller on each arm (one target at a time, the plan included) against the IK "
+         "solvers (peers): their success as they return it "
+         "(continuous joints) and snapped to the arm's discrete states (the same discrete arm as cmlarm's), and "
+         "the share of targets whose path breaks the arm's limits.", "",
+         "| arm | cmlarm: solver, success, displacement, median ms | fastest peer, median ms | cmlarm / fastest peer, "
+         "time | peers' success as returned | peers' success, displacement snapped | path violations, cmlarm / "
+         "peers |", "|---|---|---|---|---|---|---|"]
+    for s in summary:
+        L.append(f"| {s['arm']} | {s['cmlarm']}, {_f(s['cmlarm_success'], '%')}, {_f(s['cmlarm_displacement'])}, "
+                 f"{s['cmlarm_ms']:.3g} | {s.get('fastest_peer', '')}, {s.get('fastest_peer_ms', float('nan')):.3g} | "
+                 f"{s.get('speed_ratio', float('nan')):.0f}x slower | {rng(s.get('peer_success'), '%')} | "
+                 f"{rng(s.get('snapped_success'), '%')}, {rng(s.get('snapped_displacement'))} | "
+                 + (f"{_f(s['cmlarm_path_violations'], '%')} / {rng(s.get('peer_path_violations'), '%')} |"
+                    if s["arm"] in ("constrained", "3d") else "(no limits) |"))
+    return L + [""]
+
+
 def render_markdown(report: dict) -> str:
     rows, recs_hard = report["rows"], report["hard"]
     L = ["# cmlarm against inverse-kinematics solvers", "",
@@ -711,6 +766,7 @@ def render_markdown(report: dict) -> str:
          "arm's nearest discrete states, the comparison on the same discrete arm.", ""]
     if report["skipped"]:
         L += ["Not run: " + "; ".join(report["skipped"]), ""]
+    L += _summary_table(report["summary"])
     for arm in dict.fromkeys(r["arm"] for r in rows):
         L += [f"## {arm}", "",
               "| solver | variant | success | within optimum | displacement mean | p95 | time median, ms | p95, ms "
@@ -892,7 +948,7 @@ def compare(out: str = "cmlarm-compare", solvers: Optional[Sequence[str]] = None
                                     for r in records if r["kind"] == "skipped"],
                   "hard": [{k: r[k] for k in ("arm", "solver", "name", "target", "displacement", "claimed", "valid",
                                               "time_s", "note")} for r in records if r["kind"] == "hard"],
-                  "torchhd": timing, "figures": figures}
+                  "torchhd": timing, "figures": figures, "summary": summary_rows(rows)}
         with open(os.path.join(stage, "compare.md"), "w") as fh:
             fh.write(render_markdown(report))
         with open(os.path.join(stage, "compare.json"), "w") as fh:
