@@ -68,9 +68,54 @@ def test_reach_csv_batch_and_chain(tmp_path):
     assert cli.main(["reach", "--targets", str(csv), "--out", str(out), "--quiet"]) == 0
     recs = [json.loads(line) for line in out.read_text().splitlines()]
     assert len(recs) == 3 and all(r["start"] == recs[0]["start"] for r in recs)
-    assert cli.main(["reach", "--targets", str(csv), "--out", str(out), "--chain", "--quiet"]) == 0
+    assert cli.main(["reach", "--targets", str(csv), "--out", str(out), "--chain", "--quiet", "--force"]) == 0
     chained = [json.loads(line) for line in out.read_text().splitlines()]
     assert chained[1]["start"] == chained[0]["indices"] and chained[2]["start"] == chained[1]["indices"]
+
+
+def test_reach_batch_file_safety(tmp_path, capsys):
+    csv = tmp_path / "t.csv"
+    csv.write_text("x,y\n1.5,1.2\n")
+    out = tmp_path / "o.jsonl"
+    out.write_text("keep me\n")
+    # an existing --out is never truncated without --force, and the input is never the output
+    assert cli.main(["reach", "--targets", str(csv), "--out", str(out), "--quiet"]) == 2
+    assert "out:" in capsys.readouterr().err and out.read_text() == "keep me\n"
+    assert cli.main(["reach", "--targets", str(csv), "--out", str(csv), "--quiet", "--force"]) == 2
+    assert "input file" in capsys.readouterr().err and csv.read_text().startswith("x,y")
+    # the whole file is validated before the first reach; the error names the file and the line
+    bad = tmp_path / "bad.csv"
+    bad.write_text("x,y\n" + "1,1\n" * 50 + "nan,1\n")
+    assert cli.main(["reach", "--targets", str(bad), "--out", str(tmp_path / "n.jsonl"), "--quiet"]) == 2
+    err = capsys.readouterr().err
+    assert "bad.csv line 52" in err and not (tmp_path / "n.jsonl").exists()
+    bad.write_text("x,y\n1,1,1\n")
+    assert cli.main(["reach", "--targets", str(bad), "--out", str(tmp_path / "n.jsonl"), "--quiet"]) == 2
+    assert "line 2: 3 values" in capsys.readouterr().err
+    # a byte-order mark is fine; bytes that are not UTF-8 are named as such
+    bom = tmp_path / "bom.csv"
+    bom.write_bytes("\ufeffx,y\n1.5,1.2\n".encode("utf-8"))
+    assert cli.main(["reach", "--targets", str(bom), "--out", str(tmp_path / "b.jsonl"), "--quiet"]) == 0
+    latin = tmp_path / "latin.csv"
+    latin.write_bytes(b"x,y\n1.5,1.2\xe9\n")
+    assert cli.main(["reach", "--targets", str(latin), "--out", str(tmp_path / "l.jsonl"), "--quiet"]) == 2
+    assert "not UTF-8" in capsys.readouterr().err
+
+
+def test_seeds_are_checked_by_the_command_line(capsys):
+    for bad in ("-1", str(2 ** 64), "x"):
+        with pytest.raises(SystemExit) as exc:
+            cli.main(["reach", "1", "1", "--seed", bad])
+        assert exc.value.code == 2 and "--seed" in capsys.readouterr().err
+
+
+def test_interrupt_exits_130_without_a_traceback(monkeypatch, capsys):
+    def interrupted(*args):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(cli, "_reacher", interrupted)
+    assert cli.main(["reach", "1", "1"]) == 130
+    assert "interrupted" in capsys.readouterr().err
 
 
 def test_reach_errors(tmp_path):
@@ -103,7 +148,7 @@ def test_reach_csv_3d_resets_base_and_arm(tmp_path):
     recs = [json.loads(line) for line in out.read_text().splitlines()]
     assert len(recs[0]["start"]) == 4 and recs[0]["start"] == recs[1]["start"]
     assert cli.main(["reach", "--targets", str(csv), "--out", str(out), "--preset", "constrained", "--chain",
-                     "--quiet"]) == 0
+                     "--quiet", "--force"]) == 0
     chained = [json.loads(line) for line in out.read_text().splitlines()]
     assert chained[1]["start"] == chained[0]["indices"]
 

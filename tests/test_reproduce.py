@@ -160,8 +160,11 @@ def test_bad_arguments(tmp_path, capsys):
     afile.write_text("")
     assert cli.main(["reproduce", "--quick", "--out", str(afile / "sub")]) == 2
     assert "out:" in capsys.readouterr().err
-    assert cli.main(["reproduce", "--quick", "--out", str(tmp_path / "s"), "--seed", "-1"]) == 2
-    assert "seed:" in capsys.readouterr().err
+    with pytest.raises(SystemExit) as exc:
+        cli.main(["reproduce", "--quick", "--out", str(tmp_path / "s"), "--seed", "-1"])
+    assert exc.value.code == 2 and "--seed" in capsys.readouterr().err
+    with pytest.raises(ValueError, match="seed:"):
+        reproduce.reproduce(str(tmp_path / "s"), seed=-1)
     with pytest.raises(SystemExit) as exc:
         cli.main(["reproduce", "--targets", "0", "--out", str(tmp_path / "t")])
     assert exc.value.code == 2 and "--targets" in capsys.readouterr().err

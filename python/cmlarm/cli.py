@@ -14,6 +14,16 @@ from ._progress import progress
 from . import _core
 
 
+def _seed(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be an integer, got {text!r}") from None
+    if not 0 <= value < 2 ** 32 - 1:
+        raise argparse.ArgumentTypeError(f"must be in 0..{2 ** 32 - 2}, got {value}")
+    return value
+
+
 def _positive_int(text: str) -> int:
     value = int(text)
     if value < 1:
@@ -103,7 +113,7 @@ def _cmd_experiment(args: argparse.Namespace) -> int:
                                                             seed=args.seed, target_seed=args.target_seed,
                                                             show_progress=not args.quiet, aim=args.aim))
     for r in records:
-        print(json.dumps(r))
+        print(json.dumps(_json_safe(r), allow_nan=False))
     return 0
 
 
@@ -155,22 +165,58 @@ def _reacher(args: argparse.Namespace, dims: int):
 
 
 def _read_targets(path: str) -> np.ndarray:
+    """Every row of a CSV of targets, validated before the first reach: a header x,y or x,y,z (a UTF-8
+    byte-order mark is allowed), then rows of finite numbers; errors name the file and the line."""
     import csv
 
-    with open(path, newline="") as fh:
-        rows = list(csv.reader(fh))
+    try:
+        with open(path, newline="", encoding="utf-8-sig") as fh:
+            rows = list(csv.reader(fh))
+    except UnicodeDecodeError as err:
+        raise ValueError(f"targets: {path} is not UTF-8 text (byte {err.start}: {err.reason})") from None
     if not rows:
         raise ValueError(f"targets: {path} is empty")
     header = [h.strip().lower() for h in rows[0]]
     if header not in (["x", "y"], ["x", "y", "z"]):
-        raise ValueError(f"targets: {path} must start with a header x,y or x,y,z (got {','.join(rows[0])})")
-    try:
-        data = np.array([[float(v) for v in r] for r in rows[1:] if r], dtype=float)
-    except ValueError as err:
-        raise ValueError(f"targets: {path}: {err}") from None
-    if data.ndim != 2 or data.shape[0] == 0 or data.shape[1] != len(header):
+        raise ValueError(f"targets: {path} must start with a header x,y or x,y,z (got {','.join(map(repr, rows[0]))})")
+    data = []
+    for line, row in enumerate(rows[1:], 2):
+        if not row or all(not v.strip() for v in row):
+            continue
+        if len(row) != len(header):
+            raise ValueError(f"targets: {path} line {line}: {len(row)} values, expected {len(header)}")
+        try:
+            values = [float(v) for v in row]
+        except ValueError as err:
+            raise ValueError(f"targets: {path} line {line}: {err}") from None
+        if not all(np.isfinite(values)):
+            raise ValueError(f"targets: {path} line {line}: coordinates must be finite, got {','.join(row)}")
+        data.append(values)
+    if not data:
         raise ValueError(f"targets: {path} has no rows of {len(header)} numbers")
-    return data
+    return np.array(data, dtype=float)
+
+
+def _check_out(path: str, inputs: Sequence[str], force: bool) -> None:
+    """--out is never an input file, and an existing one is replaced only with --force."""
+    import os
+
+    for other in inputs:
+        if os.path.exists(path) and os.path.exists(other) and os.path.samefile(path, other):
+            raise ValueError(f"out: {path} is the input file {other}; choose another --out")
+    if os.path.exists(path) and not force:
+        raise ValueError(f"out: {path} exists; use --force to overwrite it")
+
+
+def _json_safe(value):
+    """NaN and infinities (no JSON numbers) as null, everywhere in a record."""
+    if isinstance(value, float) and not np.isfinite(value):
+        return None
+    if isinstance(value, dict):
+        return {k: _json_safe(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_json_safe(v) for v in value]
+    return value
 
 
 def _cmd_reach(args: argparse.Namespace) -> int:
@@ -180,15 +226,18 @@ def _cmd_reach(args: argparse.Namespace) -> int:
         if not args.out:
             raise ValueError("out: --targets needs --out FILE.jsonl")
         data = _read_targets(args.targets)
+        _check_out(args.out, [args.targets], args.force)
         one, reset = _reacher(args, data.shape[1])
         ok = 0
-        with open(args.out, "w") as fh:
+        # complete lines, flushed one by one: an interrupted batch keeps every finished row
+        with open(args.out, "w" if args.force else "x") as fh:
             for row in progress(list(data), f"reach {len(data)} targets", enabled=not args.quiet):
                 if not args.chain:
                     reset()
                 rec = one(row)
                 ok += rec["success"]
                 fh.write(json.dumps(rec, allow_nan=False) + "\n")
+                fh.flush()
         print(f"{ok}/{len(data)} targets reached within tolerance; wrote {args.out}", file=sys.stderr)
         return 0
     if len(args.point) not in (2, 3):
@@ -267,7 +316,7 @@ def build_parser() -> argparse.ArgumentParser:
     enc.add_argument("x", type=float)
     enc.add_argument("y", type=float)
     enc.add_argument("--d", type=_positive_int, default=1024, help="hypervector dimension (default 1024)")
-    enc.add_argument("--seed", type=int, default=0, help="seed of the encoder's bases (default 0)")
+    enc.add_argument("--seed", type=_seed, default=0, help="seed of the encoder's bases (default 0)")
     enc.add_argument("--bandwidth", type=float, default=1.0, help="length scale L (default 1)")
     enc.add_argument("--offsets", type=float, nargs="+", default=[-0.5, -0.1, 0.0, 0.1, 0.5])
     enc.add_argument("--json", action="store_true", help="print one JSON object")
@@ -278,7 +327,7 @@ def build_parser() -> argparse.ArgumentParser:
     rch.add_argument("--preset", default="paper", help="paper (default), uniform29, constrained, ring<N> (N = 1..12)")
     rch.add_argument("--spec", metavar="FILE.json", help="a custom arm: one object as `cmlarm presets --json` prints")
     rch.add_argument("--method", default="resonator", choices=["resonator", "hopfield"])
-    rch.add_argument("--seed", type=int, default=0, help="seeds the FPE basis and the restarts (default 0)")
+    rch.add_argument("--seed", type=_seed, default=0, help="seeds the FPE basis and the restarts (default 0)")
     rch.add_argument("--d", type=_positive_int, default=1024, help="hypervector dimension (default 1024)")
     rch.add_argument("--tolerance", type=float, default=0.1, help="acceptable displacement (default 0.1)")
     rch.add_argument("--base-states", type=_positive_int, default=64, help="3D: states of the rotating base (default 64)")
@@ -288,6 +337,7 @@ def build_parser() -> argparse.ArgumentParser:
     rch.add_argument("--targets", metavar="FILE.csv", help="reach every row of a CSV with header x,y or x,y,z")
     rch.add_argument("--out", metavar="FILE.jsonl", help="with --targets: one JSON object per line")
     rch.add_argument("--chain", action="store_true", help="with --targets: start each reach where the last ended")
+    rch.add_argument("--force", action="store_true", help="with --out: overwrite an existing file")
     rch.add_argument("--quiet", action="store_true", help="no progress bar")
     rch.set_defaults(func=_cmd_reach)
 
@@ -303,13 +353,13 @@ def build_parser() -> argparse.ArgumentParser:
                           "segments: ring<N> arms reaching random targets (time, memory, displacement); "
                           "engine: factorizer variants against the exhaustive search (time, quality)")
     exp.add_argument("--d", type=_positive_int, default=1024)
-    exp.add_argument("--seed", type=int, default=0)
+    exp.add_argument("--seed", type=_seed, default=0)
     exp.add_argument("--m", type=_positive_int, nargs="+", default=[19, 23, 29], help="ring sizes")
     exp.add_argument("--pairs", type=_positive_int, default=1000, help="random pairs per learned CML")
     exp.add_argument("--graphs", type=_positive_int, default=5, help="random 32-node graphs")
     exp.add_argument("--trials", type=_positive_int, default=1000, help="random-codebook trials")
     exp.add_argument("--targets", type=_positive_int, default=100, help="arm targets")
-    exp.add_argument("--target-seed", type=int, default=1, help="seed of the arm targets")
+    exp.add_argument("--target-seed", type=_seed, default=1, help="seed of the arm targets")
     exp.add_argument("--variants", choices=["main", "all"], default="all", help="factorizer variants")
     exp.add_argument("--segments", type=_positive_int, nargs="+", default=list(range(3, 13)),
                      help="segments: the N of ring<N> (default 3..12)")
@@ -330,7 +380,7 @@ def build_parser() -> argparse.ArgumentParser:
     rep = sub.add_parser("reproduce", help="regenerate the paper's Sec. IV (tables and Figs. 3-8) into a folder")
     rep.add_argument("--quick", action="store_true", help="20 targets per row, no 1,000-target rows (under 2 minutes)")
     rep.add_argument("--out", default="cmlarm-report", metavar="DIR", help="the report's folder (default ./cmlarm-report)")
-    rep.add_argument("--seed", type=int, default=0,
+    rep.add_argument("--seed", type=_seed, default=0,
                      help="S: FPE bases and restarts seeded with S, targets with S + 1 (default 0)")
     rep.add_argument("--targets", type=_positive_int, help="targets per row (default 100, as the paper; --quick 20)")
     rep.add_argument("--force", action="store_true", help="replace the report in a non-empty --out")
@@ -345,7 +395,7 @@ def build_parser() -> argparse.ArgumentParser:
                            "analytic-3r, rtb-lm, ikpy, trac-ik, torchhd); kdl is named but not installable")
     cmp_.add_argument("--segments", metavar="N,N,...", help="ring<N> arms, N in 1..12 (default 3,4,6,8,12)")
     cmp_.add_argument("--targets", type=_positive_int, help="targets per arm (default 100; --quick 20)")
-    cmp_.add_argument("--seed", type=int, default=0, help="FPE basis and restarts; targets with seed + 1 (default 0)")
+    cmp_.add_argument("--seed", type=_seed, default=0, help="FPE basis and restarts; targets with seed + 1 (default 0)")
     cmp_.add_argument("--force", action="store_true", help="replace the report in a non-empty --out")
     cmp_.add_argument("--quiet", action="store_true", help="no progress bar")
     cmp_.set_defaults(func=_cmd_compare)
