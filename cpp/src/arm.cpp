@@ -386,7 +386,13 @@ Controller::Controller(std::shared_ptr<Arm> arm, ReachConfig config, std::vector
 Controller::Controller(Arm arm, ReachConfig config, std::vector<Index> start)
     : Controller(std::make_shared<Arm>(std::move(arm)), std::move(config), std::move(start)) {}
 
+std::vector<Index> Controller::current() const {
+  const ReadLock lock(this, mutex_);
+  return current_;
+}
+
 void Controller::set_current(const std::vector<Index>& indices) {
+  const WriteLock lock(this, mutex_);
   arm_->check_indices(indices, "start");
   const std::string why = arm_->violation(indices);
   if (!why.empty()) fail("start", "is not a valid configuration: " + why);
@@ -555,6 +561,7 @@ void Controller::play(ReachResult& r) {
 }
 
 ReachResult Controller::reach(const Eigen::Vector2d& target) {
+  const WriteLock lock(this, mutex_);
   if (!target.allFinite())
     fail("target", "is (" + show(target.x()) + ", " + show(target.y()) + "); coordinates must be finite");
   ReachResult r;

@@ -106,6 +106,7 @@ void Cml<T>::check_edge(Index e, const std::string& name) const {
 
 template <class T>
 Eigen::MatrixXd Cml<T>::gating() const {
+  const ReadLock lock(this, mutex_);
   Eigen::MatrixXd g = Eigen::MatrixXd::Zero(num_edges(), num_nodes());
   for (Index e = 0; e < num_edges(); ++e)
     if (edge_available(e)) g(e, edges_[static_cast<std::size_t>(e)].from) = 1.0;
@@ -114,18 +115,21 @@ Eigen::MatrixXd Cml<T>::gating() const {
 
 template <class T>
 bool Cml<T>::node_blocked(Index i) const {
+  const ReadLock lock(this, mutex_);
   check_node(i, "node");
   return node_blocked_[static_cast<std::size_t>(i)] != 0;
 }
 
 template <class T>
 bool Cml<T>::edge_blocked(Index e) const {
+  const ReadLock lock(this, mutex_);
   check_edge(e, "edge");
   return edge_blocked_[static_cast<std::size_t>(e)] != 0;
 }
 
 template <class T>
 bool Cml<T>::edge_available(Index e) const {
+  const ReadLock lock(this, mutex_);
   return !edge_blocked(e) && !node_blocked(edges_[static_cast<std::size_t>(e)].to);
 }
 
@@ -181,30 +185,35 @@ typename Cml<T>::NodeTables Cml<T>::make_tables(Matrix<T> pinv) const {
 
 template <class T>
 void Cml<T>::block_node(Index i) {
+  const WriteLock lock(this, mutex_);
   check_node(i, "node");
   node_blocked_[static_cast<std::size_t>(i)] = 1;
   refresh_available();
 }
 template <class T>
 void Cml<T>::unblock_node(Index i) {
+  const WriteLock lock(this, mutex_);
   check_node(i, "node");
   node_blocked_[static_cast<std::size_t>(i)] = 0;
   refresh_available();
 }
 template <class T>
 void Cml<T>::block_edge(Index e) {
+  const WriteLock lock(this, mutex_);
   check_edge(e, "edge");
   edge_blocked_[static_cast<std::size_t>(e)] = 1;
   refresh_available();
 }
 template <class T>
 void Cml<T>::unblock_edge(Index e) {
+  const WriteLock lock(this, mutex_);
   check_edge(e, "edge");
   edge_blocked_[static_cast<std::size_t>(e)] = 0;
   refresh_available();
 }
 template <class T>
 void Cml<T>::unblock_all() {
+  const WriteLock lock(this, mutex_);
   std::fill(node_blocked_.begin(), node_blocked_.end(), 0);
   std::fill(edge_blocked_.begin(), edge_blocked_.end(), 0);
   refresh_available();
@@ -242,6 +251,7 @@ Index Cml<T>::nearest_node(double angle) const {
 template <class T>
 Eigen::VectorXd Cml<T>::utility(const Eigen::Ref<const Vector<T>>& current,
                                 const Eigen::Ref<const Vector<T>>& desired, const Matrix<T>* pinv) const {
+  const ReadLock lock(this, mutex_);
   require_rows(current, dim(), "current");
   require_rows(desired, dim(), "desired");
   const Matrix<T>& p = pinv ? *pinv : (any_blocked_ ? open_.pinv : full_.pinv);
@@ -264,12 +274,14 @@ Index Cml<T>::pick(Index current, const Eigen::Ref<const Eigen::VectorXd>& u, co
 template <class T>
 Index Cml<T>::choose_edge(Index current, const Eigen::Ref<const Vector<T>>& desired,
                           const std::vector<char>* visited, const Matrix<T>* pinv) const {
+  const ReadLock lock(this, mutex_);
   check_node(current, "current");
   return pick(current, utility(states_.col(current), desired, pinv), visited);
 }
 
 template <class T>
 std::vector<Index> Cml<T>::hops_from(Index start) const {
+  const ReadLock lock(this, mutex_);
   check_node(start, "start");
   std::vector<Edge> avail;
   for (Index e = 0; e < num_edges(); ++e)
@@ -279,6 +291,7 @@ std::vector<Index> Cml<T>::hops_from(Index start) const {
 
 template <class T>
 Plan<T> Cml<T>::plan(Index start, Index goal, const PlanConfig& config) const {
+  const ReadLock lock(this, mutex_);
   check_node(start, "start");
   check_node(goal, "goal");
   check_config(config);
@@ -340,6 +353,7 @@ Plan<T> Cml<T>::plan(Index start, Index goal, const PlanConfig& config) const {
 template <class T>
 Plan<T> Cml<T>::plan(const Eigen::Ref<const Vector<T>>& start, const Eigen::Ref<const Vector<T>>& goal,
                      const PlanConfig& config) const {
+  const ReadLock lock(this, mutex_);
   require_rows(start, dim(), "start");
   require_rows(goal, dim(), "goal");
   require_finite(start, "start");

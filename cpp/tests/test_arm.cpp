@@ -1,7 +1,10 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
+#include <thread>
+#include <vector>
 
 #include "cmlarm/arm.hpp"
 
@@ -60,6 +63,24 @@ TEST(Controller, ReachesAndRemembersConfiguration) {
     }
   const auto again = c.reach(Eigen::Vector2d(-1.0, 0.5));
   EXPECT_EQ(again.start, r.indices);
+}
+
+TEST(Controller, ReachesFromSeveralThreadsRunOneAtATime) {
+  ArmSpec spec = preset("paper");
+  spec.d = 256;
+  Controller c{Arm(spec)};
+  std::vector<ReachResult> results(8);
+  std::vector<std::thread> threads;
+  for (int t = 0; t < 8; ++t)
+    threads.emplace_back([&, t] { results[static_cast<std::size_t>(t)] = c.reach(Eigen::Vector2d(1.0 + 0.1 * t, 0.5)); });
+  for (auto& t : threads) t.join();
+  std::vector<std::vector<Index>> ends{std::vector<Index>{0, 0, 0}};
+  for (const auto& r : results) ends.push_back(r.indices);
+  for (const auto& r : results) {
+    EXPECT_EQ(r.trajectory.front(), r.start);
+    EXPECT_EQ(r.trajectory.back(), r.indices);
+    EXPECT_NE(std::find(ends.begin(), ends.end(), r.start), ends.end());  // it starts where one ended
+  }
 }
 
 TEST(Controller, ConstrainedTrajectoriesStayValid) {

@@ -1,7 +1,10 @@
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <cmath>
 #include <limits>
+#include <thread>
+#include <vector>
 
 #include "cmlarm/cml.hpp"
 
@@ -60,6 +63,35 @@ TEST(Cml, RingRoutesAroundBlockedNode) {
   for (Index n : p.nodes) EXPECT_NE(n, 3);
   EXPECT_EQ(c.gating().row(2).sum(), 0.0);  // edge 2 -> 3 is gated off
   c.unblock_node(3);
+  EXPECT_EQ(c.plan(0, 6).steps(), 6);
+}
+
+TEST(Cml, PlansWhileAnotherThreadChangesBlocks) {
+  const Encoder enc(256, 2, 0);
+  auto c = ring_cml<c64>(enc, 23);
+  std::atomic<bool> stop{false};
+  std::thread blocker([&] {
+    for (Index k = 0; !stop; k = (k + 1) % 22) {
+      c.block_node(k + 1);
+      c.unblock_all();
+    }
+  });
+  std::vector<std::thread> planners;
+  std::atomic<int> bad{0};
+  for (int t = 0; t < 4; ++t)
+    planners.emplace_back([&, t] {
+      for (int i = 0; i < 200; ++i) {
+        const auto p = c.plan(0, 1 + (t * 7 + i) % 22);
+        for (std::size_t j = 1; j < p.nodes.size(); ++j) {  // every step moves to a ring neighbour
+          const Index d = std::abs(p.nodes[j] - p.nodes[j - 1]);
+          if (std::min(d, 23 - d) != 1) ++bad;
+        }
+      }
+    });
+  for (auto& t : planners) t.join();
+  stop = true;
+  blocker.join();
+  EXPECT_EQ(bad.load(), 0);
   EXPECT_EQ(c.plan(0, 6).steps(), 6);
 }
 

@@ -23,6 +23,7 @@
 
 #include "cmlarm/cml.hpp"
 #include "cmlarm/factorize.hpp"
+#include "cmlarm/lock.hpp"
 #include "cmlarm/fpe.hpp"
 
 namespace cmlarm {
@@ -205,7 +206,8 @@ class Controller {
   Arm& arm() { return *arm_; }
   const std::shared_ptr<Arm>& shared_arm() const { return arm_; }
   const ReachConfig& config() const { return config_; }
-  const std::vector<Index>& current() const { return current_; }
+  /// A copy: another thread's reach may change it.
+  std::vector<Index> current() const;
   void set_current(const std::vector<Index>& indices);
   /// Reach a target: classify it against the bounds, factorize (seeded with the current
   /// configuration, retried when it lands beyond the tolerance), plan every segment, schedule the
@@ -227,6 +229,8 @@ class Controller {
   double threshold_start_ = 0, threshold_floor_ = 0;  // from the tolerance, computed once
   std::vector<Index> current_;
   Index reaches_ = 0;
+  /// Reaches and set_current from several threads run one at a time (each sees the last one's pose).
+  mutable ObjectMutex mutex_;
 };
 
 }  // namespace cmlarm

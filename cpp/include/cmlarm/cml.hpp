@@ -28,6 +28,7 @@
 
 #include "cmlarm/fpe.hpp"
 #include "cmlarm/hypervector.hpp"
+#include "cmlarm/lock.hpp"
 
 namespace cmlarm {
 
@@ -101,7 +102,10 @@ class Cml {
   bool node_blocked(Index i) const;
   bool edge_blocked(Index e) const;
   /// Is any node or edge blocked?
-  bool any_blocked() const { return any_blocked_; }
+  bool any_blocked() const {
+    const ReadLock lock(this, mutex_);
+    return any_blocked_;
+  }
   /// True when edge e is unblocked and leads to an unblocked node.
   bool edge_available(Index e) const;
 
@@ -157,6 +161,8 @@ class Cml {
   std::vector<char> node_blocked_, edge_blocked_;
   std::vector<Index> reverse_;  // the edge with from and to swapped, or -1
   bool any_blocked_ = false;
+  /// Readers (plans, gating, availability) share it; block / unblock exclude them (see lock.hpp).
+  mutable ObjectMutex mutex_;
 };
 
 // ---- Graphs -------------------------------------------------------------------------------------
