@@ -201,6 +201,8 @@ def test_bad_arm_specifications():
         arm.cml(1).unblock_node(-1)
     with pytest.raises(ValueError, match="^base_states: "):
         Arm3D(base_states=1)
+    with pytest.raises(ValueError, match="^base_states: is 5000; at most 4096"):
+        Arm3D(base_states=5000)
 
 
 def test_python_and_cpp_example_agree():

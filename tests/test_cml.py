@@ -193,3 +193,37 @@ S4 = cmlarm.random_phasors(64, 4, seed=0)
 def test_bad_input_names_argument(call, name):
     with pytest.raises(ValueError, match=rf"^{name}: "):
         call()
+
+
+def test_indistinguishable_states_are_refused():
+    enc = cmlarm.Encoder(d=256, seed=0)
+    # a linear range of 2 pi: its first and last states coincide
+    with pytest.raises(ValueError, match="^states: nodes 0 and 14 are indistinguishable"):
+        cmlarm.linear_cml(enc, 15, 1.0, 0.0, 2 * np.pi)
+    with pytest.raises(ValueError, match="^states: .*indistinguishable"):
+        cmlarm.ring_cml(enc, 5, radius=1e-300)
+    with pytest.raises(ValueError, match="^states: .*indistinguishable"):
+        cmlarm.ring_cml(cmlarm.Encoder(d=256, bandwidth=1e300), 5)
+    with pytest.raises(ValueError, match="^states: has 20000 nodes; a CML has at most 4096"):
+        cmlarm.ring_cml(cmlarm.Encoder(d=16), 20000)
+    assert cmlarm.linear_cml(enc, 15, 1.0, 0.0, 1.9 * np.pi).num_nodes == 15  # a range short of the circle is fine
+
+
+def test_given_actions_never_lead_into_a_blocked_node():
+    enc = cmlarm.Encoder(d=512, seed=3)
+    ring = cmlarm.ring_cml(enc, 11)
+    edges = ring.edges
+    rng = np.random.default_rng(0)
+    actions = ring.actions[rng.permutation(len(edges))]  # actions that do not match their edges
+    c = cmlarm.Cml(ring.states, edges, actions)
+    c.block_node(3)
+    for s in range(11):
+        for g in range(11):
+            if s == g or s == 3:
+                continue
+            p = c.plan(s, g)
+            assert 3 not in p.nodes[1:]
+            for e, a, b in zip(p.edges, p.nodes, p.nodes[1:]):  # every step is its edge
+                assert (edges[e][0], edges[e][1]) == (a, b)
+            if not p.arrived:
+                assert p.status in ("lost", "unreachable", "no_action", "loop", "max_steps")

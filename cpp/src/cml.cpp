@@ -42,9 +42,20 @@ const char* to_string(PlanStatus s) {
   return "unknown";
 }
 
+namespace {
+void check_size(Index nodes, std::size_t edges) {
+  if (nodes > kMaxNodes)
+    fail("states", "has " + show(nodes) + " nodes; a CML has at most " + show(kMaxNodes) +
+                       " (it keeps n x n and n x e tables)");
+  if (static_cast<Index>(edges) > kMaxEdges)
+    fail("edges", "has " + show(edges) + " edges; a CML has at most " + show(kMaxEdges));
+}
+}  // namespace
+
 template <class T>
 Cml<T>::Cml(Matrix<T> states, std::vector<Edge> edges, Eigen::VectorXd node_angles)
     : states_(std::move(states)), edges_(std::move(edges)), angles_(std::move(node_angles)) {
+  check_size(states_.cols(), edges_.size());
   require_nonempty(states_, "states");
   require_finite(states_, "states");
   if (edges_.empty()) fail("edges", "is empty; a CML needs at least one edge");
@@ -59,6 +70,7 @@ template <class T>
 Cml<T>::Cml(Matrix<T> states, Matrix<T> actions, std::vector<Edge> edges, Eigen::VectorXd node_angles)
     : states_(std::move(states)), actions_(std::move(actions)), edges_(std::move(edges)),
       angles_(std::move(node_angles)) {
+  check_size(states_.cols(), edges_.size());
   require_nonempty(states_, "states");
   require_finite(states_, "states");
   require_nonempty(actions_, "actions");
@@ -92,6 +104,15 @@ void Cml<T>::init() {
   state_norms_ = states_.colwise().norm().transpose().template cast<double>();
   for (Index i = 0; i < num_nodes(); ++i)
     if (state_norms_(i) == 0.0) fail("states", "column " + show(i) + " is zero");
+  // Nodes the cleanup cannot tell apart (a linear range of 2 pi whose ends coincide, a radius or a
+  // bandwidth that puts all states at one point) would make plans land on the wrong node.
+  for (Index j = 1; j < num_nodes(); ++j)
+    for (Index i = 0; i < j; ++i) {
+      const double c = gram_(i, j) / (state_norms_(i) * state_norms_(j));
+      if (c > kMaxNodeSimilarity)
+        fail("states", "nodes " + show(i) + " and " + show(j) + " are indistinguishable (similarity " + show(c) +
+                           " > " + show(kMaxNodeSimilarity) + "): fewer states, a larger radius or span, or a smaller bandwidth");
+    }
 }
 
 template <class T>
@@ -332,6 +353,10 @@ Plan<T> Cml<T>::plan(Index start, Index goal, const PlanConfig& config) const {
     if (!m.found)
       return finish(PlanStatus::Lost, "the predicted state after edge " + show(e) +
                                           " matches no node (best similarity " + show(m.similarity) + ")");
+    if (m.index != edges_[static_cast<std::size_t>(e)].to)  // an action that does not lead where its edge goes
+      return finish(PlanStatus::Lost, "the predicted state after edge " + show(e) + " (" + show(cur) + " -> " +
+                                          show(edges_[static_cast<std::size_t>(e)].to) + ") cleans up to node " +
+                                          show(m.index) + "; the action does not lead to its edge's target");
     p.edges.push_back(e);
     p.nodes.push_back(m.index);
     if (config.keep_states) kept.push_back(states_.col(cur) + actions_.col(e));  // Eq. 4

@@ -191,8 +191,8 @@ class Arm3D:
                  seed: int = 0, d: int = 1024, tolerance: Optional[float] = None, **settings):
         if not isinstance(base_states, (int, np.integer)) or isinstance(base_states, bool) or base_states < 2:
             raise ValueError(f"base_states: is {base_states!r}; need an integer >= 2")
-        if base_states > 100_000:
-            raise ValueError(f"base_states: is {base_states}; at most 100000 (the base CML holds O(m) states of d)")
+        if base_states > 4096:
+            raise ValueError(f"base_states: is {base_states}; at most 4096 (a CML's node limit: it keeps n x n tables)")
         self.preset = arm if isinstance(arm, str) else (arm.name if isinstance(arm, _core.ArmSpec)
                                                         else str(arm.get("name", "custom")))
         self.method, self.seed, self.base_states = method, seed, int(base_states)

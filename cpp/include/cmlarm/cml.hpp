@@ -72,6 +72,13 @@ struct PlanConfig {
 /// Throws unless max_steps >= 0 and cleanup_threshold is finite.
 void check_config(const PlanConfig& c);
 
+/// Size limits of a CML, checked before any table is allocated: it keeps n x n and n x e tables of
+/// doubles and a pseudo-inverse from an SVD of the d x e actions.
+constexpr Index kMaxNodes = 4096;
+constexpr Index kMaxEdges = 16384;
+/// Two node states more similar than this (real cosine) cannot be told apart by the cleanup: refused.
+constexpr double kMaxNodeSimilarity = 0.999;
+
 template <class T>
 class Cml {
  public:
