@@ -5,6 +5,7 @@ add_library(cmlarm
   src/cml.cpp
   src/factorize.cpp
   src/arm.cpp
+  src/interrupt.cpp
 )
 add_library(cmlarm::cmlarm ALIAS cmlarm)
 target_include_directories(cmlarm PUBLIC

@@ -242,11 +242,22 @@ def test_pair_ascent_raises_the_similarity_and_respects_admissible():
     assert raised > 0
 
 
-def test_an_error_in_a_worker_thread_reaches_the_caller(books):
-    """An exception inside factorize_batch's threads is raised in the caller, not an abort."""
-    huge = cmlarm.FactorizeConfig(max_iterations=2**40, trace=True)  # the trace buffer cannot be allocated
-    with pytest.raises(MemoryError):
-        cmlarm.factorize_batch(books, np.stack([books.product([1, 2, 3])] * 4), huge, threads=2)
+def test_an_error_in_a_worker_thread_reaches_the_caller():
+    """An exception inside factorize_batch's pool (here Ctrl-C) is raised in the caller once every thread
+    has stopped, not an abort."""
+    import _thread
+    import threading
+    import time
+
+    books = cmlarm.Codebooks([cmlarm.random_phasors(2048, 50, seed=k) for k in range(4)])
+    hard = cmlarm.random_phasors(2048, 64, seed=5)  # no exact products: every target runs all its initializations
+    timer = threading.Timer(0.3, _thread.interrupt_main)
+    timer.start()
+    t0 = time.perf_counter()
+    with pytest.raises(KeyboardInterrupt):
+        cmlarm.factorize_batch(books, hard, cmlarm.FactorizeConfig(threshold_floor=0.98), threads=2)
+    timer.cancel()
+    assert time.perf_counter() - t0 < 30
 
 
 @pytest.mark.parametrize("scale", [1e-30, 1e30])

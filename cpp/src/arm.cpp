@@ -1,4 +1,5 @@
 #include "cmlarm/arm.hpp"
+#include "cmlarm/interrupt.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -324,6 +325,7 @@ const Arm::Table& Arm::table() const {
     table_->points.resize(2, count);
     table_->valid.assign(static_cast<std::size_t>(count), 1);
     for (Index i = 0; i < count; ++i) {
+      if ((i & 0xFFFF) == 0) poll_interrupt();
       const auto idx = unflatten(i);
       table_->points.col(i) = end_effector(idx);
       if (spec_.constrained) table_->valid[static_cast<std::size_t>(i)] = valid(idx);

@@ -1,4 +1,5 @@
 #include "cmlarm/cml.hpp"
+#include "cmlarm/interrupt.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -566,13 +567,15 @@ Cml<T> learn_cml(Index n, const std::vector<Edge>& edges, const LearnConfig& c) 
     }
   }
   Eigen::VectorXd err(c.d);
-  for (Index epoch = 0; epoch < c.epochs; ++epoch)
+  for (Index epoch = 0; epoch < c.epochs; ++epoch) {
+    poll_interrupt();
     for (Index e : walk_edges) {
       const Edge& ed = edges[static_cast<std::size_t>(e)];
       err = (q.col(ed.to) - q.col(ed.from)) - v.col(e);
       v.col(e) += c.eta_v * err;
       q.col(ed.to) -= c.eta_q * err;
     }
+  }
   return Cml<T>(q.cast<T>(), v.cast<T>(), edges);
 }
 

@@ -1,4 +1,5 @@
 #include "cmlarm/factorize.hpp"
+#include "cmlarm/interrupt.hpp"
 
 #include <algorithm>
 #include <atomic>
@@ -55,9 +56,9 @@ double Codebooks<T>::configurations() const {
 }
 
 void check_config(const FactorizeConfig& c) {
-  require_positive_count(c.max_iterations, "max_iterations");
+  require_count(c.max_iterations, kMaxIterations, "max_iterations");
   require_positive_count(c.check_every, "check_every");
-  require_positive_count(c.max_inits, "max_inits");
+  require_count(c.max_inits, kMaxInits, "max_inits");
   if (!(std::isfinite(c.threshold) && c.threshold > 0 && c.threshold <= 1))
     fail("threshold", "is " + show(c.threshold) + "; must be in (0, 1]");
   if (!(std::isfinite(c.threshold_floor) && c.threshold_floor > 0 && c.threshold_floor <= c.threshold))
@@ -310,6 +311,7 @@ Index run_round(Engine<T>& engine, const FactorizeConfig& c, bool stop_on_accept
     for (Index pos = 0; pos < active; ++pos) last[static_cast<std::size_t>(pos)] = engine.decode(pos);
   Index iterations = 0;
   for (Index it = 1; it <= c.max_iterations && active > 0; ++it) {
+    poll_interrupt();
     engine.iterate();
     const bool check = c.method == Method::Hopfield || c.readout_every_iteration || it % c.check_every == 0 ||
                        it == c.max_iterations;
@@ -577,6 +579,7 @@ std::vector<FactorizeResult> factorize_batch(const Codebooks<T>& books, const Ei
   auto work = [&] {
     for (Index i; !failed && (i = next++) < targets.cols();) {
       try {
+        poll_interrupt();
         FactorizeConfig c = config;
         c.seed = config.seed + static_cast<std::uint64_t>(i);
         out[static_cast<std::size_t>(i)] = factorize<T>(books, Vector<T>(targets.col(i)), c,
@@ -601,7 +604,7 @@ std::vector<FactorizeResult> factorize_solutions(const Codebooks<T>& books, cons
                                                  Index inits, const FactorizeConfig& config,
                                                  const std::vector<Index>& current) {
   check_config(config);
-  require_positive_count(inits, "inits");
+  require_count(inits, kMaxInits, "inits");
   check_target(books, target, "p");
   if (!current.empty()) books.check_indices(current, "current");
   const Vector<T> p = well_scaled<T>(target);
@@ -687,6 +690,7 @@ void scan_configurations(const Codebooks<T>& books, const Eigen::Ref<const Vecto
   const double p_norm = static_cast<double>(p.norm());
   std::vector<Index> idx(static_cast<std::size_t>(std::max<Index>(n - 1, 0)), 0);
   for (Index first = 0; first < total; first += chunk) {
+    poll_interrupt();
     const Index c = std::min(chunk, total - first);
     for (Index i = 0; i < c; ++i) {  // column i: conj(p) (.) the product of the first n - 1 entries
       auto col = q.col(i);

@@ -15,7 +15,7 @@ T phasor(double phase) {
 
 Encoder::Encoder(Index d, int axes, std::uint64_t seed, double bandwidth)
     : bandwidth_(bandwidth), seed_(seed) {
-  require_positive_count(d, "d");
+  require_count(d, kMaxDim, "d");
   require_positive_count(axes, "axes");
   if (!(std::isfinite(bandwidth) && bandwidth >= 1e-100))
     fail("bandwidth", "is " + show(bandwidth) + "; must be finite and >= 1e-100 (2 pi / bandwidth must be finite)");
@@ -95,7 +95,7 @@ double Encoder::kernel(const Eigen::Ref<const Eigen::VectorXd>& delta) const {
 
 template <class T>
 Matrix<T> circular_states(Index d, Index m, std::uint64_t seed, bool literal) {
-  require_positive_count(d, "d");
+  require_count(d, kMaxDim, "d");
   if (m < 2) fail("m", "is " + show(m) + "; a circular code needs m >= 2 states");
   Rng rng(seed);
   Eigen::VectorXd freq(d);  // K in {1, ..., m}

@@ -14,6 +14,10 @@ void require_positive_count(long long v, const std::string& name) {
   if (v < 1) fail(name, "is " + show(v) + "; must be >= 1");
 }
 
+void require_count(long long v, long long most, const std::string& name) {
+  if (v < 1 || v > most) fail(name, "is " + show(v) + "; must be in 1.." + show(most));
+}
+
 namespace {
 std::uint64_t splitmix64(std::uint64_t& x) {
   std::uint64_t z = (x += 0x9e3779b97f4a7c15ULL);
@@ -53,7 +57,10 @@ std::uint64_t Rng::below(std::uint64_t n) {
 
 template <class T>
 Matrix<T> random_phasors(Index d, Index n, Rng& rng) {
-  require_positive_count(d, "d");
+  require_count(d, kMaxDim, "d");
+  if (static_cast<double>(d) * static_cast<double>(n) > 268435456.0)
+    fail("n", "is " + show(n) + ": " + show(static_cast<double>(d) * static_cast<double>(n)) +
+                  " phasors; at most 2^28 in one array");
   require_positive_count(n, "n");
   constexpr double two_pi = 6.283185307179586476925286766559;
   Matrix<T> out(d, n);

@@ -68,4 +68,13 @@ void require_nonempty(const Eigen::DenseBase<Derived>& m, const std::string& nam
 /// Throws unless v >= 1 (a dimension or a count).
 void require_positive_count(long long v, const std::string& name);
 
+/// Throws unless 1 <= v <= most (a count whose work or memory grows with it).
+void require_count(long long v, long long most, const std::string& name);
+
+/// The largest hypervector dimension: 2^20 (an arm of 3 segments at this d holds some 8 GB).
+constexpr long long kMaxDim = 1LL << 20;
+/// The most iterations per initialization, and initializations per threshold or per call.
+constexpr long long kMaxIterations = 1000000;
+constexpr long long kMaxInits = 1000000;
+
 }  // namespace cmlarm

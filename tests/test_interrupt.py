@@ -1,0 +1,60 @@
+"""Ctrl-C stops long C++ work within a second (KeyboardInterrupt), and the counts that bound work are limited."""
+
+import _thread
+import threading
+import time
+
+import numpy as np
+import pytest
+
+import cmlarm
+
+
+def interrupted_after(call, delay=0.3):
+    """Runs call() with a simulated Ctrl-C after `delay` seconds; returns the seconds until it stopped."""
+    timer = threading.Timer(delay, _thread.interrupt_main)
+    timer.start()
+    t0 = time.perf_counter()
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            call()
+    finally:
+        timer.cancel()
+    return time.perf_counter() - t0
+
+
+def test_ctrl_c_stops_the_exhaustive_scan():
+    arm = cmlarm.Arm(cmlarm.preset("ring5", d=1024))  # 14.5 million configurations: many seconds
+    p = arm.encoder.encode([1.0, 0.5])
+    assert interrupted_after(lambda: cmlarm.factorize(arm.codebooks, p, cmlarm.FactorizeConfig(method="exhaustive"))) < 1.5
+
+
+def test_ctrl_c_stops_many_initializations():
+    books = cmlarm.Codebooks([cmlarm.random_phasors(2048, 50, seed=k) for k in range(4)])
+    p = cmlarm.random_phasors(2048, seed=9)  # no exact product: every initialization fails
+    cfg = cmlarm.FactorizeConfig(threshold=0.99, threshold_floor=0.99)
+    assert interrupted_after(lambda: cmlarm.factorize_solutions(books, p, 1_000_000, cfg)) < 1.5
+
+
+def test_work_after_an_interrupt_is_normal():
+    books = cmlarm.Codebooks([cmlarm.random_phasors(256, 5, seed=k) for k in range(2)])
+    truth = books.product([3, 1])
+    assert cmlarm.factorize(books, truth).indices == [3, 1]
+
+
+@pytest.mark.parametrize("kw, name", [({"max_iterations": 10 ** 9}, "max_iterations"),
+                                      ({"max_inits": 10 ** 9}, "max_inits")])
+def test_counts_are_bounded(kw, name):
+    with pytest.raises(ValueError, match=f"^{name}: is 1000000000; must be in 1..1000000"):
+        cmlarm.FactorizeConfig(**kw)
+
+
+def test_dimension_and_sizes_are_bounded():
+    with pytest.raises(ValueError, match="^d: is 2097152; must be in 1..1048576"):
+        cmlarm.Encoder(d=2 ** 21)
+    with pytest.raises(ValueError, match="^n: "):
+        cmlarm.random_phasors(2 ** 20, 1024)
+    books = cmlarm.Codebooks([cmlarm.random_phasors(64, 3, seed=k) for k in range(2)])
+    with pytest.raises(ValueError, match="^inits: "):
+        cmlarm.factorize_solutions(books, books.product([0, 1]), 10 ** 7)
+    assert np.isfinite(cmlarm.random_phasors(2 ** 20)).all()
