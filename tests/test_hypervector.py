@@ -170,3 +170,44 @@ def test_normalize_survives_overflow_and_underflow():
     z = np.array([1e30 + 1e30j, 3e-30 - 4e-30j, 0, 2 + 0j], np.complex64)
     out = cmlarm.normalize(z)
     np.testing.assert_allclose(out, [np.exp(1j * np.pi / 4), 0.6 - 0.8j, 1, 1], atol=1e-6)
+
+
+@pytest.mark.parametrize("call, name", [
+    (lambda: cmlarm.Encoder(8, seed=-1), "seed"),
+    (lambda: cmlarm.Encoder(8, seed=2 ** 64), "seed"),
+    (lambda: cmlarm.Encoder(2 ** 63), "d"),
+    (lambda: cmlarm.Encoder(8.0), "d"),
+    (lambda: cmlarm.Encoder(True), "d"),
+    (lambda: cmlarm.Rng(-5), "seed"),
+    (lambda: cmlarm.random_phasors(4, 2.5), "n"),
+    (lambda: cmlarm.random_phasors("4"), "d"),
+    (lambda: cmlarm.ring_cml(cmlarm.Encoder(8), 2 ** 70), "m"),
+    (lambda: cmlarm.circular_cml(8, 3, seed=-1), "seed"),
+    (lambda: cmlarm.ring_cml(cmlarm.Encoder(8), 5).plan(2 ** 63, 3), "start"),
+    (lambda: cmlarm.FactorizeConfig(seed=-1), "seed"),
+    (lambda: cmlarm.FactorizeConfig(parallel=1.5), "parallel"),
+    (lambda: cmlarm.preset("paper", d=0), "d"),
+    (lambda: cmlarm.ArmSpec([cmlarm.Segment(states=3)], seed=-2), "seed"),
+    (lambda: cmlarm.Segment(states=2 ** 40), "states"),
+])
+def test_integer_arguments_name_themselves(call, name):
+    with pytest.raises(ValueError, match=f"^{name}: "):
+        call()
+
+
+def test_numpy_integers_are_integers():
+    cml = cmlarm.ring_cml(cmlarm.Encoder(64, seed=np.uint8(3)), np.int32(7))
+    assert cml.plan(np.int64(0), np.int64(3)).steps == 3
+    assert cmlarm.Encoder(np.int64(16)).d == 16
+
+
+def test_threads_and_admissible_are_checked():
+    books = cmlarm.Codebooks([cmlarm.random_phasors(16, 3, seed=k) for k in range(2)])
+    p = books.product([1, 2])
+    with pytest.raises(ValueError, match="^threads: "):
+        cmlarm.factorize_batch(books, np.stack([p]), threads=-1)
+    with pytest.raises(TypeError, match="^admissible: must return a bool, got 'x'"):
+        cmlarm.factorize(books, p, admissible=lambda idx: "x")
+    with pytest.raises(TypeError, match="^admissible: must be callable"):
+        cmlarm.factorize(books, p, admissible=3)
+    assert cmlarm.factorize(books, p, admissible=lambda idx: np.bool_(True)).indices == [1, 2]

@@ -27,9 +27,9 @@ void init_arm(py::module_& m) {
   const Segment seg{};  // the one source of these defaults
   const ArmSpec spec{};
   py::class_<Segment>(m, "Segment", "One arm segment: length, m states, ring or linear range [start, start + span].")
-      .def(py::init([](double length, Index states, bool ring, double start, double span) {
+      .def(py::init([](double length, const IntArg& states, bool ring, double start, double span) {
              Segment s;
-             s.length = length, s.states = states, s.ring = ring, s.start = start, s.span = span;
+             s.length = length, s.states = to_index(states, "states", 1, kMaxNodes), s.ring = ring, s.start = start, s.span = span;
              return s;
            }),
            py::arg("length") = seg.length, py::arg("states") = seg.states, py::arg("ring") = seg.ring,
@@ -41,10 +41,11 @@ void init_arm(py::module_& m) {
       .def_readonly("span", &Segment::span);
 
   py::class_<ArmSpec>(m, "ArmSpec", "An arm: its segments, the shared FPE basis (d, seed, bandwidth), and its limits.")
-      .def(py::init([](const std::vector<Segment>& segments, Index d, std::uint64_t seed, double bandwidth,
+      .def(py::init([](const std::vector<Segment>& segments, const IntArg& d, const IntArg& seed, double bandwidth,
                        bool constrained, const std::string& name) {
              ArmSpec s;
-             s.segments = segments, s.d = d, s.seed = seed, s.bandwidth = bandwidth, s.constrained = constrained, s.name = name;
+             s.segments = segments, s.d = to_index(d, "d", 1, kMaxDim), s.seed = to_seed(seed, "seed");
+             s.bandwidth = bandwidth, s.constrained = constrained, s.name = name;
              return s;
            }),
            py::arg("segments"), py::arg("d") = spec.d, py::arg("seed") = spec.seed, py::arg("bandwidth") = spec.bandwidth,
@@ -56,9 +57,9 @@ void init_arm(py::module_& m) {
       .def_readonly("constrained", &ArmSpec::constrained)
       .def_readonly("name", &ArmSpec::name);
 
-  m.def("preset", [](const std::string& name, Index d, std::uint64_t seed) {
+  m.def("preset", [](const std::string& name, const IntArg& d, const IntArg& seed) {
         ArmSpec s = preset(name);
-        s.d = d, s.seed = seed;
+        s.d = to_index(d, "d", 1, kMaxDim), s.seed = to_seed(seed, "seed");
         return s;
       }, py::arg("name") = "paper", py::arg("d") = spec.d, py::arg("seed") = spec.seed,
       "A named arm: paper, uniform29, constrained, ring<N>.");

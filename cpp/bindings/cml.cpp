@@ -119,13 +119,15 @@ void bind_cml(py::module_& m, const char* name, const char* plan_name) {
       }, py::arg("current"), py::arg("desired"), "One step (Eq. 3-4): the chosen edge, or -1.")
       .def("hops_from", &C::hops_from, py::arg("start"), "Breadth-first hop counts over available edges (-1 unreachable).")
       .def("plan", [](const C& c, const py::object& start, const py::object& goal, const PlanConfig& cfg) {
-        const bool by_index = py::isinstance<py::int_>(start) && py::isinstance<py::int_>(goal);
+        const auto is_int = [](const py::object& o) { return !py::isinstance<py::array>(o) && PyIndex_Check(o.ptr()); };
+        const bool by_index = is_int(start) && is_int(goal);
         if (by_index) {
-          const Index s = start.cast<Index>(), g = goal.cast<Index>();
+          const Index s = to_index(IntArg{start}, "start", 0, c.num_nodes() - 1);
+          const Index g = to_index(IntArg{goal}, "goal", 0, c.num_nodes() - 1);
           py::gil_scoped_release release;
           return c.plan(s, g, cfg);
         }
-        if (py::isinstance<py::int_>(start) || py::isinstance<py::int_>(goal))
+        if (is_int(start) || is_int(goal))
           fail("goal", "start and goal must both be node indices or both be state vectors");
         const auto sa = as_array<T>(py::array::ensure(start), "start");
         const auto ga = as_array<T>(py::array::ensure(goal), "goal");
@@ -143,15 +145,23 @@ void bind_cml(py::module_& m, const char* name, const char* plan_name) {
 template <class T>
 void bind_builders(py::module_& m, const char* suffix) {
   const std::string s(suffix);
-  m.def(("ring_cml" + s).c_str(), &ring_cml<T>, py::arg("encoder"), py::arg("m"), py::arg("radius") = 1.0,
+  m.def(("ring_cml" + s).c_str(), [](const Encoder& e, const IntArg& m_arg, double radius, double offset) {
+          return ring_cml<T>(e, to_index(m_arg, "m", 1, kMaxNodes), radius, offset);
+        }, py::arg("encoder"), py::arg("m"), py::arg("radius") = 1.0,
         py::arg("offset") = 0.0, "Arm segment CML over a ring (Eq. 10-14): angles offset + 2 pi k / m.");
-  m.def(("linear_cml" + s).c_str(), &linear_cml<T>, py::arg("encoder"), py::arg("m"), py::arg("radius"),
+  m.def(("linear_cml" + s).c_str(), [](const Encoder& e, const IntArg& m_arg, double radius, double start, double stop) {
+          return linear_cml<T>(e, to_index(m_arg, "m", 1, kMaxNodes), radius, start, stop);
+        }, py::arg("encoder"), py::arg("m"), py::arg("radius"),
         py::arg("start"), py::arg("stop"), "Arm segment CML over a linear graph, m angles from start to stop.");
   m.def(("segment_cml" + s).c_str(), [](const Encoder& e, const py::object& angles, double radius, bool ring) {
           return segment_cml<T>(e, to_angles(angles, "angles"), radius, ring);
         }, py::arg("encoder"), py::arg("angles"), py::arg("radius"), py::arg("ring"),
         "Arm segment CML with the given node angles (FPE of r (cos, sin), Eq. 11-12).");
-  m.def(("circular_cml" + s).c_str(), &circular_cml<T>, py::arg("d"), py::arg("m"), py::arg("seed") = 0,
+  m.def(("circular_cml" + s).c_str(), [](const IntArg& d, const IntArg& m_arg, const IntArg& seed, double offset,
+                                         bool literal) {
+          return circular_cml<T>(to_index(d, "d", 1, kMaxDim), to_index(m_arg, "m", 2, kMaxNodes), to_seed(seed, "seed"),
+                                 offset, literal);
+        }, py::arg("d"), py::arg("m"), py::arg("seed") = 0,
         py::arg("offset") = 0.0, py::arg("literal") = false,
         "Rotating-base CML with circular coding (Eq. 21-24) and its index-to-angle dictionary.");
   m.def(("learn_cml" + s).c_str(), [](Index n, const py::object& edges, Index d, Index walks, Index walk_length,
@@ -203,8 +213,9 @@ void init_cml(py::module_& m) {
         "(2m, 2): k -> k+1 for every k, then k+1 -> k.");
   m.def("linear_edges", [](Index mm) { return from_edges(linear_edges(mm)); }, py::arg("m"),
         "The ring without the edges between the first and last node.");
-  m.def("random_connected_graph", [](Index n, Index lo, Index hi, std::uint64_t seed) {
-        return from_edges(random_connected_graph(n, lo, hi, seed));
+  m.def("random_connected_graph", [](const IntArg& n, const IntArg& lo, const IntArg& hi, const IntArg& seed) {
+        return from_edges(random_connected_graph(to_index(n, "n", 1, kMaxNodes), to_index(lo, "min_degree", 0, kMaxNodes),
+                                                 to_index(hi, "max_degree", 0, kMaxNodes), to_seed(seed, "seed")));
       }, py::arg("n"), py::arg("min_degree") = 2, py::arg("max_degree") = 5, py::arg("seed") = 0,
       "A random connected undirected graph, each link as two directed edges.");
   m.def("bfs_hops", [](Index n, const py::object& edges, Index start) { return bfs_hops(n, to_edges(edges), start); },

@@ -28,4 +28,37 @@ py::array_t<double> to_numpy(const Eigen::VectorXd& v) {
   return out;
 }
 
+namespace {
+py::object as_python_int(const IntArg& a, const std::string& name) {
+  PyObject* o = a.value.ptr();
+  if (!o || PyBool_Check(o) || PyFloat_Check(o) || !PyIndex_Check(o))
+    fail(name, "must be an integer, got " + std::string(py::repr(a.value)));
+  PyObject* i = PyNumber_Index(o);
+  if (!i) {
+    PyErr_Clear();
+    fail(name, "must be an integer, got " + std::string(py::repr(a.value)));
+  }
+  return py::reinterpret_steal<py::object>(i);
+}
+}  // namespace
+
+Index to_index(const IntArg& a, const std::string& name, Index lo, Index hi) {
+  const py::object i = as_python_int(a, name);
+  int overflow = 0;
+  const long long v = PyLong_AsLongLongAndOverflow(i.ptr(), &overflow);
+  if (overflow != 0 || v < lo || v > hi)
+    fail(name, "is " + std::string(py::str(i)) + "; must be in " + show(lo) + ".." + show(hi));
+  return static_cast<Index>(v);
+}
+
+std::uint64_t to_seed(const IntArg& a, const std::string& name) {
+  const py::object i = as_python_int(a, name);
+  const unsigned long long v = PyLong_AsUnsignedLongLong(i.ptr());
+  if (PyErr_Occurred()) {
+    PyErr_Clear();
+    fail(name, "is " + std::string(py::str(i)) + "; a seed is an integer in 0..18446744073709551615");
+  }
+  return static_cast<std::uint64_t>(v);
+}
+
 }  // namespace cmlarm::py_bind

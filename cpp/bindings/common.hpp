@@ -5,8 +5,10 @@
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 
+#include <limits>
 #include <string>
 
+#include "cmlarm/check.hpp"
 #include "cmlarm/hypervector.hpp"
 
 namespace cmlarm::py_bind {
@@ -82,7 +84,30 @@ CArray<T> as_array(const py::array& a, const std::string& name = "array") {
   return c;
 }
 
+/// An integer argument taken as the Python object it is and converted in the function body, so that a
+/// bad one (a float, a string, a bool, out of range, -1 for a seed) is a ValueError naming it, not
+/// pybind11's list of overloads. Python ints, numpy integers and anything with __index__ convert.
+struct IntArg {
+  py::object value;
+};
+/// The integer in [lo, hi], or ValueError naming the argument.
+Index to_index(const IntArg& a, const std::string& name, Index lo, Index hi);
+/// A seed: an integer in 0 .. 2^64 - 1, or ValueError naming the argument.
+std::uint64_t to_seed(const IntArg& a, const std::string& name);
+
 }  // namespace cmlarm::py_bind
+
+namespace pybind11::detail {
+template <>
+struct type_caster<cmlarm::py_bind::IntArg> {
+  PYBIND11_TYPE_CASTER(cmlarm::py_bind::IntArg, const_name("int"));
+  bool load(handle src, bool) {
+    value.value = reinterpret_borrow<object>(src);
+    return true;
+  }
+  static handle cast(const cmlarm::py_bind::IntArg& v, return_value_policy, handle) { return v.value.inc_ref(); }
+};
+}  // namespace pybind11::detail
 
 namespace cmlarm {
 struct FactorizeConfig;

@@ -96,6 +96,22 @@ Vector<T> target_arg(const py::array& a, const char* name) {
   return vector<T>(c, name);
 }
 
+/// A Python callable admissible(indices) -> bool as an Admissible (it takes the GIL for each call; it lives as
+/// long as the binding's call that made it). None: no check. Anything but a bool back is a TypeError naming it.
+Admissible python_admissible(const py::object& f) {
+  if (f.is_none()) return {};
+  if (!PyCallable_Check(f.ptr())) throw py::type_error("admissible: must be callable or None, got " + std::string(py::repr(f)));
+  PyObject* fp = f.ptr();
+  return [fp](const std::vector<Index>& idx) {
+    py::gil_scoped_acquire gil;
+    const py::object r = py::reinterpret_borrow<py::object>(fp)(py::cast(idx));
+    const py::object np_bool = py::module_::import("numpy").attr("bool_");
+    if (!PyBool_Check(r.ptr()) && !py::isinstance(r, np_bool))
+      throw py::type_error("admissible: must return a bool, got " + std::string(py::repr(r)));
+    return r.cast<bool>();
+  };
+}
+
 template <class T>
 void bind_codebooks(py::module_& m, const char* name) {
   using B = Codebooks<T>;
@@ -129,16 +145,18 @@ void bind_codebooks(py::module_& m, const char* name) {
       .def("__len__", &B::count);
 
   m.def("factorize", [](const B& books, const py::array& p, const FactorizeConfig& config,
-                        const std::vector<Index>& current, const std::optional<Admissible>& admissible) {
+                        const std::vector<Index>& current, const py::object& admissible) {
           const Vector<T> pv = target_arg<T>(p, "p");
+          const Admissible check = python_admissible(admissible);
           py::gil_scoped_release release;  // a Python `admissible` takes the GIL back for each call
-          return factorize<T>(books, pv, config, current, admissible.value_or(Admissible{}));
+          return factorize<T>(books, pv, config, current, check);
         }, py::arg("codebooks"), py::arg("p"), py::arg("config") = FactorizeConfig{},
         py::arg("current") = std::vector<Index>{}, py::arg("admissible") = py::none(),
         "Factorize p into one index per codebook with the restart and threshold-relaxation policy. "
         "admissible(indices) -> bool, if given, rejects configurations as if they missed the threshold.");
   m.def("factorize_batch", [](const B& books, const py::array& targets, const FactorizeConfig& config,
-                              unsigned threads, const std::vector<std::vector<Index>>& current) {
+                              const IntArg& threads_arg, const std::vector<std::vector<Index>>& current) {
+          const auto threads = static_cast<unsigned>(to_index(threads_arg, "threads", 0, 1024));
           const auto c = as_array<T>(targets, "targets");
           if (c.ndim() != 2) fail("targets", "must be (N, d)");
           const Matrix<T> t = rows<T>(c, "targets");
@@ -147,8 +165,9 @@ void bind_codebooks(py::module_& m, const char* name) {
         }, py::arg("codebooks"), py::arg("targets"), py::arg("config") = FactorizeConfig{}, py::arg("threads") = 0,
         py::arg("current") = std::vector<std::vector<Index>>{},
         "Factorize every row of targets (N, d); target i uses seed config.seed + i.");
-  m.def("factorize_solutions", [](const B& books, const py::array& p, Index inits, const FactorizeConfig& config,
+  m.def("factorize_solutions", [](const B& books, const py::array& p, const IntArg& inits_arg, const FactorizeConfig& config,
                                   const std::vector<Index>& current) {
+          const Index inits = to_index(inits_arg, "inits", std::numeric_limits<Index>::min(), std::numeric_limits<Index>::max());
           const Vector<T> pv = target_arg<T>(p, "p");
           py::gil_scoped_release release;
           return factorize_solutions<T>(books, pv, inits, config, current);
@@ -169,29 +188,30 @@ void bind_codebooks(py::module_& m, const char* name) {
 void init_factorize(py::module_& m) {
   const FactorizeConfig def{};  // the one source of every default
   py::class_<FactorizeConfig>(m, "FactorizeConfig", "Factorizer settings; defaults are the paper's values.")
-      .def(py::init([](const std::string& method, const std::string& order, const std::string& projection, Index max_iterations, Index check_every,
-                       double beta, double hopfield_converged, Index max_inits, double threshold, double threshold_step,
+      .def(py::init([](const std::string& method, const std::string& order, const std::string& projection,
+                       const IntArg& max_iterations, const IntArg& check_every,
+                       double beta, double hopfield_converged, const IntArg& max_inits, double threshold, double threshold_step,
                        double threshold_floor, const std::string& acceptance, double randomize_probability,
-                       std::uint64_t seed, bool trace, Index parallel, Index budget, double deadline,
+                       const IntArg& seed, bool trace, const IntArg& parallel, const IntArg& budget, double deadline,
                        double exhaustive_limit, bool readout_every_iteration, bool polish) {
              FactorizeConfig c;
              c.method = parse_method(method);
              c.order = parse_order(order);
              c.projection = parse_projection(projection);
-             c.max_iterations = max_iterations;
-             c.check_every = check_every;
+             c.max_iterations = to_index(max_iterations, "max_iterations", std::numeric_limits<Index>::min(), std::numeric_limits<Index>::max());
+             c.check_every = to_index(check_every, "check_every", std::numeric_limits<Index>::min(), std::numeric_limits<Index>::max());
              c.beta = beta;
              c.hopfield_converged = hopfield_converged;
-             c.max_inits = max_inits;
+             c.max_inits = to_index(max_inits, "max_inits", std::numeric_limits<Index>::min(), std::numeric_limits<Index>::max());
              c.threshold = threshold;
              c.threshold_step = threshold_step;
              c.threshold_floor = threshold_floor;
              c.acceptance = parse_acceptance(acceptance);
              c.randomize_probability = randomize_probability;
-             c.seed = seed;
+             c.seed = to_seed(seed, "seed");
              c.trace = trace;
-             c.parallel = parallel;
-             c.budget = budget;
+             c.parallel = to_index(parallel, "parallel", std::numeric_limits<Index>::min(), std::numeric_limits<Index>::max());
+             c.budget = to_index(budget, "budget", std::numeric_limits<Index>::min(), std::numeric_limits<Index>::max());
              c.deadline = deadline;
              c.exhaustive_limit = exhaustive_limit;
              c.readout_every_iteration = readout_every_iteration;

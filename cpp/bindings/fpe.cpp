@@ -1,6 +1,7 @@
 // Binding section for fpe.hpp.
 #include "common.hpp"
 
+#include "cmlarm/cml.hpp"
 #include "cmlarm/fpe.hpp"
 
 namespace cmlarm::py_bind {
@@ -28,7 +29,10 @@ CArray<double> as_points(const py::object& points, const std::string& name) {
 void init_fpe(py::module_& m) {
   py::class_<Encoder>(m, "Encoder",
                       "Fractional power encoder (Eq. 7-8): one random phasor base per axis, p = x^(a/L) y^(b/L).")
-      .def(py::init<Index, int, std::uint64_t, double>(), py::arg("d") = 1024, py::arg("axes") = 2,
+      .def(py::init([](const IntArg& d, const IntArg& axes, const IntArg& seed, double bandwidth) {
+             return Encoder(to_index(d, "d", 1, kMaxDim), static_cast<int>(to_index(axes, "axes", 1, 1024)),
+                            to_seed(seed, "seed"), bandwidth);
+           }), py::arg("d") = 1024, py::arg("axes") = 2,
            py::arg("seed") = 0, py::arg("bandwidth") = 1.0)
       .def_property_readonly("d", &Encoder::dim)
       .def_property_readonly("axes", &Encoder::axes)
@@ -74,7 +78,10 @@ void init_fpe(py::module_& m) {
                ", bandwidth=" + show(e.bandwidth()) + ")";
       });
 
-  m.def("circular_states", [](long long d, long long m_states, std::uint64_t seed, bool literal, py::object dtype) -> py::array {
+  m.def("circular_states", [](const IntArg& d_arg, const IntArg& m_arg, const IntArg& seed_arg, bool literal,
+                              py::object dtype) -> py::array {
+        const Index d = to_index(d_arg, "d", 1, kMaxDim), m_states = to_index(m_arg, "m", 2, kMaxNodes);
+        const std::uint64_t seed = to_seed(seed_arg, "seed");
         return dispatch(parse_dtype(dtype), [&](auto tag) -> py::array {
           return to_numpy(circular_states<decltype(tag)>(d, m_states, seed, literal), false);
         });

@@ -39,7 +39,7 @@ double sim_pair(const py::array& a, const py::array& b, bool magnitude) {
 
 void init_hypervector(py::module_& m) {
   py::class_<Rng>(m, "Rng", "xoshiro256** seeded by SplitMix64: the same numbers for a seed on every machine.")
-      .def(py::init<std::uint64_t>(), py::arg("seed") = 0)
+      .def(py::init([](const IntArg& seed) { return Rng(to_seed(seed, "seed")); }), py::arg("seed") = 0)
       .def("next_u64", &Rng::next, "The next 64-bit draw.")
       .def("uniform", &Rng::uniform, "A float in [0, 1): (next_u64() >> 11) * 2**-53.")
       .def("below", [](Rng& r, long long n) {
@@ -47,11 +47,11 @@ void init_hypervector(py::module_& m) {
             return r.below(static_cast<std::uint64_t>(n));
           }, py::arg("n"), "An integer uniform in [0, n).");
 
-  m.def("random_phasors", [](long long d, py::object n, std::uint64_t seed, py::object dtype) -> py::array {
-        require_positive_count(d, "d");
+  m.def("random_phasors", [](const IntArg& d_arg, py::object n, const IntArg& seed_arg, py::object dtype) -> py::array {
+        const Index d = to_index(d_arg, "d", 1, kMaxDim);
         const bool one = n.is_none();
-        const long long count = one ? 1 : n.cast<long long>();
-        require_positive_count(count, "n");
+        const Index count = one ? 1 : to_index(IntArg{n}, "n", 1, std::numeric_limits<Index>::max());
+        const std::uint64_t seed = to_seed(seed_arg, "seed");
         return dispatch(parse_dtype(dtype), [&](auto tag) -> py::array {
           using T = decltype(tag);
           return to_numpy(random_phasors<T>(d, count, seed), one);

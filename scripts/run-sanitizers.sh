@@ -1,0 +1,43 @@
+#!/usr/bin/env bash
+# Sanitizers: an ASan + UBSan build of the C++ tests and of the Python module (a pytest subset runs
+# against it), and a TSan build of the C++ tests (their thread tests included). scripts/run-tests.sh
+# calls it (skip with CMLARM_SANITIZERS=0); alone, from anywhere:
+#   bash scripts/run-sanitizers.sh
+# Any report fails the run (-fno-sanitize-recover, halt_on_error).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+PY=${PYTHON:-python3}
+JOBS=${JOBS:-2}
+
+"$PY" -m pip install --quiet pybind11 cmeel-eigen pytest
+SITE=$("$PY" -c 'import sysconfig; print(sysconfig.get_paths()["purelib"])')
+PYBIND=$("$PY" -c 'import pybind11; print(pybind11.get_cmake_dir())')
+common=(-DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMLARM_BUILD_TESTS=ON -DCMLARM_NATIVE=OFF -DCMLARM_WERROR=OFF
+        "-DCMAKE_PREFIX_PATH=$SITE;$PYBIND" -DPython_EXECUTABLE="$(command -v "$PY")")
+
+build() {  # build DIR FLAGS [more cmake options]
+  local dir=$1 flags=$2
+  shift 2
+  cmake -S . -B "$dir" "${common[@]}" "$@" -DCMAKE_CXX_FLAGS="$flags" -DCMAKE_EXE_LINKER_FLAGS="$flags" \
+    -DCMAKE_SHARED_LINKER_FLAGS="$flags" -DCMAKE_MODULE_LINKER_FLAGS="$flags" >/dev/null
+  cmake --build "$dir" -j "$JOBS" >/dev/null
+}
+
+start=$(date +%s)
+echo "== sanitizers: ASan + UBSan (C++ tests and the Python module)"
+build build/asan "-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all" -DCMLARM_BUILD_PYTHON=ON
+ASAN_OPTIONS=detect_leaks=1:halt_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
+  ctest --test-dir build/asan -j "$JOBS" --output-on-failure
+pkg=build/asan/pkg
+rm -rf "$pkg" && mkdir -p "$pkg/cmlarm"
+cp python/cmlarm/*.py python/cmlarm/*.pyi python/cmlarm/py.typed "$pkg/cmlarm/"
+cp build/asan/cpp/bindings/_core*.so "$pkg/cmlarm/"
+# The Python interpreter is not instrumented: the ASan runtime is preloaded; leaks are Python's own.
+(cd tests && LD_PRELOAD="$(gcc -print-file-name=libasan.so)" PYTHONMALLOC=malloc \
+  ASAN_OPTIONS=detect_leaks=0:halt_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
+  PYTHONPATH="$PWD/../$pkg" "$PY" -m pytest -q -p no:cacheprovider -x \
+  test_hypervector.py test_fpe.py test_cml.py test_factorize.py test_threads.py test_interrupt.py)
+echo "== sanitizers: TSan (C++ tests)"
+build build/tsan "-fsanitize=thread"
+TSAN_OPTIONS=halt_on_error=1 ctest --test-dir build/tsan -j "$JOBS" --output-on-failure
+echo "== sanitizers: clean in $(( $(date +%s) - start )) s"
