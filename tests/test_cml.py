@@ -204,8 +204,10 @@ def test_indistinguishable_states_are_refused():
         cmlarm.ring_cml(enc, 5, radius=1e-300)
     with pytest.raises(ValueError, match="^states: .*indistinguishable"):
         cmlarm.ring_cml(cmlarm.Encoder(d=256, bandwidth=1e300), 5)
-    with pytest.raises(ValueError, match="^states: has 20000 nodes; a CML has at most 4096"):
+    with pytest.raises(ValueError, match="^m: is 20000; must be in 1..4096"):
         cmlarm.ring_cml(cmlarm.Encoder(d=16), 20000)
+    with pytest.raises(ValueError, match="^states: has 5000 nodes; a CML has at most 4096"):
+        cmlarm.Cml(cmlarm.random_phasors(16, 5000), [[0, 1]])
     assert cmlarm.linear_cml(enc, 15, 1.0, 0.0, 1.9 * np.pi).num_nodes == 15  # a range short of the circle is fine
 
 
