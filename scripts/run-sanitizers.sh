@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Sanitizers: an ASan + UBSan build of the C++ tests and of the Python module (a pytest subset runs
-# against it), and a TSan build of the C++ tests (their thread tests included). scripts/run-tests.sh
-# calls it (skip with CMLARM_SANITIZERS=0); alone, from anywhere:
+# against it), and a TSan build of the C++ tests (their thread tests included). CI (.ci/run) runs it after
+# the test command; alone, from anywhere (some 15 minutes on 2 cores):
 #   bash scripts/run-sanitizers.sh
 # Any report fails the run (-fno-sanitize-recover, halt_on_error).
 set -euo pipefail
@@ -32,8 +32,9 @@ pkg=build/asan/pkg
 rm -rf "$pkg" && mkdir -p "$pkg/cmlarm"
 cp python/cmlarm/*.py python/cmlarm/*.pyi python/cmlarm/py.typed "$pkg/cmlarm/"
 cp build/asan/cpp/bindings/_core*.so "$pkg/cmlarm/"
-# The Python interpreter is not instrumented: the ASan runtime is preloaded; leaks are Python's own.
-(cd tests && LD_PRELOAD="$(gcc -print-file-name=libasan.so)" PYTHONMALLOC=malloc \
+# The Python interpreter is not instrumented: the ASan runtime is preloaded (with libstdc++, so that its
+# exception interceptor resolves); leaks are Python's own, so leak detection is off here.
+(cd tests && LD_PRELOAD="$(gcc -print-file-name=libasan.so) $(gcc -print-file-name=libstdc++.so)" PYTHONMALLOC=malloc \
   ASAN_OPTIONS=detect_leaks=0:halt_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
   PYTHONPATH="$PWD/../$pkg" "$PY" -m pytest -q -p no:cacheprovider -x \
   test_hypervector.py test_fpe.py test_cml.py test_factorize.py test_threads.py test_interrupt.py)
