@@ -377,9 +377,11 @@ def test_one_version_number():
 
 
 def test_far_targets_give_finite_records():
-    for preset, target in (("paper", [1e200, 0.0]), ("constrained", [1e200, 1e200]), ("constrained", [-1e300, -5.0])):
+    for preset, target in (("paper", [1e200, 0.0]), ("constrained", [1e200, 1e200]), ("constrained", [-1e299, -5.0])):
         ctl = make_controller(preset, d=256)
         r = ctl.reach(target)
         assert r.status in (cmlarm.ReachStatus.out_of_reach, cmlarm.ReachStatus.below_floor)
         assert np.all(np.isfinite(r.aim)) and ctl.arm.bounds.contains(r.aim) and np.isfinite(r.displacement)
         json.dumps(reach_record(ctl, r), allow_nan=False)
+    with pytest.raises(ValueError, match="^target: .*farther than 1e300"):  # found by the property tests
+        make_controller("paper", d=256).reach([1.2711610061536462e308, 1.2711610061536464e308])

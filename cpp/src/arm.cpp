@@ -566,6 +566,8 @@ ReachResult Controller::reach(const Eigen::Vector2d& target) {
   const WriteLock lock(this, mutex_);
   if (!target.allFinite())
     fail("target", "is (" + show(target.x()) + ", " + show(target.y()) + "); coordinates must be finite");
+  if (std::hypot(target.x(), target.y()) > 1e300)  // displacements near the largest double would overflow
+    fail("target", "is (" + show(target.x()) + ", " + show(target.y()) + "); farther than 1e300 from the base");
   ReachResult r;
   r.target = target;
   r.start = current_;
