@@ -229,3 +229,12 @@ def test_given_actions_never_lead_into_a_blocked_node():
                 assert (edges[e][0], edges[e][1]) == (a, b)
             if not p.arrived:
                 assert p.status in ("lost", "unreachable", "no_action", "loop", "max_steps")
+
+
+def test_extreme_scales_name_their_argument():
+    with pytest.raises(ValueError, match="^radius: is 1e[+]308, more than 1e12 bandwidths"):
+        cmlarm.ring_cml(cmlarm.Encoder(8), 5, radius=1e308)
+    with pytest.raises(ValueError, match="^states: "):
+        cmlarm.Cml(cmlarm.random_phasors(8, 4) * np.float32(3e38), [[0, 1], [1, 2]])
+    tiny = cmlarm.ring_cml(cmlarm.Encoder(1), 19)  # d = 1 (UBSan found a null reference here once)
+    assert tiny.num_nodes == 19 and tiny.plan(0, 5).nodes[0] == 0

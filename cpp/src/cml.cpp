@@ -64,6 +64,7 @@ Cml<T>::Cml(Matrix<T> states, std::vector<Edge> edges, Eigen::VectorXd node_angl
   actions_.resize(states_.rows(), static_cast<Index>(edges_.size()));
   for (std::size_t e = 0; e < edges_.size(); ++e)
     actions_.col(static_cast<Index>(e)) = states_.col(edges_[e].to) - states_.col(edges_[e].from);
+  if (!actions_.allFinite()) fail("states", "are too large: the differences between node states overflow");
   init();
 }
 
@@ -103,8 +104,11 @@ void Cml<T>::init() {
     for (std::size_t r = 0; r < edges_.size(); ++r)
       if (edges_[r].from == edges_[e].to && edges_[r].to == edges_[e].from) reverse_[e] = static_cast<Index>(r);
   state_norms_ = states_.colwise().norm().transpose().template cast<double>();
-  for (Index i = 0; i < num_nodes(); ++i)
+  for (Index i = 0; i < num_nodes(); ++i) {
     if (state_norms_(i) == 0.0) fail("states", "column " + show(i) + " is zero");
+    if (!std::isfinite(state_norms_(i)) || !gram_.col(i).allFinite())
+      fail("states", "column " + show(i) + " is too large: its norm overflows (" + show(state_norms_(i)) + ")");
+  }
   // Nodes the cleanup cannot tell apart (a linear range of 2 pi whose ends coincide, a radius or a
   // bandwidth that puts all states at one point) would make plans land on the wrong node.
   for (Index j = 1; j < num_nodes(); ++j)
@@ -500,6 +504,9 @@ Eigen::VectorXd range_angles(Index m, double start, double stop) {
 template <class T>
 Cml<T> segment_cml(const Encoder& encoder, const Eigen::VectorXd& angles, double radius, bool ring) {
   if (!(std::isfinite(radius) && radius > 0)) fail("radius", "is " + show(radius) + "; must be finite and > 0");
+  if (radius > 1e12 * encoder.bandwidth())
+    fail("radius", "is " + show(radius) + ", more than 1e12 bandwidths (" + show(encoder.bandwidth()) +
+                       "); the encoding of its states would be meaningless");
   if (encoder.axes() != 2) fail("encoder", "has " + show(encoder.axes()) + " axes; arm segments live in the plane (2)");
   if (angles.size() < 2) fail("angles", "has " + show(angles.size()) + " entries; a segment needs >= 2 states");
   require_finite(angles, "angles");
