@@ -267,3 +267,12 @@ def test_the_scale_of_a_target_does_not_matter(books, scale):
     assert r.indices == [1, 2, 3] and r.converged and r.similarity == pytest.approx(1.0, abs=1e-4)
     e = cmlarm.exhaustive_search(books, (p * scale).astype(np.complex64))
     assert e.indices == [1, 2, 3] and e.similarity == pytest.approx(1.0, abs=1e-4)
+
+
+def test_codebook_scales_are_bounded():
+    b = cmlarm.random_phasors(16, 3, seed=1)
+    for scale in (np.float32(1e20), np.float32(1e-20)):
+        with pytest.raises(ValueError, match=r"^codebooks\[0\]: entry 0 has RMS modulus"):
+            cmlarm.Codebooks([b * scale, b])
+    ok = cmlarm.Codebooks([b * np.float32(3.0), cmlarm.random_phasors(16, 3, seed=2)])  # moderate scales are fine
+    assert cmlarm.factorize(ok, ok.product([2, 1])).indices == [2, 1]

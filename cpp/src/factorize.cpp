@@ -22,8 +22,15 @@ Codebooks<T>::Codebooks(std::vector<Matrix<T>> books) : books_(std::move(books))
     require_finite(books_[k], name);
     if (books_[k].rows() != books_.front().rows())
       fail(name, "has dimension " + show(books_[k].rows()) + " but codebooks[0] has " + show(books_.front().rows()));
-    for (Index j = 0; j < books_[k].cols(); ++j)
+    for (Index j = 0; j < books_[k].cols(); ++j) {
       if (books_[k].col(j).norm() == RealOf<T>(0)) fail(name, "entry " + show(j) + " is the zero vector");
+      // products of entries multiply their scales: keep them where float sums neither over- nor underflow
+      const double rms = std::sqrt(books_[k].col(j).template cast<std::complex<double>>().squaredNorm() /
+                                   static_cast<double>(books_[k].rows()));
+      if (!(rms >= 1e-6 && rms <= 1e6))
+        fail(name, "entry " + show(j) + " has RMS modulus " + show(rms) + "; entries must be within 1e-6..1e6 "
+                   "(codebooks hold phasor-like vectors)");
+    }
     pinvs_.push_back(pseudo_inverse<T>(books_[k]).transpose());
     norms_.push_back(books_[k].colwise().norm().transpose().template cast<double>());
     unit_modulus_ = unit_modulus_ && ((books_[k].cwiseAbs().array() - RealOf<T>(1)).abs() < RealOf<T>(1e-4)).all();
