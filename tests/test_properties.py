@@ -24,6 +24,9 @@ settings.register_profile("thorough", max_examples=5000, deadline=None,
                           suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
 settings.load_profile(os.environ.get("CMLARM_HYPOTHESIS", "ci"))
 
+# Hostile inputs on purpose: huge complex128 values cast to complex64 (the library then refuses the infinities).
+pytestmark = pytest.mark.filterwarnings("ignore:overflow encountered in cast:RuntimeWarning")
+
 NAMED = re.compile(r"^[A-Za-z_][A-Za-z0-9_\[\]\.]*: ")
 
 finite = st.floats(allow_nan=False, allow_infinity=False, width=64)
