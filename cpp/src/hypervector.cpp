@@ -84,6 +84,11 @@ Matrix<T> pseudo_inverse(const Eigen::Ref<const Matrix<T>>& a, double rcond) {
   require_finite(a, "matrix");
   if (!(rcond >= 0 && rcond < 1)) fail("rcond", "is " + show(rcond) + "; must be in [0, 1)");
   const Matrix<c128> ad = a.template cast<c128>();
+  if (ad.rows() == 1 || ad.cols() == 1) {  // a vector v: v^+ = v^H / |v|^2 (Eigen's bidiagonalization of a
+    const double n2 = ad.squaredNorm();    // single row or column binds a null reference: UBSan)
+    if (n2 == 0.0) return Matrix<T>::Zero(a.cols(), a.rows());
+    return (ad.adjoint() / n2).template cast<T>();
+  }
   Eigen::BDCSVD<Matrix<c128>> svd(ad, Eigen::ComputeThinU | Eigen::ComputeThinV);
   const Eigen::VectorXd& sv = svd.singularValues();
   const double cut = sv.size() ? rcond * sv(0) : 0.0;
