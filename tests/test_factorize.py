@@ -179,6 +179,11 @@ B64 = cmlarm.Codebooks([cmlarm.random_phasors(64, 3, seed=2), cmlarm.random_phas
         (lambda: cmlarm.FactorizeConfig(deadline=0), "deadline"),
         (lambda: cmlarm.FactorizeConfig(deadline=float("nan")), "deadline"),
         (lambda: cmlarm.FactorizeConfig(exhaustive_limit=0), "exhaustive_limit"),
+        (lambda: cmlarm.FactorizeConfig(polish_candidates=0), "polish_candidates"),
+        (lambda: cmlarm.FactorizeConfig(polish_candidates=5000), "polish_candidates"),
+        (lambda: cmlarm.FactorizeConfig(beta_start=0), "beta_start"),
+        (lambda: cmlarm.FactorizeConfig(beta_start=float("inf")), "beta_start"),
+        (lambda: cmlarm.FactorizeConfig(anneal_iterations=-1), "anneal_iterations"),
         (lambda: cmlarm.factorize(B64, P, cmlarm.FactorizeConfig(method="exhaustive", exhaustive_limit=5)), "method"),
         (lambda: cmlarm.factorize_solutions(B64, P, 3, cmlarm.FactorizeConfig(method="exhaustive")), "method"),
     ],
@@ -276,3 +281,42 @@ def test_codebook_scales_are_bounded():
             cmlarm.Codebooks([b * scale, b])
     ok = cmlarm.Codebooks([b * np.float32(3.0), cmlarm.random_phasors(16, 3, seed=2)])  # moderate scales are fine
     assert cmlarm.factorize(ok, ok.product([2, 1])).indices == [2, 1]
+
+
+def test_more_polish_candidates_never_lower_the_similarity():
+    """The best decoding is polished first; a further candidate replaces it only with a higher similarity."""
+    arm = cmlarm.Arm(cmlarm.preset("paper", d=512, seed=5))
+    rng = np.random.default_rng(6)
+    raised = 0
+    for t in rng.uniform(-2.0, 2.0, size=(12, 2)):
+        p = arm.encoder.encode(t)
+        one = cmlarm.factorize(arm.codebooks, p, cmlarm.FactorizeConfig(polish_candidates=1, seed=2))
+        four = cmlarm.factorize(arm.codebooks, p, cmlarm.FactorizeConfig(polish_candidates=4, seed=2))
+        assert four.similarity >= one.similarity - 1e-6
+        assert (four.inits, four.rounds) == (one.inits, one.rounds)  # the same search, only the ascent differs
+        q = np.prod([arm.codebooks.book(k)[i].astype(np.complex128) for k, i in enumerate(four.indices)], axis=0)
+        assert abs(np.vdot(p.astype(np.complex128), q)) / 512 == pytest.approx(four.similarity, abs=1e-4)
+        raised += four.similarity > one.similarity + 1e-6
+    assert raised > 0
+
+
+def test_decoding_from_the_unbound_estimate_recovers_exact_products(books):
+    """decode_unbound (|b^H u| from the cleanup's coefficients) and the estimates' own cosines both recover
+    exact products."""
+    rng = np.random.default_rng(8)
+    for _ in range(10):
+        idx = [int(rng.integers(m)) for m in books.sizes]
+        for unbound in (True, False):
+            r = cmlarm.factorize(books, books.product(idx), cmlarm.FactorizeConfig(decode_unbound=unbound, seed=3))
+            assert r.converged and r.indices == idx, unbound
+
+
+def test_an_annealed_beta_that_starts_at_beta_is_no_annealing(books):
+    p = books.product([3, 4, 5]) * 0.7 + books.product([8, 9, 10]) * 0.3
+    p = (p / np.abs(p)).astype(np.complex64)
+    base = dict(method="hopfield", seed=4, threshold=0.6, threshold_floor=0.5)
+    flat = cmlarm.factorize(books, p, cmlarm.FactorizeConfig(anneal_iterations=0, **base))
+    same = cmlarm.factorize(books, p, cmlarm.FactorizeConfig(beta_start=160.0, anneal_iterations=25, **base))
+    ramp = cmlarm.factorize(books, p, cmlarm.FactorizeConfig(beta_start=5.0, anneal_iterations=25, **base))
+    assert (flat.indices, flat.iterations) == (same.indices, same.iterations)
+    assert ramp.iterations != flat.iterations  # a low start changes the dynamics

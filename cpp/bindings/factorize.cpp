@@ -51,6 +51,8 @@ py::dict config_dict(const FactorizeConfig& c) {
   d["max_iterations"] = c.max_iterations;
   d["check_every"] = c.check_every;
   d["beta"] = c.beta;
+  d["beta_start"] = c.beta_start;
+  d["anneal_iterations"] = c.anneal_iterations;
   d["hopfield_converged"] = c.hopfield_converged;
   d["max_inits"] = c.max_inits;
   d["threshold"] = c.threshold;
@@ -66,6 +68,8 @@ py::dict config_dict(const FactorizeConfig& c) {
   d["exhaustive_limit"] = c.exhaustive_limit;
   d["readout_every_iteration"] = c.readout_every_iteration;
   d["polish"] = c.polish;
+  d["polish_candidates"] = c.polish_candidates;
+  d["decode_unbound"] = c.decode_unbound;
   return d;
 }
 
@@ -193,7 +197,8 @@ void init_factorize(py::module_& m) {
                        double beta, double hopfield_converged, const IntArg& max_inits, double threshold, double threshold_step,
                        double threshold_floor, const std::string& acceptance, double randomize_probability,
                        const IntArg& seed, bool trace, const IntArg& parallel, const IntArg& budget, double deadline,
-                       double exhaustive_limit, bool readout_every_iteration, bool polish) {
+                       double exhaustive_limit, bool readout_every_iteration, bool polish, const IntArg& polish_candidates, bool decode_unbound, double beta_start,
+                       const IntArg& anneal_iterations) {
              FactorizeConfig c;
              c.method = parse_method(method);
              c.order = parse_order(order);
@@ -216,6 +221,10 @@ void init_factorize(py::module_& m) {
              c.exhaustive_limit = exhaustive_limit;
              c.readout_every_iteration = readout_every_iteration;
              c.polish = polish;
+             c.decode_unbound = decode_unbound;
+             c.beta_start = beta_start;
+             c.anneal_iterations = to_index(anneal_iterations, "anneal_iterations", std::numeric_limits<Index>::min(), std::numeric_limits<Index>::max());
+             c.polish_candidates = to_index(polish_candidates, "polish_candidates", std::numeric_limits<Index>::min(), std::numeric_limits<Index>::max());
              check_config(c);
              return c;
            }),
@@ -228,7 +237,9 @@ void init_factorize(py::module_& m) {
            py::arg("randomize_probability") = def.randomize_probability, py::arg("seed") = def.seed,
            py::arg("trace") = def.trace, py::arg("parallel") = def.parallel, py::arg("budget") = def.budget,
            py::arg("deadline") = def.deadline, py::arg("exhaustive_limit") = def.exhaustive_limit,
-           py::arg("readout_every_iteration") = def.readout_every_iteration, py::arg("polish") = def.polish)
+           py::arg("readout_every_iteration") = def.readout_every_iteration, py::arg("polish") = def.polish,
+           py::arg("polish_candidates") = def.polish_candidates, py::arg("decode_unbound") = def.decode_unbound,
+           py::arg("beta_start") = def.beta_start, py::arg("anneal_iterations") = def.anneal_iterations)
       .def_property_readonly("method", [](const FactorizeConfig& c) { return name_of(c.method); })
       .def_property_readonly("order", [](const FactorizeConfig& c) { return name_of(c.order); })
       .def_property_readonly("acceptance", [](const FactorizeConfig& c) { return name_of(c.acceptance); })
@@ -250,6 +261,10 @@ void init_factorize(py::module_& m) {
       .def_readonly("exhaustive_limit", &FactorizeConfig::exhaustive_limit)
       .def_readonly("readout_every_iteration", &FactorizeConfig::readout_every_iteration)
       .def_readonly("polish", &FactorizeConfig::polish)
+      .def_readonly("polish_candidates", &FactorizeConfig::polish_candidates)
+      .def_readonly("decode_unbound", &FactorizeConfig::decode_unbound)
+      .def_readonly("beta_start", &FactorizeConfig::beta_start)
+      .def_readonly("anneal_iterations", &FactorizeConfig::anneal_iterations)
       .def("to_dict", py::overload_cast<const FactorizeConfig&>(&config_dict), "A JSON-able record of the settings.");
 
   py::class_<FactorizeResult>(m, "FactorizeResult", "What a factorization achieved.")

@@ -32,6 +32,7 @@ Codebooks<T>::Codebooks(std::vector<Matrix<T>> books) : books_(std::move(books))
                    "(codebooks hold phasor-like vectors)");
     }
     pinvs_.push_back(pseudo_inverse<T>(books_[k]).transpose());
+    grams_.push_back(books_[k].adjoint() * books_[k]);
     norms_.push_back(books_[k].colwise().norm().transpose().template cast<double>());
     unit_modulus_ = unit_modulus_ && ((books_[k].cwiseAbs().array() - RealOf<T>(1)).abs() < RealOf<T>(1e-4)).all();
   }
@@ -76,6 +77,9 @@ void check_config(const FactorizeConfig& c) {
     fail("threshold_step", "is " + show(c.threshold_step) + ": " + show((c.threshold - c.threshold_floor) / c.threshold_step) +
                                " levels from threshold to threshold_floor; at most 10,000");
   if (!(std::isfinite(c.beta) && c.beta > 0)) fail("beta", "is " + show(c.beta) + "; must be finite and > 0");
+  if (!(std::isfinite(c.beta_start) && c.beta_start > 0)) fail("beta_start", "is " + show(c.beta_start) + "; must be finite and > 0");
+  if (c.anneal_iterations < 0 || c.anneal_iterations > kMaxIterations)
+    fail("anneal_iterations", "is " + show(c.anneal_iterations) + "; must be in 0.." + show(kMaxIterations));
   if (!(std::isfinite(c.hopfield_converged) && c.hopfield_converged > 0 && c.hopfield_converged <= 1))
     fail("hopfield_converged", "is " + show(c.hopfield_converged) + "; must be in (0, 1]");
   if (!(std::isfinite(c.randomize_probability) && c.randomize_probability >= 0 && c.randomize_probability <= 1))
@@ -84,6 +88,8 @@ void check_config(const FactorizeConfig& c) {
   if (c.parallel > 4096) fail("parallel", "is " + show(c.parallel) + "; at most 4096 initializations per round");
   require_positive_count(c.budget, "budget");
   if (!(c.deadline > 0)) fail("deadline", "is " + show(c.deadline) + "; must be > 0 seconds (inf for none)");
+  require_positive_count(c.polish_candidates, "polish_candidates");
+  if (c.polish_candidates > 4096) fail("polish_candidates", "is " + show(c.polish_candidates) + "; at most 4096");
   if (!(c.exhaustive_limit > 0)) fail("exhaustive_limit", "is " + show(c.exhaustive_limit) + "; must be > 0");
 }
 
@@ -106,6 +112,27 @@ Vector<T> well_scaled(const Eigen::Ref<const Vector<T>>& p) {
   return (p.template cast<std::complex<double>>() / rms).template cast<T>();
 }
 
+/// Random phasors for a restart, in place: phases on a grid of 4,096 steps (12 bits each, five from one 64-bit
+/// draw) looked up in a table, several times faster than a cosine and sine per element (the restarts' phasors
+/// were the largest cost of a round after the products). Portable: the same draws on every machine.
+template <class T, class Col>
+void restart_phasors(Col&& x, Rng& rng) {
+  static const std::vector<T> table = [] {
+    std::vector<T> t(4096);
+    for (std::size_t i = 0; i < t.size(); ++i) {
+      const double phase = 6.283185307179586476925286766559 * static_cast<double>(i) / 4096.0;
+      t[i] = T(static_cast<RealOf<T>>(std::cos(phase)), static_cast<RealOf<T>>(std::sin(phase)));
+    }
+    return t;
+  }();
+  std::uint64_t bits = 0;
+  for (Index i = 0; i < x.size(); ++i) {
+    if (i % 5 == 0) bits = rng.next();
+    x(i) = table[bits & 4095u];
+    bits >>= 12;
+  }
+}
+
 /// The factorization engine: a block of K estimates per factor advanced together (column j of X_k is
 /// factor k's estimate in the j-th initialization of a round), so that every codebook product is one
 /// matrix-matrix product (m_k x d)(d x w) through Eigen's GEMM. A round uses the first w <= K columns.
@@ -126,8 +153,22 @@ class Engine {
     Index m_max = 0;
     for (Index k = 0; k < n_; ++k) m_max = std::max(m_max, books.size(k));
     coef_.resize(m_max, K);
+    coef2_.resize(m_max, K);
     weights_.resize(m_max, K);
     p_norm_ = static_cast<double>(p_.norm());
+    superposition_.resize(d, n_);  // the first initialization of each factor
+    for (Index k = 0; k < n_; ++k)
+      if (c_.method == Method::Hopfield)
+        superposition_.col(k) = books.books()[static_cast<std::size_t>(k)].rowwise().mean();  // uniform softmax weights
+      else
+        superposition_.col(k) = normalize<T>(Matrix<T>(books[k].rowwise().sum())).col(0);
+  }
+
+  /// Hopfield's beta at iteration it (1-based) of an initialization: beta_start rising linearly to beta over
+  /// the first anneal_iterations.
+  void set_iteration(Index it) {
+    const double ramp = c_.anneal_iterations > 0 ? std::min(1.0, static_cast<double>(it - 1) / static_cast<double>(c_.anneal_iterations)) : 1.0;
+    beta_now_ = c_.beta_start + (c_.beta - c_.beta_start) * ramp;
   }
 
   Index width() const { return w_; }
@@ -143,13 +184,11 @@ class Engine {
     for (Index k = 0; k < n_; ++k) {
       auto x = x_[static_cast<std::size_t>(k)].col(j);
       if (randomize[static_cast<std::size_t>(k)]) {
-        x = random_phasors<T>(books_.dim(), 1, rng).col(0);
+        restart_phasors<T>(x, rng);
       } else if (!current.empty()) {
         x = books_[k].col(current[static_cast<std::size_t>(k)]);
-      } else if (c_.method == Method::Hopfield) {
-        x = books_[k].rowwise().mean();  // uniform softmax weights
       } else {
-        x = normalize<T>(Matrix<T>(books_[k].rowwise().sum())).col(0);
+        x = superposition_.col(k);
       }
     }
   }
@@ -163,17 +202,17 @@ class Engine {
     if (c_.order == Order::Synchronous) std::swap(x_, next_);
   }
 
-  /// |b^H x| / (|b| |x|) of every factor's estimates with its entries, for the decoding (one GEMM per factor).
-  void compute_cosines() {
+  /// Does the update itself leave the decoding's cosines (the resonator's, from B^H U)? Then the estimates'
+  /// own cosines are needed only at the start of a round and for traces.
+  bool cosines_from_update() const { return c_.method == Method::Resonator && c_.decode_unbound; }
+
+  /// |b^H x| / (|b| |x|) of every factor's estimates with its entries, for the decoding (one GEMM per factor);
+  /// with decoding = false only the real parts kept for traces.
+  void compute_cosines(bool decoding = true) {
     for (Index k = 0; k < n_; ++k) {
       const auto x = x_[static_cast<std::size_t>(k)].leftCols(w_);
-      auto& cs = cos_[static_cast<std::size_t>(k)];
       coef_.topLeftCorner(books_.size(k), w_).noalias() = books_[k].adjoint() * x;
-      cs.leftCols(w_) = coef_.topLeftCorner(books_.size(k), w_).cwiseAbs().template cast<double>();
-      for (Index j = 0; j < w_; ++j) {
-        const double xn = static_cast<double>(x.col(j).norm());
-        cs.col(j).array() /= books_.norms(k).array() * (xn > 0 ? xn : 1.0);
-      }
+      if (decoding) store_cosines(k, coef_.topLeftCorner(books_.size(k), w_), x);
       if (trace_real_) {  // the real parts too, for Fig. 5
         auto& rs = real_[static_cast<std::size_t>(k)];
         rs.resize(books_.size(k), w_);
@@ -218,6 +257,18 @@ class Engine {
   }
 
  private:
+  /// cos_[k] = |coef| / (|b| |v|) column by column: the cosines of the vectors v whose products coef = B^H v are.
+  /// With unit_norm_v every column of v is known to have the norm of p (v = p (.) unit phasors).
+  template <class C, class V>
+  void store_cosines(Index k, const C& coef, const V& v, bool unit_norm_v = false) {
+    auto cs = cos_[static_cast<std::size_t>(k)].leftCols(w_);
+    cs = coef.cwiseAbs2().template cast<double>().cwiseSqrt();
+    for (Index j = 0; j < w_; ++j) {
+      const double vn = unit_norm_v ? p_norm_ : static_cast<double>(v.col(j).norm());
+      cs.col(j).array() /= books_.norms(k).array() * (vn > 0 ? vn : 1.0);
+    }
+  }
+
   /// U = p (.) prod_{j != k} conj(X_j), for the round's columns, into the scratch block u_.
   void unbind_others(Index k) {
     auto u = u_.leftCols(w_);
@@ -235,10 +286,17 @@ class Engine {
     auto coef = coef_.topLeftCorner(m, w_);
     auto o = out.leftCols(w_);
     if (c_.method == Method::Resonator) {
-      if (c_.projection == Projection::Adjoint)
+      if (c_.projection == Projection::Adjoint) {
         coef.noalias() = b.adjoint() * u;  // B B^H U
-      else
+        if (cosines_from_update()) store_cosines(k, coef, u, books_.unit_modulus());
+      } else {
         coef.noalias() = books_.pinv_transposed(k).transpose() * u;  // B B^+ U
+        if (cosines_from_update()) {
+          auto h = coef2_.topLeftCorner(m, w_);
+          h.noalias() = books_.gram(k) * coef;  // = B^H U
+          store_cosines(k, h, u, books_.unit_modulus());
+        }
+      }
       o.noalias() = b * coef;
       normalize_in_place<T>(o);  // f of Eq. 16
       return;
@@ -250,7 +308,7 @@ class Engine {
       auto s = wts.col(j);
       s = coef.col(j).real().template cast<double>().cwiseQuotient(books_.norms(k));
       if (un > 0) s /= un;
-      s = (c_.beta * (s.array() - s.maxCoeff())).exp().matrix();
+      s = (beta_now_ * (s.array() - s.maxCoeff())).exp().matrix();
       s /= s.sum();
     }
     o.noalias() = b * wts.template cast<T>();
@@ -262,7 +320,9 @@ class Engine {
   Index n_, K_, w_;
   std::vector<Matrix<T>> x_, next_;
   std::vector<Eigen::MatrixXd> cos_, real_;
-  Matrix<T> u_, coef_;  // scratch
+  Matrix<T> u_, coef_, coef2_;  // scratch
+  Matrix<T> superposition_;
+  double beta_now_ = 0;
   Eigen::MatrixXd weights_;
   bool trace_real_ = false;
   double p_norm_ = 1.0;
@@ -314,15 +374,20 @@ Index run_round(Engine<T>& engine, const FactorizeConfig& c, bool stop_on_accept
   };
   if (traces) record(0);
   // With a read-out every iteration the first iteration's decoding always counts as new, so it is tested.
-  if (!(c.readout_every_iteration && c.method == Method::Resonator))
+  if (!c.readout_every_iteration)
     for (Index pos = 0; pos < active; ++pos) last[static_cast<std::size_t>(pos)] = engine.decode(pos);
   Index iterations = 0;
   for (Index it = 1; it <= c.max_iterations && active > 0; ++it) {
     poll_interrupt();
+    engine.set_iteration(it);
     engine.iterate();
     const bool check = c.method == Method::Hopfield || c.readout_every_iteration || it % c.check_every == 0 ||
                        it == c.max_iterations;
-    if (traces || check) engine.compute_cosines();
+    if (engine.cosines_from_update()) {
+      if (traces) engine.compute_cosines(false);
+    } else if (traces || check) {
+      engine.compute_cosines();
+    }
     if (traces) record(it);
     if (!check) continue;
     bool accepted = false;
@@ -341,6 +406,13 @@ Index run_round(Engine<T>& engine, const FactorizeConfig& c, bool stop_on_accept
           done = done || !changed;
           if (done) ok = on_done(pos, id[pos], it);
         }
+      } else if (c.readout_every_iteration) {  // Hopfield: read out every new decoding; stop when accepted or converged
+        auto now = engine.decode(pos);
+        const bool changed = now != last[static_cast<std::size_t>(pos)];
+        last[static_cast<std::size_t>(pos)] = std::move(now);
+        const bool converged = engine.hopfield_converged(pos);
+        if (changed) ok = on_done(pos, id[pos], it);
+        done = done || ok || converged;
       } else {
         done = done || engine.hopfield_converged(pos);
         if (done) ok = on_done(pos, id[pos], it);
@@ -402,10 +474,14 @@ double polish_pairs(const Codebooks<T>& books, const Eigen::Ref<const Vector<T>>
   Vector<T> r(books.dim());
   Matrix<T> left, z;
   Eigen::Matrix<R, Eigen::Dynamic, Eigen::Dynamic> left_abs2, norms;
+  // fresh(k, l): the pair was searched and no other factor has moved since, so searching it again finds nothing.
+  std::vector<char> fresh(static_cast<std::size_t>(n * n), 0);
   for (Index sweep = 0; sweep < std::max<Index>(n, 1); ++sweep) {
     bool moved = false;
     for (Index k = 0; k < n; ++k)
       for (Index l = k + 1; l < n; ++l) {
+        if (fresh[static_cast<std::size_t>(k * n + l)]) continue;
+        fresh[static_cast<std::size_t>(k * n + l)] = 1;
         r = p.conjugate();  // conj(p) (.) the entries of the other factors
         for (Index j = 0; j < n; ++j)
           if (j != k && j != l) r.array() *= books[j].col(idx[static_cast<std::size_t>(j)]).array();
@@ -421,7 +497,7 @@ double polish_pairs(const Codebooks<T>& books, const Eigen::Ref<const Vector<T>>
         for (Index a = 0; a < z.rows(); ++a)
           for (Index c = 0; c < z.cols(); ++c) {
             const double dot = acceptance == Acceptance::Real ? static_cast<double>(z(a, c).real())
-                                                              : static_cast<double>(std::abs(z(a, c)));
+                                                              : std::sqrt(static_cast<double>(std::norm(z(a, c))));
             const double sim = dot / (p_norm * (unit ? sqrt_d : std::sqrt(static_cast<double>(norms(a, c)))));
             if (sim > best + 1e-9) {
               std::vector<Index> cand = idx;
@@ -431,6 +507,12 @@ double polish_pairs(const Codebooks<T>& books, const Eigen::Ref<const Vector<T>>
             }
           }
         if (best > similarity + 1e-9) {
+          for (const auto& [f, to] : {std::pair<Index, Index>{k, best_a}, std::pair<Index, Index>{l, best_c}}) {
+            if (idx[static_cast<std::size_t>(f)] == to) continue;
+            for (Index a = 0; a < n; ++a)  // every pair without factor f depends on it
+              for (Index b = a + 1; b < n; ++b)
+                if (a != f && b != f) fresh[static_cast<std::size_t>(a * n + b)] = 0;
+          }
           idx[static_cast<std::size_t>(k)] = best_a, idx[static_cast<std::size_t>(l)] = best_c;
           similarity = best;
           moved = true;
@@ -464,6 +546,7 @@ FactorizeResult factorize(const Codebooks<T>& books, const Eigen::Ref<const Vect
   best.similarity = -2.0;
   Index total_inits = 0, total_iterations = 0, rounds = 0;
   bool timed_out = false, out_of_budget = false, accepted = false, first_accepted = false;
+  std::map<std::vector<Index>, double> pool;  // distinct admissible decodings, for polish_candidates
   // Thresholds are computed from the start value, not by repeated subtraction, so 0.99 - 3 * 0.01 is 0.96.
   // The floor itself is the last level tried, even when it is not a whole number of steps below the start.
   double previous = 2.0;
@@ -513,6 +596,7 @@ FactorizeResult factorize(const Codebooks<T>& books, const Eigen::Ref<const Vect
           traced = j;  // its trace is copied when the round ends (complete then)
         }
         if (round == 0 && j == 0 && s >= theta) first_accepted = true;
+        if (config.polish_candidates > 1) pool.emplace(idx, s);
         return s >= theta;
       };
       std::vector<Index> iters;
@@ -532,9 +616,23 @@ FactorizeResult factorize(const Codebooks<T>& books, const Eigen::Ref<const Vect
       }
     }
   }
+  const std::vector<Index> best_decoded = best.indices;
   if (config.polish && !best.indices.empty() && n >= 2) {  // pair ascent of the returned configuration
     const double before = best.similarity;
-    polish_pairs<T>(books, p, best.indices, config.acceptance, admissible, best.similarity);
+    best.similarity = polish_pairs<T>(books, p, best.indices, config.acceptance, admissible, best.similarity);
+    if (config.polish_candidates > 1) {  // and of the next-best distinct decodings: the best ascent wins
+      std::vector<std::pair<double, std::vector<Index>>> ranked;
+      for (const auto& [idx, s] : pool) ranked.emplace_back(s, idx);
+      std::sort(ranked.begin(), ranked.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
+      Index tried = 1;
+      for (auto& [s, idx] : ranked) {
+        if (tried >= config.polish_candidates) break;
+        if (idx == best_decoded) continue;
+        ++tried;
+        const double after = polish_pairs<T>(books, p, idx, config.acceptance, admissible, s);
+        if (after > best.similarity + 1e-9) best.indices = idx, best.similarity = after;
+      }
+    }
     const auto [sr, sm] = engine.product_similarity(best.indices);
     best.similarity = config.acceptance == Acceptance::Real ? sr : sm;
     best.similarity_real = sr;

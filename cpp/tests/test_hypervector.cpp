@@ -70,6 +70,32 @@ TEST(Algebra, NormalizeHandlesZero) {
   EXPECT_EQ(n(2, 0), c64(-1, 0));
 }
 
+TEST(Algebra, NormalizeInChunksAgreesWithUnitEverywhere) {
+  // Columns longer than one chunk (256), a block with an outer stride, and special values in some chunks
+  // only: every element equals the scalar unit(z), to a float's rounding.
+  Matrix<c64> big = random_phasors<c64>(700, 3, 11) * c64(2.5f, -1.0f);
+  big(5, 0) = c64(0, 0);                    // zero -> 1
+  big(300, 1) = c64(1e-30f, 1e-30f);        // |z|^2 underflows
+  big(650, 1) = c64(3e38f, 3e38f);          // |z|^2 overflows
+  big(699, 2) = c64(std::nanf(""), 1.0f);   // NaN stays NaN
+  const Matrix<c64> before = big;
+  auto block = big.block(0, 1, 700, 2);     // columns 1, 2 of a 3-column matrix
+  normalize_in_place<c64>(block);
+  auto first = big.leftCols(1);
+  normalize_in_place<c64>(first);
+  for (Index c = 0; c < 3; ++c)
+    for (Index r = 0; r < 700; ++r) {
+      const c64 want = unit(before(r, c));
+      if (std::isnan(want.real())) {
+        EXPECT_TRUE(std::isnan(big(r, c).real())) << r << "," << c;
+        continue;
+      }
+      EXPECT_NEAR(std::abs(big(r, c) - want), 0.0f, 1e-6f) << r << "," << c;
+    }
+  EXPECT_EQ(big(5, 0), c64(1, 0));
+  EXPECT_NEAR(std::abs(big(300, 1) - c64(std::sqrt(0.5f), std::sqrt(0.5f))), 0.0f, 1e-6f);
+}
+
 TEST(Similarity, RealAndMagnitude) {
   const auto m = random_phasors<c128>(512, 1, 3);
   const Vector<c128> a = m.col(0);

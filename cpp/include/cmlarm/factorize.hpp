@@ -46,6 +46,9 @@ class Codebooks {
   /// (B_k^+)^T (d x m_k), computed once at construction, for the resonator's Projection::Pinv.
   /// Stored transposed so that B^+ u runs as m_k dot products of length d.
   const Matrix<T>& pinv_transposed(Index k) const { return pinvs_[static_cast<std::size_t>(k)]; }
+  /// The Gram matrix B_k^H B_k (m_k x m_k): B^H u = (B^H B) (B^+ u) for any u, so the resonator decodes
+  /// from its cleanup's coefficients without a further product with the codebook.
+  const Matrix<T>& gram(Index k) const { return grams_[static_cast<std::size_t>(k)]; }
   /// Column norms of codebook k.
   const Eigen::VectorXd& norms(Index k) const { return norms_[static_cast<std::size_t>(k)]; }
   /// Is every entry of every codebook a unit phasor (|b_ij| = 1 within 1e-4)? Then every product has norm sqrt(d).
@@ -57,7 +60,7 @@ class Codebooks {
   void check_indices(const std::vector<Index>& indices, const std::string& name) const;
 
  private:
-  std::vector<Matrix<T>> books_, pinvs_;
+  std::vector<Matrix<T>> books_, pinvs_, grams_;
   std::vector<Eigen::VectorXd> norms_;
   bool unit_modulus_ = true;
 };
@@ -88,13 +91,18 @@ struct FactorizeConfig {
   /// Resonator: with readout_every_iteration, an initialization stops when its decoding has not changed
   /// for this many iterations; without, decoded indices are compared every this many iterations.
   Index check_every = 10;
-  /// Resonator: decode every iteration and test each new decoding against the threshold at once (O(m d)
-  /// per factor for the decoding, O(n d) for the product's similarity), instead of only at convergence.
+  /// Decode every iteration and test each new decoding against the threshold at once (O(n d) for the
+  /// product's similarity), instead of only at convergence (both methods).
   bool readout_every_iteration = true;
   /// Hopfield: softmax inverse temperature on cosine similarities. 160 with hopfield_converged 0.99
   /// (README: factorizer v2): with 40 and 0.75 an initialization stopped after 1-2 iterations, which
   /// reaches few arm targets of 8 or more segments.
   double beta = 160.0;
+  /// Hopfield: beta anneals linearly from beta_start to beta over the first anneal_iterations of every
+  /// initialization (0: beta throughout). 40 (the paper's beta) over 10 iterations: on the tuning targets
+  /// the first round accepted 91 % against 87 % at a constant 160, in two thirds of the time (README).
+  double beta_start = 40.0;
+  Index anneal_iterations = 10;
   double hopfield_converged = 0.99;  ///< Hopfield: converged when every factor's best |sim| reaches it
   Index max_inits = 50;           ///< initializations per threshold
   double threshold = 0.99;        ///< acceptance threshold on sim(decoded product, p)
@@ -110,8 +118,8 @@ struct FactorizeConfig {
   /// Initializations advanced together as one block (a round: K columns, GEMMs of (m x d)(d x K)): the
   /// first round holds the superposition (or current configuration) and K - 1 randomized ones; a round
   /// ends as soon as one member is accepted, and the best accepted similarity wins. max_inits still
-  /// counts initializations per threshold.
-  Index parallel = 8;
+  /// counts initializations per threshold. 16 by measurement on the tuning targets (README: factorizer v2).
+  Index parallel = 16;
   /// At most this many initializations in all, then the best configuration so far (converged = false).
   Index budget = std::numeric_limits<Index>::max();
   /// Wall-clock limit in seconds, checked at every check of a round (inf: none).
@@ -122,6 +130,12 @@ struct FactorizeConfig {
   /// the others fixed (one (m_k x d)(d x m_l) product a pair), while the similarity rises. A decoded
   /// configuration is already a coordinate-wise optimum; moving two factors at once leaves it (README).
   bool polish = true;
+  /// The pair ascent also starts from the next-best distinct decodings (this many in all, the best
+  /// first); the highest similarity reached wins.
+  Index polish_candidates = 2;
+  /// Resonator: decode each factor from its unbound estimate u = p (.) prod conj(others) by |b^H u|, the
+  /// product its cleanup computes anyway, instead of from the cleaned-up estimate by a further product.
+  bool decode_unbound = true;
 };
 
 /// What a factorization achieved.

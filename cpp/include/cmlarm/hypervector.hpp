@@ -15,6 +15,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <complex>
 #include <cstdint>
 #include <limits>
@@ -126,10 +127,35 @@ T unit(const T& z) {
 }
 
 /// Elementwise a / |a| in place; an element of modulus 0 becomes exactly 1.
+/// Columns stored contiguously run in chunks through Eigen's vectorized square root (the scalar loop was
+/// the largest share of a resonator iteration); a chunk with a zero, a NaN or an over- or underflowing
+/// |z|^2 is redone element by element with `unit`.
 template <class T, class Derived>
 void normalize_in_place(Eigen::MatrixBase<Derived>& a) {
-  for (Index c = 0; c < a.cols(); ++c)
-    for (Index r = 0; r < a.rows(); ++r) a(r, c) = unit(T(a(r, c)));
+  using R = RealOf<T>;
+  if (a.innerStride() != 1) {
+    for (Index c = 0; c < a.cols(); ++c)
+      for (Index r = 0; r < a.rows(); ++r) a(r, c) = unit(T(a(r, c)));
+    return;
+  }
+  constexpr Index kChunk = 256;
+  alignas(64) R buf[kChunk];
+  Eigen::Map<Eigen::Array<R, Eigen::Dynamic, 1>, Eigen::Aligned64> all(buf, kChunk);
+  for (Index c = 0; c < a.cols(); ++c) {
+    T* col = &a.coeffRef(0, c);
+    for (Index start = 0; start < a.rows(); start += kChunk) {
+      const Index len = std::min(kChunk, a.rows() - start);
+      R* z = reinterpret_cast<R*>(col + start);  // re, im interleaved (std::complex's guaranteed layout)
+      for (Index i = 0; i < len; ++i) buf[i] = z[2 * i] * z[2 * i] + z[2 * i + 1] * z[2 * i + 1];
+      auto r2 = all.head(len);
+      if (!(r2.allFinite() && r2.minCoeff() > R(0))) {
+        for (Index i = 0; i < len; ++i) col[start + i] = unit(col[start + i]);
+        continue;
+      }
+      r2 = r2.sqrt().inverse();
+      for (Index i = 0; i < len; ++i) z[2 * i] *= buf[i], z[2 * i + 1] *= buf[i];
+    }
+  }
 }
 
 /// Elementwise a / |a|; an element of modulus 0 becomes exactly 1 (phase 0).
