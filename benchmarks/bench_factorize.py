@@ -75,7 +75,16 @@ def main() -> None:
     cmls = [cmlarm.ring_cml(enc, m) for m in ms]
     books = cmlarm.Codebooks([c.states for c in cmls])
     books_np = [c.states.T.copy() for c in cmls]  # d x m
-    weights = [np.linalg.pinv(B.astype(np.complex128), rcond=1e-6).astype(np.complex64) for B in books_np]
+    ridge = cmlarm.FactorizeConfig().ridge  # the library's projection B (B^H B + lambda I)^-1 B^H (B B^+ at 0)
+
+    def projection_weights(B):
+        B = B.astype(np.complex128)
+        if ridge == 0:
+            return np.linalg.pinv(B, rcond=1e-6).astype(np.complex64)
+        G = B.conj().T @ B
+        return np.linalg.solve(G + ridge * np.mean(np.real(np.diag(G))) * np.eye(len(G)), B.conj().T).astype(np.complex64)
+
+    weights = [projection_weights(B) for B in books_np]
     rng = np.random.default_rng(1)
     pts = rng.uniform(-1.5, 1.5, size=(args.targets, 2))
     P = enc.encode(pts)

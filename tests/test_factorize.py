@@ -10,15 +10,20 @@ def books():
     return cmlarm.Codebooks([cmlarm.random_phasors(1024, m, seed=20 + m) for m in (19, 23, 29)])
 
 
-def numpy_resonator_step(books_np, p, x):
-    """Reference sequential resonator iteration with B B^+ projection (the library default)."""
+def numpy_resonator_step(books_np, p, x, ridge=0.0):
+    """Reference sequential resonator iteration with the B B^+ projection, or with ridge > 0 the ridge
+    projection B (B^H B + ridge mean(diag) I)^-1 B^H (the library default, ridge 0.03)."""
     out = [v.copy() for v in x]
     for k, B in enumerate(books_np):
         u = p.copy()
         for j in range(len(out)):
             if j != k:
                 u = u * np.conj(out[j])
-        z = B @ (np.linalg.pinv(B, rcond=1e-6) @ u)
+        if ridge > 0:
+            G = B.conj().T @ B
+            z = B @ np.linalg.solve(G + ridge * np.mean(np.real(np.diag(G))) * np.eye(len(G)), B.conj().T @ u)
+        else:
+            z = B @ (np.linalg.pinv(B, rcond=1e-6) @ u)
         out[k] = z / np.abs(z)
     return out
 
@@ -40,17 +45,18 @@ def test_exact_recovery_random_codebooks(books, method):
     assert all(r.converged and r.similarity >= 0.99 for r in res)
 
 
-def test_first_iteration_matches_numpy_reference():
+@pytest.mark.parametrize("ridge", [0.0, 0.03])
+def test_first_iteration_matches_numpy_reference(ridge):
     """One initialization, one iteration: the library's estimate equals the numpy reference."""
     enc = cmlarm.Encoder(d=512, seed=3)
     bks = [cmlarm.ring_cml(enc, m).states for m in (5, 7)]
     B = cmlarm.Codebooks(bks)
     p = enc.encode([0.4, 1.1])
     r = cmlarm.factorize(B, p, cmlarm.FactorizeConfig(max_iterations=1, max_inits=1, threshold=1.0,
-                                                      threshold_floor=1.0, trace=True))
+                                                      threshold_floor=1.0, trace=True, ridge=ridge))
     books_np = [b.T.astype(np.complex128) for b in bks]  # the reference in double, on the same complex64 entries
     x0 = [s / np.abs(s) for s in (b.sum(axis=1) for b in books_np)]
-    x1 = numpy_resonator_step(books_np, p.astype(np.complex128), x0)
+    x1 = numpy_resonator_step(books_np, p.astype(np.complex128), x0, ridge)
     for k, B_k in enumerate(books_np):
         ref = np.real(B_k.conj().T @ x1[k]) / (np.linalg.norm(B_k, axis=0) * np.linalg.norm(x1[k]))
         np.testing.assert_allclose(r.trace[k][1], ref, atol=1e-5)  # complex64 arithmetic
@@ -184,6 +190,8 @@ B64 = cmlarm.Codebooks([cmlarm.random_phasors(64, 3, seed=2), cmlarm.random_phas
         (lambda: cmlarm.FactorizeConfig(beta_start=0), "beta_start"),
         (lambda: cmlarm.FactorizeConfig(beta_start=float("inf")), "beta_start"),
         (lambda: cmlarm.FactorizeConfig(anneal_iterations=-1), "anneal_iterations"),
+        (lambda: cmlarm.FactorizeConfig(ridge=-0.1), "ridge"),
+        (lambda: cmlarm.FactorizeConfig(ridge=float("nan")), "ridge"),
         (lambda: cmlarm.factorize(B64, P, cmlarm.FactorizeConfig(method="exhaustive", exhaustive_limit=5)), "method"),
         (lambda: cmlarm.factorize_solutions(B64, P, 3, cmlarm.FactorizeConfig(method="exhaustive")), "method"),
     ],
@@ -320,3 +328,19 @@ def test_an_annealed_beta_that_starts_at_beta_is_no_annealing(books):
     ramp = cmlarm.factorize(books, p, cmlarm.FactorizeConfig(beta_start=5.0, anneal_iterations=25, **base))
     assert (flat.indices, flat.iterations) == (same.indices, same.iterations)
     assert ramp.iterations != flat.iterations  # a low start changes the dynamics
+
+
+def test_the_ridge_projection_tends_to_the_pseudo_inverse(books):
+    """ridge -> 0 gives the pseudo-inverse's iterations (codebooks of full column rank); any ridge still
+    recovers exact products."""
+    p = books.product([2, 3, 4]) * 0.6 + books.product([5, 6, 7]) * 0.4
+    p = (p / np.abs(p)).astype(np.complex64)
+    one = dict(seed=3, threshold=0.5, threshold_floor=0.5, polish=False, parallel=1, max_inits=1)
+    pinv = cmlarm.factorize(books, p, cmlarm.FactorizeConfig(ridge=0.0, trace=True, **one))
+    tiny = cmlarm.factorize(books, p, cmlarm.FactorizeConfig(ridge=1e-7, trace=True, **one))
+    assert tiny.indices == pinv.indices and tiny.iterations == pinv.iterations
+    for a, b in zip(tiny.trace, pinv.trace):
+        assert np.allclose(a, b, atol=1e-3)
+    for ridge in (0.03, 1.0):
+        r = cmlarm.factorize(books, books.product([9, 10, 11]), cmlarm.FactorizeConfig(ridge=ridge, seed=1))
+        assert r.converged and r.indices == [9, 10, 11]

@@ -70,6 +70,7 @@ py::dict config_dict(const FactorizeConfig& c) {
   d["polish"] = c.polish;
   d["polish_candidates"] = c.polish_candidates;
   d["decode_unbound"] = c.decode_unbound;
+  d["ridge"] = c.ridge;
   return d;
 }
 
@@ -198,7 +199,7 @@ void init_factorize(py::module_& m) {
                        double threshold_floor, const std::string& acceptance, double randomize_probability,
                        const IntArg& seed, bool trace, const IntArg& parallel, const IntArg& budget, double deadline,
                        double exhaustive_limit, bool readout_every_iteration, bool polish, const IntArg& polish_candidates, bool decode_unbound, double beta_start,
-                       const IntArg& anneal_iterations) {
+                       const IntArg& anneal_iterations, double ridge) {
              FactorizeConfig c;
              c.method = parse_method(method);
              c.order = parse_order(order);
@@ -223,6 +224,7 @@ void init_factorize(py::module_& m) {
              c.polish = polish;
              c.decode_unbound = decode_unbound;
              c.beta_start = beta_start;
+             c.ridge = ridge;
              c.anneal_iterations = to_index(anneal_iterations, "anneal_iterations", std::numeric_limits<Index>::min(), std::numeric_limits<Index>::max());
              c.polish_candidates = to_index(polish_candidates, "polish_candidates", std::numeric_limits<Index>::min(), std::numeric_limits<Index>::max());
              check_config(c);
@@ -239,7 +241,8 @@ void init_factorize(py::module_& m) {
            py::arg("deadline") = def.deadline, py::arg("exhaustive_limit") = def.exhaustive_limit,
            py::arg("readout_every_iteration") = def.readout_every_iteration, py::arg("polish") = def.polish,
            py::arg("polish_candidates") = def.polish_candidates, py::arg("decode_unbound") = def.decode_unbound,
-           py::arg("beta_start") = def.beta_start, py::arg("anneal_iterations") = def.anneal_iterations)
+           py::arg("beta_start") = def.beta_start, py::arg("anneal_iterations") = def.anneal_iterations,
+           py::arg("ridge") = def.ridge)
       .def_property_readonly("method", [](const FactorizeConfig& c) { return name_of(c.method); })
       .def_property_readonly("order", [](const FactorizeConfig& c) { return name_of(c.order); })
       .def_property_readonly("acceptance", [](const FactorizeConfig& c) { return name_of(c.acceptance); })
@@ -265,6 +268,7 @@ void init_factorize(py::module_& m) {
       .def_readonly("decode_unbound", &FactorizeConfig::decode_unbound)
       .def_readonly("beta_start", &FactorizeConfig::beta_start)
       .def_readonly("anneal_iterations", &FactorizeConfig::anneal_iterations)
+      .def_readonly("ridge", &FactorizeConfig::ridge)
       .def("to_dict", py::overload_cast<const FactorizeConfig&>(&config_dict), "A JSON-able record of the settings.");
 
   py::class_<FactorizeResult>(m, "FactorizeResult", "What a factorization achieved.")

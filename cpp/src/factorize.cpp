@@ -1,6 +1,8 @@
 #include "cmlarm/factorize.hpp"
 #include "cmlarm/interrupt.hpp"
 
+#include <Eigen/Cholesky>
+
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -88,6 +90,7 @@ void check_config(const FactorizeConfig& c) {
   if (c.parallel > 4096) fail("parallel", "is " + show(c.parallel) + "; at most 4096 initializations per round");
   require_positive_count(c.budget, "budget");
   if (!(c.deadline > 0)) fail("deadline", "is " + show(c.deadline) + "; must be > 0 seconds (inf for none)");
+  if (!(std::isfinite(c.ridge) && c.ridge >= 0)) fail("ridge", "is " + show(c.ridge) + "; must be finite and >= 0");
   require_positive_count(c.polish_candidates, "polish_candidates");
   if (c.polish_candidates > 4096) fail("polish_candidates", "is " + show(c.polish_candidates) + "; at most 4096");
   if (!(c.exhaustive_limit > 0)) fail("exhaustive_limit", "is " + show(c.exhaustive_limit) + "; must be > 0");
@@ -156,6 +159,16 @@ class Engine {
     coef2_.resize(m_max, K);
     weights_.resize(m_max, K);
     p_norm_ = static_cast<double>(p_.norm());
+    if (c_.method == Method::Resonator && c_.projection == Projection::Pinv && c_.ridge > 0) {
+      for (Index k = 0; k < n_; ++k) {  // (G + lambda I)^-1 B^H, transposed like Codebooks::pinv_transposed
+        const Matrix<T>& b = books[k];
+        Matrix<T> g = books.gram(k);
+        g.diagonal().array() += static_cast<RealOf<T>>(c_.ridge) * g.diagonal().real().mean();
+        const Matrix<T> g_inv = g.ldlt().solve(Matrix<T>::Identity(g.rows(), g.cols()));
+        ridge_pinvs_.push_back(b.conjugate() * g_inv.transpose());  // ((G + lambda I)^-1 B^H)^T, one GEMM
+        ridge_grams_.push_back(std::move(g));
+      }
+    }
     superposition_.resize(d, n_);  // the first initialization of each factor
     for (Index k = 0; k < n_; ++k)
       if (c_.method == Method::Hopfield)
@@ -290,10 +303,11 @@ class Engine {
         coef.noalias() = b.adjoint() * u;  // B B^H U
         if (cosines_from_update()) store_cosines(k, coef, u, books_.unit_modulus());
       } else {
-        coef.noalias() = books_.pinv_transposed(k).transpose() * u;  // B B^+ U
+        const bool ridge = !ridge_pinvs_.empty();
+        coef.noalias() = (ridge ? ridge_pinvs_[static_cast<std::size_t>(k)] : books_.pinv_transposed(k)).transpose() * u;  // B B^+ U
         if (cosines_from_update()) {
           auto h = coef2_.topLeftCorner(m, w_);
-          h.noalias() = books_.gram(k) * coef;  // = B^H U
+          h.noalias() = (ridge ? ridge_grams_[static_cast<std::size_t>(k)] : books_.gram(k)) * coef;  // = B^H U
           store_cosines(k, h, u, books_.unit_modulus());
         }
       }
@@ -322,6 +336,7 @@ class Engine {
   std::vector<Eigen::MatrixXd> cos_, real_;
   Matrix<T> u_, coef_, coef2_;  // scratch
   Matrix<T> superposition_;
+  std::vector<Matrix<T>> ridge_pinvs_, ridge_grams_;  // with config.ridge > 0
   double beta_now_ = 0;
   Eigen::MatrixXd weights_;
   bool trace_real_ = false;
@@ -620,14 +635,16 @@ FactorizeResult factorize(const Codebooks<T>& books, const Eigen::Ref<const Vect
   if (config.polish && !best.indices.empty() && n >= 2) {  // pair ascent of the returned configuration
     const double before = best.similarity;
     best.similarity = polish_pairs<T>(books, p, best.indices, config.acceptance, admissible, best.similarity);
-    if (config.polish_candidates > 1) {  // and of the next-best distinct decodings: the best ascent wins
+    if (config.polish_candidates > 1) {  // and of the next-best decodings not within one pair move of it
       std::vector<std::pair<double, std::vector<Index>>> ranked;
       for (const auto& [idx, s] : pool) ranked.emplace_back(s, idx);
       std::sort(ranked.begin(), ranked.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
       Index tried = 1;
       for (auto& [s, idx] : ranked) {
         if (tried >= config.polish_candidates) break;
-        if (idx == best_decoded) continue;
+        Index differ = 0;  // a decoding within one pair move of the best is in the best's own ascent
+        for (Index k = 0; k < n; ++k) differ += idx[static_cast<std::size_t>(k)] != best_decoded[static_cast<std::size_t>(k)];
+        if (differ <= 2) continue;
         ++tried;
         const double after = polish_pairs<T>(books, p, idx, config.acceptance, admissible, s);
         if (after > best.similarity + 1e-9) best.indices = idx, best.similarity = after;

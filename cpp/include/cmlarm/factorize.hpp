@@ -14,8 +14,8 @@
 //
 // Restart policy (Sec. III.C): at most max_iterations per initialization; the first initialization
 // is the superposition of each codebook (or the given current configuration), later ones replace a
-// random subset of the factors (each with probability 1/2, at least one) by random phasors. After
-// max_inits initializations without an accepted solution the threshold drops by threshold_step, down
+// random subset of the factors (each with probability 1/4, at least one) by random phasors (phases on a
+// grid of 4,096 steps). After max_inits initializations without an accepted solution the threshold drops by threshold_step, down
 // to threshold_floor. The best configuration seen so far is kept: when the threshold drops it is
 // accepted at once if it clears the new threshold. At the floor the search stops and returns the best
 // configuration seen, with converged = false. So a factorization always ends, after at most
@@ -111,7 +111,9 @@ struct FactorizeConfig {
   /// Magnitude by default: on the arm codebooks it accepted on the first initialization 26 % of the
   /// time against 9 % for Real, for a mean displacement of 0.053 against 0.043 (cmlarm experiment factorize).
   Acceptance acceptance = Acceptance::Magnitude;
-  double randomize_probability = 0.5;  ///< chance that a factor is re-drawn at a restart (>= 1 factor is)
+  /// Chance that a factor is re-drawn at a restart (>= 1 factor is). 1/4: on the tuning targets Hopfield
+  /// reached 99 % of ring12 targets against 95 % with 1/2, the paper's arm's first round 93 % against 91 %.
+  double randomize_probability = 0.25;
   std::uint64_t seed = 0;         ///< seeds the random restarts
   /// Record per-iteration similarities of the initialization that gave the returned configuration.
   bool trace = false;
@@ -130,12 +132,18 @@ struct FactorizeConfig {
   /// the others fixed (one (m_k x d)(d x m_l) product a pair), while the similarity rises. A decoded
   /// configuration is already a coordinate-wise optimum; moving two factors at once leaves it (README).
   bool polish = true;
-  /// The pair ascent also starts from the next-best distinct decodings (this many in all, the best
-  /// first); the highest similarity reached wins.
+  /// The pair ascent also starts from the next-best decodings that differ from the best in 3 or more
+  /// factors (this many ascents in all, the best's first; those within one pair move of the best are
+  /// covered by its own ascent); the highest similarity reached wins.
   Index polish_candidates = 2;
   /// Resonator: decode each factor from its unbound estimate u = p (.) prod conj(others) by |b^H u|, the
   /// product its cleanup computes anyway, instead of from the cleaned-up estimate by a further product.
   bool decode_unbound = true;
+  /// Resonator with Projection::Pinv: a ridge-regularized projection B (B^H B + lambda I)^-1 B^H u instead of
+  /// B B^+ u, lambda = ridge times the mean of diag(B^H B) (0: the pseudo-inverse). 0.03: on the tuning
+  /// targets the first round accepted 96 % of the paper's arm's targets (93 % with 0), 99 % of the
+  /// constrained arm's (93 %), and ring12 took 92 ms per target against 131 (README).
+  double ridge = 0.03;
 };
 
 /// What a factorization achieved.
