@@ -47,7 +47,9 @@ def test_reach_record_fields_and_frame():
     lengths = preset_record("paper")["lengths"]
     # Anyone can recompute the end effector from angles_rad and the preset's lengths.
     np.testing.assert_allclose(kinematics.end_effector(lengths, rec["angles_rad"]), rec["end_effector"], atol=1e-9)
-    np.testing.assert_allclose(np.cumsum(rec["joint_rad"]), rec["angles_rad"], atol=1e-9)
+    # the relative joint angles add up to the absolute ones (modulo 2 pi: each is reported in (-pi, pi])
+    gap = np.cumsum(rec["joint_rad"]) - np.asarray(rec["angles_rad"])
+    np.testing.assert_allclose(np.angle(np.exp(1j * gap)), 0.0, atol=1e-9)
     assert rec["trajectory_rad"][-1] == rec["angles_rad"]
     assert rec["attempts"] >= 1
     assert rec["displacement"] == pytest.approx(np.linalg.norm(np.subtract(rec["end_effector"], [1.5, 1.2])))

@@ -4,6 +4,7 @@ interrupted run leaves no report that looks complete."""
 
 from __future__ import annotations
 
+import json
 import os
 import shutil
 import tempfile
@@ -42,3 +43,12 @@ def write_folder(out: str, fill: Callable[[str], object], last: Sequence[str]):
         return value
     finally:
         shutil.rmtree(stage, ignore_errors=True)
+
+
+def write_report(stage: str, name: str, report: dict, markdown: str) -> dict:
+    """`name`.md (the rendered report) and `name`.json (strict JSON) into the staging folder; returns the report."""
+    with open(os.path.join(stage, name + ".md"), "w") as fh:
+        fh.write(markdown)
+    with open(os.path.join(stage, name + ".json"), "w") as fh:
+        json.dump(report, fh, indent=1, allow_nan=False)
+    return report

@@ -40,7 +40,7 @@ from typing import Callable, Dict, List, Optional, Sequence
 import numpy as np
 
 from . import _core
-from ._output import prepare_output, write_folder
+from ._output import prepare_output, write_folder, write_report
 from ._progress import progress
 from .kinematics import below_floor, joint_positions, relative_joint_angles, self_crossing
 
@@ -82,6 +82,8 @@ class Case:
     start: List[float]  # absolute angles (3D: azimuth first)
     start_indices: List[int]
     base_angles: Optional[np.ndarray] = None
+    cmls: Optional[list] = None  # the segments' CMLs: their nearest_node snaps angles to states
+    base_cml: Optional[object] = None  # the 3D arm's base CML
 
     @property
     def configurations(self) -> float:
@@ -101,13 +103,15 @@ def make_case(name: str, seed: int = 0, d: int = D, base_states: int = 360) -> C
     ctl = _core.Controller(arm)
     start_idx = list(ctl.current)
     start = [float(a) for a in arm.angles(start_idx)]
-    base = None
+    base, base_cml = None, None
     if name == "3d":
-        base = _core.circular_cml(d, base_states, seed=seed + 1).node_angles
+        base_cml = _core.circular_cml(d, base_states, seed=seed + 1)
+        base = base_cml.node_angles
         start, start_idx = [float(base[0])] + start, [0] + start_idx
+    cmls = [arm.cml(k) for k in range(arm.num_segments)]
     return Case(name, preset, 3 if name == "3d" else 2, arm, np.asarray(arm.lengths, float), [s.ring for s in segs],
-                ranges, [np.asarray(arm.cml(k).node_angles, float) for k in range(arm.num_segments)],
-                bool(arm.spec.constrained), start, start_idx, base)
+                ranges, [np.asarray(c.node_angles, float) for c in cmls], bool(arm.spec.constrained), start,
+                start_idx, base, cmls, base_cml)
 
 
 # ---- Kinematics and scoring (independent of every solver) -------------------------------------------
@@ -143,12 +147,8 @@ def violation(case: Case, angles: Sequence[float]) -> str:
 def snap(case: Case, angles: Sequence[float]) -> List[float]:
     """The nearest state of each segment (circular distance; a linear segment's states cover only its
     range, so this also clamps), and the base's nearest state on the 3D arm."""
-    out = []
-    if case.dims == 3:
-        out.append(float(case.base_angles[int(np.argmin(np.abs(_wrap(case.base_angles - angles[0]))))]))
-    for nodes, a in zip(case.node_angles, plane_of(case, angles)):
-        out.append(float(nodes[int(np.argmin(np.abs(_wrap(nodes - a))))]))
-    return out
+    out = [_nearest_base(case, angles[0])] if case.dims == 3 else []
+    return out + [float(nodes[i]) for nodes, i in zip(case.node_angles, snap_indices(case, angles))]
 
 
 def _joints(case: Case, angles: Sequence[float]) -> np.ndarray:
@@ -158,6 +158,7 @@ def _joints(case: Case, angles: Sequence[float]) -> np.ndarray:
 
 
 def _absolute(case: Case, joints: np.ndarray) -> List[float]:
+    """Motor joints (3D: base yaw, then pitches with positive = up; 2D: relative angles) to absolute angles."""
     plane = np.cumsum(joints[1:] if case.dims == 3 else joints)
     return ([float(joints[0])] if case.dims == 3 else []) + [float(v) for v in plane]
 
@@ -214,8 +215,7 @@ def geometric_optimum(case: Case, targets: np.ndarray) -> Optional[np.ndarray]:
     out = []
     for t in targets:
         if case.dims == 3:
-            k = int(np.argmin(np.abs(_wrap(case.base_angles - math.atan2(t[1], t[0])))))
-            phi = case.base_angles[k]
+            phi = _nearest_base(case, math.atan2(t[1], t[0]))
             p3 = np.stack([pts[:, 0] * math.cos(phi), pts[:, 0] * math.sin(phi), pts[:, 1]], axis=1)
             out.append(float(np.min(np.linalg.norm(p3 - t, axis=1))))
         else:
@@ -257,7 +257,8 @@ def _split(case: Case, target) -> tuple:
 
 
 def _nearest_base(case: Case, azimuth: float) -> float:
-    return float(case.base_angles[int(np.argmin(np.abs(_wrap(case.base_angles - azimuth))))])
+    """The base state's azimuth nearest to `azimuth` (the base CML's nearest_node)."""
+    return float(case.base_angles[case.base_cml.nearest_node(float(azimuth))])
 
 
 def _make_cmlarm(method: str):
@@ -293,7 +294,7 @@ def _make_cmlarm(method: str):
 
 def snap_indices(case: Case, angles: Sequence[float]) -> List[int]:
     """The plane arm's state indices nearest to absolute angles."""
-    return [int(np.argmin(np.abs(_wrap(nodes - a)))) for nodes, a in zip(case.node_angles, plane_of(case, angles))]
+    return [int(cml.nearest_node(float(a))) for cml, a in zip(case.cmls, plane_of(case, angles))]
 
 
 def _make_batched(method: str):
@@ -412,15 +413,10 @@ def _make_rtb(case: Case, seed: int, targets):
         t0 = time.perf_counter()
         r = ets.ik_LM(T, q0=q0, mask=mask, tol=5e-7, joint_limits=limits is not None)
         dt = time.perf_counter() - t0
-        q = _absolute_from_tool(case, np.asarray(r.q, float))
+        q = _absolute(case, np.asarray(r.q, float))
         return Solve(q, bool(r.success), dt, None, False, f"{int(r.iterations)} iterations, {int(r.searches)} searches")
 
     return solve
-
-
-def _absolute_from_tool(case: Case, q: np.ndarray) -> List[float]:
-    """A tool's motor joints (3D: base yaw, then pitches with positive = up) to absolute angles."""
-    return _absolute(case, q)
 
 
 def _make_ikpy(case: Case, seed: int, targets):
@@ -459,7 +455,7 @@ def _make_ikpy(case: Case, seed: int, targets):
             q = chain.inverse_kinematics(t, initial_position=q0)
         dt = time.perf_counter() - t0
         reached = float(np.linalg.norm(chain.forward_kinematics(q)[:3, 3] - t))
-        return Solve(_absolute_from_tool(case, np.asarray(q[1:-1], float)), reached <= 1e-3, dt, None, False,
+        return Solve(_absolute(case, np.asarray(q[1:-1], float)), reached <= 1e-3, dt, None, False,
                      f"its own error {reached:.2g}")
 
     return solve
@@ -510,7 +506,7 @@ def _make_tracik(case: Case, seed: int, targets):
                 quat = quaternion(yaw, phi)
             out = pytracik.ik(solver, q0, t[0], t[1], t[2], *quat)
             if out[0] >= 0 and len(out) > 1:
-                return Solve(_absolute_from_tool(case, np.asarray(out[1:], float)), True, time.perf_counter() - t0,
+                return Solve(_absolute(case, np.asarray(out[1:], float)), True, time.perf_counter() - t0,
                              None, False, f"{k + 1} orientations tried")
         return Solve(None, False, time.perf_counter() - t0, None, False, "no orientation of 24 solved")
 
@@ -949,10 +945,6 @@ def compare(out: str = "cmlarm-compare", solvers: Optional[Sequence[str]] = None
                   "hard": [{k: r[k] for k in ("arm", "solver", "name", "target", "displacement", "claimed", "valid",
                                               "time_s", "note")} for r in records if r["kind"] == "hard"],
                   "torchhd": timing, "figures": figures, "summary": summary_rows(rows)}
-        with open(os.path.join(stage, "compare.md"), "w") as fh:
-            fh.write(render_markdown(report))
-        with open(os.path.join(stage, "compare.json"), "w") as fh:
-            json.dump(report, fh, indent=1, allow_nan=False)
-        return report
+        return write_report(stage, "compare", report, render_markdown(report))
 
     return write_folder(out, fill, last=("compare.md", "compare.json"))

@@ -178,6 +178,14 @@ def factorizer_on_arm(ms: Sequence[int] = (19, 23, 29), targets: int = 100, d: i
     return out
 
 
+def _settings(cfg) -> dict:
+    """A FactorizeConfig's record with its seed as factorizer_seed, so that it does not overwrite the
+    experiment's own seed (the basis seed) in the record."""
+    settings = cfg.to_dict()
+    settings["factorizer_seed"] = settings.pop("seed")
+    return settings
+
+
 def random_codebook_recovery(sizes: Sequence[int] = (19, 23, 29), trials: int = 1000, d: int = 1024,
                              seed: int = 0, configs: Optional[dict] = None, threads: int = 0) -> List[dict]:
     """Random, uncorrelated codebooks and exact products: the share recovered exactly, and the
@@ -194,7 +202,7 @@ def random_codebook_recovery(sizes: Sequence[int] = (19, 23, 29), trials: int = 
         exact = np.array([r.indices == [int(v) for v in t] for r, t in zip(res, truth)])
         its = np.array([r.iterations for r in res])
         out.append({"experiment": "random_codebook_recovery", "name": name, "sizes": list(sizes), "d": d,
-                    "seed": seed, "trials": trials, **cfg.to_dict(), "exact": float(exact.mean()),
+                    "trials": trials, **_settings(cfg), "seed": seed, "exact": float(exact.mean()),
                     "first_init": float(np.mean([r.first_init for r in res])),
                     "first_init_iterations_mean": float(np.mean([r.first_init_iterations for r in res])),
                     "iterations_mean": float(its.mean()), "iterations_std": float(its.std()),
@@ -439,7 +447,7 @@ def factorizer_engine(preset: str = "paper", targets: int = 300, d: int = 1024, 
             inits.append(r.inits)
         disp, times = np.array(disp), np.array(times)
         out.append({"experiment": "factorizer_engine", "preset": preset, "variant": name, "d": d, "seed": seed,
-                    "target_seed": target_seed, "targets": targets, "tolerance": tolerance, "aim": aim, **cfg.to_dict(),
+                    "target_seed": target_seed, "targets": targets, "tolerance": tolerance, "aim": aim, **_settings(cfg),
                     "first_round": float(np.mean(first)), "rounds_mean": float(np.mean(rounds)),
                     "rounds_std": float(np.std(rounds)), "inits_mean": float(np.mean(inits)),
                     "inits_std": float(np.std(inits)), "displacement_mean": float(disp.mean()),

@@ -20,7 +20,7 @@ from typing import Dict, List, Optional, Sequence
 import numpy as np
 
 from . import _core
-from ._output import prepare_output, write_folder
+from ._output import prepare_output, write_folder, write_report
 from ._progress import progress
 from .experiments import PAPER_COVERAGE, PAPER_FACTORIZER, accessible_grid_points, coverage
 
@@ -488,10 +488,6 @@ def reproduce(out: str = "cmlarm-report", seed: int = 0, quick: bool = False, ta
                                "solution_inits": SOLUTION_INITS, "factorize": _core.FactorizeConfig().to_dict(),
                                "seeds": {"basis": seed, "targets": seed + 1, "restarts": seed, "base": seed + 1}},
                   "rows": rows_from_records(records), "figures": sorted(captions), "figure_captions": captions}
-        with open(os.path.join(stage, "report.md"), "w") as fh:
-            fh.write(render_markdown(report))
-        with open(os.path.join(stage, "report.json"), "w") as fh:
-            json.dump(report, fh, indent=1, allow_nan=False)
-        return report
+        return write_report(stage, "report", report, render_markdown(report))
 
     return write_folder(out, fill, last=("report.md", "report.json"))

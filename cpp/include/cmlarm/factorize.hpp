@@ -14,7 +14,7 @@
 //
 // Restart policy (Sec. III.C): at most max_iterations per initialization; the first initialization
 // is the superposition of each codebook (or the given current configuration), later ones replace a
-// random subset of the factors (each with probability 1/4, at least one) by random phasors (phases on a
+// random subset of the factors (each with probability 1/2, at least one) by random phasors (phases on a
 // grid of 4,096 steps). After max_inits initializations without an accepted solution the threshold drops by threshold_step, down
 // to threshold_floor. The best configuration seen so far is kept: when the threshold drops it is
 // accepted at once if it clears the new threshold. At the floor the search stops and returns the best
@@ -111,9 +111,10 @@ struct FactorizeConfig {
   /// Magnitude by default: on the arm codebooks it accepted on the first initialization 26 % of the
   /// time against 9 % for Real, for a mean displacement of 0.053 against 0.043 (cmlarm experiment factorize).
   Acceptance acceptance = Acceptance::Magnitude;
-  /// Chance that a factor is re-drawn at a restart (>= 1 factor is). 1/4: on the tuning targets Hopfield
-  /// reached 99 % of ring12 targets against 95 % with 1/2, the paper's arm's first round 93 % against 91 %.
-  double randomize_probability = 0.25;
+  /// Chance that a factor is re-drawn at a restart (>= 1 factor is). 1/4 helped Hopfield on ring12 from
+  /// the superposition (99 % of tuning targets against 95 %) but hurt it from the controller's current
+  /// configuration (90-93 % against 93-97 %), so 1/2 stays (README: factorizer v2).
+  double randomize_probability = 0.5;
   std::uint64_t seed = 0;         ///< seeds the random restarts
   /// Record per-iteration similarities of the initialization that gave the returned configuration.
   bool trace = false;

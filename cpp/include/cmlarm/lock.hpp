@@ -14,68 +14,51 @@ class ObjectMutex {
   ObjectMutex() = default;
   ObjectMutex(const ObjectMutex&) {}
   ObjectMutex& operator=(const ObjectMutex&) { return *this; }
+  std::shared_mutex& get() { return m_; }
 
  private:
-  friend class ReadLock;
-  friend class WriteLock;
   std::shared_mutex m_;
 };
 
 namespace detail {
 /// The object whose lock this thread holds (outermost lock only), so that nested calls do not re-lock.
 inline thread_local const void* held_object = nullptr;
+
+/// A lock of `owner`'s mutex, shared (readers) or exclusive (writers), unless this thread already holds it.
+template <bool Exclusive>
+class ObjectLock {
+ public:
+  ObjectLock(const void* owner, ObjectMutex& m) : owner_(owner), m_(m), take_(held_object != owner) {
+    if (!take_) return;
+    if constexpr (Exclusive)
+      m_.get().lock();
+    else
+      m_.get().lock_shared();
+    prev_ = held_object;
+    held_object = owner_;
+  }
+  ~ObjectLock() {
+    if (!take_) return;
+    held_object = prev_;
+    if constexpr (Exclusive)
+      m_.get().unlock();
+    else
+      m_.get().unlock_shared();
+  }
+  ObjectLock(const ObjectLock&) = delete;
+  ObjectLock& operator=(const ObjectLock&) = delete;
+
+ private:
+  const void* owner_;
+  ObjectMutex& m_;
+  bool take_;
+  const void* prev_ = nullptr;
+};
 }  // namespace detail
 
 /// Shared (reader) lock of `owner`'s mutex, unless this thread already holds it.
-class ReadLock {
- public:
-  ReadLock(const void* owner, ObjectMutex& m) : owner_(owner), m_(m), take_(detail::held_object != owner) {
-    if (take_) {
-      m_.m_.lock_shared();
-      prev_ = detail::held_object;
-      detail::held_object = owner_;
-    }
-  }
-  ~ReadLock() {
-    if (take_) {
-      detail::held_object = prev_;
-      m_.m_.unlock_shared();
-    }
-  }
-  ReadLock(const ReadLock&) = delete;
-  ReadLock& operator=(const ReadLock&) = delete;
-
- private:
-  const void* owner_;
-  ObjectMutex& m_;
-  bool take_;
-  const void* prev_ = nullptr;
-};
-
+using ReadLock = detail::ObjectLock<false>;
 /// Exclusive (writer) lock of `owner`'s mutex, unless this thread already holds it.
-class WriteLock {
- public:
-  WriteLock(const void* owner, ObjectMutex& m) : owner_(owner), m_(m), take_(detail::held_object != owner) {
-    if (take_) {
-      m_.m_.lock();
-      prev_ = detail::held_object;
-      detail::held_object = owner_;
-    }
-  }
-  ~WriteLock() {
-    if (take_) {
-      detail::held_object = prev_;
-      m_.m_.unlock();
-    }
-  }
-  WriteLock(const WriteLock&) = delete;
-  WriteLock& operator=(const WriteLock&) = delete;
-
- private:
-  const void* owner_;
-  ObjectMutex& m_;
-  bool take_;
-  const void* prev_ = nullptr;
-};
+using WriteLock = detail::ObjectLock<true>;
 
 }  // namespace cmlarm
