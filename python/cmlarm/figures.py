@@ -163,6 +163,7 @@ def fig7(records: List[dict], directory: str) -> str:
 
 def fig8(records: List[dict], directory: str) -> str:
     """Factor similarities at termination, initializations per target, distinct configurations per point."""
+    K = _core.FactorizeConfig().parallel  # the rows use the default factorizer: initializations come in rounds of K
     plt = _pyplot()
     fig, axes = plt.subplots(2, 3, figsize=(14, 8))
     for row, section in enumerate(("2d", "3d")):
@@ -173,7 +174,7 @@ def fig8(records: List[dict], directory: str) -> str:
             a.hist(np.concatenate([r["factor_similarities"] for r in rs]), bins=np.linspace(0, 1, 41), alpha=0.6,
                    color=col, label=method)
             inits = np.array([r["inits"] for r in rs])
-            b.hist(inits, bins=np.arange(0, inits.max() + 9, 8) - 0.5 if inits.max() > 0 else 10, alpha=0.6,
+            b.hist(inits, bins=np.arange(0, inits.max() + K + 1, K) - 0.5 if inits.max() > 0 else 10, alpha=0.6,
                    color=col, label=method)
             sols = np.array([r["solutions"] for r in rs])
             c.hist(sols, bins=np.arange(0, max(sols.max(), 1) + 2) - 0.5, alpha=0.6, color=col, label=method)
@@ -181,7 +182,7 @@ def fig8(records: List[dict], directory: str) -> str:
         a.set_title(f"{letters[0]}) {section.upper()}: factor similarity at termination", fontsize=10)
         a.set_xlabel("|similarity| of estimate with its decoded entry")
         b.set_title(f"{letters[1]}) {section.upper()}: initializations per target", fontsize=10)
-        b.set_xlabel("initializations (rounds of 8)")
+        b.set_xlabel(f"initializations (rounds of {K})")
         c.set_title(f"{letters[2]}) {section.upper()}: distinct configurations in 20 initializations", fontsize=10)
         c.set_xlabel("distinct accepted configurations")
         for ax in (a, b, c):

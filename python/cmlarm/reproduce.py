@@ -412,10 +412,12 @@ def render_markdown(report: dict) -> str:
         "Factorizer settings of every factorization row (the library's defaults: the paper's acceptance policy "
         f"with cmlarm's engine): threshold {cfg['threshold']} relaxed by {cfg['threshold_step']} after "
         f"{cfg['max_inits']} failed initializations down to {cfg['threshold_floor']}; acceptance {cfg['acceptance']}; "
-        f"resonator order {cfg['order']}, projection {cfg['projection']}; Hopfield beta {cfg['beta']}, converged at "
+        f"resonator order {cfg['order']}, projection {cfg['projection']} with ridge {cfg['ridge']}; Hopfield beta "
+        f"annealed from {cfg['beta_start']} to {cfg['beta']} over {cfg['anneal_iterations']} iterations, converged at "
         f"{cfg['hopfield_converged']}; rounds of K = {cfg['parallel']} initializations advanced together (the first "
         "from the superposition, the others with a random subset re-drawn); a read-out of every iteration; "
-        f"pair ascent of the returned configuration: {cfg['polish']}. Because a round counts all K of its "
+        f"pair ascent of the returned configuration: {cfg['polish']} (from {cfg['polish_candidates']} decodings). "
+        "Because a round counts all K of its "
         "initializations, `inits` is a multiple of K (the paper's count is of one initialization at a time); "
         "`first_init` is the first initialization itself accepted, as in the paper.", "",
         *_summary(rows), "",
