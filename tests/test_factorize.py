@@ -317,6 +317,15 @@ def test_decoding_from_the_unbound_estimate_recovers_exact_products(books):
         for unbound in (True, False):
             r = cmlarm.factorize(books, books.product(idx), cmlarm.FactorizeConfig(decode_unbound=unbound, seed=3))
             assert r.converged and r.indices == idx, unbound
+    # the factor similarities are the final estimates' own with their entries in either mode (the trace's last
+    # row holds the estimates' real cosines; |Re| <= |.|); run to convergence (no read-out) they reach ~1
+    for unbound in (True, False):
+        for readout in (True, False):
+            r = cmlarm.factorize(books, books.product(idx), cmlarm.FactorizeConfig(
+                decode_unbound=unbound, readout_every_iteration=readout, seed=3, parallel=1, trace=True))
+            for k, i in enumerate(idx):
+                assert r.factor_similarities[k] >= abs(r.trace[k][-1][i]) - 1e-5
+                assert readout or r.factor_similarities[k] > 0.99
 
 
 def test_an_annealed_beta_that_starts_at_beta_is_no_annealing(books):

@@ -250,9 +250,17 @@ class Engine {
     for (Index k = 0; k < n_; ++k) cos_[static_cast<std::size_t>(k)].col(j).maxCoeff(&idx[static_cast<std::size_t>(k)]);
     return idx;
   }
+  /// |b^H x| / (|b| |x|) of column j's estimate of each factor with its decoded entry (O(n d): only the entries
+  /// idx, from the estimates themselves, also when the decoding came from the unbound vectors).
   std::vector<double> factor_similarities(Index j, const std::vector<Index>& idx) const {
     std::vector<double> s;
-    for (Index k = 0; k < n_; ++k) s.push_back(cos_[static_cast<std::size_t>(k)](idx[static_cast<std::size_t>(k)], j));
+    for (Index k = 0; k < n_; ++k) {
+      const auto x = x_[static_cast<std::size_t>(k)].col(j);
+      const Index e = idx[static_cast<std::size_t>(k)];
+      const double xn = static_cast<double>(x.norm());
+      s.push_back(std::abs(static_cast<std::complex<double>>(books_[k].col(e).dot(x))) /
+                  (books_.norms(k)(e) * (xn > 0 ? xn : 1.0)));
+    }
     return s;
   }
   bool hopfield_converged(Index j) const {
