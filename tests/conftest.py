@@ -1,4 +1,5 @@
 import math
+import signal
 
 import numpy as np
 import pytest
@@ -25,3 +26,13 @@ def end_effector():
     """Forward kinematics written for the tests (not the library's): end_effector(lengths, absolute angles)
     for a 2D arm, or for the 3D arm with the base azimuth first."""
     return _end_effector
+
+
+@pytest.fixture
+def sigint():
+    """Python's own Ctrl-C handler for the test: a process started in the background by a shell without job
+    control inherits SIGINT as ignored, and then Python installs no handler and `_thread.interrupt_main`
+    does nothing (the simulated Ctrl-C of the interrupt tests would never arrive)."""
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
+    yield
+    signal.signal(signal.SIGINT, previous)

@@ -255,7 +255,7 @@ def test_pair_ascent_raises_the_similarity_and_respects_admissible():
     assert raised > 0
 
 
-def test_an_error_in_a_worker_thread_reaches_the_caller():
+def test_an_error_in_a_worker_thread_reaches_the_caller(sigint):
     """An exception inside factorize_batch's pool (here Ctrl-C) is raised in the caller once every thread
     has stopped, not an abort."""
     import _thread

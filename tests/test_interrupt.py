@@ -23,13 +23,13 @@ def interrupted_after(call, delay=0.3):
     return time.perf_counter() - t0
 
 
-def test_ctrl_c_stops_the_exhaustive_scan():
+def test_ctrl_c_stops_the_exhaustive_scan(sigint):
     arm = cmlarm.Arm(cmlarm.preset("ring5", d=1024))  # 14.5 million configurations: many seconds
     p = arm.encoder.encode([1.0, 0.5])
     assert interrupted_after(lambda: cmlarm.factorize(arm.codebooks, p, cmlarm.FactorizeConfig(method="exhaustive"))) < 1.5
 
 
-def test_ctrl_c_stops_many_initializations():
+def test_ctrl_c_stops_many_initializations(sigint):
     books = cmlarm.Codebooks([cmlarm.random_phasors(2048, 50, seed=k) for k in range(4)])
     p = cmlarm.random_phasors(2048, seed=9)  # no exact product: every initialization fails
     cfg = cmlarm.FactorizeConfig(threshold=0.99, threshold_floor=0.99)
