@@ -3,6 +3,7 @@ find_package(pybind11 CONFIG REQUIRED)
 pybind11_add_module(_core MODULE
   module.cpp
   common.cpp
+  settings.cpp
   hypervector.cpp
   fpe.cpp
   cml.cpp

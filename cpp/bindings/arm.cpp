@@ -2,6 +2,7 @@
 #include <pybind11/eigen.h>
 #include <pybind11/stl.h>
 
+#include "arm_settings.hpp"
 #include "common.hpp"
 
 #include "cmlarm/arm.hpp"
@@ -24,38 +25,9 @@ Eigen::Vector2d point_arg(const py::object& obj, const char* name) {
 }  // namespace
 
 void init_arm(py::module_& m) {
-  const Segment seg{};  // the one source of these defaults
-  const ArmSpec spec{};
-  py::class_<Segment>(m, "Segment", "One arm segment: length, m states, ring or linear range [start, start + span].")
-      .def(py::init([](double length, const IntArg& states, bool ring, double start, double span) {
-             Segment s;
-             s.length = length, s.states = to_index(states, "states", 1, kMaxNodes), s.ring = ring, s.start = start, s.span = span;
-             return s;
-           }),
-           py::arg("length") = seg.length, py::arg("states") = seg.states, py::arg("ring") = seg.ring,
-           py::arg("start") = seg.start, py::arg("span") = seg.span)
-      .def_readonly("length", &Segment::length)
-      .def_readonly("states", &Segment::states)
-      .def_readonly("ring", &Segment::ring)
-      .def_readonly("start", &Segment::start)
-      .def_readonly("span", &Segment::span);
-
-  py::class_<ArmSpec>(m, "ArmSpec", "An arm: its segments, the shared FPE basis (d, seed, bandwidth), and its limits.")
-      .def(py::init([](const std::vector<Segment>& segments, const IntArg& d, const IntArg& seed, double bandwidth,
-                       bool constrained, const std::string& name) {
-             ArmSpec s;
-             s.segments = segments, s.d = to_index(d, "d", 1, kMaxDim), s.seed = to_seed(seed, "seed");
-             s.bandwidth = bandwidth, s.constrained = constrained, s.name = name;
-             return s;
-           }),
-           py::arg("segments"), py::arg("d") = spec.d, py::arg("seed") = spec.seed, py::arg("bandwidth") = spec.bandwidth,
-           py::arg("constrained") = spec.constrained, py::arg("name") = spec.name)
-      .def_readonly("segments", &ArmSpec::segments)
-      .def_readonly("d", &ArmSpec::d)
-      .def_readonly("seed", &ArmSpec::seed)
-      .def_readonly("bandwidth", &ArmSpec::bandwidth)
-      .def_readonly("constrained", &ArmSpec::constrained)
-      .def_readonly("name", &ArmSpec::name);
+  const ArmSpec spec{};  // the one source of preset's defaults too
+  bind_settings<Segment>(m);
+  bind_settings<ArmSpec>(m);
 
   m.def("preset", [](const std::string& name, const IntArg& d, const IntArg& seed) {
         ArmSpec s = preset(name);
@@ -77,7 +49,8 @@ void init_arm(py::module_& m) {
   // shared_ptr holder: a Controller holds the very Arm the user holds (blocks made through either reach both).
   py::class_<Arm, std::shared_ptr<Arm>>(m, "Arm", "Segments with their CMLs over one shared encoder, forward kinematics and limits.")
       .def(py::init<ArmSpec>(), py::arg("spec"))
-      .def_property_readonly("spec", &Arm::spec)
+      // Copies: the settings' properties can be set, and an Arm or a Controller is built from its settings once.
+      .def_property_readonly("spec", [](const Arm& a) { return a.spec(); }, "A copy of the arm's spec.")
       .def_property_readonly("num_segments", &Arm::num_segments)
       .def_property_readonly("encoder", &Arm::encoder, py::return_value_policy::reference_internal)
       .def_property_readonly("codebooks", &Arm::codebooks, py::return_value_policy::reference_internal)
@@ -95,7 +68,7 @@ void init_arm(py::module_& m) {
       .def("valid", &Arm::valid, py::arg("indices"))
       .def("violation", &Arm::violation, py::arg("indices"))
       .def("similarity_at", [](const Arm& a, double distance, const std::string& acceptance) {
-        return a.similarity_at(distance, parse_acceptance(acceptance));
+        return a.similarity_at(distance, parse_name<Acceptance>(acceptance, "acceptance"));
       }, py::arg("distance"), py::arg("acceptance") = "magnitude",
       "The similarity above which a configuration's end effector is within distance of the target.")
       .def("attainable", [](const Arm& a) {
@@ -131,30 +104,7 @@ void init_arm(py::module_& m) {
       .value("blocked", ReachStatus::Blocked)
       .def("__str__", [](ReachStatus s) { return std::string(to_string(s)); });
 
-  const ReachConfig def{};  // the one source of every default
-  py::class_<ReachConfig>(m, "ReachConfig", "Controller settings: the factorizer's and planner's, the tolerance, retries.")
-      .def(py::init([](const FactorizeConfig& factorize, const PlanConfig& plan, double tolerance, double aim, Index retries) {
-             ReachConfig c;
-             c.factorize = factorize, c.plan = plan, c.tolerance = tolerance, c.aim = aim, c.retries = retries;
-             check_config(c);
-             return c;
-           }),
-           py::arg("factorize") = def.factorize, py::arg("plan") = def.plan, py::arg("tolerance") = def.tolerance,
-           py::arg("aim") = def.aim, py::arg("retries") = def.retries)
-      .def_readonly("factorize", &ReachConfig::factorize)
-      .def_readonly("plan", &ReachConfig::plan)
-      .def_readonly("tolerance", &ReachConfig::tolerance)
-      .def_readonly("aim", &ReachConfig::aim)
-      .def_readonly("retries", &ReachConfig::retries)
-      .def("to_dict", [](const ReachConfig& c) {
-        py::dict d;
-        d["factorize"] = config_dict(c.factorize);
-        d["plan"] = config_dict(c.plan);
-        d["tolerance"] = c.tolerance;
-        d["aim"] = c.aim;
-        d["retries"] = c.retries;
-        return d;
-      }, "A JSON-able record of the settings.");
+  bind_settings<ReachConfig>(m);
 
   py::class_<ReachResult>(m, "ReachResult", "What one reach did.")
       .def_readonly("success", &ReachResult::success)
@@ -165,7 +115,7 @@ void init_arm(py::module_& m) {
                              "The point factorized: the target, or the nearest point within the bounds.")
       .def_readonly("used_nearest", &ReachResult::used_nearest)
       .def_readonly("lengths", &ReachResult::lengths)
-      .def_readonly("config", &ReachResult::config)
+      .def_property_readonly("config", [](const ReachResult& r) { return r.config; }, "A copy of the settings used.")
       .def_readonly("threshold_start", &ReachResult::threshold_start)
       .def_readonly("threshold_floor", &ReachResult::threshold_floor)
       .def_readonly("start", &ReachResult::start)
@@ -184,9 +134,9 @@ void init_arm(py::module_& m) {
              if (!arm) fail("arm", "is None; pass an Arm");
              return Controller(std::move(arm), config, start);
            }),
-           py::arg("arm"), py::arg("config") = def, py::arg("start") = std::vector<Index>{})
+           py::arg("arm"), py::arg_v("config", ReachConfig{}, "ReachConfig()"), py::arg("start") = std::vector<Index>{})
       .def_property_readonly("arm", &Controller::shared_arm, "The controller's arm: the object it was given.")
-      .def_property_readonly("config", &Controller::config)
+      .def_property_readonly("config", [](const Controller& c) { return c.config(); }, "A copy of the controller's settings.")
       .def_property_readonly("current", &Controller::current)
       .def("set_current", &Controller::set_current, py::arg("indices"))
       .def("reach", [](Controller& c, const py::object& target) {

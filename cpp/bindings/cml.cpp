@@ -1,6 +1,7 @@
 // Binding section for cml.hpp. Python sees complex64 CMLs only (see README: the scalar story).
 #include <pybind11/stl.h>
 
+#include "cml_settings.hpp"
 #include "common.hpp"
 
 #include "cmlarm/cml.hpp"
@@ -135,7 +136,7 @@ void bind_cml(py::module_& m, const char* name, const char* plan_name) {
         const auto gv = vector<T>(ga, "goal");
         py::gil_scoped_release release;
         return c.plan(sv, gv, cfg);
-      }, py::arg("start"), py::arg("goal"), py::arg("config") = PlanConfig{},
+      }, py::arg("start"), py::arg("goal"), py::arg_v("config", PlanConfig{}, "PlanConfig()"),
       "Plan from start to goal: node indices, or (noisy) state vectors that are cleaned up first.")
       .def("__repr__", [name](const C& c) {
         return std::string(name) + "(d=" + show(c.dim()) + ", nodes=" + show(c.num_nodes()) + ", edges=" + show(c.num_edges()) + ")";
@@ -181,32 +182,8 @@ void bind_builders(py::module_& m, const char* suffix) {
 
 }  // namespace
 
-py::dict config_dict(const PlanConfig& c) {
-  py::dict d;
-  d["max_steps"] = c.max_steps;
-  d["cleanup_threshold"] = c.cleanup_threshold;
-  d["keep_states"] = c.keep_states;
-  d["avoid_revisits"] = c.avoid_revisits;
-  return d;
-}
-
 void init_cml(py::module_& m) {
-  const PlanConfig def{};  // the one source of every default
-  py::class_<PlanConfig>(m, "PlanConfig", "Planner settings.")
-      .def(py::init([](Index max_steps, double cleanup_threshold, bool keep_states, bool avoid_revisits) {
-             PlanConfig c;
-             c.max_steps = max_steps, c.cleanup_threshold = cleanup_threshold;
-             c.keep_states = keep_states, c.avoid_revisits = avoid_revisits;
-             check_config(c);
-             return c;
-           }),
-           py::arg("max_steps") = def.max_steps, py::arg("cleanup_threshold") = def.cleanup_threshold,
-           py::arg("keep_states") = def.keep_states, py::arg("avoid_revisits") = def.avoid_revisits)
-      .def_readonly("max_steps", &PlanConfig::max_steps)
-      .def_readonly("cleanup_threshold", &PlanConfig::cleanup_threshold)
-      .def_readonly("keep_states", &PlanConfig::keep_states)
-      .def_readonly("avoid_revisits", &PlanConfig::avoid_revisits)
-      .def("to_dict", py::overload_cast<const PlanConfig&>(&config_dict), "A JSON-able record of the settings.");
+  bind_settings<PlanConfig>(m);
   bind_cml<c64>(m, "Cml", "Plan");
   bind_builders<c64>(m, "");
   m.def("ring_edges", [](Index mm) { return from_edges(ring_edges(mm)); }, py::arg("m"),

@@ -109,19 +109,7 @@ struct type_caster<cmlarm::py_bind::IntArg> {
 };
 }  // namespace pybind11::detail
 
-namespace cmlarm {
-struct FactorizeConfig;
-struct PlanConfig;
-enum class Acceptance;
-}  // namespace cmlarm
-
 namespace cmlarm::py_bind {
-
-/// JSON-able records of the settings structs (factorize.cpp, cml.cpp), shared with the arm's section.
-py::dict config_dict(const FactorizeConfig& c);
-py::dict config_dict(const PlanConfig& c);
-/// "real" or "magnitude" (ValueError naming `acceptance` otherwise).
-Acceptance parse_acceptance(const std::string& s);
 
 void init_hypervector(py::module_& m);
 void init_fpe(py::module_& m);

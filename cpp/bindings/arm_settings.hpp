@@ -1,0 +1,55 @@
+// The tables of arm.hpp's settings: Segment, ArmSpec and ReachConfig, one line per member.
+#pragma once
+
+#include "cml_settings.hpp"
+#include "factorize_settings.hpp"
+#include "settings.hpp"
+
+#include "cmlarm/arm.hpp"
+
+namespace cmlarm::py_bind {
+
+template <>
+struct Settings<Segment> {
+  using C = Segment;
+  static constexpr const char* name = "Segment";
+  static constexpr const char* doc = "One arm segment: length, m states, ring or linear range [start, start + span].";
+  static void check(const C&) {}  // an Arm checks its segments
+  static constexpr auto table = std::make_tuple(
+      setting("length", &C::length, "Length of the segment"),
+      setting("states", &C::states, "Angle states m: the nodes of the segment's CML").range(1, kMaxNodes),
+      setting("ring", &C::ring, "Ring graph: angles start + 2 pi k / m (span ignored); else linear, m angles from start to start + span"),
+      setting("start", &C::start, "First angle, in radians"),
+      setting("span", &C::span, "Linear graph: the range of its angles, in radians (Eq. 25: pi or pi / 2)"));
+};
+
+template <>
+struct Settings<ArmSpec> {
+  using C = ArmSpec;
+  static constexpr const char* name = "ArmSpec";
+  static constexpr const char* doc = "An arm: its segments, the shared FPE basis (d, seed, bandwidth), and its limits.";
+  static void check(const C&) {}  // an Arm checks its spec
+  static constexpr auto table = std::make_tuple(
+      setting("segments", &C::segments, "The segments, from the base (1 to 12 of them)").also_positional(),
+      setting("d", &C::d, "Dimension of the hypervectors").range(1, kMaxDim),
+      setting("seed", &C::seed, "Seeds the shared FPE basis x, y"),
+      setting("bandwidth", &C::bandwidth, "Bandwidth of the FPE basis"),
+      setting("constrained", &C::constrained, "The physical limits of Sec. IV.B: no joint below the floor, no two segments crossing"),
+      setting("name", &C::name, "Its name in records"));
+};
+
+template <>
+struct Settings<ReachConfig> {
+  using C = ReachConfig;
+  static constexpr const char* name = "ReachConfig";
+  static constexpr const char* doc = "Controller settings: the factorizer's and planner's, the tolerance, retries.";
+  static void check(const C& c) { check_config(c); }
+  static constexpr auto table = std::make_tuple(
+      setting("factorize", &C::factorize, "The factorizer's settings, except its thresholds: the controller derives those from the tolerance"),
+      setting("plan", &C::plan, "The planner's settings, for every segment's CML"),
+      setting("tolerance", &C::tolerance, "The acceptable displacement of the end effector from the target"),
+      setting("aim", &C::aim, "The first acceptance threshold is the similarity at aim * tolerance"),
+      setting("retries", &C::retries, "Fresh factorizations when one lands beyond the tolerance; the closest wins"));
+};
+
+}  // namespace cmlarm::py_bind
