@@ -51,9 +51,15 @@ def test_stub_ships_with_package():
     assert STUB.with_name("py.typed").is_file()
 
 
+def _settings_classes():
+    """The classes made from a table of settings (cpp/bindings/*_settings.hpp): they carry it as _settings."""
+    return {name: cls for name, cls in vars(_core).items() if isinstance(cls, type) and hasattr(cls, "_settings")}
+
+
 def test_stub_names_match_module():
     tree = _stub_tree()
     stub_names = {n.name for n in tree.body if isinstance(n, (ast.FunctionDef, ast.ClassDef))}
+    stub_names |= {n.target.id for n in tree.body if isinstance(n, ast.AnnAssign)}  # METHODS, ...
     module_names = {n for n in dir(_core) if not n.startswith("_")}
     assert stub_names == module_names
 
@@ -72,10 +78,12 @@ def test_stub_signatures_match_module():
             for base in node.bases:  # a stub class may inherit its members from another stub class
                 if isinstance(base, ast.Name) and base.id in classes:
                     body += classes[base.id].body
+            settings = hasattr(cls, "_settings")  # its settings and constructor: test_stub_settings_match_tables
             for item in body:
-                if isinstance(item, ast.AnnAssign) and isinstance(item.target, ast.Name):  # enum values
+                if isinstance(item, ast.AnnAssign) and isinstance(item.target, ast.Name):  # enum values or settings
                     stub_members.add(item.target.id)
-                    assert isinstance(getattr(cls, item.target.id), cls), f"{node.name}.{item.target.id}"
+                    if not settings:
+                        assert isinstance(getattr(cls, item.target.id), cls), f"{node.name}.{item.target.id}"
                     continue
                 if not isinstance(item, ast.FunctionDef):
                     continue
@@ -83,7 +91,7 @@ def test_stub_signatures_match_module():
                     continue
                 stub_members.add(item.name)
                 attr = getattr(cls, item.name)
-                if isinstance(attr, property):
+                if isinstance(attr, property) or (settings and item.name == "__init__"):
                     continue
                 assert _params(item) in _doc_params(attr, item.name), f"{node.name}.{item.name}"
             assert members <= stub_members, f"{node.name}: missing {members - stub_members}"
@@ -93,11 +101,55 @@ def test_config_defaults_have_one_source():
     """The settings classes take their defaults from the C++ structs: the stubs repeat none of them."""
     tree = _stub_tree()
     for node in tree.body:
-        if isinstance(node, ast.ClassDef) and node.name in ("FactorizeConfig", "PlanConfig", "ReachConfig"):
+        if isinstance(node, ast.ClassDef) and node.name in _settings_classes():
             init = next(n for n in node.body if isinstance(n, ast.FunctionDef) and n.name == "__init__")
-            defaults = init.args.defaults
+            defaults = init.args.defaults + init.args.kw_defaults
             assert defaults and all(isinstance(d, ast.Constant) and d.value is Ellipsis for d in defaults), node.name
     # and the Python defaults are the struct's (a default-constructed ReachConfig carries the others')
     cfg = _core.ReachConfig()
     assert cfg.factorize.to_dict() == _core.FactorizeConfig().to_dict()
     assert cfg.plan.to_dict() == _core.PlanConfig().to_dict()
+
+
+def test_every_config_struct_has_a_table():
+    assert {"FactorizeConfig", "PlanConfig", "ReachConfig", "Segment", "ArmSpec"} <= set(_settings_classes())
+
+
+def _annotation(node):
+    return ast.unparse(node) if node is not None else None
+
+
+def _stub_settings(node: ast.ClassDef):
+    """A settings class of the stub: [(attribute, type)], [(positional parameter, type)], [(keyword, type)]."""
+    attributes = [(n.target.id, _annotation(n.annotation)) for n in node.body
+                  if isinstance(n, ast.AnnAssign) and isinstance(n.target, ast.Name) and n.target.id != "_settings"]
+    init = next(n for n in node.body if isinstance(n, ast.FunctionDef) and n.name == "__init__")
+    positional = [(a.arg, _annotation(a.annotation)) for a in init.args.args if a.arg != "self"]
+    keywords = [(a.arg, _annotation(a.annotation)) for a in init.args.kwonlyargs]
+    return attributes, positional, keywords
+
+
+def test_stub_settings_match_tables():
+    """_core.pyi lists every setting of each settings class, in its table's order: a typed attribute and a
+    constructor parameter (keyword-only unless the table lets it be positional) with a `= ...` default. A setting
+    missing from the stub, one too many, or a type that disagrees with the table fails here."""
+    stub = {n.name: n for n in _stub_tree().body if isinstance(n, ast.ClassDef)}
+    for name, cls in _settings_classes().items():
+        assert name in stub, f"{name}: not in _core.pyi"
+        attributes, positional, keywords = _stub_settings(stub[name])
+        table = cls._settings
+        assert attributes == [(s[0], s[1]) for s in table], f"{name}: stub attributes differ from the table"
+        assert positional == [(s[0], s[2]) for s in table if s[4]], f"{name}: stub positional parameters differ"
+        assert keywords == [(s[0], s[2]) for s in table if not s[4]], f"{name}: stub keyword parameters differ"
+
+
+def test_settings_tables_are_well_formed():
+    for name, cls in _settings_classes().items():
+        names = [s[0] for s in cls._settings]
+        assert len(names) == len(set(names)), name
+        assert names == list(cls().to_dict()), f"{name}: to_dict's keys are the table's, in its order"
+        flags = [s[4] for s in cls._settings]
+        assert flags == sorted(flags, reverse=True), f"{name}: positional settings come first"
+        for s in cls._settings:
+            assert isinstance(getattr(cls, s[0]), property), f"{name}.{s[0]}"
+            assert s[3].strip() and getattr(cls, s[0]).__doc__ == s[3], f"{name}.{s[0]}: no docstring"

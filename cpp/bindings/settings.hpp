@@ -8,7 +8,7 @@
 //   one property per setting  get and set (a set that fails the check leaves the value as it was);
 //   to_dict()                 the JSON-able record, keys in table order;
 //   __repr__                  S(name=value, ...), which evaluates back to an equal struct;
-//   _settings                 ((name, attribute type, argument type, doc), ...), which tests/test_stubs.py
+//   _settings                 ((name, attribute type, argument type, doc, positional), ...), which tests/test_stubs.py
 //                             holds _core.pyi to.
 // An enum's names are a table too (EnumNames<E>): parse_name / name_of read it, and the module exports it as a
 // tuple (METHODS, ...). How a member's type crosses the boundary is Convert<M> below, one specialization a type.
@@ -347,13 +347,13 @@ std::string settings_repr(const S& c) {
   return out + ")";
 }
 
-/// ((name, attribute type, argument type, doc), ...) in table order.
+/// ((name, attribute type, argument type, doc, positional), ...) in table order.
 template <class S>
 py::tuple settings_table() {
   py::list rows;
   for_each_setting<S>([&](const auto& s) {
     using C = ConvertOf<decltype(s)>;
-    rows.append(py::make_tuple(s.name, std::string(C::type), C::arg_type(s), s.doc));
+    rows.append(py::make_tuple(s.name, std::string(C::type), C::arg_type(s), s.doc, s.positional));
   });
   return py::tuple(rows);
 }

@@ -1,6 +1,6 @@
 """Type stubs for cmlarm._core (the compiled core). Kept true by tests/test_stubs.py."""
 
-from typing import Any, Callable, Dict, List, Optional, Sequence, Union
+from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple, Union
 
 import numpy as np
 import numpy.typing as npt
@@ -58,15 +58,19 @@ def circular_step(states: Complex) -> Complex: ...
 EdgesLike = Union[npt.NDArray[np.integer], Sequence[Sequence[int]]]
 
 class PlanConfig:
-    def __init__(self, max_steps: int = ..., cleanup_threshold: float = ..., keep_states: bool = ..., avoid_revisits: bool = ...) -> None: ...
-    @property
-    def max_steps(self) -> int: ...
-    @property
-    def cleanup_threshold(self) -> float: ...
-    @property
-    def keep_states(self) -> bool: ...
-    @property
-    def avoid_revisits(self) -> bool: ...
+    _settings: Tuple[Tuple[str, str, str, str, bool], ...]  # (name, type, argument type, doc, positional)
+    max_steps: int
+    cleanup_threshold: float
+    keep_states: bool
+    avoid_revisits: bool
+    def __init__(
+        self,
+        *,
+        max_steps: int = ...,
+        cleanup_threshold: float = ...,
+        keep_states: bool = ...,
+        avoid_revisits: bool = ...,
+    ) -> None: ...
     def to_dict(self) -> Dict[str, Any]: ...
 
 class Plan:
@@ -133,60 +137,70 @@ def ring_angles(m: int, offset: float = 0.0) -> Real: ...
 def range_angles(m: int, start: float, stop: float) -> Real: ...
 
 class FactorizeConfig:
-    def __init__(self, method: str = ..., order: str = ..., projection: str = ..., max_iterations: int = ..., check_every: int = ..., beta: float = ..., hopfield_converged: float = ..., max_inits: int = ..., threshold: float = ..., threshold_step: float = ..., threshold_floor: float = ..., acceptance: str = ..., randomize_probability: float = ..., seed: int = ..., trace: bool = ..., parallel: int = ..., budget: int = ..., deadline: float = ..., exhaustive_limit: float = ..., readout_every_iteration: bool = ..., polish: bool = ..., polish_candidates: int = ..., decode_unbound: bool = ..., beta_start: float = ..., anneal_iterations: int = ..., ridge: float = ...) -> None: ...
-    @property
-    def method(self) -> str: ...
-    @property
-    def order(self) -> str: ...
-    @property
-    def projection(self) -> str: ...
-    @property
-    def acceptance(self) -> str: ...
-    @property
-    def max_iterations(self) -> int: ...
-    @property
-    def check_every(self) -> int: ...
-    @property
-    def beta(self) -> float: ...
-    @property
-    def hopfield_converged(self) -> float: ...
-    @property
-    def max_inits(self) -> int: ...
-    @property
-    def threshold(self) -> float: ...
-    @property
-    def threshold_step(self) -> float: ...
-    @property
-    def threshold_floor(self) -> float: ...
-    @property
-    def randomize_probability(self) -> float: ...
-    @property
-    def seed(self) -> int: ...
-    @property
-    def trace(self) -> bool: ...
-    @property
-    def parallel(self) -> int: ...
-    @property
-    def budget(self) -> int: ...
-    @property
-    def deadline(self) -> float: ...
-    @property
-    def exhaustive_limit(self) -> float: ...
-    @property
-    def readout_every_iteration(self) -> bool: ...
-    @property
-    def polish(self) -> bool: ...
-    @property
-    def polish_candidates(self) -> int: ...
-    @property
-    def decode_unbound(self) -> bool: ...
-    @property
-    def beta_start(self) -> float: ...
-    @property
-    def anneal_iterations(self) -> int: ...
-    @property
-    def ridge(self) -> float: ...
+    _settings: Tuple[Tuple[str, str, str, str, bool], ...]  # (name, type, argument type, doc, positional)
+    method: str
+    order: str
+    projection: str
+    max_iterations: int
+    check_every: int
+    beta: float
+    beta_start: float
+    anneal_iterations: int
+    hopfield_converged: float
+    max_inits: int
+    threshold: float
+    threshold_step: float
+    threshold_floor: float
+    acceptance: str
+    randomize_probability: float
+    seed: int
+    trace: bool
+    parallel: int
+    budget: int
+    deadline: float
+    exhaustive_limit: float
+    readout_every_iteration: bool
+    polish: bool
+    polish_candidates: int
+    decode_unbound: bool
+    ridge: float
+    def __init__(
+        self,
+        *,
+        method: str = ...,
+        order: str = ...,
+        projection: str = ...,
+        max_iterations: int = ...,
+        check_every: int = ...,
+        beta: float = ...,
+        beta_start: float = ...,
+        anneal_iterations: int = ...,
+        hopfield_converged: float = ...,
+        max_inits: int = ...,
+        threshold: float = ...,
+        threshold_step: float = ...,
+        threshold_floor: float = ...,
+        acceptance: str = ...,
+        randomize_probability: float = ...,
+        seed: int = ...,
+        trace: bool = ...,
+        parallel: int = ...,
+        budget: int = ...,
+        deadline: Optional[float] = ...,
+        exhaustive_limit: float = ...,
+        readout_every_iteration: bool = ...,
+        polish: bool = ...,
+        polish_candidates: int = ...,
+        decode_unbound: bool = ...,
+        ridge: float = ...,
+    ) -> None: ...
     def to_dict(self) -> Dict[str, Any]: ...
+
+# The names of the factorizer's enums, in their table's order (factorize_settings.hpp).
+METHODS: Tuple[str, ...]
+ORDERS: Tuple[str, ...]
+PROJECTIONS: Tuple[str, ...]
+ACCEPTANCES: Tuple[str, ...]
 
 class FactorizeResult:
     @property
@@ -258,32 +272,42 @@ def closest_configuration(candidates: Sequence[Sequence[int]], current: Sequence
 Point = Union[Sequence[float], npt.NDArray[np.floating]]
 
 class Segment:
-    def __init__(self, length: float = ..., states: int = ..., ring: bool = ..., start: float = ..., span: float = ...) -> None: ...
-    @property
-    def length(self) -> float: ...
-    @property
-    def states(self) -> int: ...
-    @property
-    def ring(self) -> bool: ...
-    @property
-    def start(self) -> float: ...
-    @property
-    def span(self) -> float: ...
+    _settings: Tuple[Tuple[str, str, str, str, bool], ...]  # (name, type, argument type, doc, positional)
+    length: float
+    states: int
+    ring: bool
+    start: float
+    span: float
+    def __init__(
+        self,
+        *,
+        length: float = ...,
+        states: int = ...,
+        ring: bool = ...,
+        start: float = ...,
+        span: float = ...,
+    ) -> None: ...
+    def to_dict(self) -> Dict[str, Any]: ...
 
 class ArmSpec:
-    def __init__(self, segments: Sequence[Segment], d: int = ..., seed: int = ..., bandwidth: float = ..., constrained: bool = ..., name: str = ...) -> None: ...
-    @property
-    def segments(self) -> List[Segment]: ...
-    @property
-    def d(self) -> int: ...
-    @property
-    def seed(self) -> int: ...
-    @property
-    def bandwidth(self) -> float: ...
-    @property
-    def constrained(self) -> bool: ...
-    @property
-    def name(self) -> str: ...
+    _settings: Tuple[Tuple[str, str, str, str, bool], ...]  # (name, type, argument type, doc, positional)
+    segments: List[Segment]
+    d: int
+    seed: int
+    bandwidth: float
+    constrained: bool
+    name: str
+    def __init__(
+        self,
+        segments: Sequence[Union[Segment, Dict[str, Any]]] = ...,
+        *,
+        d: int = ...,
+        seed: int = ...,
+        bandwidth: float = ...,
+        constrained: bool = ...,
+        name: str = ...,
+    ) -> None: ...
+    def to_dict(self) -> Dict[str, Any]: ...
 
 def preset(name: str = "paper", d: int = 1024, seed: int = 0) -> ArmSpec: ...
 def preset_names() -> List[str]: ...
@@ -343,17 +367,21 @@ class ReachStatus:
     def value(self) -> int: ...
 
 class ReachConfig:
-    def __init__(self, factorize: FactorizeConfig = ..., plan: PlanConfig = ..., tolerance: float = ..., aim: float = ..., retries: int = ...) -> None: ...
-    @property
-    def factorize(self) -> FactorizeConfig: ...
-    @property
-    def plan(self) -> PlanConfig: ...
-    @property
-    def tolerance(self) -> float: ...
-    @property
-    def aim(self) -> float: ...
-    @property
-    def retries(self) -> int: ...
+    _settings: Tuple[Tuple[str, str, str, str, bool], ...]  # (name, type, argument type, doc, positional)
+    factorize: FactorizeConfig
+    plan: PlanConfig
+    tolerance: float
+    aim: float
+    retries: int
+    def __init__(
+        self,
+        *,
+        factorize: Union[FactorizeConfig, Dict[str, Any]] = ...,
+        plan: Union[PlanConfig, Dict[str, Any]] = ...,
+        tolerance: float = ...,
+        aim: float = ...,
+        retries: int = ...,
+    ) -> None: ...
     def to_dict(self) -> Dict[str, Any]: ...
 
 class ReachResult:
