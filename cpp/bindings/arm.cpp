@@ -22,30 +22,8 @@ Eigen::Vector2d point_arg(const py::object& obj, const char* name) {
   if (!a || a.ndim() != 1 || a.shape(0) != 2) fail(name, "must be a point (x, y)");
   return {a.at(0), a.at(1)};
 }
-}  // namespace
 
-void init_arm(py::module_& m) {
-  const ArmSpec spec{};  // the one source of preset's defaults too
-  bind_settings<Segment>(m);
-  bind_settings<ArmSpec>(m);
-
-  m.def("preset", [](const std::string& name, const IntArg& d, const IntArg& seed) {
-        ArmSpec s = preset(name);
-        s.d = to_index(d, "d", 1, kMaxDim), s.seed = to_seed(seed, "seed");
-        return s;
-      }, py::arg("name") = "paper", py::arg("d") = spec.d, py::arg("seed") = spec.seed,
-      "A named arm: paper, uniform29, constrained, ring<N>.");
-  m.def("preset_names", &preset_names);
-
-  py::class_<Bounds>(m, "Bounds", "Where the continuous arm's end effector can be, from geometry alone (no enumeration).")
-      .def("contains", [](const Bounds& b, const py::object& p) { return b.contains(point_arg(p, "point")); }, py::arg("point"))
-      .def("nearest", [](const Bounds& b, const py::object& p) { return to_numpy(Eigen::VectorXd(b.nearest(point_arg(p, "point")))); },
-           py::arg("point"), "The nearest point within the bounds (the point itself when inside).")
-      .def_property_readonly("outer_radius", &Bounds::outer_radius)
-      .def_property_readonly("inner_radius", &Bounds::inner_radius)
-      .def_property_readonly("hull", [](const Bounds& b) { return points_rows(b.hull()); },
-                             "(k, 2) hull vertices, counter-clockwise (empty for a disk: a chain of full rings).");
-
+void bind_arm_class(py::module_& m) {
   // shared_ptr holder: a Controller holds the very Arm the user holds (blocks made through either reach both).
   py::class_<Arm, std::shared_ptr<Arm>>(m, "Arm", "Segments with their CMLs over one shared encoder, forward kinematics and limits.")
       .def(py::init<ArmSpec>(), py::arg("spec"))
@@ -95,7 +73,9 @@ void init_arm(py::module_& m) {
         py::gil_scoped_release release;
         return a.nearest_configuration(p);
       }, py::arg("target"), "Brute force over the workspace table (opt-in, capped).");
+}
 
+void bind_reach(py::module_& m) {
   py::enum_<ReachStatus>(m, "ReachStatus", "How a reach ended; str() and .name give the record's string.")
       .value("reached", ReachStatus::Reached)
       .value("beyond_tolerance", ReachStatus::BeyondTolerance)
@@ -144,6 +124,34 @@ void init_arm(py::module_& m) {
         py::gil_scoped_release release;
         return c.reach(t);
       }, py::arg("target"), "Classify against the bounds, factorize, plan every segment, schedule, move.");
+}
+
+}  // namespace
+
+void init_arm(py::module_& m) {
+  const ArmSpec spec{};  // the one source of preset's defaults too
+  bind_settings<Segment>(m);
+  bind_settings<ArmSpec>(m);
+
+  m.def("preset", [](const std::string& name, const IntArg& d, const IntArg& seed) {
+        ArmSpec s = preset(name);
+        s.d = to_index(d, "d", 1, kMaxDim), s.seed = to_seed(seed, "seed");
+        return s;
+      }, py::arg("name") = "paper", py::arg("d") = spec.d, py::arg("seed") = spec.seed,
+      "A named arm: paper, uniform29, constrained, ring<N>.");
+  m.def("preset_names", &preset_names);
+
+  py::class_<Bounds>(m, "Bounds", "Where the continuous arm's end effector can be, from geometry alone (no enumeration).")
+      .def("contains", [](const Bounds& b, const py::object& p) { return b.contains(point_arg(p, "point")); }, py::arg("point"))
+      .def("nearest", [](const Bounds& b, const py::object& p) { return to_numpy(Eigen::VectorXd(b.nearest(point_arg(p, "point")))); },
+           py::arg("point"), "The nearest point within the bounds (the point itself when inside).")
+      .def_property_readonly("outer_radius", &Bounds::outer_radius)
+      .def_property_readonly("inner_radius", &Bounds::inner_radius)
+      .def_property_readonly("hull", [](const Bounds& b) { return points_rows(b.hull()); },
+                             "(k, 2) hull vertices, counter-clockwise (empty for a disk: a chain of full rings).");
+
+  bind_arm_class(m);
+  bind_reach(m);
 }
 
 }  // namespace cmlarm::py_bind

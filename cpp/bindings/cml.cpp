@@ -46,8 +46,7 @@ Matrix<T> states_arg(const py::array& a, const char* name) {
 }
 
 template <class T>
-void bind_cml(py::module_& m, const char* name, const char* plan_name) {
-  using C = Cml<T>;
+void bind_plan(py::module_& m, const char* plan_name) {
   using P = Plan<T>;
   py::class_<P>(m, plan_name, "The outcome of CML planning: visited nodes, edges taken, status and reason.")
       .def_property_readonly("status", [](const P& p) { return std::string(to_string(p.status)); })
@@ -63,37 +62,12 @@ void bind_cml(py::module_& m, const char* name, const char* plan_name) {
       .def("__repr__", [](const P& p) {
         return std::string("Plan(status='") + to_string(p.status) + "', steps=" + show(p.steps()) + ")";
       });
+}
 
-  py::class_<C>(m, name, "Cognitive map learner: node states S, actions A, gating G, pseudo-inverse A^+.")
-      .def(py::init([](const py::array& states, const py::object& edges, const py::object& actions,
-                       const py::object& node_angles) {
-             Matrix<T> s = states_arg<T>(states, "states");
-             auto e = to_edges(edges);
-             auto ang = to_angles(node_angles, "node_angles");
-             if (actions.is_none()) return C(std::move(s), std::move(e), std::move(ang));
-             Matrix<T> a = states_arg<T>(py::array::ensure(actions), "actions");
-             return C(std::move(s), std::move(a), std::move(e), std::move(ang));
-           }),
-           py::arg("states"), py::arg("edges"), py::arg("actions") = py::none(), py::arg("node_angles") = py::none(),
-           "states (n, d); edges (e, 2) of (from, to); actions (e, d) or None for a_e = s_to - s_from (Eq. 2).")
-      .def_property_readonly("d", &C::dim)
-      .def_property_readonly("num_nodes", &C::num_nodes)
-      .def_property_readonly("num_edges", &C::num_edges)
-      .def_property_readonly("states", [](const C& c) { return to_numpy(c.states(), false); }, "(n, d)")
-      .def_property_readonly("actions", [](const C& c) { return to_numpy(c.actions(), false); }, "(e, d)")
-      .def_property_readonly("edges", [](const C& c) { return from_edges(c.edges()); }, "(e, 2)")
-      .def_property_readonly("node_angles", [](const C& c) { return to_numpy(c.node_angles()); })
-      .def_property_readonly("gating", [](const C& c) {
-        const Eigen::MatrixXd g = c.gating();
-        py::array_t<double> out({static_cast<py::ssize_t>(g.rows()), static_cast<py::ssize_t>(g.cols())});
-        Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(out.mutable_data(), g.rows(), g.cols()) = g;
-        return out;
-      }, "(e, n): G[e, i] = 1 when edge e leaves node i and is available.")
-      .def_property_readonly("pinv", [](const C& c) {
-        // e x d in C++ (column-major) is (d, e) memory for numpy; return its transpose view as (e, d).
-        return to_numpy(Matrix<T>(c.pinv().transpose()), false);
-      }, "(e, d) pseudo-inverse A^+ of the full action matrix.")
-      .def("block_node", &C::block_node, py::arg("node"))
+template <class T>
+void bind_cml_methods(py::class_<Cml<T>>& cls, const char* name) {
+  using C = Cml<T>;
+  cls.def("block_node", &C::block_node, py::arg("node"))
       .def("unblock_node", &C::unblock_node, py::arg("node"))
       .def("block_edge", &C::block_edge, py::arg("edge"))
       .def("unblock_edge", &C::unblock_edge, py::arg("edge"))
@@ -141,6 +115,42 @@ void bind_cml(py::module_& m, const char* name, const char* plan_name) {
       .def("__repr__", [name](const C& c) {
         return std::string(name) + "(d=" + show(c.dim()) + ", nodes=" + show(c.num_nodes()) + ", edges=" + show(c.num_edges()) + ")";
       });
+}
+
+template <class T>
+void bind_cml(py::module_& m, const char* name, const char* plan_name) {
+  using C = Cml<T>;
+  bind_plan<T>(m, plan_name);
+  py::class_<C> cls(m, name, "Cognitive map learner: node states S, actions A, gating G, pseudo-inverse A^+.");
+  cls.def(py::init([](const py::array& states, const py::object& edges, const py::object& actions,
+                       const py::object& node_angles) {
+             Matrix<T> s = states_arg<T>(states, "states");
+             auto e = to_edges(edges);
+             auto ang = to_angles(node_angles, "node_angles");
+             if (actions.is_none()) return C(std::move(s), std::move(e), std::move(ang));
+             Matrix<T> a = states_arg<T>(py::array::ensure(actions), "actions");
+             return C(std::move(s), std::move(a), std::move(e), std::move(ang));
+           }),
+           py::arg("states"), py::arg("edges"), py::arg("actions") = py::none(), py::arg("node_angles") = py::none(),
+           "states (n, d); edges (e, 2) of (from, to); actions (e, d) or None for a_e = s_to - s_from (Eq. 2).")
+      .def_property_readonly("d", &C::dim)
+      .def_property_readonly("num_nodes", &C::num_nodes)
+      .def_property_readonly("num_edges", &C::num_edges)
+      .def_property_readonly("states", [](const C& c) { return to_numpy(c.states(), false); }, "(n, d)")
+      .def_property_readonly("actions", [](const C& c) { return to_numpy(c.actions(), false); }, "(e, d)")
+      .def_property_readonly("edges", [](const C& c) { return from_edges(c.edges()); }, "(e, 2)")
+      .def_property_readonly("node_angles", [](const C& c) { return to_numpy(c.node_angles()); })
+      .def_property_readonly("gating", [](const C& c) {
+        const Eigen::MatrixXd g = c.gating();
+        py::array_t<double> out({static_cast<py::ssize_t>(g.rows()), static_cast<py::ssize_t>(g.cols())});
+        Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(out.mutable_data(), g.rows(), g.cols()) = g;
+        return out;
+      }, "(e, n): G[e, i] = 1 when edge e leaves node i and is available.")
+      .def_property_readonly("pinv", [](const C& c) {
+        // e x d in C++ (column-major) is (d, e) memory for numpy; return its transpose view as (e, d).
+        return to_numpy(Matrix<T>(c.pinv().transpose()), false);
+      }, "(e, d) pseudo-inverse A^+ of the full action matrix.");
+  bind_cml_methods<T>(cls, name);
 }
 
 template <class T>

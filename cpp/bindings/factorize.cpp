@@ -86,7 +86,11 @@ void bind_codebooks(py::module_& m, const char* name) {
       .def("product", [](const B& b, const std::vector<Index>& idx) { return to_numpy(b.product(idx), true); },
            py::arg("indices"), "The product of one entry per codebook (Eq. 17).")
       .def("__len__", &B::count);
+}
 
+template <class T>
+void bind_factorize_functions(py::module_& m) {
+  using B = Codebooks<T>;
   m.def("factorize", [](const B& books, const py::array& p, const FactorizeConfig& config,
                         const std::vector<Index>& current, const py::object& admissible) {
           const Vector<T> pv = target_arg<T>(p, "p");
@@ -173,6 +177,7 @@ void init_factorize(py::module_& m) {
       .def_readonly("above_threshold", &ExhaustiveResult::above_threshold);
 
   bind_codebooks<c64>(m, "Codebooks");
+  bind_factorize_functions<c64>(m);
 
   m.def("closest_configuration", &closest_configuration, py::arg("candidates"), py::arg("current"), py::arg("sizes"),
         py::arg("ring"), "Position of the candidate with the least total index change from current (-1 if none).");
