@@ -9,7 +9,8 @@ from cmlarm import _core
 
 CLASSES = {name: cls for name, cls in vars(_core).items() if isinstance(cls, type) and hasattr(cls, "_settings")}
 
-#: FactorizeConfig().to_dict() before the tables (records written by the lab embed it: keys, order, values, types).
+#: FactorizeConfig().to_dict() before the tables (records written by the lab embed it: keys, order, values, types;
+#: a new setting is appended, so a record only grows).
 FACTORIZE_RECORD = {
     "method": "resonator", "order": "sequential", "projection": "pinv", "max_iterations": 50, "check_every": 10,
     "beta": 160.0, "beta_start": 40.0, "anneal_iterations": 10, "hopfield_converged": 0.99, "max_inits": 50,
@@ -49,13 +50,21 @@ def _examples():
     ]
 
 
+def _starts_as(record, before):
+    """record holds `before` first, unchanged (same keys, order, values, types); new settings may follow."""
+    if not isinstance(record, dict):
+        return _same_record(record, before)
+    head = list(record)[:len(before)]
+    return head == list(before) and all(_starts_as(record[k], before[k]) for k in before)
+
+
 def test_records_are_as_before():
-    assert _same_record(_core.FactorizeConfig().to_dict(), FACTORIZE_RECORD)
-    assert _same_record(_core.PlanConfig().to_dict(), PLAN_RECORD)
+    assert _starts_as(_core.FactorizeConfig().to_dict(), FACTORIZE_RECORD)
+    assert _starts_as(_core.PlanConfig().to_dict(), PLAN_RECORD)
     reach = {"factorize": FACTORIZE_RECORD, "plan": PLAN_RECORD, "tolerance": 0.1, "aim": 0.75, "retries": 2}
-    assert _same_record(_core.ReachConfig().to_dict(), reach)
+    assert _starts_as(_core.ReachConfig().to_dict(), reach)
     seeded = _core.FactorizeConfig(deadline=2.5, seed=2 ** 64 - 1).to_dict()
-    assert _same_record(seeded, {**FACTORIZE_RECORD, "deadline": 2.5, "seed": 2 ** 64 - 1})
+    assert _starts_as(seeded, {**FACTORIZE_RECORD, "deadline": 2.5, "seed": 2 ** 64 - 1})
 
 
 @pytest.mark.parametrize("name", sorted(CLASSES))
@@ -169,7 +178,7 @@ def test_acceptance_arguments_use_the_same_names():
 def test_properties_set_and_check():
     cfg = _core.FactorizeConfig()
     cfg.method, cfg.max_inits, cfg.beta = "hopfield", 7, 80.0
-    assert _same_record(cfg.to_dict(), {**FACTORIZE_RECORD, "method": "hopfield", "max_inits": 7, "beta": 80.0})
+    assert _starts_as(cfg.to_dict(), {**FACTORIZE_RECORD, "method": "hopfield", "max_inits": 7, "beta": 80.0})
     with pytest.raises(ValueError, match="^threshold: "):
         cfg.threshold = 0
     assert cfg.threshold == 0.99  # a set that fails the check changes nothing
