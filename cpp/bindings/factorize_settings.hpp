@@ -64,8 +64,7 @@ struct Settings<FactorizeConfig> {
       setting("polish", &C::polish, "Pair ascent of the returned configuration: two factors at a time, while the similarity rises"),
       setting("polish_candidates", &C::polish_candidates, "Pair ascents in all: the best decoding's and next-best ones' that differ in 3 or more factors"),
       setting("decode_unbound", &C::decode_unbound, "Resonator: decode each factor from its unbound estimate, the product its cleanup computes anyway"),
-      setting("ridge", &C::ridge, "Resonator with 'pinv': ridge lambda as a fraction of mean diag(B^H B) (0: the pseudo-inverse)"),
-      setting("max_rounds", &C::max_rounds, "At most this many rounds in all, then the best configuration so far"));
+      setting("ridge", &C::ridge, "Resonator with 'pinv': ridge lambda as a fraction of mean diag(B^H B) (0: the pseudo-inverse)"));
 };
 
 }  // namespace cmlarm::py_bind

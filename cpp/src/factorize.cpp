@@ -89,7 +89,6 @@ void check_config(const FactorizeConfig& c) {
   require_positive_count(c.parallel, "parallel");
   if (c.parallel > 4096) fail("parallel", "is " + show(c.parallel) + "; at most 4096 initializations per round");
   require_positive_count(c.budget, "budget");
-  require_positive_count(c.max_rounds, "max_rounds");
   if (!(c.deadline > 0)) fail("deadline", "is " + show(c.deadline) + "; must be > 0 seconds (inf for none)");
   if (!(std::isfinite(c.ridge) && c.ridge >= 0)) fail("ridge", "is " + show(c.ridge) + "; must be finite and >= 0");
   require_positive_count(c.polish_candidates, "polish_candidates");
@@ -593,7 +592,7 @@ FactorizeResult factorize(const Codebooks<T>& books, const Eigen::Ref<const Vect
     for (Index left = config.max_inits; left > 0 && !accepted && !timed_out;) {
       Index w = std::min(left, config.parallel);
       if (config.budget - total_inits < w) w = config.budget - total_inits;
-      if (w <= 0 || rounds >= config.max_rounds) {
+      if (w <= 0) {
         out_of_budget = true;
         break;
       }

@@ -164,7 +164,6 @@ class FactorizeConfig:
     polish_candidates: int
     decode_unbound: bool
     ridge: float
-    max_rounds: int
     def __init__(
         self,
         *,
@@ -194,7 +193,6 @@ class FactorizeConfig:
         polish_candidates: int = ...,
         decode_unbound: bool = ...,
         ridge: float = ...,
-        max_rounds: int = ...,
     ) -> None: ...
     def to_dict(self) -> Dict[str, Any]: ...
 

@@ -145,8 +145,6 @@ struct FactorizeConfig {
   /// targets the first round accepted 96 % of the paper's arm's targets (93 % with 0), 99 % of the
   /// constrained arm's (93 %), and ring12 took 92 ms per target against 131 (README).
   double ridge = 0.03;
-  /// At most this many rounds in all, then the best configuration so far (a throwaway, to count edits).
-  Index max_rounds = std::numeric_limits<Index>::max();
 };
 
 /// What a factorization achieved.
