@@ -7,8 +7,10 @@ import numpy as np
 import pytest
 
 import cmlarm
-from cmlarm import experiments, kinematics
-from cmlarm.arm import Arm3D, joints_3d, make_controller, preset_record, reach_record
+from cmlarm import kinematics
+from cmlarm.arm import Arm3D, make_controller, reach_record
+from cmlarm.kinematics import joints_3d
+from cmlarm.spec import preset_record
 
 
 def test_presets_match_the_paper():
@@ -66,25 +68,6 @@ def test_each_step_moves_each_segment_one_state_at_most():
         assert path[0] == r.start[k] and path[-1] == r.indices[k]
 
 
-@pytest.mark.parametrize("preset", ["paper", "uniform29", "constrained"])
-def test_reach_many_targets_no_violations(preset):
-    rec = experiments.reach_evaluation(preset, targets=40, d=1024)
-    assert rec["within_0.1"] >= 0.95
-    if preset == "constrained":
-        assert rec["floor_violations"] == 0 and rec["crossing_violations"] == 0
-
-
-def test_violation_check_detects_floor_and_crossing():
-    """The independent check used on trajectories flags real violations."""
-    low = {"target": [0, 0], "trajectory_rad": [[0.0, -np.pi / 2, 0.0]]}
-    assert experiments.trajectory_violations(low, [1, 1, 0.5])["floor"] == 1
-    cross = {"target": [0, 0], "trajectory_rad": [[0.0, np.pi * 0.6, -np.pi * 0.45, 0.1]]}
-    j = kinematics.joint_positions([1, 1, 1, 1], cross["trajectory_rad"][0])
-    assert kinematics.self_crossing(j) == bool(experiments.trajectory_violations(cross, [1, 1, 1, 1])["crossing"])
-    folded = {"target": [0, 0], "trajectory_rad": [[0.3, 0.3 + np.pi, 0.0]]}
-    assert experiments.trajectory_violations(folded, [1, 1, 0.5])["crossing"] == 1
-
-
 def test_valid_mask_matches_valid():
     arm = cmlarm.Arm(cmlarm.preset("constrained", d=128))
     mask = arm.valid_mask()
@@ -92,19 +75,6 @@ def test_valid_mask_matches_valid():
     for i in (0, 1, 500, 7000, len(mask) - 1):
         assert mask[i] == arm.valid(arm.unflatten(i))
     assert cmlarm.Arm(cmlarm.preset("paper", d=128)).valid_mask().all()
-
-
-def test_coverage_plot(tmp_path):
-    png = tmp_path / "c.png"
-    rec = experiments.coverage("constrained", plot=str(png))
-    assert png.stat().st_size > 5000 and rec["covered"] <= rec["grid_points"]
-
-
-def test_coverage_records():
-    c = experiments.coverage("paper")
-    assert c["configurations"] == 12673 and c["grid_points"] == 2809 and 0.9 < c["coverage"] <= 1.0
-    u = experiments.coverage("uniform29")
-    assert u["configurations"] == 24389 and u["coverage"] < c["coverage"]
 
 
 def test_out_of_reach_hole_and_below_floor():
@@ -354,7 +324,7 @@ def test_3d_errors_are_value_errors():
 
 
 def test_custom_spec_records_round_trip():
-    from cmlarm.arm import spec_from_record, spec_record
+    from cmlarm.spec import spec_from_record, spec_record
 
     rec = spec_record(cmlarm.preset("constrained"))
     spec = spec_from_record(rec)

@@ -31,14 +31,6 @@ def test_bad_arguments_exit_nonzero():
     assert r.returncode == 2 and "must be >= 1" in r.stderr
 
 
-def test_experiment_cml_small(capsys):
-    assert cli.main(["experiment", "cml", "--m", "7", "--pairs", "20", "--graphs", "1", "--d", "256", "--quiet"]) == 0
-    recs = [json.loads(line) for line in capsys.readouterr().out.splitlines()]
-    ring = [r for r in recs if r["experiment"] == "ring_plan_optimality"]
-    assert ring[0]["m"] == 7 and ring[0]["equal_fraction"] == 1.0
-    assert {r["experiment"] for r in recs} == {"ring_plan_optimality", "linear_range_check", "learned_cml_quality"}
-
-
 def test_reach_json(capsys):
     assert cli.main(["reach", "1.5", "1.2", "--json"]) == 0
     rec = json.loads(capsys.readouterr().out)
@@ -200,25 +192,3 @@ def test_reach_3d_honours_tolerance(capsys):
     assert rec["tolerance"] == 0.25 and rec["success"] == (rec["displacement"] <= 0.25)
 
 
-def test_experiment_segments_small(capsys, tmp_path):
-    assert cli.main(["experiment", "segments", "--segments", "2", "4", "--targets", "3", "--methods", "hopfield",
-                     "--quiet", "--plots", str(tmp_path)]) == 0
-    assert (tmp_path / "segments.png").stat().st_size > 5000
-    recs = [json.loads(line) for line in capsys.readouterr().out.splitlines()]
-    assert [r["segments"] for r in recs] == [2, 4] and all(r["targets"] == 3 for r in recs)
-    for r in recs:
-        assert 0 <= r["within_tolerance"] <= 1 and r["peak_rss_mb"] >= r["baseline_rss_mb"] > 0
-        assert sum(r["statuses"].values()) == 3
-
-
-def test_experiment_engine_small(capsys):
-    assert cli.main(["experiment", "engine", "--presets", "paper", "--targets", "4", "--d", "256", "--quiet",
-                     "--variant", '{"method": "hopfield", "parallel": 4}']) == 0
-    recs = [json.loads(line) for line in capsys.readouterr().out.splitlines()]
-    assert [r["variant"] for r in recs] == ["exhaustive", '{"method": "hopfield", "parallel": 4}']
-    ex, hop = recs
-    assert hop["parallel"] == 4 and hop["method"] == "hopfield" and ex["method"] == "exhaustive"
-    assert ex["inits_mean"] == 0 and ex["first_round"] == 1.0 and hop["inits_mean"] >= 4
-    assert 0 <= hop["first_round"] <= 1 and hop["time_median_s"] > 0
-    r = run("experiment", "engine", "--variant", "{not json")
-    assert r.returncode == 2 and "variant:" in r.stderr

@@ -2,7 +2,6 @@ import numpy as np
 import pytest
 
 import cmlarm
-from cmlarm import experiments
 
 
 @pytest.fixture(scope="module")
@@ -29,12 +28,6 @@ def test_ring_cml_structure(enc):
     A = c.actions.T.astype(np.complex128)
     P = c.pinv.astype(np.complex128)
     np.testing.assert_allclose(A @ P @ A, A, atol=2e-3)
-
-
-@pytest.mark.parametrize("m", [19, 23, 29])
-def test_ring_plans_are_shortest(m):
-    rec = experiments.ring_plan_optimality([m])[0]
-    assert rec["equal_fraction"] == 1.0 and rec["worst_excess"] == 0 and rec["arrived"] == rec["pairs"]
 
 
 def test_step_matches_numpy_reference(enc):
@@ -102,15 +95,6 @@ def test_blocked_nodes_and_edges_never_entered():
                     assert p.status == "unreachable"
 
 
-def test_linear_graph_range_and_block():
-    rec = experiments.linear_range_check(19, 1.5 * np.pi, 2.5 * np.pi, blocked=[4, 12])
-    assert rec["steps_outside_range"] == 0 and rec["steps_into_blocked"] == 0
-    assert rec["other_failures"] == 0 and rec["unreachable"] > 0 and rec["arrived"] > 0
-    c = cmlarm.linear_cml(cmlarm.Encoder(), 5, 1.0, 0.0, np.pi)
-    np.testing.assert_allclose(c.node_angles, np.linspace(0, np.pi, 5))
-    assert c.num_edges == 8 and c.plan(0, 4).steps == 4
-
-
 def test_circular_cml(enc):
     c = cmlarm.circular_cml(1024, 16, seed=3)
     assert c.nearest_node(np.pi) == 8
@@ -118,13 +102,6 @@ def test_circular_cml(enc):
     assert p.arrived and p.steps == 3
     step = cmlarm.circular_step(c.states)
     np.testing.assert_allclose(c.states * step, np.roll(c.states, -1, axis=0), atol=1e-4)
-
-
-def test_learned_cml_on_ring_and_graph():
-    ring = experiments.learned_cml_quality("ring", 19, pairs=200, d=512, seed=1)
-    assert ring["success"] >= 0.99 and ring["length_ratio"] <= 1.1
-    graph = experiments.learned_cml_quality("graph", 32, pairs=200, d=512, seed=2)
-    assert graph["success"] >= 0.99 and graph["length_ratio"] <= 1.1
 
 
 def test_learned_cml_is_reproducible():

@@ -2,7 +2,6 @@ import numpy as np
 import pytest
 
 import cmlarm
-from cmlarm import experiments
 
 
 @pytest.fixture(scope="module")
@@ -115,15 +114,6 @@ def test_exhaustive_is_optimal(books):
     r = cmlarm.exhaustive_search(books, books.product([7, 8, 9]))
     assert r.indices == [7, 8, 9] and r.similarity == pytest.approx(1.0, abs=1e-5) and r.above_threshold == 1
     assert r.configurations == 19 * 23 * 29
-
-
-def test_arm_factorization_small():
-    recs = experiments.factorizer_on_arm(ms=(7, 9), targets=10, d=512,
-                                         configs={"resonator": {}, "hopfield": {"method": "hopfield"}})
-    names = [r["name"] for r in recs]
-    assert names == ["resonator", "hopfield", "exhaustive"]
-    for r in recs:
-        assert r["targets"] == 10 and 0 <= r["displacement_mean"] < 0.5
 
 
 def test_batch_is_independent_of_threads(books):

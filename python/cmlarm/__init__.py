@@ -2,7 +2,9 @@
 
 Targets are encoded as phasor hypervectors by fractional power encoding (FPE), factorized into one
 angle state per segment, and each segment's cognitive map learner (CML) plans its way there.
-The numerical core is C++ (``cmlarm._core``); this package re-exports it.
+The numerical core is C++ (``cmlarm._core``); this package names its public part, and adds the 3D arm,
+the reach record and the spec helpers. The lab (experiments, reproduction, comparison) is
+``cmlarm.lab``, which this package never imports.
 
 Hypervectors are numpy arrays: one vector is ``(d,)``, a set of vectors is ``(N, d)`` (rows are
 vectors, as in numpy and torchhd). complex64 is the default dtype; the array functions also take
@@ -10,10 +12,128 @@ complex128, the CMLs, codebooks and the arm are complex64 only.
 """
 
 from . import _core
-from ._core import *  # noqa: F401,F403  (every public name of the compiled core; typed in _core.pyi)
+from ._core import (
+    Arm,
+    ArmSpec,
+    Bounds,
+    Cml,
+    Codebooks,
+    Controller,
+    Encoder,
+    ExhaustiveResult,
+    FactorizeConfig,
+    FactorizeResult,
+    Match,
+    Plan,
+    PlanConfig,
+    ReachConfig,
+    ReachResult,
+    ReachStatus,
+    Rng,
+    Segment,
+    bfs_hops,
+    bind,
+    bundle,
+    circular_cml,
+    circular_states,
+    circular_step,
+    cleanup,
+    closest_configuration,
+    exhaustive_search,
+    factorize,
+    factorize_batch,
+    factorize_solutions,
+    learn_cml,
+    linear_cml,
+    linear_edges,
+    normalize,
+    preset,
+    preset_names,
+    random_connected_graph,
+    random_phasors,
+    range_angles,
+    ring_angles,
+    ring_cml,
+    ring_edges,
+    segment_cml,
+    similarity,
+    similarity_all,
+    similarity_magnitude,
+    unbind,
+)
+from .arm import FACTORIZE_METHODS, METHODS, Arm3D, make_controller, reach_factorize_config
+from .records import Reach
+from .spec import arm_spec, preset_record, spec_from_record, spec_record
 
 __version__ = _core.__version__  # the CMake project version, the package metadata's too
 
-from .arm import Arm3D, Reach, make_controller  # noqa: E402  (the Python layer: one reach record, the 3D arm)
+__all__ = [
+    "__version__",
+    # hypervectors (Sec. II)
+    "Rng",
+    "random_phasors",
+    "bind",
+    "unbind",
+    "bundle",
+    "normalize",
+    "similarity",
+    "similarity_magnitude",
+    "similarity_all",
+    "Match",
+    "cleanup",
+    # the fractional power encoder (Eq. 7-8, 20) and circular encoding (Eq. 21-24)
+    "Encoder",
+    "circular_states",
+    "circular_step",
+    # cognitive map learners (Eq. 3-4)
+    "Cml",
+    "Plan",
+    "PlanConfig",
+    "ring_cml",
+    "linear_cml",
+    "segment_cml",
+    "circular_cml",
+    "learn_cml",
+    "ring_edges",
+    "linear_edges",
+    "random_connected_graph",
+    "bfs_hops",
+    "ring_angles",
+    "range_angles",
+    # factorization (Eq. 16, 19) and the exhaustive reference
+    "Codebooks",
+    "FactorizeConfig",
+    "FactorizeResult",
+    "ExhaustiveResult",
+    "FACTORIZE_METHODS",
+    "factorize",
+    "factorize_batch",
+    "factorize_solutions",
+    "exhaustive_search",
+    "closest_configuration",
+    # the arm and its specification
+    "Segment",
+    "ArmSpec",
+    "Bounds",
+    "Arm",
+    "preset",
+    "preset_names",
+    "arm_spec",
+    "spec_from_record",
+    "spec_record",
+    "preset_record",
+    # the controller, its reach record, the 3D arm (Sec. III.E)
+    "ReachConfig",
+    "ReachStatus",
+    "ReachResult",
+    "Controller",
+    "METHODS",
+    "make_controller",
+    "reach_factorize_config",
+    "Reach",
+    "Arm3D",
+]
 
-__all__ = [name for name in dir(_core) if not name.startswith("_")] + ["Arm3D", "Reach", "make_controller"]
+
+def __dir__():
+    return __all__

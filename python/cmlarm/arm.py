@@ -1,10 +1,10 @@
-"""The arm from Python: presets and custom specs, the controller, one reach record for 2D and 3D,
-and the 3D arm.
+"""The arm from Python: the controller of a preset, a spec record or an ArmSpec, the thresholds it
+factorizes with, and the 3D arm.
 
 The 2D arm, its kinematics, limits, bounds and controller are C++ (``cmlarm._core.Arm``,
 ``Controller``); this module adds the 3D rotating base (Sec. III.E), which is orchestration: split the
-target into an azimuth and a point in the arm's vertical plane, drive the base's circular-coded CML to
-the azimuth and the 2D pipeline to the in-plane point.
+target into an azimuth and a point in the arm's vertical plane (:func:`cmlarm.kinematics.split`), drive
+the base's circular-coded CML to the azimuth and the 2D pipeline to the in-plane point.
 
 Frames. 2D: segment k's absolute orientation a_k (radians, counter-clockwise from +x) is what
 ``angles_rad`` lists, base segment first; joint k+1 = joint k + length_k (cos a_k, sin a_k) from the base
@@ -16,72 +16,26 @@ then list the base first: ``indices[0]`` is the base's state, ``angles_rad[0]`` 
 
 from __future__ import annotations
 
-import dataclasses
-import json
-import math
-from typing import Any, Dict, List, Optional, Sequence, Union
+from typing import Optional, Sequence
 
 import numpy as np
 
 from . import _core
-from .kinematics import relative_joint_angles
+from .kinematics import lift, split
+from .records import BaseTurn, Reach
+from .spec import SPEC_DEFAULTS, ArmLike, arm_name, arm_spec
 
-METHODS = ("resonator", "hopfield")
-
-#: A preset name ("paper", "ring6", ...), an ArmSpec, or a spec record (the JSON of ``cmlarm presets --json``).
-ArmLike = Union[str, _core.ArmSpec, Dict[str, Any]]
-
-
-def spec_from_record(record: Dict[str, Any], d: Optional[int] = None, seed: Optional[int] = None) -> _core.ArmSpec:
-    """An ArmSpec from plain data: ``{"segments": [{"length", "states", "graph": "ring" | "linear",
-    "start_rad", "span_rad"}, ...], "constrained": bool, "name": str, "d", "seed", "bandwidth"}``
-    (the shape ``preset_record`` writes; only ``segments`` with ``states`` is required)."""
-    if not isinstance(record, dict) or not isinstance(record.get("segments"), list):
-        raise ValueError("spec: must be an object with a list 'segments'")
-    segments = []
-    for k, s in enumerate(record["segments"]):
-        if not isinstance(s, dict) or "states" not in s:
-            raise ValueError(f"spec: segments[{k}] must be an object with at least 'states'")
-        graph = s.get("graph", "ring")
-        if graph not in ("ring", "linear"):
-            raise ValueError(f"spec: segments[{k}].graph is {graph!r}; use 'ring' or 'linear'")
-        try:
-            segments.append(_core.Segment(length=float(s.get("length", 1.0)), states=int(s["states"]),
-                                          ring=graph == "ring", start=float(s.get("start_rad", 0.0)),
-                                          span=float(s.get("span_rad", 2 * math.pi))))
-        except (TypeError, ValueError) as err:
-            raise ValueError(f"spec: segments[{k}]: {err}") from None
-    return _core.ArmSpec(segments, d=int(d if d is not None else record.get("d", 1024)),
-                         seed=int(seed if seed is not None else record.get("seed", 0)),
-                         bandwidth=float(record.get("bandwidth", 1.0)),
-                         constrained=bool(record.get("constrained", False)), name=str(record.get("name", "custom")))
+#: Every method FactorizeConfig takes, in the core's order (to become ``_core.METHODS``: this one line).
+FACTORIZE_METHODS = ("resonator", "hopfield", "exhaustive")
+#: The factorizers a controller runs: every method but the exhaustive search, a reference.
+METHODS = tuple(m for m in FACTORIZE_METHODS if m != "exhaustive")
+#: The C++ defaults of a reach (tolerance, aim, retries, and the factorizer's and planner's settings).
+REACH_DEFAULTS = _core.ReachConfig()
+#: States of the 3D arm's rotating base, unless told.
+BASE_STATES = 64
 
 
-def arm_spec(arm: ArmLike = "paper", d: int = 1024, seed: int = 0) -> _core.ArmSpec:
-    """The ArmSpec of a preset name or a spec record, with the FPE basis (d, seed) given; an ArmSpec as it is."""
-    if isinstance(arm, _core.ArmSpec):
-        return arm
-    if isinstance(arm, dict):
-        return spec_from_record(arm, d=d, seed=seed)
-    return _core.preset(str(arm), d=d, seed=seed)
-
-
-def spec_record(spec: _core.ArmSpec) -> dict:
-    """An ArmSpec as plain data: lengths, states, graphs, ranges, limits (``spec_from_record`` reads it back)."""
-    return {"name": spec.name, "d": spec.d, "seed": spec.seed, "bandwidth": spec.bandwidth,
-            "constrained": spec.constrained,
-            "segments": [{"length": s.length, "states": s.states, "graph": "ring" if s.ring else "linear",
-                          "start_rad": s.start, "span_rad": (2 * math.pi if s.ring else s.span)}
-                         for s in spec.segments],
-            "lengths": [s.length for s in spec.segments]}
-
-
-def preset_record(name: str, d: int = 1024, seed: int = 0) -> dict:
-    """A preset as plain data."""
-    return spec_record(_core.preset(name, d=d, seed=seed))
-
-
-def make_controller(arm: ArmLike = "paper", method: str = "resonator", seed: int = 0, d: int = 1024,
+def make_controller(arm: ArmLike = "paper", method: str = "resonator", seed: int = 0, d: int = SPEC_DEFAULTS.d,
                     tolerance: Optional[float] = None, start: Optional[Sequence[int]] = None,
                     retries: Optional[int] = None, aim: Optional[float] = None, **factorize) -> _core.Controller:
     """A controller for a preset name, a spec record or an ArmSpec. `seed` seeds both the FPE basis (unless
@@ -93,80 +47,14 @@ def make_controller(arm: ArmLike = "paper", method: str = "resonator", seed: int
     return _core.Controller(_core.Arm(arm_spec(arm, d=d, seed=seed)), config, start=list(start or []))
 
 
-@dataclasses.dataclass
-class Reach:
-    """One reach, 2D or 3D, as plain data (``to_dict`` gives the JSON record; README: the JSON record).
-
-    It carries what a reader needs to recompute it: the lengths, the angles of every step, the settings."""
-
-    target: List[float]
-    preset: str
-    method: str
-    seed: int
-    success: bool
-    status: str  #: the string form of ReachStatus
-    reason: str
-    aim: List[float]  #: the point factorized (in 3D, in the arm's plane)
-    used_nearest: bool
-    start: List[int]
-    indices: List[int]
-    angles_rad: List[float]
-    joint_rad: List[float]
-    end_effector: List[float]
-    displacement: float
-    similarity: float
-    threshold: float
-    threshold_start: float
-    threshold_floor: float
-    inits: int
-    iterations: int
-    attempts: int
-    steps: int
-    schedule: str
-    trajectory_rad: List[List[float]]
-    lengths: List[float]
-    tolerance: float
-    settings: Dict[str, Any]
-    # 3D only (None in 2D and left out of the record)
-    plane_target: Optional[List[float]] = None
-    azimuth_target: Optional[float] = None
-    plane_displacement: Optional[float] = None
-    base_steps: Optional[int] = None
-    base_states: Optional[int] = None
-
-    @classmethod
-    def planar(cls, controller: _core.Controller, result: _core.ReachResult, preset: str = "custom",
-               method: Optional[str] = None, seed: Optional[int] = None) -> "Reach":
-        """The record of a 2D ``Controller.reach``."""
-        arm = controller.arm
-        f = result.factorization
-        cfg = result.config
-        angles = arm.angles(result.indices)
-        spec = arm.spec
-        return cls(
-            target=[float(v) for v in result.target], preset=preset, method=method or cfg.factorize.method,
-            seed=int(cfg.factorize.seed if seed is None else seed), success=bool(result.success),
-            status=str(result.status), reason=result.reason, aim=[float(v) for v in result.aim],
-            used_nearest=bool(result.used_nearest), start=list(result.start), indices=list(result.indices),
-            angles_rad=[float(a) for a in angles], joint_rad=[float(a) for a in relative_joint_angles(angles)],
-            end_effector=[float(v) for v in result.end_effector], displacement=float(result.displacement),
-            similarity=float(f.similarity), threshold=float(f.threshold),
-            threshold_start=float(result.threshold_start), threshold_floor=float(result.threshold_floor),
-            inits=int(f.inits), iterations=int(f.iterations), attempts=int(result.attempts),
-            steps=len(result.trajectory) - 1, schedule=result.schedule,
-            trajectory_rad=[[float(a) for a in arm.angles(c)] for c in result.trajectory],
-            lengths=[float(v) for v in result.lengths], tolerance=float(cfg.tolerance),
-            settings={**cfg.to_dict(), "arm": spec_record(spec)})
-
-    def to_dict(self) -> dict:
-        out = dataclasses.asdict(self)
-        for key in ("plane_target", "azimuth_target", "plane_displacement", "base_steps", "base_states"):
-            if out[key] is None:
-                del out[key]
-        return out
-
-    def to_json(self) -> str:
-        return json.dumps(self.to_dict(), allow_nan=False)
+def reach_factorize_config(arm: _core.Arm, config: _core.ReachConfig) -> _core.FactorizeConfig:
+    """The FactorizeConfig a controller of `arm` with `config` factorizes with: ``config.factorize`` with
+    the thresholds derived from the tolerance, as the C++ Controller derives them (threshold: the similarity
+    at aim x tolerance; floor: at the tolerance, never above the threshold)."""
+    start = arm.similarity_at(config.aim * config.tolerance, config.factorize.acceptance)
+    floor = min(start, arm.similarity_at(config.tolerance, config.factorize.acceptance))
+    settings = {k: v for k, v in config.factorize.to_dict().items() if v is not None}
+    return _core.FactorizeConfig(**{**settings, "threshold": start, "threshold_floor": floor})
 
 
 def reach_record(controller: _core.Controller, result: _core.ReachResult, preset: str = "custom",
@@ -187,14 +75,13 @@ class Arm3D:
     the azimuth nearest atan2(b, a). A reach succeeds when the 3D end effector is within the tolerance.
     """
 
-    def __init__(self, arm: ArmLike = "constrained", base_states: int = 64, method: str = "resonator",
-                 seed: int = 0, d: int = 1024, tolerance: Optional[float] = None, **settings):
+    def __init__(self, arm: ArmLike = "constrained", base_states: int = BASE_STATES, method: str = "resonator",
+                 seed: int = 0, d: int = SPEC_DEFAULTS.d, tolerance: Optional[float] = None, **settings):
         if not isinstance(base_states, (int, np.integer)) or isinstance(base_states, bool) or base_states < 2:
             raise ValueError(f"base_states: is {base_states!r}; need an integer >= 2")
         if base_states > 4096:
             raise ValueError(f"base_states: is {base_states}; at most 4096 (a CML's node limit: it keeps n x n tables)")
-        self.preset = arm if isinstance(arm, str) else (arm.name if isinstance(arm, _core.ArmSpec)
-                                                        else str(arm.get("name", "custom")))
+        self.preset = arm_name(arm)
         self.method, self.seed, self.base_states = method, seed, int(base_states)
         self.controller = make_controller(arm, method=method, seed=seed, d=d, tolerance=tolerance, **settings)
         self.base = _core.circular_cml(d, self.base_states, seed=seed + 1)
@@ -212,15 +99,13 @@ class Arm3D:
 
     @staticmethod
     def split(target) -> tuple:
-        """(azimuth, (horizontal distance, height)) of a 3D target."""
-        a, b, c = (float(v) for v in target)
-        return math.atan2(b, a), (math.hypot(a, b), c)
+        """(azimuth, (horizontal distance, height)) of a 3D target (:func:`cmlarm.kinematics.split`)."""
+        return split(target)
 
     @staticmethod
     def lift(plane_points, azimuth: float) -> np.ndarray:
-        """Points (..., 2) of the vertical plane at `azimuth` to 3D (..., 3)."""
-        p = np.asarray(plane_points, float)
-        return np.stack([p[..., 0] * math.cos(azimuth), p[..., 0] * math.sin(azimuth), p[..., 1]], axis=-1)
+        """Points (..., 2) of the vertical plane at `azimuth` to 3D (..., 3) (:func:`cmlarm.kinematics.lift`)."""
+        return lift(plane_points, azimuth)
 
     def reach(self, target) -> Reach:
         try:
@@ -229,7 +114,7 @@ class Arm3D:
             raise ValueError(f"target: must be three finite coordinates, got {target!r}") from None
         if t.shape != (3,) or not np.all(np.isfinite(t)):
             raise ValueError(f"target: must be three finite coordinates, got {target!r}")
-        azimuth, plane = self.split(t)
+        azimuth, plane = split(t)
         base_start = self.base_index
         base_plan = self.base.plan(self.base_index, self.base.nearest_node(azimuth))
         if not base_plan.arrived:
@@ -237,37 +122,18 @@ class Arm3D:
         result = self.controller.reach(plane)
         self.base_index = base_plan.nodes[-1]
         phi = self.base.node_angles
-        arm = self.controller.arm
-        rec = Reach.planar(self.controller, result, self.preset, self.method, self.seed)
-        steps = max(len(base_plan.nodes), len(result.trajectory))
-        pad = lambda seq, i: seq[min(i, len(seq) - 1)]
         final_phi = float(phi[self.base_index])
-        ee = self.lift(result.end_effector, final_phi)
+        ee = lift(result.end_effector, final_phi)
         displacement = float(np.linalg.norm(ee - t))
-        status, reason, success = rec.status, rec.reason, rec.success
+        status, reason, success = str(result.status), result.reason, bool(result.success)
         if status == "reached" and displacement > self.tolerance:
             status, success = "beyond_tolerance", False
             reason = (f"the arm reached its plane point within {result.displacement:.4g}, but the base's nearest "
                       f"state ({final_phi:.4g} rad for {azimuth:.4g}) leaves the end effector {displacement:.4g} "
                       f"from the target, beyond the tolerance {self.tolerance:g}; more base states would close it")
-        return dataclasses.replace(
-            rec, target=[float(v) for v in t], status=status, reason=reason, success=success,
-            start=[int(base_start)] + rec.start, indices=[int(self.base_index)] + rec.indices,
-            angles_rad=[final_phi] + rec.angles_rad, joint_rad=[final_phi] + rec.joint_rad,
-            end_effector=[float(v) for v in ee], displacement=displacement, steps=steps - 1,
-            trajectory_rad=[[float(phi[pad(base_plan.nodes, i)])] + [float(a) for a in arm.angles(pad(result.trajectory, i))]
-                            for i in range(steps)],
-            plane_target=[float(v) for v in plane], azimuth_target=azimuth,
-            plane_displacement=float(result.displacement), base_steps=base_plan.steps, base_states=self.base_states)
-
-
-def joints_3d(lengths: Sequence[float], angles_rad: Sequence[float]) -> np.ndarray:
-    """Analytic 3D kinematics of a record's angles (base azimuth first): (n + 1, 3) joint positions."""
-    phi, seg = angles_rad[0], np.asarray(angles_rad[1:], float)
-    steps = np.asarray(lengths, float)[:, None] * np.stack([np.cos(seg), np.sin(seg)], axis=1)
-    plane = np.vstack([[0.0, 0.0], np.cumsum(steps, axis=0)])
-    return Arm3D.lift(plane, phi)
-
-
-def presets() -> List[str]:
-    return ["paper", "uniform29", "constrained", "ring<N>"]
+        base = BaseTurn(target=[float(v) for v in t], success=success, status=status, reason=reason,
+                        end_effector=[float(v) for v in ee], displacement=displacement,
+                        plane_target=[float(v) for v in plane], azimuth_target=azimuth, start=int(base_start),
+                        index=int(self.base_index), azimuth=final_phi, path=[float(phi[n]) for n in base_plan.nodes],
+                        steps=base_plan.steps, states=self.base_states)
+        return Reach.build(self.controller, result, self.preset, self.method, self.seed, base=base)

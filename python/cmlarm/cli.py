@@ -5,16 +5,28 @@ from __future__ import annotations
 import argparse
 import json
 import sys
-from typing import Sequence
+from typing import Iterable, Sequence
 
 import numpy as np
 
-from ._progress import progress
-
 from . import _core
+from ._progress import progress
+from .arm import BASE_STATES, METHODS, REACH_DEFAULTS
+from .spec import SPEC_DEFAULTS, arm_name, preset_record
+
+#: The lab's commands (:mod:`cmlarm.lab.cli`), with their help lines: imported only when one of them runs.
+LAB_COMMANDS = {
+    "experiment": "run an experiment and print one JSON record per line",
+    "reproduce": "regenerate the paper's Sec. IV (tables and Figs. 3-8) into a folder",
+    "compare": "cmlarm against IK solvers, exhaustive search and torchhd, 3 to 12 segments",
+}
+#: The defaults of the options, from the C++ structs.
+D = SPEC_DEFAULTS.d
+TOLERANCE = REACH_DEFAULTS.tolerance
+BANDWIDTH = _core.Encoder().bandwidth
 
 
-def _seed(text: str) -> int:
+def seed_arg(text: str) -> int:
     try:
         value = int(text)
     except ValueError:
@@ -24,7 +36,7 @@ def _seed(text: str) -> int:
     return value
 
 
-def _positive_int(text: str) -> int:
+def positive_int(text: str) -> int:
     value = int(text)
     if value < 1:
         raise argparse.ArgumentTypeError(f"must be >= 1, got {value}")
@@ -49,71 +61,6 @@ def _cmd_encode(args: argparse.Namespace) -> int:
     print(f"{'dx':>6} {'dy':>6} {'similarity':>11} {'expected':>9}")
     for r in rows:
         print(f"{r['dx']:6.2f} {r['dy']:6.2f} {r['similarity']:11.4f} {r['kernel']:9.4f}")
-    return 0
-
-
-def _cmd_experiment(args: argparse.Namespace) -> int:
-    from . import experiments
-
-    records: list = []
-    if args.name == "cml":
-        records += experiments.ring_plan_optimality(args.m, d=args.d, seed=args.seed, show_progress=not args.quiet)
-        for start, stop in ((0.0, np.pi), (1.5 * np.pi, 2.5 * np.pi), (15 * np.pi / 8, 19 * np.pi / 8)):
-            records.append(experiments.linear_range_check(19, start, stop, d=args.d, seed=args.seed))
-            records.append(experiments.linear_range_check(19, start, stop, d=args.d, seed=args.seed, blocked=[6, 13]))
-        for n in (19, 23, 29):
-            records.append(experiments.learned_cml_quality("ring", n, pairs=args.pairs, d=args.d, seed=args.seed))
-        for g in range(args.graphs):
-            for memory in (True, False):
-                records.append(experiments.learned_cml_quality("graph", 32, pairs=args.pairs, d=args.d,
-                                                               seed=args.seed + g, avoid_revisits=memory))
-    elif args.name == "factorize":
-        records += experiments.random_codebook_recovery(trials=args.trials, d=args.d, seed=args.seed)
-        variants = experiments.FACTORIZER_VARIANTS if args.variants == "all" else {
-            k: experiments.FACTORIZER_VARIANTS[k] for k in ("resonator", "hopfield")}
-        for name, kw in progress(list(variants.items()), "factorizer variants", enabled=not args.quiet):
-            recs = experiments.factorizer_on_arm(targets=args.targets, d=args.d, seed=args.seed,
-                                                 target_seed=args.target_seed, configs={name: kw},
-                                                 exhaustive=False,
-                                                 solutions=20 if name in experiments.PAPER_FACTORIZER else 0)
-            for r in recs:
-                r["paper"] = experiments.PAPER_FACTORIZER.get(name)
-            records += recs
-        records += experiments.factorizer_on_arm(targets=args.targets, d=args.d, seed=args.seed,
-                                                 target_seed=args.target_seed, configs={}, exhaustive=True)[-1:]
-    elif args.name == "engine":
-        variants = None
-        if args.variant:
-            try:
-                variants = {v: json.loads(v) for v in args.variant}
-            except json.JSONDecodeError as err:
-                raise ValueError(f"variant: not a JSON object: {err}") from None
-        for preset in args.presets:
-            records += experiments.factorizer_engine(preset, targets=args.targets, d=args.d, seed=args.seed,
-                                                     target_seed=args.target_seed, variants=variants,
-                                                     tolerance=args.tolerance, aim=args.aim or 0.75,
-                                                     show_progress=not args.quiet)
-    elif args.name == "segments":
-        records += experiments.segments_scaling(segments=args.segments, methods=args.methods, targets=args.targets,
-                                                d=args.d, seed=args.seed, target_seed=args.target_seed,
-                                                tolerance=args.tolerance, show_progress=not args.quiet)
-        if args.plots:
-            from .plots import plot_segments
-
-            plot_segments(records, f"{args.plots}/segments.png")
-            print(f"wrote {args.plots}/segments.png", file=sys.stderr)
-    elif args.name == "arm":
-        if args.aim is None:  # coverage does not depend on the controller's settings
-            for preset in [p for p in ("uniform29", "paper", "constrained") if p in args.presets]:
-                plot = f"{args.plots}/coverage_{preset}.png" if args.plots else None
-                records.append(experiments.coverage(preset, plot=plot))
-        for preset in [p for p in ("paper", "uniform29", "constrained") if p in args.presets]:
-            for method in args.methods:
-                records.append(experiments.reach_evaluation(preset, targets=args.targets, method=method, d=args.d,
-                                                            seed=args.seed, target_seed=args.target_seed,
-                                                            show_progress=not args.quiet, aim=args.aim))
-    for r in records:
-        print(json.dumps(_json_safe(r), allow_nan=False))
     return 0
 
 
@@ -145,12 +92,13 @@ def _arm_arg(args: argparse.Namespace):
 
 def _reacher(args: argparse.Namespace, dims: int):
     """(reach one target -> record dict, reset to the start) for the arm of the arguments."""
-    from .arm import Arm3D, Reach, make_controller
+    from .arm import Arm3D, make_controller
+    from .records import Reach
 
     if not (np.isfinite(args.tolerance) and args.tolerance > 0):
         raise ValueError(f"tolerance: is {args.tolerance}; must be finite and > 0")
     arm = _arm_arg(args)
-    name = args.preset if isinstance(arm, str) else str(arm.get("name", "custom"))
+    name = arm_name(arm)
     if dims == 3:
         arm3 = Arm3D(arm, base_states=args.base_states, method=args.method, seed=args.seed, d=args.d,
                      tolerance=args.tolerance)
@@ -208,17 +156,6 @@ def _check_out(path: str, inputs: Sequence[str], force: bool) -> None:
         raise ValueError(f"out: {path} exists; use --force to overwrite it")
 
 
-def _json_safe(value):
-    """NaN and infinities (no JSON numbers) as null, everywhere in a record."""
-    if isinstance(value, float) and not np.isfinite(value):
-        return None
-    if isinstance(value, dict):
-        return {k: _json_safe(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [_json_safe(v) for v in value]
-    return value
-
-
 def _cmd_reach(args: argparse.Namespace) -> int:
     if args.targets:
         if args.point:
@@ -264,8 +201,6 @@ def _cmd_reach(args: argparse.Namespace) -> int:
 
 
 def _cmd_presets(args: argparse.Namespace) -> int:
-    from .arm import preset_record
-
     recs = [preset_record(n) for n in ("paper", "uniform29", "constrained")]
     if args.json:
         print(json.dumps(recs))
@@ -277,47 +212,19 @@ def _cmd_presets(args: argparse.Namespace) -> int:
     return 0
 
 
-def _cmd_reproduce(args: argparse.Namespace) -> int:
-    from .reproduce import reproduce
-
-    command = "cmlarm reproduce" + (" --quick" if args.quick else "") + f" --seed {args.seed}" + (
-        f" --targets {args.targets}" if args.targets else "")
-    report = reproduce(args.out, seed=args.seed, quick=args.quick, targets=args.targets, force=args.force,
-                       show_progress=not args.quiet, command=command)
-    print(f"wrote {args.out}/report.md, report.json, records.jsonl and {len(report['figures'])} figures",
-          file=sys.stderr)
-    return 0
-
-
-def _cmd_compare(args: argparse.Namespace) -> int:
-    from .compare import DEFAULT_SEGMENTS, compare
-
-    try:
-        segments = [int(v) for v in args.segments.split(",")] if args.segments else list(DEFAULT_SEGMENTS)
-    except ValueError:
-        raise ValueError(f"segments: {args.segments!r} is not a comma-separated list of integers") from None
-    command = "cmlarm compare" + (" --quick" if args.quick else "") + f" --seed {args.seed}" + (
-        f" --targets {args.targets}" if args.targets else "") + f" --segments {','.join(map(str, segments))}" + (
-        f" --solvers {' '.join(args.solvers)}" if args.solvers else "")
-    report = compare(args.out, solvers=args.solvers, segments=segments, targets=args.targets, quick=args.quick,
-                     seed=args.seed, force=args.force, show_progress=not args.quiet, command=command)
-    for msg in report["skipped"]:
-        print(f"cmlarm: skipped {msg}", file=sys.stderr)
-    print(f"wrote {args.out}/compare.md, compare.json, records.jsonl and {len(report['figures'])} plots "
-          f"({len(report['solvers'])} solvers)", file=sys.stderr)
-    return 0
-
-
-def build_parser() -> argparse.ArgumentParser:
+def build_parser(lab: Iterable[str] = tuple(LAB_COMMANDS)) -> argparse.ArgumentParser:
+    """The command line. The lab's commands named in `lab` (default: all) come with their options, which
+    imports the lab; the others are a name and a help line, so that `cmlarm reach` imports no lab."""
+    lab = set(lab)
     parser = argparse.ArgumentParser(prog="cmlarm", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True)
 
     enc = sub.add_parser("encode", help="encode a point and print its similarity to nearby points")
     enc.add_argument("x", type=float)
     enc.add_argument("y", type=float)
-    enc.add_argument("--d", type=_positive_int, default=1024, help="hypervector dimension (default 1024)")
-    enc.add_argument("--seed", type=_seed, default=0, help="seed of the encoder's bases (default 0)")
-    enc.add_argument("--bandwidth", type=float, default=1.0, help="length scale L (default 1)")
+    enc.add_argument("--d", type=positive_int, default=D, help=f"hypervector dimension (default {D})")
+    enc.add_argument("--seed", type=seed_arg, default=0, help="seed of the encoder's bases (default 0)")
+    enc.add_argument("--bandwidth", type=float, default=BANDWIDTH, help=f"length scale L (default {BANDWIDTH:g})")
     enc.add_argument("--offsets", type=float, nargs="+", default=[-0.5, -0.1, 0.0, 0.1, 0.5])
     enc.add_argument("--json", action="store_true", help="print one JSON object")
     enc.set_defaults(func=_cmd_encode)
@@ -326,11 +233,12 @@ def build_parser() -> argparse.ArgumentParser:
     rch.add_argument("point", type=float, nargs="*", metavar="X Y [Z]", help="the target; Z for the 3D arm")
     rch.add_argument("--preset", default="paper", help="paper (default), uniform29, constrained, ring<N> (N = 1..12)")
     rch.add_argument("--spec", metavar="FILE.json", help="a custom arm: one object as `cmlarm presets --json` prints")
-    rch.add_argument("--method", default="resonator", choices=["resonator", "hopfield"])
-    rch.add_argument("--seed", type=_seed, default=0, help="seeds the FPE basis and the restarts (default 0)")
-    rch.add_argument("--d", type=_positive_int, default=1024, help="hypervector dimension (default 1024)")
-    rch.add_argument("--tolerance", type=float, default=0.1, help="acceptable displacement (default 0.1)")
-    rch.add_argument("--base-states", type=_positive_int, default=64, help="3D: states of the rotating base (default 64)")
+    rch.add_argument("--method", default=REACH_DEFAULTS.factorize.method, choices=list(METHODS))
+    rch.add_argument("--seed", type=seed_arg, default=0, help="seeds the FPE basis and the restarts (default 0)")
+    rch.add_argument("--d", type=positive_int, default=D, help=f"hypervector dimension (default {D})")
+    rch.add_argument("--tolerance", type=float, default=TOLERANCE, help=f"acceptable displacement (default {TOLERANCE:g})")
+    rch.add_argument("--base-states", type=positive_int, default=BASE_STATES,
+                     help=f"3D: states of the rotating base (default {BASE_STATES})")
     rch.add_argument("--json", action="store_true", help="print one JSON object")
     rch.add_argument("--plot", metavar="FILE", help="write a picture of the arm's path (PNG)")
     rch.add_argument("--animate", metavar="FILE.gif", help="write an animation of the arm's path")
@@ -345,65 +253,20 @@ def build_parser() -> argparse.ArgumentParser:
     pre.add_argument("--json", action="store_true")
     pre.set_defaults(func=_cmd_presets)
 
-    exp = sub.add_parser("experiment", help="run an experiment and print one JSON record per line")
-    exp.add_argument("name", choices=["cml", "factorize", "arm", "segments", "engine"],
-                     help="cml: ring optimality, linear ranges, learned CMLs; "
-                          "factorize: random codebooks and the arm's codebooks, beside the paper; "
-                          "arm: coverage (Fig. 6) and reaching with every preset; "
-                          "segments: ring<N> arms reaching random targets (time, memory, displacement); "
-                          "engine: factorizer variants against the exhaustive search (time, quality)")
-    exp.add_argument("--d", type=_positive_int, default=1024)
-    exp.add_argument("--seed", type=_seed, default=0)
-    exp.add_argument("--m", type=_positive_int, nargs="+", default=[19, 23, 29], help="ring sizes")
-    exp.add_argument("--pairs", type=_positive_int, default=1000, help="random pairs per learned CML")
-    exp.add_argument("--graphs", type=_positive_int, default=5, help="random 32-node graphs")
-    exp.add_argument("--trials", type=_positive_int, default=1000, help="random-codebook trials")
-    exp.add_argument("--targets", type=_positive_int, default=100, help="arm targets")
-    exp.add_argument("--target-seed", type=_seed, default=1, help="seed of the arm targets")
-    exp.add_argument("--variants", choices=["main", "all"], default="all", help="factorizer variants")
-    exp.add_argument("--segments", type=_positive_int, nargs="+", default=list(range(3, 13)),
-                     help="segments: the N of ring<N> (default 3..12)")
-    exp.add_argument("--methods", nargs="+", choices=["resonator", "hopfield"], default=["resonator", "hopfield"],
-                     help="segments, arm: the factorizers")
-    exp.add_argument("--tolerance", type=float, default=0.1, help="segments: the reach tolerance (default 0.1)")
-    exp.add_argument("--presets", nargs="+", choices=["paper", "uniform29", "constrained"],
-                     default=["paper", "uniform29", "constrained"], help="arm, engine: the presets")
-    exp.add_argument("--aim", type=float, help="arm, engine: the controller's aim (ReachConfig.aim; default its own)")
-    exp.add_argument("--variant", action="append", metavar="JSON",
-                     help='engine: FactorizeConfig keywords of a variant, e.g. \'{"method": "hopfield", "parallel": 16}\' '
-                          "(repeatable; default: both methods, previous engine and defaults)")
-    exp.add_argument("--plots", metavar="DIR",
-                     help="arm: write the coverage pictures (Fig. 6) into DIR; segments: DIR/segments.png")
-    exp.add_argument("--quiet", action="store_true", help="no progress bar")
-    exp.set_defaults(func=_cmd_experiment)
+    for name, text in LAB_COMMANDS.items():
+        if name in lab:
+            from .lab.cli import add_command  # the lab, only for its own commands
 
-    rep = sub.add_parser("reproduce", help="regenerate the paper's Sec. IV (tables and Figs. 3-8) into a folder")
-    rep.add_argument("--quick", action="store_true", help="20 targets per row, no 1,000-target rows (under 2 minutes)")
-    rep.add_argument("--out", default="cmlarm-report", metavar="DIR", help="the report's folder (default ./cmlarm-report)")
-    rep.add_argument("--seed", type=_seed, default=0,
-                     help="S: FPE bases and restarts seeded with S, targets with S + 1 (default 0)")
-    rep.add_argument("--targets", type=_positive_int, help="targets per row (default 100, as the paper; --quick 20)")
-    rep.add_argument("--force", action="store_true", help="replace the report in a non-empty --out")
-    rep.add_argument("--quiet", action="store_true", help="no progress bar")
-    rep.set_defaults(func=_cmd_reproduce)
-
-    cmp_ = sub.add_parser("compare", help="cmlarm against IK solvers, exhaustive search and torchhd, 3 to 12 segments")
-    cmp_.add_argument("--quick", action="store_true", help="20 targets per arm")
-    cmp_.add_argument("--out", default="cmlarm-compare", metavar="DIR", help="the report's folder (default ./cmlarm-compare)")
-    cmp_.add_argument("--solvers", nargs="+", metavar="NAME",
-                      help="default: all (cmlarm-resonator, cmlarm-hopfield, their -batched forms, exhaustive, "
-                           "analytic-3r, rtb-lm, ikpy, trac-ik, torchhd); kdl is named but not installable")
-    cmp_.add_argument("--segments", metavar="N,N,...", help="ring<N> arms, N in 1..12 (default 3,4,6,8,12)")
-    cmp_.add_argument("--targets", type=_positive_int, help="targets per arm (default 100; --quick 20)")
-    cmp_.add_argument("--seed", type=_seed, default=0, help="FPE basis and restarts; targets with seed + 1 (default 0)")
-    cmp_.add_argument("--force", action="store_true", help="replace the report in a non-empty --out")
-    cmp_.add_argument("--quiet", action="store_true", help="no progress bar")
-    cmp_.set_defaults(func=_cmd_compare)
+            add_command(sub, name, text)
+        else:
+            sub.add_parser(name, help=text)  # named in the help; its options come with the lab
     return parser
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    parser = build_parser()
+    argv = list(sys.argv[1:] if argv is None else argv)
+    command = next((a for a in argv if not a.startswith("-")), None)
+    parser = build_parser(lab=[command] if command in LAB_COMMANDS else [])
     args = parser.parse_args(argv)
     try:
         return args.func(args)

@@ -1,10 +1,14 @@
-"""Analytic planar kinematics, written independently of the C++ arm model to check it.
+"""Analytic kinematics, written independently of the C++ arm model to check it, and the 3D arm's
+geometry (the split of a 3D target into an azimuth and a point of the arm's plane, and the lift back),
+written once for the 3D arm, the comparison and the reproduction alike.
 
 Angles are each segment's absolute orientation in radians (the paper's allocentric frame, Eq. 11):
 segment k runs from joint k to joint k+1 along (cos a_k, sin a_k) * length_k, starting at the origin.
 """
 
 from __future__ import annotations
+
+import math
 
 import numpy as np
 
@@ -62,3 +66,46 @@ def self_crossing(joints) -> bool:
 def below_floor(joints, tol: float = 1e-9) -> bool:
     """Is any joint or the end effector below height 0?"""
     return bool(np.any(np.asarray(joints)[..., 1] < -tol))
+
+
+# ---- The 3D arm: a 2D arm in a vertical plane on a rotating base (Sec. III.E) ---------------------------
+#
+# The base turns the arm's plane to azimuth phi about +z; a point (u, v) of that plane (u the horizontal
+# distance from the z axis, v the height) is (u cos phi, u sin phi, v). Angles of a 3D pose list the base's
+# azimuth first, then the plane arm's absolute orientations.
+
+def split(target):
+    """(azimuth, (horizontal distance, height)) of a 3D target (3,); (azimuths (N,), plane points (N, 2))
+    of targets (N, 3). One target is computed with `math` (atan2, hypot), many with numpy: the two
+    hypot differ in the last bit for a few points, and each caller's records were made so."""
+    t = np.asarray(target, dtype=float)
+    if t.ndim == 1:
+        a, b, c = (float(v) for v in t)
+        return math.atan2(b, a), (math.hypot(a, b), c)
+    return np.arctan2(t[:, 1], t[:, 0]), np.stack([np.hypot(t[:, 0], t[:, 1]), t[:, 2]], axis=1)
+
+
+def lift(plane_points, azimuth) -> np.ndarray:
+    """Points (..., 2) of the vertical plane at `azimuth` (a number, or one per point) to 3D (..., 3)."""
+    p = np.asarray(plane_points, dtype=float)
+    if np.ndim(azimuth) == 0:
+        c, s = math.cos(float(azimuth)), math.sin(float(azimuth))
+    else:
+        c, s = np.cos(azimuth), np.sin(azimuth)
+    return np.stack([p[..., 0] * c, p[..., 0] * s, p[..., 1]], axis=-1)
+
+
+def plane_angles(angles, dims: int) -> np.ndarray:
+    """The plane arm's absolute orientations of a pose (..., n) or (..., n + 1): the base azimuth dropped in 3D."""
+    a = np.asarray(angles, dtype=float)
+    return a[..., 1:] if dims == 3 else a
+
+
+def joints_3d(lengths, angles_rad) -> np.ndarray:
+    """Analytic 3D kinematics of a 3D pose (base azimuth first): (n + 1, 3) joint positions."""
+    return lift(joint_positions(lengths, plane_angles(angles_rad, 3)), angles_rad[0])
+
+
+def end_effector_3d(lengths, angles_rad) -> np.ndarray:
+    """(3,) end point of a 3D pose (base azimuth first)."""
+    return lift(end_effector(lengths, plane_angles(angles_rad, 3)), angles_rad[0])

@@ -2,7 +2,7 @@
 
 One call, :func:`reproduce`, computes every per-target record (``records.jsonl``), derives every row of
 the report from those records alone (:func:`rows_from_records`, so that anyone can recompute a row),
-draws the figures (:mod:`cmlarm.figures`) and writes ``report.md`` and ``report.json`` into a folder.
+draws the figures (:mod:`cmlarm.lab.figures`) and writes ``report.md`` and ``report.json`` into a folder.
 
 Seeds: with ``seed = S``, the FPE bases are seeded with S, the targets are drawn with numpy's generator
 seeded with S + 1, the factorizer's restarts with S (target i of a batch uses S + i) and the 3D arm's base
@@ -19,10 +19,15 @@ from typing import Dict, List, Optional, Sequence
 
 import numpy as np
 
-from . import _core
+from .. import _core
+from .._progress import progress
+from ..arm import FACTORIZE_METHODS, METHODS, Arm3D, make_controller
+from ..kinematics import end_effector, lift, split
+from ..records import ABSENT, Coverage, Factorization, Reach, ReachOutcome, ReportRow, as_dicts
+from ..spec import SPEC_DEFAULTS
 from ._output import prepare_output, write_folder, write_report
-from ._progress import progress
-from .experiments import PAPER_COVERAGE, PAPER_FACTORIZER, accessible_grid_points, coverage
+from .experiments import PAPER_COVERAGE, PAPER_FACTORIZER, coverage, trajectory_violations
+from .targets import accessible_targets, arm_grid, turned, valid_attainable
 
 #: The paper's Sec. IV.B figures for the constrained arm (the 3D arm's plane).
 PAPER_CONSTRAINED = {
@@ -32,7 +37,6 @@ PAPER_CONSTRAINED = {
                  "displacement_std": 0.026, "solutions_mean": 7.28, "solutions_std": 3.01},
 }
 
-METHODS = ("resonator", "hopfield")
 #: Targets per row as in the paper, and the larger set that sharpens Fig. 7 (full run only).
 PAPER_TARGETS, LARGE_TARGETS, QUICK_TARGETS = 100, 1000, 20
 #: Initializations per target for the distinct configurations of Fig. 8c/f, as in the paper.
@@ -41,7 +45,7 @@ SOLUTION_INITS = 20
 RELAXED_THRESHOLD = 0.98
 #: States of the 3D arm's rotating base: 1 degree apart.
 BASE_STATES = 360
-D = 1024
+D = SPEC_DEFAULTS.d
 REPORT_FILES = ("report.md", "report.json", "records.jsonl")
 
 _UNITS = {"found": "fraction", "targets": "targets", "first_init": "fraction", "first_round": "fraction", "inits_mean": "initializations",
@@ -61,19 +65,6 @@ def check_seed(seed) -> int:
 
 # ---- Records -----------------------------------------------------------------------------------------
 
-def _draw_targets(points: np.ndarray, count: int, rng: np.random.Generator) -> np.ndarray:
-    return points[rng.choice(len(points), size=count, replace=count > len(points))]
-
-
-def _fk_plane(lengths: Sequence[float], angles: Sequence[float]) -> np.ndarray:
-    a = np.asarray(angles, float)
-    return np.array([np.sum(np.asarray(lengths) * np.cos(a)), np.sum(np.asarray(lengths) * np.sin(a))])
-
-
-def _lift(plane: np.ndarray, azimuth: float) -> np.ndarray:
-    return np.array([plane[0] * math.cos(azimuth), plane[0] * math.sin(azimuth), plane[1]])
-
-
 def _distinct(arm, p, cfg, admissible) -> int:
     """Distinct accepted (and admissible) configurations in SOLUTION_INITS initializations (Fig. 8c/f)."""
     sols = _core.factorize_solutions(arm.codebooks, p, SOLUTION_INITS, cfg)
@@ -81,95 +72,88 @@ def _distinct(arm, p, cfg, admissible) -> int:
 
 
 def _factorization_records(section: str, arm, targets: np.ndarray, main: int, seed: int,
-                           base=None, show_progress: bool = False) -> List[dict]:
+                           base=None, show_progress: bool = False) -> List[Factorization]:
     """One record per (method, target) for the resonator, Hopfield (default FactorizeConfig: the paper's
     threshold policy, 0.99 relaxed by 0.01 after 50 initializations) and the exhaustive optimum. 2D targets
     are plane points; 3D targets (x, y, z) are split into an azimuth, turned to by the base's nearest state,
     and the point (horizontal distance, height) of the arm's plane, which is factorized."""
-    lengths = arm.lengths
-    if base is None:
-        plane = targets
-        azimuth = np.zeros(len(targets))
-    else:
-        plane = np.stack([np.hypot(targets[:, 0], targets[:, 1]), targets[:, 2]], axis=1)
-        azimuth = np.arctan2(targets[:, 1], targets[:, 0])
+    azimuth, plane = (np.zeros(len(targets)), targets) if base is None else split(targets)
     P = arm.encoder.encode(plane)
     admissible = arm.valid if arm.spec.constrained else None
-    base_angles = base.node_angles if base is not None else None
     out = []
-    for method in (*METHODS, "exhaustive"):
+    for method in FACTORIZE_METHODS:
         for i in progress(range(len(targets)), f"{section} {method}: factorize", enabled=show_progress,
                           total=len(targets)):
             r = _core.factorize(arm.codebooks, P[i], _core.FactorizeConfig(method=method, seed=seed + i),
                                 admissible=admissible)
-            angles = [float(a) for a in arm.angles(r.indices)] if r.indices else []
-            ee = _fk_plane(lengths, angles) if angles else None  # None: no admissible configuration decoded
-            rec = {"kind": "factorization", "section": section, "method": method, "target_index": i,
-                   "main": i < main, "target": [float(v) for v in targets[i]], "lengths": list(lengths),
-                   "indices": [int(v) for v in r.indices], "angles_rad": angles,
-                   "similarity": float(r.similarity), "threshold": float(r.threshold), "converged": bool(r.converged),
-                   "inits": int(r.inits), "rounds": int(r.rounds), "first_init": bool(r.first_init),
-                   "first_round": bool(r.first_round),
-                   "factor_similarities": [round(float(s), 6) for s in r.factor_similarities]}
+            rec = _factorization(section, method, i, i < main, targets[i], arm, r)
+            ee = end_effector(arm.lengths, rec.angles_rad) if rec.angles_rad else None  # None: none decoded
             if base is not None:
                 k = int(base.nearest_node(float(azimuth[i])))
-                phi = float(base_angles[k])
-                rec.update(indices=[k] + rec["indices"], angles_rad=[phi] + angles,
-                           plane_target=[float(v) for v in plane[i]],
-                           plane_displacement=None if ee is None else float(np.linalg.norm(ee - plane[i])))
-                ee = None if ee is None else _lift(ee, phi)
-            rec["end_effector"] = None if ee is None else [float(v) for v in ee]
-            rec["displacement"] = None if ee is None else float(np.linalg.norm(ee - targets[i]))
+                phi = float(base.node_angles[k])
+                rec.indices, rec.angles_rad = [k] + rec.indices, [phi] + rec.angles_rad
+                rec.plane_target = [float(v) for v in plane[i]]
+                rec.plane_displacement = None if ee is None else float(np.linalg.norm(ee - plane[i]))
+                ee = None if ee is None else lift(ee, phi)
+            rec.end_effector = None if ee is None else [float(v) for v in ee]
+            rec.displacement = None if ee is None else float(np.linalg.norm(ee - targets[i]))
             if method != "exhaustive" and i < main:
-                cfg = _core.FactorizeConfig(method=method, seed=seed + i)
-                rec["solutions"] = _distinct(arm, P[i], cfg, admissible)
+                rec.solutions = _distinct(arm, P[i], _core.FactorizeConfig(method=method, seed=seed + i), admissible)
                 relaxed = _core.FactorizeConfig(method=method, seed=seed + i, threshold=RELAXED_THRESHOLD)
-                rec[f"solutions_{RELAXED_THRESHOLD}"] = _distinct(arm, P[i], relaxed, admissible)
+                rec.relaxed = {f"solutions_{RELAXED_THRESHOLD}": _distinct(arm, P[i], relaxed, admissible)}
             if method == "exhaustive" and i < main and admissible is None:
-                rec["above_0.99"] = int(_core.exhaustive_search(arm.codebooks, P[i], 0.99, "magnitude").above_threshold)
+                rec.above_099 = int(_core.exhaustive_search(arm.codebooks, P[i], 0.99, "magnitude").above_threshold)
             out.append(rec)
     return out
 
 
-def _reach_records(section: str, targets: np.ndarray, seed: int, show_progress: bool = False) -> List[dict]:
-    """The whole controller (factorize, plan, schedule), chained over the targets from one start."""
-    from .arm import Arm3D, Reach, make_controller
-    from .experiments import trajectory_violations
+def _factorization(section: str, method: str, i: int, main: bool, target, arm, r) -> Factorization:
+    """The record of one factorization of a plane arm (its 3D and per-target extras are added after)."""
+    return Factorization(
+        section=section, method=method, target_index=i, main=main, target=[float(v) for v in target],
+        lengths=list(arm.lengths), indices=[int(v) for v in r.indices],
+        angles_rad=[float(a) for a in arm.angles(r.indices)] if r.indices else [],
+        similarity=float(r.similarity), threshold=float(r.threshold), converged=bool(r.converged),
+        inits=int(r.inits), rounds=int(r.rounds), first_init=bool(r.first_init), first_round=bool(r.first_round),
+        factor_similarities=[round(float(s), 6) for s in r.factor_similarities])
 
+
+def _reach_records(section: str, targets: np.ndarray, seed: int, show_progress: bool = False) -> List[ReachOutcome]:
+    """The whole controller (factorize, plan, schedule), chained over the targets from one start."""
     out = []
     for method in METHODS:
         if section == "3d":
             arm3 = Arm3D("constrained", base_states=BASE_STATES, method=method, seed=seed, d=D)
-            one = lambda t: arm3.reach(t)
+            one = lambda t: arm3.reach(t)  # noqa: E731
         else:
             ctl = make_controller("paper", method=method, seed=seed, d=D)
-            one = lambda t: Reach.planar(ctl, ctl.reach(t), "paper", method, seed)
+            one = lambda t: Reach.planar(ctl, ctl.reach(t), "paper", method, seed)  # noqa: E731
         for i in progress(range(len(targets)), f"{section} {method}: reach", enabled=show_progress,
                           total=len(targets)):
             rec = one(targets[i]).to_dict()
             v = trajectory_violations(rec, rec["lengths"])
-            out.append({"kind": "reach", "section": section, "method": method, "target_index": i,
-                        "target": rec["target"], "lengths": rec["lengths"], "indices": rec["indices"],
-                        "angles_rad": rec["angles_rad"], "end_effector": rec["end_effector"],
-                        "displacement": rec["displacement"], "success": rec["success"], "status": rec["status"],
-                        "steps": rec["steps"], "floor_violations": v["floor"], "crossing_violations": v["crossing"]})
+            out.append(ReachOutcome(section=section, method=method, target_index=i, target=rec["target"],
+                                    lengths=rec["lengths"], indices=rec["indices"], angles_rad=rec["angles_rad"],
+                                    end_effector=rec["end_effector"], displacement=rec["displacement"],
+                                    success=rec["success"], status=rec["status"], steps=rec["steps"],
+                                    floor_violations=v["floor"], crossing_violations=v["crossing"]))
     return out
 
 
-def _coverage_record(preset: str) -> dict:
+def _coverage_record(preset: str) -> Coverage:
     rec = coverage(preset)
     arm = _core.Arm(_core.preset(preset, d=256, seed=0))
-    pts = arm.attainable()[arm.valid_mask()]
-    grid, _ = accessible_grid_points(pts, reach=arm.reach, quadrant=arm.spec.constrained)
+    pts = valid_attainable(arm)
+    grid, _ = arm_grid(arm)
     floor_cells = {tuple(c) for c in np.floor(pts / 0.1).astype(np.int64)}
     ij = np.round(grid / 0.1).astype(np.int64)
-    rec.update(kind="coverage", covered_floor_rule=float(np.mean([tuple(c) in floor_cells for c in ij])))
-    rec.pop("paper", None)
+    rec.kind, rec.paper = "coverage", ABSENT
+    rec.covered_floor_rule = float(np.mean([tuple(c) in floor_cells for c in ij]))
     return rec
 
 
 def compute_records(seed: int = 0, targets: int = PAPER_TARGETS, large: int = 0,
-                    show_progress: bool = False) -> List[dict]:
+                    show_progress: bool = False) -> list:
     """Every record of the report. `targets` per paper row; `large` (>= targets, or 0) targets in all for
     the factorization records that sharpen Fig. 7 (the first `targets` of them are the paper rows')."""
     seed = check_seed(seed)
@@ -177,16 +161,12 @@ def compute_records(seed: int = 0, targets: int = PAPER_TARGETS, large: int = 0,
         raise ValueError(f"targets: is {targets!r}; must be an integer >= 1")
     total = max(int(targets), int(large))
     rng = np.random.default_rng(seed + 1)
-    records = [_coverage_record(p) for p in progress(["uniform29", "paper", "constrained"], "coverage (Fig. 6)",
-                                                       enabled=show_progress)]
+    records: list = [_coverage_record(p) for p in progress(["uniform29", "paper", "constrained"], "coverage (Fig. 6)",
+                                                           enabled=show_progress)]
     arm2 = _core.Arm(_core.preset("paper", d=D, seed=seed))
-    _, acc2 = accessible_grid_points(arm2.attainable(), reach=arm2.reach)
-    t2 = _draw_targets(acc2, total, rng)
+    t2 = accessible_targets(arm2, total, rng)
     arm3 = _core.Arm(_core.preset("constrained", d=D, seed=seed))
-    _, acc3 = accessible_grid_points(arm3.attainable()[arm3.valid_mask()], reach=arm3.reach, quadrant=True)
-    plane3 = _draw_targets(acc3, total, rng)
-    az = rng.uniform(-math.pi, math.pi, total)
-    t3 = np.stack([plane3[:, 0] * np.cos(az), plane3[:, 0] * np.sin(az), plane3[:, 1]], axis=1)
+    t3 = turned(accessible_targets(arm3, total, rng), rng)
     base = _core.circular_cml(D, BASE_STATES, seed=seed + 1)
     records += _factorization_records("2d", arm2, t2, targets, seed, show_progress=show_progress)
     records += _factorization_records("3d", arm3, t3, targets, seed, base=base, show_progress=show_progress)
@@ -214,16 +194,18 @@ def _disp(recs: List[dict], key: str = "displacement") -> np.ndarray:
     return np.array([np.nan if r[key] is None else r[key] for r in recs], float)
 
 
-def rows_from_records(records: List[dict]) -> List[dict]:
-    """The report's rows: {"id", "paper", "cmlarm", "unit"}; "exhaustive" where the optimum applies."""
-    rows: List[dict] = []
+def rows_from_records(records) -> List[ReportRow]:
+    """The report's rows: {"id", "paper", "cmlarm", "unit"}; "exhaustive" where the optimum applies. From the
+    records alone (typed, or their JSON form read back from records.jsonl)."""
+    records = as_dicts(records)
+    rows: List[ReportRow] = []
 
     def add(id_: str, value, paper=None, unit: Optional[str] = None, exhaustive=None):
         finite = value is not None and math.isfinite(float(value))
-        row = {"id": id_, "paper": paper, "cmlarm": float(value) if finite else None,
-               "unit": unit or _UNITS[_quantity(id_)]}
+        row = ReportRow(id=id_, paper=paper, cmlarm=float(value) if finite else None,
+                        unit=unit or _UNITS[_quantity(id_)])
         if exhaustive is not None and math.isfinite(float(exhaustive)):
-            row["exhaustive"] = float(exhaustive)
+            row.exhaustive = float(exhaustive)
         rows.append(row)
 
     cov = {r["preset"]: r for r in records if r["kind"] == "coverage"}
@@ -408,7 +390,7 @@ def render_markdown(report: dict) -> str:
         f"(target i of a row with S + i), the 3D base CML with S + 1. d = {s['d']}. "
         f"{s['targets']} targets per row (the paper: 100)"
         + (f"; Fig. 7 and the `large` rows use {s['large']} targets (the first {s['targets']} are the rows')." if s['large'] > s['targets'] else ".")
-        + " Every row is computed from `records.jsonl` alone (`cmlarm.reproduce.rows_from_records`).", "",
+        + " Every row is computed from `records.jsonl` alone (`cmlarm.lab.reproduce.rows_from_records`).", "",
         "Factorizer settings of every factorization row (the library's defaults: the paper's acceptance policy "
         f"with cmlarm's engine): threshold {cfg['threshold']} relaxed by {cfg['threshold_step']} after "
         f"{cfg['max_inits']} failed initializations down to {cfg['threshold_floor']}; acceptance {cfg['acceptance']}; "
@@ -462,7 +444,7 @@ def render_markdown(report: dict) -> str:
 
 
 def _figures(records: List[dict], seed: int, directory: str) -> Dict[str, str]:
-    from . import figures
+    from . import figures  # matplotlib, only when a report is drawn
 
     return figures.draw_all(records, seed=seed, d=D, directory=directory)
 
@@ -470,7 +452,7 @@ def _figures(records: List[dict], seed: int, directory: str) -> Dict[str, str]:
 def reproduce(out: str = "cmlarm-report", seed: int = 0, quick: bool = False, targets: Optional[int] = None,
               force: bool = False, show_progress: bool = False, command: str = "cmlarm reproduce") -> dict:
     """Writes report.md, report.json, records.jsonl and one PNG per figure into `out` and returns the
-    report (the content of report.json). Written through `cmlarm._output.write_folder`: an interrupted run
+    report (the content of report.json). Written through `cmlarm.lab._output.write_folder`: an interrupted run
     leaves no report."""
     seed = check_seed(seed)
     if targets is not None and (isinstance(targets, bool) or not isinstance(targets, (int, np.integer)) or targets < 1):
@@ -480,7 +462,7 @@ def reproduce(out: str = "cmlarm-report", seed: int = 0, quick: bool = False, ta
     out = prepare_output(out, force)
 
     def fill(stage: str) -> dict:
-        records = compute_records(seed, n, large, show_progress)
+        records = as_dicts(compute_records(seed, n, large, show_progress))
         with open(os.path.join(stage, "records.jsonl"), "w") as fh:
             for r in records:
                 fh.write(json.dumps(r, allow_nan=False) + "\n")
@@ -489,7 +471,7 @@ def reproduce(out: str = "cmlarm-report", seed: int = 0, quick: bool = False, ta
                   "settings": {"d": D, "targets": n, "large": large, "base_states": BASE_STATES,
                                "solution_inits": SOLUTION_INITS, "factorize": _core.FactorizeConfig().to_dict(),
                                "seeds": {"basis": seed, "targets": seed + 1, "restarts": seed, "base": seed + 1}},
-                  "rows": rows_from_records(records), "figures": sorted(captions), "figure_captions": captions}
+                  "rows": as_dicts(rows_from_records(records)), "figures": sorted(captions), "figure_captions": captions}
         return write_report(stage, "report", report, render_markdown(report))
 
     return write_folder(out, fill, last=("report.md", "report.json"))

@@ -2,7 +2,7 @@
 
 Figs. 3 and 4b are computed here from an encoder and two CMLs; Fig. 5 runs one traced factorization of
 each method; Fig. 6 is the workspace of the three arms; Figs. 7 and 8 are drawn from the per-target
-records of :mod:`cmlarm.reproduce` (nothing is recomputed for them).
+records of :mod:`cmlarm.lab.reproduce` (nothing is recomputed for them).
 """
 
 from __future__ import annotations
@@ -12,11 +12,13 @@ from typing import Dict, List
 
 import numpy as np
 
-from . import _core
-from .plots import _pyplot, coverage_panels
+from .. import _core
+from ..arm import METHODS
+from ..plots import pyplot
+from .plots import coverage_panels
+from .targets import arm_grid, valid_attainable
 
 _COLOURS = {"resonator": "tab:blue", "hopfield": "tab:orange", "exhaustive": "tab:green"}
-_METHODS = ("resonator", "hopfield")
 
 
 def _save(fig, directory: str, name: str, title: str, colorbar=None) -> None:
@@ -28,12 +30,12 @@ def _save(fig, directory: str, name: str, title: str, colorbar=None) -> None:
     if fig.get_layout_engine() is None:
         fig.tight_layout()
     fig.savefig(os.path.join(directory, name), dpi=90)
-    _pyplot().close(fig)
+    pyplot().close(fig)
 
 
 def fig3(seed: int, d: int, directory: str) -> str:
     """Similarity of FPE points around a point; binding as addition, unbinding as subtraction of exponents."""
-    plt = _pyplot()
+    plt = pyplot()
     enc = _core.Encoder(d=d, seed=seed)
     g = np.linspace(-3.5, 3.5, 141)
     X, Y = np.meshgrid(g, g)
@@ -61,7 +63,7 @@ def fig3(seed: int, d: int, directory: str) -> str:
 
 def fig4b(seed: int, d: int, directory: str, m: int = 11) -> str:
     """Similarities among the node states of a ring CML (FPE) and of a circular-coded CML."""
-    plt = _pyplot()
+    plt = pyplot()
     ring = _core.ring_cml(_core.Encoder(d=d, seed=seed), m).states
     circ = _core.circular_cml(d, m, seed=seed).states
     fig, axes = plt.subplots(1, 2, figsize=(9, 4.2), layout="constrained")
@@ -79,13 +81,13 @@ def fig4b(seed: int, d: int, directory: str, m: int = 11) -> str:
 
 def fig5(target, seed: int, d: int, directory: str) -> str:
     """One traced factorization per method: the similarity of each estimate with its codebook entries."""
-    plt = _pyplot()
+    plt = pyplot()
     from matplotlib.ticker import MaxNLocator
 
     arm = _core.Arm(_core.preset("paper", d=d, seed=seed))
     p = arm.encoder.encode(np.asarray(target, float))
     fig, axes = plt.subplots(2, 3, figsize=(13, 7.5), layout="constrained")
-    for row, method in enumerate(_METHODS):
+    for row, method in enumerate(METHODS):
         r = _core.factorize(arm.codebooks, p, _core.FactorizeConfig(method=method, seed=seed, trace=True, parallel=1,
                                                                    polish=False))
         for k, (ax, tr) in enumerate(zip(axes[row], r.trace)):
@@ -102,16 +104,13 @@ def fig5(target, seed: int, d: int, directory: str) -> str:
 
 def fig6(directory: str) -> str:
     """The attainable points and their cells for the three arms."""
-    from .experiments import accessible_grid_points
-
-    plt = _pyplot()
+    plt = pyplot()
     fig, axes = plt.subplots(3, 2, figsize=(10, 14))
     for row, (preset, label) in enumerate((("uniform29", "m = [29, 29, 29]"), ("paper", "m = [19, 23, 29]"),
                                            ("constrained", "the constrained (gripper) arm"))):
         arm = _core.Arm(_core.preset(preset, d=64, seed=0))
-        pts = arm.attainable()[arm.valid_mask()]
-        grid, acc = accessible_grid_points(pts, reach=arm.reach, quadrant=arm.spec.constrained)
-        coverage_panels(axes[row, 0], axes[row, 1], pts, grid, acc, 0.1)
+        grid, acc = arm_grid(arm)
+        coverage_panels(axes[row, 0], axes[row, 1], valid_attainable(arm), grid, acc, 0.1)
         axes[row, 0].set_ylabel(label)
     _save(fig, directory, "fig6.png", "Fig. 6. Attainable points (a, c, e) and 0.1 x 0.1 grid cells covered (b, d, f)")
     return "attainable end-effector points of the three arms and the grid cells they cover (white: not covered)"
@@ -124,7 +123,7 @@ def _recs(records: List[dict], section: str, method: str) -> List[dict]:
 
 def fig7(records: List[dict], directory: str) -> str:
     """Targets against final positions, and displacement against similarity, 2D and 3D."""
-    plt = _pyplot()
+    plt = pyplot()
     fig = plt.figure(figsize=(11, 10))
     for row, section in enumerate(("2d", "3d")):
         recs = _recs(records, section, "resonator")
@@ -145,7 +144,7 @@ def fig7(records: List[dict], directory: str) -> str:
         ax.set_title(f"{'a' if section == '2d' else 'c'}) {section.upper()}: {len(recs)} targets", fontsize=10)
         ax.legend(fontsize=8, loc="upper left")
         ax = fig.add_subplot(2, 2, 2 + 2 * row)
-        for method in _METHODS:
+        for method in METHODS:
             rs = _recs(records, section, method)
             x = np.array([r["similarity"] for r in rs])
             y = np.array([r["displacement"] for r in rs])
@@ -164,11 +163,11 @@ def fig7(records: List[dict], directory: str) -> str:
 def fig8(records: List[dict], directory: str) -> str:
     """Factor similarities at termination, initializations per target, distinct configurations per point."""
     K = _core.FactorizeConfig().parallel  # the rows use the default factorizer: initializations come in rounds of K
-    plt = _pyplot()
+    plt = pyplot()
     fig, axes = plt.subplots(2, 3, figsize=(14, 8))
     for row, section in enumerate(("2d", "3d")):
         a, b, c = axes[row]
-        for method in _METHODS:
+        for method in METHODS:
             rs = [r for r in _recs(records, section, method) if r["main"]]
             col = _COLOURS[method]
             a.hist(np.concatenate([r["factor_similarities"] for r in rs]), bins=np.linspace(0, 1, 41), alpha=0.6,

@@ -7,7 +7,8 @@ import os
 import numpy as np
 import pytest
 
-from cmlarm import cli, reproduce
+from cmlarm import cli
+from cmlarm.lab import reproduce
 
 #: The paper's Sec. IV values the report must carry beside each row.
 PAPER = {

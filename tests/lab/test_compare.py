@@ -6,7 +6,8 @@ import math
 import numpy as np
 import pytest
 
-from cmlarm import cli, compare
+from cmlarm import cli
+from cmlarm.lab import compare
 
 
 @pytest.fixture(scope="module")

@@ -1,0 +1,153 @@
+"""The lab's commands of the ``cmlarm`` command line: ``experiment``, ``reproduce``, ``compare``
+(registered by :func:`cmlarm.cli.build_parser` only when one of them runs)."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+
+import numpy as np
+
+from ..arm import METHODS
+from ..cli import D, TOLERANCE, positive_int, seed_arg
+from .experiments import sweeps
+from .experiments.sweeps import ARM_PRESETS
+
+
+def add_command(sub, name: str, text: str) -> None:
+    """Adds the lab command `name` (with the help line `text`) to the subparsers `sub`."""
+    {"experiment": _add_experiment, "reproduce": _add_reproduce, "compare": _add_compare}[name](sub, text)
+
+
+def _add_experiment(sub, text: str) -> None:
+    exp = sub.add_parser("experiment", help=text)
+    exp.add_argument("name", choices=["cml", "factorize", "arm", "segments", "engine"],
+                     help="cml: ring optimality, linear ranges, learned CMLs; "
+                          "factorize: random codebooks and the arm's codebooks, beside the paper; "
+                          "arm: coverage (Fig. 6) and reaching with every preset; "
+                          "segments: ring<N> arms reaching random targets (time, memory, displacement); "
+                          "engine: factorizer variants against the exhaustive search (time, quality)")
+    exp.add_argument("--d", type=positive_int, default=D)
+    exp.add_argument("--seed", type=seed_arg, default=0)
+    exp.add_argument("--m", type=positive_int, nargs="+", default=[19, 23, 29], help="ring sizes")
+    exp.add_argument("--pairs", type=positive_int, default=1000, help="random pairs per learned CML")
+    exp.add_argument("--graphs", type=positive_int, default=5, help="random 32-node graphs")
+    exp.add_argument("--trials", type=positive_int, default=1000, help="random-codebook trials")
+    exp.add_argument("--targets", type=positive_int, default=100, help="arm targets")
+    exp.add_argument("--target-seed", type=seed_arg, default=1, help="seed of the arm targets")
+    exp.add_argument("--variants", choices=["main", "all"], default="all", help="factorizer variants")
+    exp.add_argument("--segments", type=positive_int, nargs="+", default=list(range(3, 13)),
+                     help="segments: the N of ring<N> (default 3..12)")
+    exp.add_argument("--methods", nargs="+", choices=list(METHODS), default=list(METHODS),
+                     help="segments, arm: the factorizers")
+    exp.add_argument("--tolerance", type=float, default=TOLERANCE,
+                     help=f"segments: the reach tolerance (default {TOLERANCE:g})")
+    exp.add_argument("--presets", nargs="+", choices=list(ARM_PRESETS), default=list(ARM_PRESETS),
+                     help="arm, engine: the presets")
+    exp.add_argument("--aim", type=float, help="arm, engine: the controller's aim (ReachConfig.aim; default its own)")
+    exp.add_argument("--variant", action="append", metavar="JSON",
+                     help='engine: FactorizeConfig keywords of a variant, e.g. \'{"method": "hopfield", "parallel": 16}\' '
+                          "(repeatable; default: both methods, previous engine and defaults)")
+    exp.add_argument("--plots", metavar="DIR",
+                     help="arm: write the coverage pictures (Fig. 6) into DIR; segments: DIR/segments.png")
+    exp.add_argument("--quiet", action="store_true", help="no progress bar")
+    exp.set_defaults(func=_cmd_experiment)
+
+
+def _add_reproduce(sub, text: str) -> None:
+    rep = sub.add_parser("reproduce", help=text)
+    rep.add_argument("--quick", action="store_true", help="20 targets per row, no 1,000-target rows (under 2 minutes)")
+    rep.add_argument("--out", default="cmlarm-report", metavar="DIR", help="the report's folder (default ./cmlarm-report)")
+    rep.add_argument("--seed", type=seed_arg, default=0,
+                     help="S: FPE bases and restarts seeded with S, targets with S + 1 (default 0)")
+    rep.add_argument("--targets", type=positive_int, help="targets per row (default 100, as the paper; --quick 20)")
+    rep.add_argument("--force", action="store_true", help="replace the report in a non-empty --out")
+    rep.add_argument("--quiet", action="store_true", help="no progress bar")
+    rep.set_defaults(func=_cmd_reproduce)
+
+
+def _add_compare(sub, text: str) -> None:
+    cmp_ = sub.add_parser("compare", help=text)
+    cmp_.add_argument("--quick", action="store_true", help="20 targets per arm")
+    cmp_.add_argument("--out", default="cmlarm-compare", metavar="DIR", help="the report's folder (default ./cmlarm-compare)")
+    cmp_.add_argument("--solvers", nargs="+", metavar="NAME",
+                      help="default: all (cmlarm-resonator, cmlarm-hopfield, their -batched forms, exhaustive, "
+                           "analytic-3r, rtb-lm, ikpy, trac-ik, torchhd); kdl is named but not installable")
+    cmp_.add_argument("--segments", metavar="N,N,...", help="ring<N> arms, N in 1..12 (default 3,4,6,8,12)")
+    cmp_.add_argument("--targets", type=positive_int, help="targets per arm (default 100; --quick 20)")
+    cmp_.add_argument("--seed", type=seed_arg, default=0, help="FPE basis and restarts; targets with seed + 1 (default 0)")
+    cmp_.add_argument("--force", action="store_true", help="replace the report in a non-empty --out")
+    cmp_.add_argument("--quiet", action="store_true", help="no progress bar")
+    cmp_.set_defaults(func=_cmd_compare)
+
+
+def _cmd_experiment(args: argparse.Namespace) -> int:
+    show = not args.quiet
+    if args.name == "cml":
+        records = sweeps.cml_sweep(args.m, args.d, args.seed, args.pairs, args.graphs, show)
+    elif args.name == "factorize":
+        records = sweeps.factorize_sweep(args.trials, args.targets, args.d, args.seed, args.target_seed,
+                                         args.variants, show)
+    elif args.name == "engine":
+        variants = None
+        if args.variant:
+            try:
+                variants = {v: json.loads(v) for v in args.variant}
+            except json.JSONDecodeError as err:
+                raise ValueError(f"variant: not a JSON object: {err}") from None
+        records = sweeps.engine_sweep(args.presets, args.targets, args.d, args.seed, args.target_seed, variants,
+                                      args.tolerance, args.aim, show)
+    elif args.name == "segments":
+        records = sweeps.segments_sweep(args.segments, args.methods, args.targets, args.d, args.seed,
+                                        args.target_seed, args.tolerance, args.plots, show)
+        if args.plots:
+            print(f"wrote {args.plots}/segments.png", file=sys.stderr)
+    else:  # arm
+        records = sweeps.arm_sweep(args.presets, args.methods, args.targets, args.d, args.seed, args.target_seed,
+                                   args.aim, args.plots, show)
+    for r in records:
+        print(json.dumps(json_safe(r.to_dict()), allow_nan=False))
+    return 0
+
+
+def json_safe(value):
+    """NaN and infinities (no JSON numbers) as null, everywhere in a record."""
+    if isinstance(value, float) and not np.isfinite(value):
+        return None
+    if isinstance(value, dict):
+        return {k: json_safe(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [json_safe(v) for v in value]
+    return value
+
+
+def _cmd_reproduce(args: argparse.Namespace) -> int:
+    from .reproduce import reproduce
+
+    command = "cmlarm reproduce" + (" --quick" if args.quick else "") + f" --seed {args.seed}" + (
+        f" --targets {args.targets}" if args.targets else "")
+    report = reproduce(args.out, seed=args.seed, quick=args.quick, targets=args.targets, force=args.force,
+                       show_progress=not args.quiet, command=command)
+    print(f"wrote {args.out}/report.md, report.json, records.jsonl and {len(report['figures'])} figures",
+          file=sys.stderr)
+    return 0
+
+
+def _cmd_compare(args: argparse.Namespace) -> int:
+    from .compare import DEFAULT_SEGMENTS, compare
+
+    try:
+        segments = [int(v) for v in args.segments.split(",")] if args.segments else list(DEFAULT_SEGMENTS)
+    except ValueError:
+        raise ValueError(f"segments: {args.segments!r} is not a comma-separated list of integers") from None
+    command = "cmlarm compare" + (" --quick" if args.quick else "") + f" --seed {args.seed}" + (
+        f" --targets {args.targets}" if args.targets else "") + f" --segments {','.join(map(str, segments))}" + (
+        f" --solvers {' '.join(args.solvers)}" if args.solvers else "")
+    report = compare(args.out, solvers=args.solvers, segments=segments, targets=args.targets, quick=args.quick,
+                     seed=args.seed, force=args.force, show_progress=not args.quiet, command=command)
+    for msg in report["skipped"]:
+        print(f"cmlarm: skipped {msg}", file=sys.stderr)
+    print(f"wrote {args.out}/compare.md, compare.json, records.jsonl and {len(report['figures'])} plots "
+          f"({len(report['solvers'])} solvers)", file=sys.stderr)
+    return 0

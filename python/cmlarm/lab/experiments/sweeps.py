@@ -1,0 +1,90 @@
+"""The sweeps of ``cmlarm experiment NAME``: each a plain function of its settings that returns the
+records the command prints, one per line."""
+
+from __future__ import annotations
+
+from typing import List, Optional, Sequence
+
+import numpy as np
+
+from ..._progress import progress
+from ...records import Record
+from . import arm, cml, factorizer, segments as segments_
+
+#: The presets of the arm sweep, in the order of its records.
+ARM_PRESETS = ("paper", "uniform29", "constrained")
+#: The presets whose coverage the arm sweep draws, in that order.
+COVERAGE_PRESETS = ("uniform29", "paper", "constrained")
+
+
+def cml_sweep(ms: Sequence[int], d: int, seed: int, pairs: int, graphs: int, show_progress: bool) -> List[Record]:
+    """Ring optimality for each m, linear ranges (with and without blocked nodes), learned CMLs on rings of
+    19, 23, 29 nodes and on `graphs` random 32-node graphs (with and without revisit memory)."""
+    records: List[Record] = list(cml.ring_plan_optimality(ms, d=d, seed=seed, show_progress=show_progress))
+    for start, stop in ((0.0, np.pi), (1.5 * np.pi, 2.5 * np.pi), (15 * np.pi / 8, 19 * np.pi / 8)):
+        records.append(cml.linear_range_check(19, start, stop, d=d, seed=seed))
+        records.append(cml.linear_range_check(19, start, stop, d=d, seed=seed, blocked=[6, 13]))
+    for n in (19, 23, 29):
+        records.append(cml.learned_cml_quality("ring", n, pairs=pairs, d=d, seed=seed))
+    for g in range(graphs):
+        for memory in (True, False):
+            records.append(cml.learned_cml_quality("graph", 32, pairs=pairs, d=d, seed=seed + g, avoid_revisits=memory))
+    return records
+
+
+def factorize_sweep(trials: int, targets: int, d: int, seed: int, target_seed: int, variants: str,
+                    show_progress: bool) -> List[Record]:
+    """Random codebooks, then each factorizer variant ("main": resonator and Hopfield; "all") on the arm's
+    codebooks beside the paper's figures, then the exhaustive search."""
+    records: List[Record] = list(factorizer.random_codebook_recovery(trials=trials, d=d, seed=seed))
+    table = factorizer.FACTORIZER_VARIANTS
+    chosen = table if variants == "all" else {k: table[k] for k in ("resonator", "hopfield")}
+    for name, kw in progress(list(chosen.items()), "factorizer variants", enabled=show_progress):
+        recs = factorizer.factorizer_on_arm(targets=targets, d=d, seed=seed, target_seed=target_seed,
+                                            configs={name: kw}, exhaustive=False,
+                                            solutions=20 if name in factorizer.PAPER_FACTORIZER else 0)
+        for r in recs:
+            r.paper = factorizer.PAPER_FACTORIZER.get(name)
+        records += recs
+    records += factorizer.factorizer_on_arm(targets=targets, d=d, seed=seed, target_seed=target_seed, configs={},
+                                            exhaustive=True)[-1:]
+    return records
+
+
+def engine_sweep(presets: Sequence[str], targets: int, d: int, seed: int, target_seed: int,
+                 variants: Optional[dict], tolerance: Optional[float], aim: Optional[float],
+                 show_progress: bool) -> List[Record]:
+    """The factorizer engine's variants against the exhaustive search, on each preset."""
+    records: List[Record] = []
+    for preset in presets:
+        records += factorizer.factorizer_engine(preset, targets=targets, d=d, seed=seed, target_seed=target_seed,
+                                                variants=variants, tolerance=tolerance, aim=aim,
+                                                show_progress=show_progress)
+    return records
+
+
+def segments_sweep(segments: Sequence[int], methods: Sequence[str], targets: int, d: int, seed: int,
+                   target_seed: int, tolerance: float, plots: Optional[str], show_progress: bool) -> List[Record]:
+    """ring<N> arms reaching random targets; with `plots`, the picture DIR/segments.png."""
+    records = segments_.segments_scaling(segments=segments, methods=methods, targets=targets, d=d, seed=seed,
+                                         target_seed=target_seed, tolerance=tolerance, show_progress=show_progress)
+    if plots:
+        from ..plots import plot_segments
+
+        plot_segments([r.to_dict() for r in records], f"{plots}/segments.png")
+    return list(records)
+
+
+def arm_sweep(presets: Sequence[str], methods: Sequence[str], targets: int, d: int, seed: int, target_seed: int,
+              aim: Optional[float], plots: Optional[str], show_progress: bool) -> List[Record]:
+    """Coverage (Fig. 6; only when the controller's aim is its own: coverage does not depend on it), then
+    reaching with every preset and method."""
+    records: List[Record] = []
+    if aim is None:
+        for preset in [p for p in COVERAGE_PRESETS if p in presets]:
+            records.append(arm.coverage(preset, plot=f"{plots}/coverage_{preset}.png" if plots else None))
+    for preset in [p for p in ARM_PRESETS if p in presets]:
+        for method in methods:
+            records.append(arm.reach_evaluation(preset, targets=targets, method=method, d=d, seed=seed,
+                                                target_seed=target_seed, show_progress=show_progress, aim=aim))
+    return records
