@@ -19,7 +19,7 @@ import numpy as np
 
 import cmlarm
 from cmlarm._progress import progress
-from cmlarm.experiments import accessible_grid_points
+from cmlarm.lab.targets import arm_grid
 
 
 def joints(lengths, angles):
@@ -69,8 +69,7 @@ def main() -> int:
     lengths = arm.lengths
     sizes = arm.sizes
     rng = np.random.default_rng(args.seed + 1)
-    pts = arm.attainable()[arm.valid_mask()]
-    _, acc = accessible_grid_points(pts, reach=arm.reach, quadrant=True)
+    _, acc = arm_grid(arm)  # the accessible grid points of the arm's quadrant
     n_far = n_low = args.reaches // 20
     inside = acc[rng.choice(len(acc), size=args.reaches - n_far - n_low)]
     r, a = rng.uniform(2.6, 3.5, n_far), rng.uniform(0, math.pi, n_far)

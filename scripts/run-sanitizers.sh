@@ -30,6 +30,7 @@ ASAN_OPTIONS=detect_leaks=1:halt_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:hal
   ctest --test-dir build/asan -j "$JOBS" --output-on-failure
 pkg=build/asan/pkg
 rm -rf "$pkg" && mkdir -p "$pkg/cmlarm"
+# the library alone, without cmlarm.lab: the library's tests below never import the lab
 cp python/cmlarm/*.py python/cmlarm/*.pyi python/cmlarm/py.typed "$pkg/cmlarm/"
 cp build/asan/cpp/bindings/_core*.so "$pkg/cmlarm/"
 # The Python interpreter is not instrumented: the ASan runtime is preloaded (with libstdc++, so that its

@@ -16,13 +16,14 @@ then list the base first: ``indices[0]`` is the base's state, ``angles_rad[0]`` 
 
 from __future__ import annotations
 
-from typing import Optional, Sequence
+import dataclasses
+from typing import List, Optional, Sequence
 
 import numpy as np
 
 from . import _core
 from .kinematics import lift, split
-from .records import BaseTurn, Reach
+from .records import Reach
 from .spec import SPEC_DEFAULTS, ArmLike, arm_name, arm_spec
 
 #: Every method FactorizeConfig takes, in the core's order (to become ``_core.METHODS``: this one line).
@@ -61,6 +62,29 @@ def reach_record(controller: _core.Controller, result: _core.ReachResult, preset
                  method: Optional[str] = None, seed: Optional[int] = None) -> dict:
     """One 2D reach as a JSON-able record (``Reach.planar(...).to_dict()``)."""
     return Reach.planar(controller, result, preset, method, seed).to_dict()
+
+
+@dataclasses.dataclass
+class BaseTurn:
+    """What the 3D arm adds to a plane reach: its 3D target and outcome, judged on the 3D end effector
+    (``Arm3D.reach``), and the rotating base's move: start and final state, final azimuth, the azimuth of
+    every step of its plan, its steps and number of states."""
+
+    target: List[float]
+    success: bool
+    status: str
+    reason: str
+    end_effector: List[float]
+    displacement: float
+    plane_target: List[float]
+    azimuth_target: float
+    start: int
+    index: int
+    azimuth: float
+    path: List[float]
+    steps: int
+    states: int
+
 
 
 class Arm3D:

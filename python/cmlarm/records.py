@@ -10,20 +10,18 @@ from __future__ import annotations
 import copy
 import dataclasses
 import json
-from typing import Any, ClassVar, Dict, List, Optional, Tuple
+from typing import TYPE_CHECKING, Any, ClassVar, Dict, List, Optional, Tuple
 
 from . import _core
 from .kinematics import relative_joint_angles
 from .spec import spec_record
 
-
-class _Absent:
-    def __repr__(self) -> str:
-        return "ABSENT"
+if TYPE_CHECKING:
+    from .arm import BaseTurn
 
 
 #: The value of a field left out of the record.
-ABSENT: Any = _Absent()
+ABSENT: Any = type("Absent", (), {"__repr__": lambda self: "ABSENT"})()
 
 
 def key(name: str, default: Any = dataclasses.MISSING) -> Any:
@@ -33,9 +31,7 @@ def key(name: str, default: Any = dataclasses.MISSING) -> Any:
 
 def flat(empty: bool = True) -> Any:
     """A field (a dict, or a record) whose items are written in its place; an empty dict by default."""
-    if not empty:
-        return dataclasses.field(metadata={"flat": True})
-    return dataclasses.field(default_factory=dict, metadata={"flat": True})
+    return dataclasses.field(**({"default_factory": dict} if empty else {}), metadata={"flat": True})
 
 
 class Record:
@@ -82,28 +78,6 @@ def _floats(values) -> List[float]:
 # ---- The reach record ----------------------------------------------------------------------------------
 
 @dataclasses.dataclass
-class BaseTurn:
-    """What the 3D arm adds to a plane reach: its 3D target and outcome, judged on the 3D end effector
-    (``Arm3D.reach``), and the rotating base's move: start and final state, final azimuth, the azimuth of
-    every step of its plan, its steps and number of states."""
-
-    target: List[float]
-    success: bool
-    status: str
-    reason: str
-    end_effector: List[float]
-    displacement: float
-    plane_target: List[float]
-    azimuth_target: float
-    start: int
-    index: int
-    azimuth: float
-    path: List[float]
-    steps: int
-    states: int
-
-
-@dataclasses.dataclass
 class Reach(Record):
     """One reach, 2D or 3D, as plain data (``to_dict`` gives the JSON record; README: the JSON record).
 
@@ -147,8 +121,9 @@ class Reach(Record):
 
     @classmethod
     def build(cls, controller: _core.Controller, result: _core.ReachResult, preset: str = "custom",
-              method: Optional[str] = None, seed: Optional[int] = None, base: Optional[BaseTurn] = None) -> "Reach":
-        """The record of a ``Controller.reach``: the 2D arm's, or with `base` the 3D arm's (the base first)."""
+              method: Optional[str] = None, seed: Optional[int] = None, base: Optional["BaseTurn"] = None) -> "Reach":
+        """The record of a ``Controller.reach``: the 2D arm's, or with `base` (:class:`cmlarm.arm.BaseTurn`) the
+        3D arm's, the base first."""
         arm, f, cfg = controller.arm, result.factorization, result.config
         angles = _floats(arm.angles(result.indices))
         poses = [_floats(arm.angles(c)) for c in result.trajectory]
@@ -239,7 +214,6 @@ class LearnedCmlQuality(Record):
 class FactorizerOnArm(Record):
     """A factorizer variant (or, with ``exhaustive`` fields, the exhaustive search) on the arm's codebooks;
     ``outcome`` holds the variant's or the exhaustive search's own figures, in that order."""
-
     TAG = ("experiment", "factorizer_on_arm")
     name: str
     ms: List[int]
@@ -278,7 +252,6 @@ class RandomCodebookRecovery(Record):
 @dataclasses.dataclass
 class Coverage(Record):
     """Fig. 6 for one arm; the reproduction's record adds ``kind`` and the floor rule, without ``paper``."""
-
     TAG = ("experiment", "coverage")
     preset: str
     configurations: int
@@ -318,7 +291,6 @@ class ReachEvaluation(Record):
 @dataclasses.dataclass
 class Segments(Record):
     """One ring<N> arm reaching random targets in a process of its own (``peak_rss_mb`` is that process's)."""
-
     TAG = ("experiment", "segments")
     preset: str
     segments: int
@@ -371,7 +343,6 @@ class FactorizerEngine(Record):
 class Factorization(Record):
     """One factorization of a target (Sec. IV.A / B); the 3D arm's adds the plane target and displacement,
     a main target of a factorizer its distinct configurations, the 2D exhaustive search its count above 0.99."""
-
     TAG = ("kind", "factorization")
     section: str
     method: str
@@ -401,7 +372,6 @@ class Factorization(Record):
 @dataclasses.dataclass
 class ReachOutcome(Record):
     """One reach of the whole controller in the reproduction, with the independent check of every pose."""
-
     TAG = ("kind", "reach")
     section: str
     method: str

@@ -6,6 +6,7 @@ from typing import Sequence
 
 import numpy as np
 
+from ..arm import REACH_DEFAULTS
 from ..plots import pyplot
 
 
@@ -66,7 +67,7 @@ def plot_segments(records: Sequence[dict], path: str) -> None:
     b.set_xlabel("segments N (ring<N>)")
     b.set_ylabel("% reached within the tolerance")
     b.set_ylim(0, 105)
-    tol = records[0]["tolerance"] if records else 0.1
+    tol = records[0]["tolerance"] if records else REACH_DEFAULTS.tolerance
     b.set_title(f"reached within {tol:g} ({records[0]['targets'] if records else 0} targets per arm)", fontsize=10)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
@@ -94,10 +95,10 @@ def plot_compare_time_displacement(rows: Sequence[dict], path: str) -> None:
         ax.set_xscale("log")
         ax.set_yscale("symlog", linthresh=1e-3)
         ax.set_ylim(bottom=0)
-        ax.axhline(0.1, color="0.6", ls=":", lw=1)
+        ax.axhline(REACH_DEFAULTS.tolerance, color="0.6", ls=":", lw=1)
         ax.set_xlabel("median time per solve, ms (log)")
         ax.set_ylabel("mean displacement (hollow: snapped to the states)")
-        ax.set_title(f"{arm} (dotted: the tolerance 0.1; 0: continuous solutions)", fontsize=9)
+        ax.set_title(f"{arm} (dotted: the tolerance {REACH_DEFAULTS.tolerance:g}; 0: continuous solutions)", fontsize=9)
         ax.legend(fontsize=6, loc="center right")
     fig.tight_layout()
     fig.savefig(path, dpi=100)

@@ -38,6 +38,44 @@ def _summary_table(summary: List[dict]) -> List[str]:
     return L + [""]
 
 
+def _arm_section(arm: str, rows: List[dict], skipped_cases: List[dict], recs_hard: List[dict]) -> List[str]:
+    """The section of one arm: its table, the geometric optimum, the solvers that do not apply, the hard targets."""
+    L = [f"## {arm}", "",
+          "| solver | variant | success | within optimum | displacement mean | p95 | time median, ms | p95, ms "
+          "| joint path | EE path | path violations |", "|---|---|---|---|---|---|---|---|---|---|---|"]
+    for r in (r for r in rows if r["arm"] == arm):
+        L.append(f"| {r['solver']} | {r['variant']} | {_f(r['success'], '%')} | {_f(r['within_optimum'], '%')} | "
+                 f"{_f(r['displacement_mean'])} | {_f(r['displacement_p95'])} | {_f(r['time_median_s'], 'ms')} | "
+                 f"{_f(r['time_p95_s'], 'ms')} | {_f(r['joint_path_mean'])} | {_f(r['ee_path_mean'])} | "
+                 f"{_f(r['path_violations'], '%') if arm in ('constrained', '3d') else ''} |")
+    opt = next((r["optimum_mean"] for r in rows if r["arm"] == arm and r["optimum_mean"] is not None), None)
+    if opt is not None:
+        L += ["", f"Best discrete configuration (geometric optimum over every configuration): mean displacement {opt:.3f}."]
+    skipped = [s for s in skipped_cases if s["arm"] == arm]
+    if skipped:
+        L += ["", "Not applicable: " + "; ".join(f"{s['solver']} ({s['reason']})" for s in skipped) + "."]
+    hard = [h for h in recs_hard if h["arm"] == arm]
+    if hard:
+        names = list(dict.fromkeys(h["name"] for h in hard))
+        solvers = list(dict.fromkeys(h["solver"] for h in hard))
+        L += ["", "Hard targets: displacement (as returned) / the solver's own success claim / valid pose "
+              "(constrained) / time in ms.", "", "| target | " + " | ".join(solvers) + " |",
+              "|---|" + "---|" * len(solvers)]
+        for n in names:
+            cells = []
+            for s in solvers:
+                h = next((h for h in hard if h["name"] == n and h["solver"] == s), None)
+                if h is None or h["displacement"] is None:
+                    cells.append("none" if h is not None else "")
+                    continue
+                valid = "" if arm != "constrained" else (" / valid" if h["valid"] else " / **invalid**")
+                cells.append(f"{h['displacement']:.3f} / {'ok' if h['claimed'] else 'fail'}{valid} / "
+                             f"{1e3 * h['time_s']:.2g}")
+            L.append(f"| {n} | " + " | ".join(cells) + " |")
+    L.append("")
+    return L
+
+
 def render_markdown(report: dict) -> str:
     rows, recs_hard = report["rows"], report["hard"]
     L = ["# cmlarm against inverse-kinematics solvers", "",
@@ -57,39 +95,7 @@ def render_markdown(report: dict) -> str:
         L += ["Not run: " + "; ".join(report["skipped"]), ""]
     L += _summary_table(report["summary"])
     for arm in dict.fromkeys(r["arm"] for r in rows):
-        L += [f"## {arm}", "",
-              "| solver | variant | success | within optimum | displacement mean | p95 | time median, ms | p95, ms "
-              "| joint path | EE path | path violations |", "|---|---|---|---|---|---|---|---|---|---|---|"]
-        for r in (r for r in rows if r["arm"] == arm):
-            L.append(f"| {r['solver']} | {r['variant']} | {_f(r['success'], '%')} | {_f(r['within_optimum'], '%')} | "
-                     f"{_f(r['displacement_mean'])} | {_f(r['displacement_p95'])} | {_f(r['time_median_s'], 'ms')} | "
-                     f"{_f(r['time_p95_s'], 'ms')} | {_f(r['joint_path_mean'])} | {_f(r['ee_path_mean'])} | "
-                     f"{_f(r['path_violations'], '%') if arm in ('constrained', '3d') else ''} |")
-        opt = next((r["optimum_mean"] for r in rows if r["arm"] == arm and r["optimum_mean"] is not None), None)
-        if opt is not None:
-            L += ["", f"Best discrete configuration (geometric optimum over every configuration): mean displacement {opt:.3f}."]
-        skipped = [s for s in report["skipped_cases"] if s["arm"] == arm]
-        if skipped:
-            L += ["", "Not applicable: " + "; ".join(f"{s['solver']} ({s['reason']})" for s in skipped) + "."]
-        hard = [h for h in recs_hard if h["arm"] == arm]
-        if hard:
-            names = list(dict.fromkeys(h["name"] for h in hard))
-            solvers = list(dict.fromkeys(h["solver"] for h in hard))
-            L += ["", "Hard targets: displacement (as returned) / the solver's own success claim / valid pose "
-                  "(constrained) / time in ms.", "", "| target | " + " | ".join(solvers) + " |",
-                  "|---|" + "---|" * len(solvers)]
-            for n in names:
-                cells = []
-                for s in solvers:
-                    h = next((h for h in hard if h["name"] == n and h["solver"] == s), None)
-                    if h is None or h["displacement"] is None:
-                        cells.append("none" if h is not None else "")
-                        continue
-                    valid = "" if arm != "constrained" else (" / valid" if h["valid"] else " / **invalid**")
-                    cells.append(f"{h['displacement']:.3f} / {'ok' if h['claimed'] else 'fail'}{valid} / "
-                                 f"{1e3 * h['time_s']:.2g}")
-                L.append(f"| {n} | " + " | ".join(cells) + " |")
-        L.append("")
+        L += _arm_section(arm, rows, report["skipped_cases"], recs_hard)
     if report.get("torchhd"):
         t = report["torchhd"]
         L += ["## torchhd: the resonator loop a torchhd user writes, against cmlarm's", "",

@@ -16,7 +16,10 @@ def torchhd_timing(targets: int = 100, iterations: int = 50, d: int = D, seed: i
     """Random phasor codebooks of 19, 23 and 29 entries and exact products of random entries; Eq. 16 as
     printed (coefficients B^H u, estimate B (B^H u), phasor normalization; synchronous) for `iterations`
     iterations from the superposition, written with torchhd's FHRR tensors (bind, inverse) and torch
-    matrix products, against cmlarm's engine with the same settings; one thread each."""
+    matrix products, against cmlarm's engine with the same settings; one thread each.
+
+    (One measurement, kept whole beyond 60 lines: both sides' settings, the torch loop and the timing are
+    read in one place, and torch is an optional import that only this function makes.)"""
     try:
         import torch
         import torchhd

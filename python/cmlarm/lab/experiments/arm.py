@@ -12,7 +12,7 @@ from ..._progress import progress
 from ...arm import make_controller
 from ...kinematics import below_floor, joint_positions, plane_angles, self_crossing
 from ...records import Coverage, Reach, ReachEvaluation
-from ...spec import preset_record
+from ...spec import SPEC_DEFAULTS, preset_record
 from ..targets import arm_grid, draw, valid_attainable
 
 #: The paper's Fig. 6 figures.
@@ -53,7 +53,7 @@ def trajectory_violations(record: dict, lengths: Sequence[float]) -> dict:
     return {"floor": int(floor), "crossing": int(crossing), "steps": int(len(traj))}
 
 
-def reach_evaluation(preset: str, targets: int = 1000, method: str = "resonator", d: int = 1024, seed: int = 0,
+def reach_evaluation(preset: str, targets: int = 1000, method: str = "resonator", d: int = SPEC_DEFAULTS.d, seed: int = 0,
                      target_seed: int = 1, show_progress: bool = False, keep_records: bool = False,
                      aim: Optional[float] = None) -> ReachEvaluation:
     """Reach `targets` random accessible grid points (cells holding a valid attainable point), chained

@@ -10,13 +10,14 @@ import numpy as np
 from ... import _core
 from ..._progress import progress
 from ...records import LearnedCmlQuality, LinearRangeCheck, RingPlanOptimality
+from ...spec import SPEC_DEFAULTS
 
 
 def _ring_distance(a: int, b: int, m: int) -> int:
     return min((a - b) % m, (b - a) % m)
 
 
-def ring_plan_optimality(ms: Sequence[int] = (19, 23, 29), d: int = 1024, seed: int = 0,
+def ring_plan_optimality(ms: Sequence[int] = (19, 23, 29), d: int = SPEC_DEFAULTS.d, seed: int = 0,
                          show_progress: bool = False) -> List[RingPlanOptimality]:
     """Explicit ring CMLs: over all ordered pairs of states, how many plans are shortest.
 
@@ -42,7 +43,7 @@ def ring_plan_optimality(ms: Sequence[int] = (19, 23, 29), d: int = 1024, seed: 
     return out
 
 
-def linear_range_check(m: int = 19, start: float = 0.0, stop: float = np.pi, d: int = 1024, seed: int = 0,
+def linear_range_check(m: int = 19, start: float = 0.0, stop: float = np.pi, d: int = SPEC_DEFAULTS.d, seed: int = 0,
                        blocked: Iterable[int] = ()) -> LinearRangeCheck:
     """A linear (range-limited) CML: plans between all pairs never leave [start, stop] and never
     enter a blocked node; pairs cut off by a block are reported unreachable."""
@@ -71,7 +72,7 @@ def linear_range_check(m: int = 19, start: float = 0.0, stop: float = np.pi, d: 
                             other_failures=other, steps_outside_range=outside, steps_into_blocked=entered_blocked)
 
 
-def learned_cml_quality(graph: str, n: int, pairs: int = 1000, seed: int = 0, d: int = 1024,
+def learned_cml_quality(graph: str, n: int, pairs: int = 1000, seed: int = 0, d: int = SPEC_DEFAULTS.d,
                         epochs: int = 40, avoid_revisits: bool = True,
                         edges: Optional[np.ndarray] = None) -> LearnedCmlQuality:
     """Train a CML on a ring of n nodes or a random connected graph of n nodes, then plan between

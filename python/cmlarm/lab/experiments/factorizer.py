@@ -13,6 +13,7 @@ from ..._progress import progress
 from ...arm import reach_factorize_config
 from ...kinematics import end_effector
 from ...records import FactorizerEngine, FactorizerOnArm, RandomCodebookRecovery
+from ...spec import SPEC_DEFAULTS
 from ..targets import accessible_targets, arm_grid, draw
 
 #: The factorizer settings compared in `cmlarm experiment factorize`.
@@ -46,7 +47,7 @@ def settings_record(cfg) -> dict:
     return settings
 
 
-def factorizer_on_arm(ms: Sequence[int] = (19, 23, 29), targets: int = 100, d: int = 1024, seed: int = 0,
+def factorizer_on_arm(ms: Sequence[int] = (19, 23, 29), targets: int = 100, d: int = SPEC_DEFAULTS.d, seed: int = 0,
                       target_seed: int = 1, configs: Optional[dict] = None, exhaustive: bool = True,
                       threads: int = 0, solutions: int = 0) -> List[FactorizerOnArm]:
     """The paper's Sec. IV.A factorization figures on the unconstrained arm (unit ring segments):
@@ -93,7 +94,7 @@ def factorizer_on_arm(ms: Sequence[int] = (19, 23, 29), targets: int = 100, d: i
     return out
 
 
-def random_codebook_recovery(sizes: Sequence[int] = (19, 23, 29), trials: int = 1000, d: int = 1024,
+def random_codebook_recovery(sizes: Sequence[int] = (19, 23, 29), trials: int = 1000, d: int = SPEC_DEFAULTS.d,
                              seed: int = 0, configs: Optional[dict] = None,
                              threads: int = 0) -> List[RandomCodebookRecovery]:
     """Random, uncorrelated codebooks and exact products: the share recovered exactly, and the
@@ -118,7 +119,7 @@ def random_codebook_recovery(sizes: Sequence[int] = (19, 23, 29), trials: int = 
     return out
 
 
-def factorizer_engine(preset: str = "paper", targets: int = 300, d: int = 1024, seed: int = 0, target_seed: int = 1,
+def factorizer_engine(preset: str = "paper", targets: int = 300, d: int = SPEC_DEFAULTS.d, seed: int = 0, target_seed: int = 1,
                       variants: Optional[dict] = None, tolerance: Optional[float] = None, aim: Optional[float] = None,
                       show_progress: bool = False) -> List[FactorizerEngine]:
     """Each variant (name -> FactorizeConfig keywords, "method" among them) on the same random accessible

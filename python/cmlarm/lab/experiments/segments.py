@@ -13,9 +13,10 @@ from typing import List, Sequence
 import numpy as np
 
 from ..._progress import progress
-from ...arm import METHODS, make_controller
+from ...arm import METHODS, REACH_DEFAULTS, make_controller
 from ...kinematics import end_effector
 from ...records import Segments
+from ...spec import SPEC_DEFAULTS
 from ..targets import in_reach
 
 
@@ -61,7 +62,7 @@ def _fresh_process(call: str) -> dict:
 
 
 def segments_scaling(segments: Sequence[int] = tuple(range(3, 13)), methods: Sequence[str] = METHODS,
-                     targets: int = 100, d: int = 1024, seed: int = 0, target_seed: int = 1, tolerance: float = 0.1,
+                     targets: int = 100, d: int = SPEC_DEFAULTS.d, seed: int = 0, target_seed: int = 1, tolerance: float = REACH_DEFAULTS.tolerance,
                      show_progress: bool = False) -> List[Segments]:
     """ring<N> arms: share of random targets within 0.9 of the reach reached within the tolerance, mean
     displacement, median time per reach, and the peak resident memory (ru_maxrss) of a fresh process
