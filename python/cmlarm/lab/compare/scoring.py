@@ -4,7 +4,6 @@ snapped to the discrete arm's nearest states, the path from the start, and the g
 
 from __future__ import annotations
 
-import math
 from typing import List, Optional, Sequence
 
 import numpy as np
@@ -119,7 +118,7 @@ def geometric_optimum(case: Case, targets: np.ndarray) -> Optional[np.ndarray]:
     out = []
     for t in targets:
         if case.dims == 3:
-            p3 = lift(pts, nearest_base(case, math.atan2(t[1], t[0])))
+            p3 = lift(pts, nearest_base(case, split(t)[0]))
             out.append(float(np.min(np.linalg.norm(p3 - t, axis=1))))
         else:
             out.append(float(np.min(np.linalg.norm(pts - t, axis=1))))

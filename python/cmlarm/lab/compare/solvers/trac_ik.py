@@ -8,6 +8,7 @@ import time
 
 import numpy as np
 
+from ....kinematics import split
 from ..cases import Case, plane_of
 from ..scoring import absolute, motor_joints
 from ..solve import Solve
@@ -48,7 +49,7 @@ def make(case: Case, seed: int, targets):
         if limits is not None:
             q0 = np.clip(q0, limits[0], limits[1])
         phi0 = plane_of(case, start)[-1]
-        yaw = math.atan2(t[1], t[0]) if case.dims == 3 else 0.0
+        yaw = split(t)[0] if case.dims == 3 else 0.0  # the azimuth of the target
         t0 = time.perf_counter()
         for k in range(24):  # the last segment's orientation: phi0, phi0 + 15, phi0 - 15, ... degrees
             phi = phi0 + math.radians(15) * ((k + 1) // 2) * (1 if k % 2 else -1)
