@@ -13,6 +13,9 @@ complex128, the CMLs, codebooks and the arm are complex64 only.
 
 from . import _core
 from ._core import (
+    ACCEPTANCES,
+    ORDERS,
+    PROJECTIONS,
     Arm,
     ArmSpec,
     Bounds,
@@ -106,6 +109,9 @@ __all__ = [
     "FactorizeResult",
     "ExhaustiveResult",
     "FACTORIZE_METHODS",
+    "ORDERS",
+    "PROJECTIONS",
+    "ACCEPTANCES",
     "factorize",
     "factorize_batch",
     "factorize_solutions",

@@ -26,8 +26,8 @@ from .kinematics import lift, split
 from .records import Reach
 from .spec import SPEC_DEFAULTS, ArmLike, arm_name, arm_spec
 
-#: Every method FactorizeConfig takes, in the core's order (to become ``_core.METHODS``: this one line).
-FACTORIZE_METHODS = ("resonator", "hopfield", "exhaustive")
+#: Every method FactorizeConfig takes, in the core's order (the enum's name table in the bindings).
+FACTORIZE_METHODS = _core.METHODS
 #: The factorizers a controller runs: every method but the exhaustive search, a reference.
 METHODS = tuple(m for m in FACTORIZE_METHODS if m != "exhaustive")
 #: The C++ defaults of a reach (tolerance, aim, retries, and the factorizer's and planner's settings).
