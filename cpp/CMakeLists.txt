@@ -3,7 +3,19 @@ add_library(cmlarm
   src/hypervector.cpp
   src/fpe.cpp
   src/cml.cpp
+  src/codebooks.cpp
+  src/factorize_config.cpp
+  src/target.cpp
+  src/method.cpp
+  src/resonator.cpp
+  src/hopfield.cpp
+  src/engine.cpp
+  src/round.cpp
+  src/pair_ascent.cpp
   src/factorize.cpp
+  src/batch.cpp
+  src/solutions.cpp
+  src/exhaustive.cpp
   src/arm.cpp
   src/interrupt.cpp
 )
