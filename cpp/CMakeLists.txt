@@ -16,7 +16,13 @@ add_library(cmlarm
   src/batch.cpp
   src/solutions.cpp
   src/exhaustive.cpp
+  src/arm_spec.cpp
+  src/preset.cpp
+  src/bounds.cpp
   src/arm.cpp
+  src/reach_config.cpp
+  src/reach_result.cpp
+  src/controller.cpp
   src/interrupt.cpp
 )
 add_library(cmlarm::cmlarm ALIAS cmlarm)

@@ -325,6 +325,22 @@ def test_tolerance_sets_the_acceptance_threshold():
     assert loose.threshold_start < r.threshold_start and loose.displacement <= 0.1
 
 
+def test_reach_factorize_config_is_what_the_controller_uses():
+    arm = cmlarm.Arm(cmlarm.preset("paper"))
+    config = cmlarm.ReachConfig(tolerance=0.05, factorize=cmlarm.FactorizeConfig(method="hopfield", seed=4))
+    ctl = cmlarm.Controller(arm, config)
+    derived = cmlarm.reach_factorize_config(arm, config)
+    assert derived.to_dict() == ctl.factorize_config.to_dict()
+    rest = {k: v for k, v in derived.to_dict().items() if k not in ("threshold", "threshold_floor")}
+    assert rest == {k: v for k, v in config.factorize.to_dict().items() if k not in ("threshold", "threshold_floor")}
+    r = ctl.reach([1.5, 1.2])
+    assert r.threshold_start == derived.threshold  # exactly: the reach used these settings
+    assert r.threshold_floor == derived.threshold_floor
+    assert derived.threshold_floor == min(derived.threshold, arm.similarity_at(0.05))
+    with pytest.raises(ValueError):
+        cmlarm.reach_factorize_config(arm, cmlarm.ReachConfig(tolerance=-1.0))
+
+
 def test_one_reach_record_for_2d_and_3d():
     ctl = make_controller("constrained")
     r2 = reach_record(ctl, ctl.reach([1.2, 0.9]), "constrained")

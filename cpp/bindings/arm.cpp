@@ -187,6 +187,8 @@ void init_arm(py::module_& m) {
            py::arg("arm"), py::arg("config") = def, py::arg("start") = std::vector<Index>{})
       .def_property_readonly("arm", &Controller::shared_arm, "The controller's arm: the object it was given.")
       .def_property_readonly("config", &Controller::config)
+      .def_property_readonly("factorize_config", &Controller::factorize_config,
+                             "The factorizer settings every reach starts from (thresholds from the tolerance).")
       .def_property_readonly("current", &Controller::current)
       .def("set_current", &Controller::set_current, py::arg("indices"))
       .def("reach", [](Controller& c, const py::object& target) {
@@ -194,6 +196,8 @@ void init_arm(py::module_& m) {
         py::gil_scoped_release release;
         return c.reach(t);
       }, py::arg("target"), "Classify against the bounds, factorize, plan every segment, schedule, move.");
+  m.def("reach_factorize_config", &reach_factorize_config, py::arg("arm"), py::arg("config"),
+        "The factorizer settings a Controller uses for config on arm: thresholds from the tolerance.");
 }
 
 }  // namespace cmlarm::py_bind

@@ -4,8 +4,15 @@ set(CMLARM_TESTS
   test_hypervector
   test_fpe
   test_cml
+  test_codebooks
   test_factorize
+  test_batch
+  test_solutions
+  test_exhaustive
+  test_preset
+  test_bounds
   test_arm
+  test_controller
 )
 foreach(t IN LISTS CMLARM_TESTS)
   add_executable(${t} ${t}.cpp)

@@ -3,28 +3,12 @@
 #include <cmath>
 #include <limits>
 
+#include "books.hpp"
 #include "cmlarm/factorize.hpp"
 #include "cmlarm/fpe.hpp"
 
 using namespace cmlarm;
-
-namespace {
-Codebooks<c64> random_books(std::uint64_t seed) {
-  return Codebooks<c64>({random_phasors<c64>(1024, 19, seed), random_phasors<c64>(1024, 23, seed + 1),
-                         random_phasors<c64>(1024, 29, seed + 2)});
-}
-}  // namespace
-
-TEST(Codebooks, ProductAndSizes) {
-  const auto b = random_books(1);
-  EXPECT_EQ(b.count(), 3);
-  EXPECT_EQ(b.size(2), 29);
-  EXPECT_DOUBLE_EQ(b.configurations(), 19.0 * 23 * 29);
-  const Vector<c64> p = b.product({3, 4, 5});
-  EXPECT_LT((p - Vector<c64>(b[0].col(3).cwiseProduct(b[1].col(4)).cwiseProduct(b[2].col(5)))).cwiseAbs().maxCoeff(), 1e-6f);
-  EXPECT_THROW(b.product({3, 4}), std::invalid_argument);
-  EXPECT_THROW(b.product({3, 4, 29}), std::invalid_argument);
-}
+using cmlarm_tests::random_books;
 
 class Methods : public ::testing::TestWithParam<Method> {};
 
@@ -85,48 +69,6 @@ TEST(Factorize, CurrentConfigurationSeedsFirstInit) {
   ASSERT_EQ(r.trace.size(), 3u);
   EXPECT_NEAR(r.trace[0](0, 4), 1.0, 1e-5);  // starts on the given entry
   EXPECT_EQ(r.trace[2].cols(), 29);
-}
-
-TEST(Factorize, BatchIsDeterministicAcrossThreadCounts) {
-  const auto b = random_books(6);
-  Matrix<c64> t(1024, 6);
-  for (int i = 0; i < 6; ++i) t.col(i) = b.product({i, i + 1, i + 2});
-  const auto one = factorize_batch<c64>(b, t, {}, 1);
-  const auto two = factorize_batch<c64>(b, t, {}, 2);
-  for (int i = 0; i < 6; ++i) {
-    EXPECT_EQ(one[i].indices, two[i].indices);
-    EXPECT_EQ(one[i].inits, two[i].inits);
-    EXPECT_EQ(one[i].indices, (std::vector<Index>{i, i + 1, i + 2}));
-  }
-}
-
-TEST(Factorize, ExhaustiveFindsTheExactProduct) {
-  const auto b = random_books(8);
-  const auto r = exhaustive_search<c64>(b, b.product({10, 0, 28}));
-  EXPECT_EQ(r.indices, (std::vector<Index>{10, 0, 28}));
-  EXPECT_NEAR(r.similarity, 1.0, 1e-5);
-  EXPECT_EQ(r.above_threshold, 1);
-}
-
-TEST(Factorize, SolutionsAreDistinctAndClosestIsChosen) {
-  const Encoder enc(1024, 2, 0);
-  std::vector<Matrix<c64>> books;
-  for (Index m : {19, 23, 29}) {
-    Eigen::MatrixXd pts(2, m);
-    for (Index k = 0; k < m; ++k) pts.col(k) << std::cos(2 * M_PI * k / m), std::sin(2 * M_PI * k / m);
-    books.push_back(enc.encode<c64>(pts));
-  }
-  const Codebooks<c64> b(books);
-  FactorizeConfig cfg;
-  cfg.seed = 1;
-  const auto sols = factorize_solutions<c64>(b, enc.encode_point<c64>(Eigen::Vector2d(1.2, 0.5)), 20, cfg);
-  for (std::size_t i = 0; i < sols.size(); ++i)
-    for (std::size_t j = i + 1; j < sols.size(); ++j) EXPECT_NE(sols[i].indices, sols[j].indices);
-  for (const auto& s : sols) EXPECT_GE(s.similarity, cfg.threshold);
-  EXPECT_EQ(closest_configuration({{0, 0, 0}, {18, 1, 28}, {5, 5, 5}}, {0, 0, 0}, {19, 23, 29}, {true, true, true}), 0);
-  EXPECT_EQ(closest_configuration({{9, 9, 9}, {18, 1, 28}}, {0, 0, 0}, {19, 23, 29}, {true, true, true}), 1);
-  EXPECT_EQ(closest_configuration({{9, 9, 9}, {18, 1, 28}}, {0, 0, 0}, {19, 23, 29}, {false, false, false}), 0);
-  EXPECT_EQ(closest_configuration({}, {0}, {3}, {true}), -1);
 }
 
 TEST(Factorize, BadInput) {

@@ -1,0 +1,27 @@
+// The controller's settings: the factorizer's and the planner's, the tolerance and how the factorizer's
+// thresholds follow from it, and the retries.
+#pragma once
+
+#include "cmlarm/cml.hpp"
+#include "cmlarm/factorize_config.hpp"
+
+namespace cmlarm {
+
+/// Controller settings.
+struct ReachConfig {
+  /// The factorizer's settings, except its thresholds: the controller derives those from the tolerance.
+  FactorizeConfig factorize;
+  PlanConfig plan;
+  double tolerance = 0.1;  ///< the acceptable displacement (the paper's 0.1)
+  /// The first acceptance threshold is the similarity at aim * tolerance (Arm::similarity_at); it
+  /// relaxes in steps of factorize.threshold_step down to the similarity at the tolerance itself.
+  double aim = 0.75;
+  /// Fresh factorizations (new restart seeds) when one lands beyond the tolerance; the closest wins.
+  Index retries = 2;
+};
+
+/// Throws unless the settings are usable: tolerance finite and > 0, aim in (0, 1], retries >= 0, and
+/// the factorizer's and planner's own checks.
+void check_config(const ReachConfig& c);
+
+}  // namespace cmlarm

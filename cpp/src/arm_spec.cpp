@@ -1,0 +1,24 @@
+#include "cmlarm/arm_spec.hpp"
+
+#include <cmath>
+
+#include "pi.hpp"
+
+namespace cmlarm {
+
+void check_spec(const ArmSpec& spec) {
+  if (spec.segments.empty()) fail("segments", "is empty; an arm needs at least one segment");
+  if (static_cast<Index>(spec.segments.size()) > kMaxSegments)
+    fail("segments", "has " + show(spec.segments.size()) + " segments; at most " + show(kMaxSegments) + " are supported");
+  for (std::size_t k = 0; k < spec.segments.size(); ++k) {
+    const Segment& g = spec.segments[k];
+    const std::string nm = "segments[" + show(k) + "]";
+    if (!(std::isfinite(g.length) && g.length > 0)) fail(nm + ".length", "is " + show(g.length) + "; must be finite and > 0");
+    if (g.states < 2) fail(nm + ".states", "is " + show(g.states) + "; a segment needs m >= 2 states");
+    if (!std::isfinite(g.start)) fail(nm + ".start", "is " + show(g.start) + "; must be finite");
+    if (!g.ring && !(std::isfinite(g.span) && g.span > 0 && g.span <= 2 * kPi + 1e-12))
+      fail(nm + ".span", "is " + show(g.span) + "; a range must be non-empty, in (0, 2 pi]");
+  }
+}
+
+}  // namespace cmlarm

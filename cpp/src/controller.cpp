@@ -1,0 +1,240 @@
+#include "cmlarm/controller.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numeric>
+
+namespace cmlarm {
+
+FactorizeConfig reach_factorize_config(const Arm& arm, const ReachConfig& config) {
+  check_config(config);
+  FactorizeConfig fc = config.factorize;
+  fc.threshold = arm.similarity_at(config.aim * config.tolerance, config.factorize.acceptance);
+  fc.threshold_floor = std::min(fc.threshold, arm.similarity_at(config.tolerance, config.factorize.acceptance));
+  return fc;
+}
+
+Controller::Controller(std::shared_ptr<Arm> arm, ReachConfig config, std::vector<Index> start)
+    : arm_(std::move(arm)), config_(std::move(config)) {
+  if (!arm_) fail("arm", "is null");
+  factorize_config_ = reach_factorize_config(*arm_, config_);
+  if (start.empty()) {  // rings: index 0 (stretched along +x); linear graphs: the middle of the range
+    for (const auto& g : arm_->spec().segments) start.push_back(g.ring ? 0 : g.states / 2);
+    const std::string why = arm_->violation(start);
+    if (!why.empty()) fail("start", "is needed: the default start (index 0 of rings, the middle of ranges) is not valid: " + why);
+  }
+  set_current(start);
+}
+
+Controller::Controller(Arm arm, ReachConfig config, std::vector<Index> start)
+    : Controller(std::make_shared<Arm>(std::move(arm)), std::move(config), std::move(start)) {}
+
+std::vector<Index> Controller::current() const {
+  const ReadLock lock(this, mutex_);
+  return current_;
+}
+
+void Controller::set_current(const std::vector<Index>& indices) {
+  const WriteLock lock(this, mutex_);
+  arm_->check_indices(indices, "start");
+  const std::string why = arm_->violation(indices);
+  if (!why.empty()) fail("start", "is not a valid configuration: " + why);
+  current_ = indices;
+}
+
+namespace {
+
+/// The configurations of playing the plans: in parallel (step t moves every segment that still has a
+/// step t) when order is null, else one segment after another in that order.
+std::vector<std::vector<Index>> play_plans(const std::vector<std::vector<Index>>& paths, const std::vector<std::size_t>* order) {
+  const std::size_t n = paths.size();
+  std::vector<std::vector<Index>> traj;
+  std::vector<Index> cfg(n);
+  for (std::size_t k = 0; k < n; ++k) cfg[k] = paths[k].front();
+  traj.push_back(cfg);
+  if (!order) {
+    std::size_t longest = 0;
+    for (const auto& p : paths) longest = std::max(longest, p.size());
+    for (std::size_t t = 1; t < longest; ++t) {
+      for (std::size_t k = 0; k < n; ++k) cfg[k] = paths[k][std::min(t, paths[k].size() - 1)];
+      traj.push_back(cfg);
+    }
+  } else {
+    for (std::size_t k : *order)
+      for (std::size_t t = 1; t < paths[k].size(); ++t) {
+        cfg[k] = paths[k][t];
+        traj.push_back(cfg);
+      }
+  }
+  return traj;
+}
+
+}  // namespace
+
+Controller::Schedule Controller::schedule(const std::vector<std::vector<Index>>& paths) const {
+  const std::size_t n = paths.size();
+  auto all_valid = [&](const std::vector<std::vector<Index>>& traj) {
+    return std::all_of(traj.begin(), traj.end(), [&](const auto& c) { return arm_->valid(c); });
+  };
+  auto traj = play_plans(paths, nullptr);
+  if (all_valid(traj)) return {std::move(traj), "parallel"};
+  if (n <= 6) {  // every sequential order (n! <= 720)
+    std::vector<std::size_t> order(n);
+    std::iota(order.begin(), order.end(), 0);
+    do {
+      traj = play_plans(paths, &order);
+      if (all_valid(traj)) {
+        std::string name = "sequential";
+        for (std::size_t k : order) name += " " + show(k);
+        return {std::move(traj), name};
+      }
+    } while (std::next_permutation(order.begin(), order.end()));
+  }
+  return {{}, "none"};
+}
+
+void Controller::classify(ReachResult& r) const {
+  const Bounds& b = arm_->bounds();
+  const Eigen::Vector2d t = r.target;
+  const double from_base = std::hypot(t.x(), t.y());
+  r.aim = b.nearest(t);
+  r.used_nearest = r.aim != t;
+  if (arm_->spec().constrained && t.y() < 0) {
+    r.status = ReachStatus::BelowFloor;
+    r.reason = "the target is below the floor (y = " + show_short(t.y()) + "); aiming at the nearest point above it";
+  } else if (from_base < b.inner_radius()) {
+    r.status = ReachStatus::OutOfReach;
+    r.reason = "the target is " + show_short(from_base) + " from the base, inside the inner radius " +
+               show_short(b.inner_radius()) + "; aiming at the nearest point outside it";
+  } else if (r.used_nearest) {
+    r.status = ReachStatus::OutOfReach;
+    r.reason = "the target is beyond the arm's reach (" + show_short(from_base) + " from the base, reach " +
+               show_short(arm_->reach()) + "); aiming at the nearest point within it";
+  } else {
+    r.status = ReachStatus::Reached;  // provisional: decided by the factorization
+  }
+}
+
+Admissible Controller::admissible() const {
+  const bool limits = arm_->spec().constrained, blocks = arm_->any_blocked();
+  if (!limits && !blocks) return {};
+  // Per segment, the states its CML can get to from where it stands now (O(n + e) each).
+  std::vector<std::vector<Index>> hops;
+  if (blocks)
+    for (Index k = 0; k < arm_->num_segments(); ++k) hops.push_back(arm_->cml(k).hops_from(current_[static_cast<std::size_t>(k)]));
+  return [this, limits, hops = std::move(hops)](const std::vector<Index>& idx) {
+    for (std::size_t k = 0; k < hops.size(); ++k)
+      if (hops[k][static_cast<std::size_t>(idx[k])] < 0) return false;
+    return !limits || arm_->valid(idx);
+  };
+}
+
+void Controller::factorize_with_retries(ReachResult& r) {
+  FactorizeConfig fc = factorize_config_;
+  fc.seed = config_.factorize.seed + static_cast<std::uint64_t>(reaches_);
+  r.threshold_start = fc.threshold;
+  r.threshold_floor = fc.threshold_floor;
+  const Vector<c64> p = arm_->encoder().encode_point<c64>(r.aim);
+  const Admissible ok = admissible();
+  const auto distance = [&](const FactorizeResult& f) {
+    return f.indices.empty() ? std::numeric_limits<double>::infinity() : (arm_->end_effector(f.indices) - r.aim).norm();
+  };
+  // The arm sees where its end effector would be: a factorization that lands beyond the tolerance of
+  // the aim is retried with fresh restarts, up to `retries` times; the closest wins.
+  r.factorization = factorize<c64>(arm_->codebooks(), p, fc, current_, ok);
+  r.attempts = 1;
+  double best = distance(r.factorization);
+  for (Index attempt = 1; best > config_.tolerance && attempt <= config_.retries; ++attempt) {
+    FactorizeConfig again = fc;
+    again.seed = fc.seed + 1000003ULL * static_cast<std::uint64_t>(attempt);
+    FactorizeResult f = factorize<c64>(arm_->codebooks(), p, again, current_, ok);
+    const Index inits = r.factorization.inits + f.inits, iterations = r.factorization.iterations + f.iterations;
+    if (distance(f) < best) {
+      best = distance(f);
+      r.factorization = std::move(f);
+    }
+    r.factorization.inits = inits;  // the record counts every initialization spent
+    r.factorization.iterations = iterations;
+    r.attempts = attempt + 1;
+  }
+  r.indices = r.factorization.indices;
+  explain_factorization(r, best);
+}
+
+void Controller::explain_factorization(ReachResult& r, double distance) const {
+  const double tol = config_.tolerance;
+  if (r.indices.empty()) {
+    r.status = ReachStatus::Blocked;
+    r.reason = std::string("no admissible configuration: every one decoded ") +
+               (arm_->spec().constrained ? "broke the limits" : "") +
+               (arm_->spec().constrained && arm_->any_blocked() ? " or " : "") +
+               (arm_->any_blocked() ? "needs a state some segment cannot get to" : "") + " (" + r.factorization.reason + ")";
+  } else if (r.status == ReachStatus::Reached) {
+    if (distance <= tol) {
+      r.reason = "reached within " + show_short(distance) + " (" + r.factorization.reason + ")";
+    } else {
+      r.status = ReachStatus::BeyondTolerance;
+      r.reason = "the best configuration found ends " + show_short(distance) + " from the target, beyond the tolerance " +
+                 show_short(tol) + ", after " + show(r.attempts) + " factorizations (" + show(r.factorization.inits) +
+                 " initializations): a hole of the workspace, or a target the factorizer missed";
+    }
+  }
+}
+
+bool Controller::plan_segments(ReachResult& r) const {
+  // Each segment's CML plans from its current state to the desired one; all of them in parallel.
+  for (Index k = 0; k < arm_->num_segments(); ++k) {
+    const auto plan = arm_->cml(k).plan(current_[static_cast<std::size_t>(k)], r.indices[static_cast<std::size_t>(k)], config_.plan);
+    if (!plan.arrived()) {
+      r.status = ReachStatus::Blocked;
+      r.reason = "segment " + show(k) + " cannot get there: " + plan.reason;
+      r.segment_paths.clear();
+      return false;
+    }
+    r.segment_paths.push_back(plan.nodes);
+  }
+  return true;
+}
+
+void Controller::play(ReachResult& r) {
+  if (r.status == ReachStatus::Blocked) {  // the arm stays where it is
+    r.indices = current_;
+    r.trajectory = {current_};
+  }
+  r.end_effector_path.resize(2, static_cast<Index>(r.trajectory.size()));
+  for (std::size_t t = 0; t < r.trajectory.size(); ++t) r.end_effector_path.col(static_cast<Index>(t)) = arm_->end_effector(r.trajectory[t]);
+  current_ = r.trajectory.back();
+  r.end_effector = arm_->end_effector(current_);
+  r.displacement = std::hypot(r.end_effector.x() - r.target.x(), r.end_effector.y() - r.target.y());
+  r.success = r.status == ReachStatus::Reached;
+}
+
+ReachResult Controller::reach(const Eigen::Vector2d& target) {
+  const WriteLock lock(this, mutex_);
+  if (!target.allFinite())
+    fail("target", "is (" + show(target.x()) + ", " + show(target.y()) + "); coordinates must be finite");
+  if (std::hypot(target.x(), target.y()) > 1e300)  // displacements near the largest double would overflow
+    fail("target", "is (" + show(target.x()) + ", " + show(target.y()) + "); farther than 1e300 from the base");
+  ReachResult r;
+  r.target = target;
+  r.start = current_;
+  r.lengths = arm_->lengths();
+  r.config = config_;
+  classify(r);
+  factorize_with_retries(r);
+  ++reaches_;
+  if (r.status != ReachStatus::Blocked && plan_segments(r)) {
+    Schedule s = schedule(r.segment_paths);
+    r.trajectory = std::move(s.trajectory);
+    r.schedule = std::move(s.name);
+    if (r.trajectory.empty()) {
+      r.status = ReachStatus::Blocked;
+      r.reason = "no schedule of the segment plans keeps the arm off the floor and uncrossed";
+    }
+  }
+  play(r);
+  return r;
+}
+
+}  // namespace cmlarm

@@ -1,0 +1,122 @@
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <thread>
+#include <vector>
+
+#include "cmlarm/controller.hpp"
+
+using namespace cmlarm;
+
+TEST(Controller, ReachesAndRemembersConfiguration) {
+  Controller c(Arm(preset("paper")));
+  EXPECT_EQ(c.current(), (std::vector<Index>{0, 0, 0}));
+  const auto r = c.reach(Eigen::Vector2d(1.5, 1.2));
+  EXPECT_TRUE(r.success) << r.reason;
+  EXPECT_LE(r.displacement, 0.1);
+  EXPECT_EQ(c.current(), r.indices);
+  ASSERT_FALSE(r.trajectory.empty());
+  EXPECT_EQ(r.trajectory.front(), r.start);
+  EXPECT_EQ(r.trajectory.back(), r.indices);
+  for (std::size_t t = 1; t < r.trajectory.size(); ++t)  // each step moves every segment at most one state
+    for (int k = 0; k < 3; ++k) {
+      const Index m = c.arm().sizes()[static_cast<std::size_t>(k)];
+      const Index diff = std::abs(r.trajectory[t][static_cast<std::size_t>(k)] - r.trajectory[t - 1][static_cast<std::size_t>(k)]);
+      EXPECT_LE(std::min(diff, m - diff), 1);
+    }
+  const auto again = c.reach(Eigen::Vector2d(-1.0, 0.5));
+  EXPECT_EQ(again.start, r.indices);
+}
+
+TEST(Controller, ReachesFromSeveralThreadsRunOneAtATime) {
+  ArmSpec spec = preset("paper");
+  spec.d = 256;
+  Controller c{Arm(spec)};
+  std::vector<ReachResult> results(8);
+  std::vector<std::thread> threads;
+  for (int t = 0; t < 8; ++t)
+    threads.emplace_back([&, t] { results[static_cast<std::size_t>(t)] = c.reach(Eigen::Vector2d(1.0 + 0.1 * t, 0.5)); });
+  for (auto& t : threads) t.join();
+  std::vector<std::vector<Index>> ends{std::vector<Index>{0, 0, 0}};
+  for (const auto& r : results) ends.push_back(r.indices);
+  for (const auto& r : results) {
+    EXPECT_EQ(r.trajectory.front(), r.start);
+    EXPECT_EQ(r.trajectory.back(), r.indices);
+    EXPECT_NE(std::find(ends.begin(), ends.end(), r.start), ends.end());  // it starts where one ended
+  }
+}
+
+TEST(Controller, ConstrainedTrajectoriesStayValid) {
+  Controller c(Arm(preset("constrained")));
+  Rng rng(5);
+  for (int i = 0; i < 25; ++i) {
+    const Eigen::Vector2d t(0.2 + 2.0 * rng.uniform(), 0.1 + 1.8 * rng.uniform());
+    const auto r = c.reach(t);
+    for (const auto& cfg : r.trajectory) EXPECT_TRUE(c.arm().valid(cfg)) << c.arm().violation(cfg);
+  }
+}
+
+TEST(Controller, OutOfReachBelowFloorAndBadInput) {
+  Controller c(Arm(preset("constrained")));
+  const auto far = c.reach(Eigen::Vector2d(10, 10));
+  EXPECT_FALSE(far.success);
+  EXPECT_EQ(far.status, ReachStatus::OutOfReach);
+  EXPECT_STREQ(to_string(far.status), "out_of_reach");
+  EXPECT_TRUE(far.used_nearest);
+  EXPECT_TRUE(c.arm().bounds().contains(far.aim));
+  const auto low = c.reach(Eigen::Vector2d(1, -0.5));
+  EXPECT_EQ(low.status, ReachStatus::BelowFloor);
+  EXPECT_GE(low.aim.y(), 0.0);
+  EXPECT_THROW(c.reach(Eigen::Vector2d(std::nan(""), 1)), std::invalid_argument);
+  EXPECT_THROW(c.set_current({0, 0, 0, 0}), std::invalid_argument);
+  EXPECT_THROW(c.set_current({0, 0, 14}), std::invalid_argument);  // below the floor
+}
+
+TEST(Controller, TwelveSegmentsWithoutTheWorkspaceTable) {
+  Controller c(Arm(preset("ring12")));
+  EXPECT_THROW(c.arm().attainable(), std::invalid_argument);  // 1e19 configurations: never tabulated
+  const auto r = c.reach(Eigen::Vector2d(3.0, -4.0));
+  EXPECT_EQ(r.status, ReachStatus::Reached) << r.reason;
+  EXPECT_LE(r.displacement, 0.1);
+}
+
+TEST(Controller, SharesTheArmAndChoosesAnotherConfigurationAroundBlocks) {
+  auto arm = std::make_shared<Arm>(preset("paper"));
+  Controller c(arm);
+  const Eigen::Vector2d target(-1.0, 1.6);
+  const auto first = c.reach(target);
+  ASSERT_EQ(first.status, ReachStatus::Reached);
+  ASSERT_NE(first.indices[0], first.start[0]);
+  c.set_current(first.start);
+  arm->cml(0).block_node(first.indices[0]);  // through the caller's handle, after the controller exists
+  const auto second = c.reach(target);
+  EXPECT_EQ(second.status, ReachStatus::Reached) << second.reason;
+  EXPECT_NE(second.indices[0], first.indices[0]);
+  for (const auto& cfg : second.trajectory) EXPECT_NE(cfg[0], first.indices[0]);
+}
+
+TEST(Controller, ExposesTheFactorizerSettingsItDerivesFromTheTolerance) {
+  const Arm arm(preset("paper"));
+  ReachConfig config;
+  config.tolerance = 0.05;
+  config.factorize.method = Method::Hopfield;
+  config.factorize.seed = 9;
+  const FactorizeConfig fc = reach_factorize_config(arm, config);
+  EXPECT_EQ(fc.threshold, arm.similarity_at(config.aim * config.tolerance, config.factorize.acceptance));
+  EXPECT_EQ(fc.threshold_floor, std::min(fc.threshold, arm.similarity_at(config.tolerance, config.factorize.acceptance)));
+  EXPECT_EQ(fc.method, Method::Hopfield);  // the rest is config.factorize's
+  EXPECT_EQ(fc.seed, 9u);
+  EXPECT_EQ(fc.max_inits, config.factorize.max_inits);
+  Controller c(arm, config);
+  EXPECT_EQ(c.factorize_config().threshold, fc.threshold);
+  EXPECT_EQ(c.factorize_config().threshold_floor, fc.threshold_floor);
+  for (const Eigen::Vector2d& target : {Eigen::Vector2d(1.5, 1.2), Eigen::Vector2d(-0.4, 2.0)}) {
+    const auto r = c.reach(target);
+    EXPECT_EQ(r.threshold_start, fc.threshold);  // what the reach used, exactly
+    EXPECT_EQ(r.threshold_floor, fc.threshold_floor);
+  }
+  config.tolerance = -1;
+  EXPECT_THROW(reach_factorize_config(arm, config), std::invalid_argument);
+}
