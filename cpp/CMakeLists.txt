@@ -3,6 +3,9 @@ add_library(cmlarm
   src/hypervector.cpp
   src/fpe.cpp
   src/cml.cpp
+  src/cml_graphs.cpp
+  src/cml_builders.cpp
+  src/cml_learning.cpp
   src/codebooks.cpp
   src/factorize_config.cpp
   src/target.cpp

@@ -1,15 +1,15 @@
+// The cognitive map learner itself: its tables, blocks, edge choice and planning (Eq. 3-6). Its graphs,
+// builders and learning are in cml_graphs.cpp, cml_builders.cpp and cml_learning.cpp.
 #include "cmlarm/cml.hpp"
-#include "cmlarm/interrupt.hpp"
 
 #include <algorithm>
 #include <cmath>
-#include <deque>
-#include <numeric>
+
+#include "pi.hpp"
 
 namespace cmlarm {
 
 namespace {
-constexpr double kTwoPi = 6.283185307179586476925286766559;
 
 double wrap_angle(double a) {  // to (-pi, pi]
   a = std::fmod(a, kTwoPi);
@@ -315,6 +315,22 @@ std::vector<Index> Cml<T>::hops_from(Index start) const {
   return bfs_hops(num_nodes(), avail, start);
 }
 
+namespace {
+/// The plan p, ended with status s for reason why; with config.keep_states, the states it met (kept).
+template <class T>
+Plan<T> finished_plan(const Plan<T>& p, PlanStatus s, std::string why, const std::vector<Vector<T>>& kept,
+                      const PlanConfig& config, Index d) {
+  Plan<T> out = p;
+  out.status = s;
+  out.reason = std::move(why);
+  if (config.keep_states) {
+    out.states.resize(d, static_cast<Index>(kept.size()));
+    for (std::size_t i = 0; i < kept.size(); ++i) out.states.col(static_cast<Index>(i)) = kept[i];
+  }
+  return out;
+}
+}  // namespace
+
 template <class T>
 Plan<T> Cml<T>::plan(Index start, Index goal, const PlanConfig& config) const {
   const ReadLock lock(this, mutex_);
@@ -325,15 +341,7 @@ Plan<T> Cml<T>::plan(Index start, Index goal, const PlanConfig& config) const {
   p.nodes.push_back(start);
   std::vector<Vector<T>> kept;
   if (config.keep_states) kept.push_back(states_.col(start));
-  auto finish = [&](PlanStatus s, std::string why) {
-    p.status = s;
-    p.reason = std::move(why);
-    if (config.keep_states) {
-      p.states.resize(dim(), static_cast<Index>(kept.size()));
-      for (std::size_t i = 0; i < kept.size(); ++i) p.states.col(static_cast<Index>(i)) = kept[i];
-    }
-    return p;
-  };
+  auto finish = [&](PlanStatus s, std::string why) { return finished_plan<T>(p, s, std::move(why), kept, config, dim()); };
   if (start == goal) return finish(PlanStatus::Arrived, "already at the goal");
   if (node_blocked(goal)) return finish(PlanStatus::Unreachable, "the goal node " + show(goal) + " is blocked");
   if (hops_from(start)[static_cast<std::size_t>(goal)] < 0)
@@ -400,201 +408,7 @@ Plan<T> Cml<T>::plan(const Eigen::Ref<const Vector<T>>& start, const Eigen::Ref<
   return plan(a.index, b.index, config);
 }
 
-// ---- Graphs ---------------------------------------------------------------------------------------
-
-std::vector<Edge> ring_edges(Index m) {
-  if (m < 2) fail("m", "is " + show(m) + "; a ring needs m >= 2 states");
-  std::vector<Edge> e;
-  for (Index k = 0; k < m; ++k) e.push_back({k, (k + 1) % m});
-  for (Index k = 0; k < m; ++k) e.push_back({(k + 1) % m, k});
-  return e;
-}
-
-std::vector<Edge> linear_edges(Index m) {
-  if (m < 2) fail("m", "is " + show(m) + "; a linear graph needs m >= 2 states");
-  std::vector<Edge> e;
-  for (Index k = 0; k + 1 < m; ++k) e.push_back({k, k + 1});
-  for (Index k = 0; k + 1 < m; ++k) e.push_back({k + 1, k});
-  return e;
-}
-
-std::vector<Index> bfs_hops(Index n, const std::vector<Edge>& edges, Index start) {
-  require_positive_count(n, "n");
-  check_edges(edges, n);
-  if (start < 0 || start >= n) fail("start", "is " + show(start) + "; nodes are 0.." + show(n - 1));
-  std::vector<std::vector<Index>> out(static_cast<std::size_t>(n));
-  for (const auto& e : edges) out[static_cast<std::size_t>(e.from)].push_back(e.to);
-  std::vector<Index> hops(static_cast<std::size_t>(n), -1);
-  std::deque<Index> q{start};
-  hops[static_cast<std::size_t>(start)] = 0;
-  while (!q.empty()) {
-    const Index i = q.front();
-    q.pop_front();
-    for (Index j : out[static_cast<std::size_t>(i)])
-      if (hops[static_cast<std::size_t>(j)] < 0) {
-        hops[static_cast<std::size_t>(j)] = hops[static_cast<std::size_t>(i)] + 1;
-        q.push_back(j);
-      }
-  }
-  return hops;
-}
-
-std::vector<Edge> random_connected_graph(Index n, Index min_degree, Index max_degree, std::uint64_t seed) {
-  if (n < 2) fail("n", "is " + show(n) + "; need >= 2 nodes");
-  if (min_degree < 1) fail("min_degree", "is " + show(min_degree) + "; must be >= 1");
-  if (max_degree < min_degree || max_degree < 2)
-    fail("max_degree", "is " + show(max_degree) + "; must be >= max(min_degree, 2)");
-  Rng rng(seed);
-  std::vector<Index> order(static_cast<std::size_t>(n));
-  std::iota(order.begin(), order.end(), 0);
-  for (Index i = n - 1; i > 0; --i) std::swap(order[static_cast<std::size_t>(i)], order[rng.below(static_cast<std::uint64_t>(i + 1))]);
-  std::vector<std::vector<char>> adj(static_cast<std::size_t>(n), std::vector<char>(static_cast<std::size_t>(n), 0));
-  std::vector<Index> deg(static_cast<std::size_t>(n), 0);
-  std::vector<std::pair<Index, Index>> links;
-  auto link = [&](Index a, Index b) {
-    adj[a][b] = adj[b][a] = 1;
-    ++deg[a], ++deg[b];
-    links.emplace_back(a, b);
-  };
-  // A random spanning tree: each node joins a random earlier node that still has room.
-  for (Index k = 1; k < n; ++k) {
-    const Index a = order[static_cast<std::size_t>(k)];
-    std::vector<Index> room;
-    for (Index j = 0; j < k; ++j)
-      if (deg[order[j]] < max_degree) room.push_back(order[j]);
-    if (room.empty()) room.push_back(order[0]);
-    link(a, room[rng.below(room.size())]);
-  }
-  // Extra links until every node has min_degree, where a partner with room exists.
-  for (Index a = 0; a < n; ++a)
-    while (deg[a] < min_degree) {
-      std::vector<Index> room;
-      for (Index b = 0; b < n; ++b)
-        if (b != a && !adj[a][b] && deg[b] < max_degree) room.push_back(b);
-      if (room.empty()) break;
-      link(a, room[rng.below(room.size())]);
-    }
-  std::vector<Edge> edges;
-  for (auto [a, b] : links) edges.push_back({a, b});
-  for (auto [a, b] : links) edges.push_back({b, a});
-  return edges;
-}
-
-// ---- Builders -----------------------------------------------------------------------------------
-
-Eigen::VectorXd ring_angles(Index m, double offset) {
-  if (m < 2) fail("m", "is " + show(m) + "; a segment needs m >= 2 states");
-  if (!std::isfinite(offset)) fail("offset", "is " + show(offset) + "; must be finite");
-  Eigen::VectorXd a(m);
-  for (Index k = 0; k < m; ++k) a(k) = offset + kTwoPi * static_cast<double>(k) / static_cast<double>(m);
-  return a;
-}
-
-Eigen::VectorXd range_angles(Index m, double start, double stop) {
-  if (m < 2) fail("m", "is " + show(m) + "; a segment needs m >= 2 states");
-  if (!std::isfinite(start)) fail("start", "is " + show(start) + "; must be finite");
-  if (!std::isfinite(stop)) fail("stop", "is " + show(stop) + "; must be finite");
-  if (!(stop > start)) fail("stop", "is " + show(stop) + "; the range [start, stop] must not be empty or inverted (start = " + show(start) + ")");
-  if (stop - start > kTwoPi + 1e-12) fail("stop", "gives a range wider than 2 pi; use a ring");
-  Eigen::VectorXd a(m);
-  for (Index k = 0; k < m; ++k) a(k) = start + (stop - start) * static_cast<double>(k) / static_cast<double>(m - 1);
-  return a;
-}
-
-template <class T>
-Cml<T> segment_cml(const Encoder& encoder, const Eigen::VectorXd& angles, double radius, bool ring) {
-  if (!(std::isfinite(radius) && radius > 0)) fail("radius", "is " + show(radius) + "; must be finite and > 0");
-  if (radius > 1e12 * encoder.bandwidth())
-    fail("radius", "is " + show(radius) + ", more than 1e12 bandwidths (" + show(encoder.bandwidth()) +
-                       "); the encoding of its states would be meaningless");
-  if (encoder.axes() != 2) fail("encoder", "has " + show(encoder.axes()) + " axes; arm segments live in the plane (2)");
-  if (angles.size() < 2) fail("angles", "has " + show(angles.size()) + " entries; a segment needs >= 2 states");
-  require_finite(angles, "angles");
-  Eigen::MatrixXd pts(2, angles.size());
-  pts.row(0) = radius * angles.array().cos().matrix().transpose();
-  pts.row(1) = radius * angles.array().sin().matrix().transpose();
-  const Index m = angles.size();
-  return Cml<T>(encoder.encode<T>(pts), ring ? ring_edges(m) : linear_edges(m), angles);
-}
-
-template <class T>
-Cml<T> ring_cml(const Encoder& encoder, Index m, double radius, double offset) {
-  return segment_cml<T>(encoder, ring_angles(m, offset), radius, true);
-}
-
-template <class T>
-Cml<T> linear_cml(const Encoder& encoder, Index m, double radius, double start, double stop) {
-  return segment_cml<T>(encoder, range_angles(m, start, stop), radius, false);
-}
-
-template <class T>
-Cml<T> circular_cml(Index d, Index m, std::uint64_t seed, double offset, bool literal) {
-  return Cml<T>(circular_states<T>(d, m, seed, literal), ring_edges(m), ring_angles(m, offset));
-}
-
-// ---- Learning -------------------------------------------------------------------------------------
-
-double normal(Rng& rng) {
-  double u1 = rng.uniform();
-  while (u1 <= 0.0) u1 = rng.uniform();
-  const double u2 = rng.uniform();
-  return std::sqrt(-2.0 * std::log(u1)) * std::cos(kTwoPi * u2);
-}
-
-template <class T>
-Cml<T> learn_cml(Index n, const std::vector<Edge>& edges, const LearnConfig& c) {
-  require_positive_count(n, "n");
-  if (n < 2) fail("n", "is " + show(n) + "; need >= 2 nodes");
-  require_positive_count(c.d, "d");
-  require_positive_count(c.walks, "walks");
-  require_positive_count(c.walk_length, "walk_length");
-  require_positive_count(c.epochs, "epochs");
-  for (auto [v, name] : {std::pair{c.eta_q, "eta_q"}, {c.eta_v, "eta_v"}, {c.init_q, "init_q"}, {c.init_v, "init_v"}})
-    if (!(std::isfinite(v) && v > 0)) fail(name, "is " + show(v) + "; must be finite and > 0");
-  if (edges.empty()) fail("edges", "is empty");
-  std::vector<std::vector<Index>> out(static_cast<std::size_t>(n));
-  check_edges(edges, n);
-  for (std::size_t e = 0; e < edges.size(); ++e) out[static_cast<std::size_t>(edges[e].from)].push_back(static_cast<Index>(e));
-  Rng rng(c.seed);
-  Eigen::MatrixXd q(c.d, n), v(c.d, static_cast<Index>(edges.size()));
-  for (Index j = 0; j < n; ++j)
-    for (Index i = 0; i < c.d; ++i) q(i, j) = c.init_q * normal(rng);
-  for (Index j = 0; j < v.cols(); ++j)
-    for (Index i = 0; i < c.d; ++i) v(i, j) = c.init_v * normal(rng);
-  // The walks, drawn once and replayed every epoch.
-  std::vector<Index> walk_edges;
-  for (Index w = 0; w < c.walks; ++w) {
-    Index cur = static_cast<Index>(rng.below(static_cast<std::uint64_t>(n)));
-    for (Index t = 0; t < c.walk_length; ++t) {
-      const auto& choices = out[static_cast<std::size_t>(cur)];
-      if (choices.empty()) break;
-      const Index e = choices[rng.below(choices.size())];
-      walk_edges.push_back(e);
-      cur = edges[static_cast<std::size_t>(e)].to;
-    }
-  }
-  Eigen::VectorXd err(c.d);
-  for (Index epoch = 0; epoch < c.epochs; ++epoch) {
-    poll_interrupt();
-    for (Index e : walk_edges) {
-      const Edge& ed = edges[static_cast<std::size_t>(e)];
-      err = (q.col(ed.to) - q.col(ed.from)) - v.col(e);
-      v.col(e) += c.eta_v * err;
-      q.col(ed.to) -= c.eta_q * err;
-    }
-  }
-  return Cml<T>(q.cast<T>(), v.cast<T>(), edges);
-}
-
-#define CMLARM_INSTANTIATE(T)                                                                        \
-  template class Cml<T>;                                                                             \
-  template Cml<T> segment_cml<T>(const Encoder&, const Eigen::VectorXd&, double, bool);              \
-  template Cml<T> ring_cml<T>(const Encoder&, Index, double, double);                                \
-  template Cml<T> linear_cml<T>(const Encoder&, Index, double, double, double);                      \
-  template Cml<T> circular_cml<T>(Index, Index, std::uint64_t, double, bool);                        \
-  template Cml<T> learn_cml<T>(Index, const std::vector<Edge>&, const LearnConfig&);
-CMLARM_INSTANTIATE(c64)
-CMLARM_INSTANTIATE(c128)
-#undef CMLARM_INSTANTIATE
+template class Cml<c64>;
+template class Cml<c128>;
 
 }  // namespace cmlarm
