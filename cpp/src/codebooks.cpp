@@ -49,6 +49,7 @@ Codebooks<T>::Codebooks(std::vector<Matrix<T>> books) : books_(std::move(books))
   for (Index k = 0; k < count(); ++k) {
     check_entries(k);
     const Matrix<T>& b = books_[static_cast<std::size_t>(k)];
+    max_size_ = std::max(max_size_, b.cols());
     norms_.push_back(b.colwise().norm().transpose().template cast<double>());
     unit_modulus_ = unit_modulus_ && ((b.cwiseAbs().array() - RealOf<T>(1)).abs() < RealOf<T>(1e-4)).all();
   }

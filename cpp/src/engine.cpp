@@ -49,9 +49,7 @@ Engine<T>::Engine(const Codebooks<T>& books, const Eigen::Ref<const Vector<T>>& 
     cos_[static_cast<std::size_t>(k)].resize(books.size(k), K);
   }
   u_.resize(d, K);
-  Index m_max = 0;
-  for (Index k = 0; k < n_; ++k) m_max = std::max(m_max, books.size(k));
-  coef_.resize(m_max, K);
+  coef_.resize(books.max_size(), K);
   p_norm_ = static_cast<double>(p_.norm());
   superposition_.resize(d, n_);  // the first initialization of each factor
   for (Index k = 0; k < n_; ++k) method_->superposition(k, superposition_.col(k));

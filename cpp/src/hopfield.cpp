@@ -16,10 +16,8 @@ class Hopfield final : public IterativeMethod<T> {
   using typename IterativeMethod<T>::Column;
 
   Hopfield(const Codebooks<T>& books, const FactorizeConfig& c, Index K) : books_(books), c_(c) {
-    Index m_max = 0;
-    for (Index k = 0; k < books.count(); ++k) m_max = std::max(m_max, books.size(k));
-    coef_.resize(m_max, K);
-    weights_.resize(m_max, K);
+    coef_.resize(books.max_size(), K);
+    weights_.resize(books.max_size(), K);
   }
 
   /// Uniform softmax weights.

@@ -1,7 +1,5 @@
 // The resonator network (paper Eq. 16): x_k <- f( B_k B_k^H u ), f = elementwise x/|x|, with the cleanup
 // through the adjoint (as printed) or a (ridge-regularized) least-squares projection (Projection::Pinv).
-#include <algorithm>
-
 #include "engine.hpp"
 #include "method.hpp"
 
@@ -17,10 +15,8 @@ class Resonator final : public IterativeMethod<T> {
 
   Resonator(const Codebooks<T>& books, const FactorizeConfig& c, Index K) : books_(books), c_(c) {
     if (c_.projection == Projection::Pinv) projection_ = books.projection(c_.ridge);
-    Index m_max = 0;
-    for (Index k = 0; k < books.count(); ++k) m_max = std::max(m_max, books.size(k));
-    coef_.resize(m_max, K);
-    coef2_.resize(m_max, K);
+    coef_.resize(books.max_size(), K);
+    coef2_.resize(books.max_size(), K);
   }
 
   void superposition(Index k, Column out) const override {

@@ -34,6 +34,8 @@ class Codebooks {
   Index dim() const { return books_.front().rows(); }
   Index count() const { return static_cast<Index>(books_.size()); }
   Index size(Index k) const { return books_[static_cast<std::size_t>(k)].cols(); }
+  /// The largest size, max_k m_k.
+  Index max_size() const { return max_size_; }
   const Matrix<T>& operator[](Index k) const { return books_[static_cast<std::size_t>(k)]; }
   const std::vector<Matrix<T>>& books() const { return books_; }
   /// (B_k^+)^T (d x m_k), computed once at construction, for the resonator's Projection::Pinv.
@@ -70,6 +72,7 @@ class Codebooks {
   std::vector<Matrix<T>> books_;
   std::shared_ptr<const ProjectionMatrices<T>> pinv_, default_ridge_;
   double default_ridge_value_ = 0;
+  Index max_size_ = 0;
   std::shared_ptr<RidgeCache> cache_;
   std::vector<Eigen::VectorXd> norms_;
   bool unit_modulus_ = true;
