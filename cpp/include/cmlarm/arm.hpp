@@ -26,6 +26,8 @@
 
 namespace cmlarm {
 
+/// An arm built from its specification: one CML per segment over one shared encoder, their node states
+/// as the factorizer's codebooks, and the arm's bounds.
 class Arm {
  public:
   explicit Arm(ArmSpec spec);
