@@ -3,8 +3,29 @@ add_library(cmlarm
   src/hypervector.cpp
   src/fpe.cpp
   src/cml.cpp
+  src/cml_graphs.cpp
+  src/cml_builders.cpp
+  src/cml_learning.cpp
+  src/codebooks.cpp
+  src/factorize_config.cpp
+  src/target.cpp
+  src/method.cpp
+  src/resonator.cpp
+  src/hopfield.cpp
+  src/engine.cpp
+  src/round.cpp
+  src/pair_ascent.cpp
   src/factorize.cpp
+  src/batch.cpp
+  src/solutions.cpp
+  src/exhaustive.cpp
+  src/arm_spec.cpp
+  src/preset.cpp
+  src/bounds.cpp
   src/arm.cpp
+  src/reach_config.cpp
+  src/reach_result.cpp
+  src/controller.cpp
   src/interrupt.cpp
 )
 add_library(cmlarm::cmlarm ALIAS cmlarm)

@@ -117,6 +117,8 @@ void bind_reach(py::module_& m) {
            py::arg("arm"), py::arg_v("config", ReachConfig{}, "ReachConfig()"), py::arg("start") = std::vector<Index>{})
       .def_property_readonly("arm", &Controller::shared_arm, "The controller's arm: the object it was given.")
       .def_property_readonly("config", [](const Controller& c) { return c.config(); }, "A copy of the controller's settings.")
+      .def_property_readonly("factorize_config", [](const Controller& c) { return c.factorize_config(); },
+                             "A copy of the factorizer settings every reach starts from (thresholds from the tolerance).")
       .def_property_readonly("current", &Controller::current)
       .def("set_current", &Controller::set_current, py::arg("indices"))
       .def("reach", [](Controller& c, const py::object& target) {
@@ -124,6 +126,8 @@ void bind_reach(py::module_& m) {
         py::gil_scoped_release release;
         return c.reach(t);
       }, py::arg("target"), "Classify against the bounds, factorize, plan every segment, schedule, move.");
+  m.def("reach_factorize_config", &reach_factorize_config, py::arg("arm"), py::arg("config"),
+        "The factorizer settings a Controller uses for config on arm: thresholds from the tolerance.");
 }
 
 }  // namespace

@@ -24,6 +24,9 @@ import numpy as np
 from . import _core
 from .kinematics import lift, split
 from .records import Reach
+
+#: The FactorizeConfig a controller of `arm` with `config` factorizes with (C++: the thresholds from the tolerance).
+reach_factorize_config = _core.reach_factorize_config
 from .spec import SPEC_DEFAULTS, ArmLike, arm_name, arm_spec
 
 #: Every method FactorizeConfig takes, in the core's order (the enum's name table in the bindings).
@@ -46,16 +49,6 @@ def make_controller(arm: ArmLike = "paper", method: str = "resonator", seed: int
     reach = {k: v for k, v in (("tolerance", tolerance), ("retries", retries), ("aim", aim)) if v is not None}
     config = _core.ReachConfig(factorize=_core.FactorizeConfig(method=method, seed=seed, **factorize), **reach)
     return _core.Controller(_core.Arm(arm_spec(arm, d=d, seed=seed)), config, start=list(start or []))
-
-
-def reach_factorize_config(arm: _core.Arm, config: _core.ReachConfig) -> _core.FactorizeConfig:
-    """The FactorizeConfig a controller of `arm` with `config` factorizes with: ``config.factorize`` with
-    the thresholds derived from the tolerance, as the C++ Controller derives them (threshold: the similarity
-    at aim x tolerance; floor: at the tolerance, never above the threshold)."""
-    start = arm.similarity_at(config.aim * config.tolerance, config.factorize.acceptance)
-    floor = min(start, arm.similarity_at(config.tolerance, config.factorize.acceptance))
-    settings = {k: v for k, v in config.factorize.to_dict().items() if v is not None}
-    return _core.FactorizeConfig(**{**settings, "threshold": start, "threshold_floor": floor})
 
 
 def reach_record(controller: _core.Controller, result: _core.ReachResult, preset: str = "custom",
