@@ -22,6 +22,7 @@ add_library(cmlarm
   src/arm_spec.cpp
   src/preset.cpp
   src/bounds.cpp
+  src/local_search.cpp
   src/arm.cpp
   src/reach_config.cpp
   src/reach_result.cpp

@@ -11,6 +11,7 @@ set(CMLARM_TESTS
   test_exhaustive
   test_preset
   test_bounds
+  test_local_search
   test_arm
   test_controller
 )
