@@ -1,0 +1,101 @@
+"""Paths a tracked target follows, one point per control tick.
+
+Every path moves its point `speed` per tick along a curve (arc length, not the curve's parameter), so
+ticks are comparable across shapes: a circle, a figure eight, a segment walked back and forth, a seeded
+random walk. Each returns an array (ticks, k) of k = 2 or 3 coordinates.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Sequence
+
+import numpy as np
+
+
+def _check(speed: float, ticks: int) -> None:
+    if not (isinstance(speed, (int, float, np.floating)) and math.isfinite(speed) and speed > 0):
+        raise ValueError(f"speed: is {speed!r}; must be finite and > 0 (distance per tick)")
+    if isinstance(ticks, bool) or not isinstance(ticks, (int, np.integer)) or ticks < 1:
+        raise ValueError(f"ticks: is {ticks!r}; must be an integer >= 1")
+
+
+def _point(value: Sequence[float], name: str) -> np.ndarray:
+    try:
+        p = np.asarray(value, float)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name}: must be 2 or 3 finite coordinates, got {value!r}") from None
+    if p.ndim != 1 or p.size not in (2, 3) or not np.all(np.isfinite(p)):
+        raise ValueError(f"{name}: must be 2 or 3 finite coordinates, got {value!r}")
+    return p
+
+
+def along(polyline: np.ndarray, speed: float, ticks: int, closed: bool) -> np.ndarray:
+    """Points `speed` apart in arc length along a polyline (m, k), from its first vertex; a closed one loops,
+    an open one is walked back and forth."""
+    _check(speed, ticks)
+    pts = np.asarray(polyline, float)
+    if closed:
+        pts = np.vstack([pts, pts[:1]])
+    seg = np.linalg.norm(np.diff(pts, axis=0), axis=1)
+    cum = np.concatenate([[0.0], np.cumsum(seg)])
+    total = cum[-1]
+    if not total > 0:
+        raise ValueError("path: has zero length")
+    s = speed * np.arange(ticks)
+    s = np.mod(s, total) if closed else total - np.abs(np.mod(s, 2 * total) - total)
+    return np.stack([np.interp(s, cum, pts[:, j]) for j in range(pts.shape[1])], axis=1)
+
+
+def circle(center: Sequence[float] = (0.0, 0.0), radius: float = 1.2, speed: float = 0.05, ticks: int = 300) -> np.ndarray:
+    """A circle in the plane (a 3D center: at its height), counter-clockwise from angle 0."""
+    c = _point(center, "center")
+    if not (math.isfinite(radius) and radius > 0):
+        raise ValueError(f"radius: is {radius!r}; must be finite and > 0")
+    _check(speed, ticks)
+    a = speed / radius * np.arange(ticks)
+    out = np.tile(c, (ticks, 1))
+    out[:, 0] += radius * np.cos(a)
+    out[:, 1] += radius * np.sin(a)
+    return out
+
+
+def figure_eight(center: Sequence[float] = (0.0, 0.0), width: float = 2.0, height: float = 1.0, speed: float = 0.05,
+                 ticks: int = 300) -> np.ndarray:
+    """A lemniscate of Gerono-like shape, `width` by `height`, through its center."""
+    c = _point(center, "center")
+    for name, v in (("width", width), ("height", height)):
+        if not (math.isfinite(v) and v > 0):
+            raise ValueError(f"{name}: is {v!r}; must be finite and > 0")
+    u = np.linspace(0, 2 * np.pi, 2001)[:-1]
+    curve = np.tile(c, (u.size, 1))
+    curve[:, 0] += width / 2 * np.sin(u)
+    curve[:, 1] += height / 2 * np.sin(u) * np.cos(u) * 2
+    return along(curve, speed, ticks, closed=True)
+
+
+def line(start: Sequence[float], stop: Sequence[float], speed: float = 0.05, ticks: int = 300) -> np.ndarray:
+    """The segment from start to stop, walked back and forth."""
+    a, b = _point(start, "start"), _point(stop, "stop")
+    if a.size != b.size:
+        raise ValueError(f"stop: has {b.size} coordinates, start has {a.size}")
+    return along(np.stack([a, b]), speed, ticks, closed=False)
+
+
+def random_walk(start: Sequence[float], speed: float = 0.05, ticks: int = 300, seed: int = 0,
+                within: float = math.inf) -> np.ndarray:
+    """Steps of length `speed` in directions that turn by a normal angle (sd 0.5 rad) per tick, reflected back
+    towards the start when farther than `within` from it."""
+    p = _point(start, "start")
+    _check(speed, ticks)
+    rng = np.random.default_rng(seed)
+    out = np.empty((ticks, p.size))
+    heading = rng.normal(size=p.size)
+    for t in range(ticks):
+        out[t] = p
+        heading = heading / np.linalg.norm(heading) + rng.normal(scale=0.5, size=p.size)
+        heading /= np.linalg.norm(heading)
+        if np.linalg.norm(p + speed * heading - out[0]) > within:
+            heading = (out[0] - p) / max(np.linalg.norm(out[0] - p), 1e-12)
+        p = p + speed * heading
+    return out
