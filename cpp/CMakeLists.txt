@@ -25,8 +25,10 @@ add_library(cmlarm
   src/local_search.cpp
   src/arm.cpp
   src/reach_config.cpp
+  src/track_config.cpp
   src/reach_result.cpp
   src/controller.cpp
+  src/track.cpp
   src/interrupt.cpp
 )
 add_library(cmlarm::cmlarm ALIAS cmlarm)

@@ -94,26 +94,32 @@ Controller::Schedule Controller::schedule(const std::vector<std::vector<Index>>&
   return {{}, "none"};
 }
 
-void Controller::classify(ReachResult& r) const {
+void Controller::check_target(const Eigen::Vector2d& target) {
+  if (!target.allFinite())
+    fail("target", "is (" + show(target.x()) + ", " + show(target.y()) + "); coordinates must be finite");
+  if (std::hypot(target.x(), target.y()) > 1e300)  // displacements near the largest double would overflow
+    fail("target", "is (" + show(target.x()) + ", " + show(target.y()) + "); farther than 1e300 from the base");
+}
+
+Controller::Aim Controller::classify(const Eigen::Vector2d& t) const {
   const Bounds& b = arm_->bounds();
-  const Eigen::Vector2d t = r.target;
   const double from_base = std::hypot(t.x(), t.y());
-  r.aim = b.nearest(t);
-  r.used_nearest = r.aim != t;
+  Aim a;
+  a.point = b.nearest(t);
+  a.used_nearest = a.point != t;
   if (arm_->spec().constrained && t.y() < 0) {
-    r.status = ReachStatus::BelowFloor;
-    r.reason = "the target is below the floor (y = " + show_short(t.y()) + "); aiming at the nearest point above it";
+    a.status = ReachStatus::BelowFloor;
+    a.reason = "the target is below the floor (y = " + show_short(t.y()) + "); aiming at the nearest point above it";
   } else if (from_base < b.inner_radius()) {
-    r.status = ReachStatus::OutOfReach;
-    r.reason = "the target is " + show_short(from_base) + " from the base, inside the inner radius " +
+    a.status = ReachStatus::OutOfReach;
+    a.reason = "the target is " + show_short(from_base) + " from the base, inside the inner radius " +
                show_short(b.inner_radius()) + "; aiming at the nearest point outside it";
-  } else if (r.used_nearest) {
-    r.status = ReachStatus::OutOfReach;
-    r.reason = "the target is beyond the arm's reach (" + show_short(from_base) + " from the base, reach " +
+  } else if (a.used_nearest) {
+    a.status = ReachStatus::OutOfReach;
+    a.reason = "the target is beyond the arm's reach (" + show_short(from_base) + " from the base, reach " +
                show_short(arm_->reach()) + "); aiming at the nearest point within it";
-  } else {
-    r.status = ReachStatus::Reached;  // provisional: decided by the factorization
   }
+  return a;
 }
 
 Admissible Controller::admissible() const {
@@ -182,19 +188,23 @@ void Controller::explain_factorization(ReachResult& r, double distance) const {
   }
 }
 
-bool Controller::plan_segments(ReachResult& r) const {
+Controller::Motion Controller::move_to(const std::vector<Index>& goal) const {
+  Motion m;
   // Each segment's CML plans from its current state to the desired one; all of them in parallel.
   for (Index k = 0; k < arm_->num_segments(); ++k) {
-    const auto plan = arm_->cml(k).plan(current_[static_cast<std::size_t>(k)], r.indices[static_cast<std::size_t>(k)], config_.plan);
+    const auto plan = arm_->cml(k).plan(current_[static_cast<std::size_t>(k)], goal[static_cast<std::size_t>(k)], config_.plan);
     if (!plan.arrived()) {
-      r.status = ReachStatus::Blocked;
-      r.reason = "segment " + show(k) + " cannot get there: " + plan.reason;
-      r.segment_paths.clear();
-      return false;
+      m.failure = "segment " + show(k) + " cannot get there: " + plan.reason;
+      m.segment_paths.clear();
+      return m;
     }
-    r.segment_paths.push_back(plan.nodes);
+    m.segment_paths.push_back(plan.nodes);
   }
-  return true;
+  Schedule s = schedule(m.segment_paths);
+  m.trajectory = std::move(s.trajectory);
+  m.schedule = std::move(s.name);
+  if (m.trajectory.empty()) m.failure = "no schedule of the segment plans keeps the arm off the floor and uncrossed";
+  return m;
 }
 
 void Controller::play(ReachResult& r) {
@@ -212,25 +222,27 @@ void Controller::play(ReachResult& r) {
 
 ReachResult Controller::reach(const Eigen::Vector2d& target) {
   const WriteLock lock(this, mutex_);
-  if (!target.allFinite())
-    fail("target", "is (" + show(target.x()) + ", " + show(target.y()) + "); coordinates must be finite");
-  if (std::hypot(target.x(), target.y()) > 1e300)  // displacements near the largest double would overflow
-    fail("target", "is (" + show(target.x()) + ", " + show(target.y()) + "); farther than 1e300 from the base");
+  check_target(target);
   ReachResult r;
   r.target = target;
   r.start = current_;
   r.lengths = arm_->lengths();
   r.config = config_;
-  classify(r);
+  const Aim aim = classify(target);
+  r.aim = aim.point;
+  r.used_nearest = aim.used_nearest;
+  r.status = aim.status;
+  r.reason = aim.reason;
   factorize_with_retries(r);
   ++reaches_;
-  if (r.status != ReachStatus::Blocked && plan_segments(r)) {
-    Schedule s = schedule(r.segment_paths);
-    r.trajectory = std::move(s.trajectory);
-    r.schedule = std::move(s.name);
-    if (r.trajectory.empty()) {
+  if (r.status != ReachStatus::Blocked) {
+    Motion m = move_to(r.indices);
+    r.segment_paths = std::move(m.segment_paths);
+    r.trajectory = std::move(m.trajectory);
+    r.schedule = std::move(m.schedule);
+    if (!m.failure.empty()) {
       r.status = ReachStatus::Blocked;
-      r.reason = "no schedule of the segment plans keeps the arm off the floor and uncrossed";
+      r.reason = std::move(m.failure);
     }
   }
   play(r);

@@ -1,5 +1,6 @@
 #include "cmlarm/local_search.hpp"
 #include "cmlarm/interrupt.hpp"
+#include "target.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -79,8 +80,8 @@ template <class T>
 class Search {
  public:
   Search(const Codebooks<T>& books, const Vector<T>& p, const std::vector<Index>& current, const std::vector<bool>& ring,
-         const LocalSearchConfig& c, const Admissible& admissible)
-      : books_(books), p_(p), cur_(current), ring_(ring), c_(c), ok_(admissible), n_(books.count()) {
+         const LocalSearchConfig& c, const Admissible& admissible, const Admissible& accept)
+      : books_(books), p_(p), cur_(current), ring_(ring), c_(c), ok_(admissible), accept_(accept), n_(books.count()) {
     p_norm_ = static_cast<double>(p_.norm());
     partial_.assign(static_cast<std::size_t>(std::min<Index>(c.max_radius, n_) + 1), Vector<T>(books.dim()));
     start_ = Clock::now();
@@ -188,12 +189,12 @@ class Search {
                                                 : static_cast<double>(books_.product(idx).norm());
     const double scale = p_norm_ * q_norm;
     const double sim = (c_.acceptance == Acceptance::Real ? static_cast<double>(dot.real()) : static_cast<double>(std::abs(dot))) / scale;
-    const bool accept = sim >= c_.threshold;
+    const bool clears = sim >= c_.threshold;
     const bool better = result_.best.indices.empty() || sim > result_.best.similarity;
-    if (!accept && !better) return;
+    if (!clears && !better) return;
     if (ok_ && !ok_(idx)) return;
     if (better) result_.best = Candidate{idx, sim, r};
-    if (accept) result_.accepted.push_back(Candidate{idx, sim, r});
+    if (clears && (!accept_ || accept_(idx))) result_.accepted.push_back(Candidate{idx, sim, r});
   }
 
   const Codebooks<T>& books_;
@@ -202,6 +203,7 @@ class Search {
   const std::vector<bool>& ring_;
   const LocalSearchConfig& c_;
   const Admissible& ok_;
+  const Admissible& accept_;
   Index n_;
   double p_norm_ = 1.0;
   std::vector<Vector<T>> partial_;  // partial_[i]: u_S times the chosen entries of the first i changed factors
@@ -232,22 +234,21 @@ Index largest_step(const std::vector<Index>& a, const std::vector<Index>& b, con
 template <class T>
 LocalSearchResult local_search(const Codebooks<T>& books, const Eigen::Ref<const Vector<T>>& p,
                                const std::vector<Index>& current, const std::vector<bool>& ring,
-                               const LocalSearchConfig& config, const Admissible& admissible) {
+                               const LocalSearchConfig& config, const Admissible& admissible, const Admissible& accept) {
   check_config(config);
-  require_rows(p, books.dim(), "p");
-  require_finite(p, "p");
-  if (p.norm() == RealOf<T>(0)) fail("p", "is the zero vector");
+  check_target<T>(books, p, "p");
   books.check_indices(current, "current");
   if (static_cast<Index>(ring.size()) != books.count())
     fail("ring", "has " + show(ring.size()) + " entries for " + show(books.count()) + " codebooks");
-  const Vector<T> target = p;
-  return Search<T>(books, target, current, ring, config, admissible).run();
+  const Vector<T> target = well_scaled<T>(p);
+  return Search<T>(books, target, current, ring, config, admissible, accept).run();
 }
 
 template LocalSearchResult local_search<c64>(const Codebooks<c64>&, const Eigen::Ref<const Vector<c64>>&, const std::vector<Index>&,
-                                             const std::vector<bool>&, const LocalSearchConfig&, const Admissible&);
+                                             const std::vector<bool>&, const LocalSearchConfig&, const Admissible&,
+                                             const Admissible&);
 template LocalSearchResult local_search<c128>(const Codebooks<c128>&, const Eigen::Ref<const Vector<c128>>&,
                                               const std::vector<Index>&, const std::vector<bool>&, const LocalSearchConfig&,
-                                              const Admissible&);
+                                              const Admissible&, const Admissible&);
 
 }  // namespace cmlarm

@@ -7,6 +7,7 @@ namespace cmlarm {
 void check_config(const ReachConfig& c) {
   check_config(c.factorize);
   check_config(c.plan);
+  check_config(c.track);
   if (!(std::isfinite(c.tolerance) && c.tolerance > 0)) fail("tolerance", "is " + show(c.tolerance) + "; must be finite and > 0");
   if (!(std::isfinite(c.aim) && c.aim > 0 && c.aim <= 1)) fail("aim", "is " + show(c.aim) + "; must be in (0, 1]");
   if (c.retries < 0) fail("retries", "is " + show(c.retries) + "; must be >= 0");

@@ -14,6 +14,7 @@ set(CMLARM_TESTS
   test_local_search
   test_arm
   test_controller
+  test_track
 )
 foreach(t IN LISTS CMLARM_TESTS)
   add_executable(${t} ${t}.cpp)

@@ -6,10 +6,18 @@
 // blocks), retried when it lands beyond the tolerance; plan each segment; schedule the plans (in
 // parallel, or one segment after another when the limits demand it); play. No step enumerates the
 // configurations; the workspace table is an opt-in tool.
+//
+// A tracking tick (track) is the controller's second entry point, for a target that moved a little since
+// the last tick: among the admissible configurations within the tolerance it takes the one that changes
+// the arm least (fewest state steps summed over segments; ties to the nearest to the target), found by a
+// local factorization around the current configuration (local_search.hpp) and only when that finds
+// nothing by the global factorizer, warm from the current configuration; then the same plan, schedule
+// and play as a reach.
 #pragma once
 
 #include <Eigen/Core>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -18,6 +26,7 @@
 #include "cmlarm/lock.hpp"
 #include "cmlarm/reach_config.hpp"
 #include "cmlarm/reach_result.hpp"
+#include "cmlarm/track_result.hpp"
 
 namespace cmlarm {
 
@@ -48,23 +57,51 @@ class Controller {
   /// configuration, retried when it lands beyond the tolerance), plan every segment, schedule the
   /// plans, move. The controller then stands at the result's final configuration.
   ReachResult reach(const Eigen::Vector2d& target);
+  /// One control tick towards a target near the last one (see the top of this header). `deadline`
+  /// (seconds, > 0) overrides config().track.deadline; `tolerance` (> 0) overrides config().tolerance for
+  /// this tick (the 3D arm asks its plane for less than its own tolerance). The controller then stands
+  /// at the result's configuration; a bad target leaves it where it was.
+  TrackResult track(const Eigen::Vector2d& target, std::optional<double> deadline = std::nullopt,
+                    std::optional<double> tolerance = std::nullopt);
 
  private:
+  /// Where a target leads: the point to factorize, and the status that follows from the bounds alone.
+  struct Aim {
+    Eigen::Vector2d point = Eigen::Vector2d::Zero();
+    bool used_nearest = false;
+    ReachStatus status = ReachStatus::Reached;  ///< provisional when Reached: decided by the configuration found
+    std::string reason;
+  };
+  /// The motion from the current configuration to a goal: each segment's plan and the schedule played.
+  struct Motion {
+    std::vector<std::vector<Index>> segment_paths, trajectory;
+    std::string schedule;
+    std::string failure;  ///< why there is no motion ("" when there is one)
+  };
+  struct Tick;
   /// A sequence of configurations played together, and its name ("parallel", "sequential 2 0 1", "none").
   struct Schedule {
     std::vector<std::vector<Index>> trajectory;
     std::string name;
   };
-  void classify(ReachResult& r) const;
+  static void check_target(const Eigen::Vector2d& target);
+  Aim classify(const Eigen::Vector2d& target) const;
   /// Configurations the factorizer may accept now: valid, and every state reachable by its CML.
   Admissible admissible() const;
   void factorize_with_retries(ReachResult& r);
   /// Says why a factorization gave no configuration, or whether it reached the tolerance.
   void explain_factorization(ReachResult& r, double distance) const;
-  bool plan_segments(ReachResult& r) const;
+  /// Plans every segment to goal and schedules the plans (failure set when a plan or a schedule fails).
+  Motion move_to(const std::vector<Index>& goal) const;
   /// A schedule of the plans whose every configuration is valid; an empty trajectory when none is found.
   Schedule schedule(const std::vector<std::vector<Index>>& paths) const;
   void play(ReachResult& r);
+  // The tracking tick's steps (track.cpp).
+  void track_locally(Tick& tick, TrackResult& r) const;
+  void track_globally(Tick& tick, TrackResult& r);
+  /// Moves a configuration within the tolerance one state at a time towards the current one while it stays so.
+  void pull_towards_current(Tick& tick, std::vector<Index>& indices) const;
+  void finish_tick(Tick& tick, TrackResult& r);
 
   std::shared_ptr<Arm> arm_;
   ReachConfig config_;

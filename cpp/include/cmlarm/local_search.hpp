@@ -59,11 +59,13 @@ struct LocalSearchResult {
 
 /// Searches the neighbourhood of `current` (one index per codebook; ring[k] tells whether factor k's
 /// states wrap around). `admissible` (optional) is asked only of configurations that clear the threshold
-/// or beat the best similarity seen.
+/// or beat the best similarity seen; `accept` (optional) is a further condition for acceptance only (a
+/// controller's geometric check), so the best seen need not meet it.
 template <class T>
 LocalSearchResult local_search(const Codebooks<T>& books, const Eigen::Ref<const Vector<T>>& p,
                                const std::vector<Index>& current, const std::vector<bool>& ring,
-                               const LocalSearchConfig& config = {}, const Admissible& admissible = {});
+                               const LocalSearchConfig& config = {}, const Admissible& admissible = {},
+                               const Admissible& accept = {});
 
 /// State steps between two configurations: sum over factors of |i - j|, or the shorter way round a ring.
 Index state_steps(const std::vector<Index>& a, const std::vector<Index>& b, const std::vector<Index>& sizes,

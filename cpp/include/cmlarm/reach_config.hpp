@@ -1,9 +1,10 @@
 // The controller's settings: the factorizer's and the planner's, the tolerance and how the factorizer's
-// thresholds follow from it, and the retries.
+// thresholds follow from it, the retries, and the tracking tick's.
 #pragma once
 
 #include "cmlarm/cml.hpp"
 #include "cmlarm/factorize_config.hpp"
+#include "cmlarm/track_config.hpp"
 
 namespace cmlarm {
 
@@ -18,6 +19,8 @@ struct ReachConfig {
   double aim = 0.75;
   /// Fresh factorizations (new restart seeds) when one lands beyond the tolerance; the closest wins.
   Index retries = 2;
+  /// The tracking tick's budget and search (Controller::track).
+  TrackConfig track;
 };
 
 /// Throws unless the settings are usable: tolerance finite and > 0, aim in (0, 1], retries >= 0, and

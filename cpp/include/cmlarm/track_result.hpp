@@ -1,0 +1,44 @@
+// What one tracking tick did (Controller::track): the configuration chosen by the minimum-change rule,
+// how it was found, what moved and how long the tick took.
+#pragma once
+
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+#include "cmlarm/reach_result.hpp"
+
+namespace cmlarm {
+
+struct TrackResult {
+  bool success = false;
+  /// Reached (within the tolerance), BeyondTolerance, OutOfReach / BelowFloor (the aim is the nearest
+  /// point within the bounds), Blocked (nothing admissible: the arm stays).
+  ReachStatus status = ReachStatus::Blocked;
+  std::string reason;
+  Eigen::Vector2d target = Eigen::Vector2d::Zero();
+  Eigen::Vector2d aim = Eigen::Vector2d::Zero();  ///< the point tracked: the target, or the nearest point within the bounds
+  bool used_nearest = false;
+  double tolerance = 0.0;       ///< the distance from the aim a configuration had to be within
+  std::vector<Index> start;     ///< the configuration before the tick
+  std::vector<Index> indices;   ///< after it
+  double similarity = 0.0;      ///< of the chosen configuration's product with the encoded aim
+  double threshold = 0.0;       ///< the similarity the local search accepted at
+  /// How the configuration was found: "local" (near the current configuration), "global" (by the
+  /// factorizer), "nearest" (nothing within the tolerance: the nearest admissible configuration seen),
+  /// "none" (blocked: the arm stays).
+  std::string search = "none";
+  Index radius = -1;            ///< local: state steps of the neighbourhood it was found in
+  Index candidates = 0;         ///< configurations the local search scored
+  Index inits = 0;              ///< initializations of the global factorizer (0: it did not run)
+  bool budget_exhausted = false;  ///< the deadline ended the search: the best found so far
+  Index state_steps = 0;        ///< state steps from start to indices, summed over segments
+  Index max_jump = 0;           ///< the largest of them
+  std::vector<std::vector<Index>> trajectory;  ///< configurations played, from start to indices
+  std::string schedule;
+  Eigen::Vector2d end_effector = Eigen::Vector2d::Zero();
+  double displacement = 0.0;    ///< from the target
+  double latency_s = 0.0;       ///< the tick's wall time, from the call to its return
+};
+
+}  // namespace cmlarm
