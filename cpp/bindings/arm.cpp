@@ -2,6 +2,8 @@
 #include <pybind11/eigen.h>
 #include <pybind11/stl.h>
 
+#include <optional>
+
 #include "arm_settings.hpp"
 #include "common.hpp"
 
@@ -75,6 +77,42 @@ void bind_arm_class(py::module_& m) {
       }, py::arg("target"), "Brute force over the workspace table (opt-in, capped).");
 }
 
+/// None, or a float (a NaN is kept, for the core to refuse with its message).
+std::optional<double> optional_float(const py::object& value, const char* name) {
+  if (value.is_none()) return std::nullopt;
+  if (PyBool_Check(value.ptr()) || !PyNumber_Check(value.ptr()))
+    throw py::type_error(std::string(name) + ": must be a number or None, got " + std::string(py::repr(value)));
+  return value.cast<double>();
+}
+
+void bind_track_result(py::module_& m) {
+  py::class_<TrackResult>(m, "TrackResult", "What one tracking tick did.")
+      .def_readonly("success", &TrackResult::success)
+      .def_readonly("status", &TrackResult::status)
+      .def_readonly("reason", &TrackResult::reason)
+      .def_property_readonly("target", [](const TrackResult& r) { return to_numpy(Eigen::VectorXd(r.target)); })
+      .def_property_readonly("aim", [](const TrackResult& r) { return to_numpy(Eigen::VectorXd(r.aim)); },
+                             "The point tracked: the target, or the nearest point within the bounds.")
+      .def_readonly("used_nearest", &TrackResult::used_nearest)
+      .def_readonly("tolerance", &TrackResult::tolerance)
+      .def_readonly("start", &TrackResult::start)
+      .def_readonly("indices", &TrackResult::indices)
+      .def_readonly("similarity", &TrackResult::similarity)
+      .def_readonly("threshold", &TrackResult::threshold)
+      .def_readonly("search", &TrackResult::search, "'local', 'global', 'nearest' (nothing within the tolerance) or 'none' (blocked).")
+      .def_readonly("radius", &TrackResult::radius)
+      .def_readonly("candidates", &TrackResult::candidates)
+      .def_readonly("inits", &TrackResult::inits)
+      .def_readonly("budget_exhausted", &TrackResult::budget_exhausted)
+      .def_readonly("state_steps", &TrackResult::state_steps)
+      .def_readonly("max_jump", &TrackResult::max_jump)
+      .def_readonly("trajectory", &TrackResult::trajectory)
+      .def_readonly("schedule", &TrackResult::schedule)
+      .def_property_readonly("end_effector", [](const TrackResult& r) { return to_numpy(Eigen::VectorXd(r.end_effector)); })
+      .def_readonly("displacement", &TrackResult::displacement)
+      .def_readonly("latency_s", &TrackResult::latency_s);
+}
+
 void bind_reach(py::module_& m) {
   py::enum_<ReachStatus>(m, "ReachStatus", "How a reach ended; str() and .name give the record's string.")
       .value("reached", ReachStatus::Reached)
@@ -84,6 +122,7 @@ void bind_reach(py::module_& m) {
       .value("blocked", ReachStatus::Blocked)
       .def("__str__", [](ReachStatus s) { return std::string(to_string(s)); });
 
+  bind_settings<TrackConfig>(m);
   bind_settings<ReachConfig>(m);
 
   py::class_<ReachResult>(m, "ReachResult", "What one reach did.")
@@ -109,6 +148,8 @@ void bind_reach(py::module_& m) {
       .def_property_readonly("end_effector", [](const ReachResult& r) { return to_numpy(Eigen::VectorXd(r.end_effector)); })
       .def_readonly("displacement", &ReachResult::displacement);
 
+  bind_track_result(m);
+
   py::class_<Controller>(m, "Controller", "Reaches targets with one arm (shared, not copied), remembering its configuration.")
       .def(py::init([](std::shared_ptr<Arm> arm, const ReachConfig& config, const std::vector<Index>& start) {
              if (!arm) fail("arm", "is None; pass an Arm");
@@ -125,7 +166,15 @@ void bind_reach(py::module_& m) {
         const Eigen::Vector2d t = point_arg(target, "target");
         py::gil_scoped_release release;
         return c.reach(t);
-      }, py::arg("target"), "Classify against the bounds, factorize, plan every segment, schedule, move.");
+      }, py::arg("target"), "Classify against the bounds, factorize, plan every segment, schedule, move.")
+      .def("track", [](Controller& c, const py::object& target, const py::object& deadline, const py::object& tolerance) {
+        const Eigen::Vector2d t = point_arg(target, "target");
+        const auto d = optional_float(deadline, "deadline"), tol = optional_float(tolerance, "tolerance");
+        py::gil_scoped_release release;
+        return c.track(t, d, tol);
+      }, py::arg("target"), py::arg("deadline") = py::none(), py::arg("tolerance") = py::none(),
+      "One control tick: the admissible configuration within the tolerance that changes the arm least, found near "
+      "the current one first; deadline (s) overrides config.track.deadline, tolerance config.tolerance.");
   m.def("reach_factorize_config", &reach_factorize_config, py::arg("arm"), py::arg("config"),
         "The factorizer settings a Controller uses for config on arm: thresholds from the tolerance.");
 }

@@ -39,6 +39,19 @@ struct Settings<ArmSpec> {
 };
 
 template <>
+struct Settings<TrackConfig> {
+  using C = TrackConfig;
+  static constexpr const char* name = "TrackConfig";
+  static constexpr const char* doc = "The tracking tick's settings: its budget and how far it searches near the current configuration.";
+  static void check(const C& c) { check_config(c); }
+  static constexpr auto table = std::make_tuple(
+      setting("deadline", &C::deadline, "Wall-clock budget of one tick in seconds (None: none)").none_means_infinity(),
+      setting("max_candidates", &C::max_candidates, "The local search scores at most this many configurations"),
+      setting("max_radius", &C::max_radius, "The local search looks at most this many state steps away"),
+      setting("global_search", &C::global_search, "When nothing near is within the tolerance, run the global factorizer (warm)"));
+};
+
+template <>
 struct Settings<ReachConfig> {
   using C = ReachConfig;
   static constexpr const char* name = "ReachConfig";
@@ -49,7 +62,8 @@ struct Settings<ReachConfig> {
       setting("plan", &C::plan, "The planner's settings, for every segment's CML"),
       setting("tolerance", &C::tolerance, "The acceptable displacement of the end effector from the target"),
       setting("aim", &C::aim, "The first acceptance threshold is the similarity at aim * tolerance"),
-      setting("retries", &C::retries, "Fresh factorizations when one lands beyond the tolerance; the closest wins"));
+      setting("retries", &C::retries, "Fresh factorizations when one lands beyond the tolerance; the closest wins"),
+      setting("track", &C::track, "The tracking tick's budget and search (Controller.track)"));
 };
 
 }  // namespace cmlarm::py_bind

@@ -6,6 +6,7 @@
 #include "factorize_settings.hpp"
 
 #include "cmlarm/factorize.hpp"
+#include "cmlarm/local_search.hpp"
 
 #include <cmath>
 #include <optional>
@@ -130,6 +131,36 @@ void bind_factorize_functions(py::module_& m) {
         "The best configuration over the full product of the codebooks, and how many reach threshold.");
 }
 
+/// The local factorization (local_search.hpp) and the state distances it works in.
+void bind_local_search(py::module_& m) {
+  bind_settings<LocalSearchConfig>(m);
+  py::class_<Candidate>(m, "Candidate", "A scored configuration.")
+      .def_readonly("indices", &Candidate::indices)
+      .def_readonly("similarity", &Candidate::similarity)
+      .def_readonly("steps", &Candidate::steps, "State steps from the current configuration.");
+  py::class_<LocalSearchResult>(m, "LocalSearchResult", "What a local factorization found.")
+      .def_readonly("accepted", &LocalSearchResult::accepted, "At the smallest radius that has any, best similarity first.")
+      .def_readonly("radius", &LocalSearchResult::radius)
+      .def_readonly("searched_radius", &LocalSearchResult::searched_radius)
+      .def_readonly("scored", &LocalSearchResult::scored)
+      .def_readonly("best", &LocalSearchResult::best, "The admissible configuration of highest similarity scored.")
+      .def_readonly("timed_out", &LocalSearchResult::timed_out)
+      .def_readonly("exhausted", &LocalSearchResult::exhausted);
+  m.def("local_search", [](const Codebooks<c64>& books, const py::array& p, const std::vector<Index>& current,
+                           const std::vector<bool>& ring, const LocalSearchConfig& config, const py::object& admissible) {
+          const Vector<c64> pv = target_arg<c64>(p, "p");
+          const Admissible check = python_admissible(admissible);
+          py::gil_scoped_release release;
+          return local_search<c64>(books, pv, current, ring, config, check);
+        }, py::arg("codebooks"), py::arg("p"), py::arg("current"), py::arg("ring"),
+        py::arg_v("config", LocalSearchConfig{}, "LocalSearchConfig()"), py::arg("admissible") = py::none(),
+        "The configurations fewest state steps from current whose product clears config.threshold with p.");
+  m.def("state_steps", &state_steps, py::arg("a"), py::arg("b"), py::arg("sizes"), py::arg("ring"),
+        "State steps between two configurations, summed over factors (rings the shorter way).");
+  m.def("largest_step", &largest_step, py::arg("a"), py::arg("b"), py::arg("sizes"), py::arg("ring"),
+        "The largest single-factor change between two configurations.");
+}
+
 }  // namespace
 
 void init_factorize(py::module_& m) {
@@ -178,6 +209,7 @@ void init_factorize(py::module_& m) {
 
   bind_codebooks<c64>(m, "Codebooks");
   bind_factorize_functions<c64>(m);
+  bind_local_search(m);
 
   m.def("closest_configuration", &closest_configuration, py::arg("candidates"), py::arg("current"), py::arg("sizes"),
         py::arg("ring"), "Position of the candidate with the least total index change from current (-1 if none).");

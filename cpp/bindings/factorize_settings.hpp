@@ -6,6 +6,7 @@
 #include "settings.hpp"
 
 #include "cmlarm/factorize.hpp"
+#include "cmlarm/local_search.hpp"
 
 namespace cmlarm::py_bind {
 
@@ -65,6 +66,20 @@ struct Settings<FactorizeConfig> {
       setting("polish_candidates", &C::polish_candidates, "Pair ascents in all: the best decoding's and next-best ones' that differ in 3 or more factors"),
       setting("decode_unbound", &C::decode_unbound, "Resonator: decode each factor from its unbound estimate, the product its cleanup computes anyway"),
       setting("ridge", &C::ridge, "Resonator with 'pinv': ridge lambda as a fraction of mean diag(B^H B) (0: the pseudo-inverse)"));
+};
+
+template <>
+struct Settings<LocalSearchConfig> {
+  using C = LocalSearchConfig;
+  static constexpr const char* name = "LocalSearchConfig";
+  static constexpr const char* doc = "Settings of the local factorization: its threshold, its reach and its budget.";
+  static void check(const C& c) { check_config(c); }
+  static constexpr auto table = std::make_tuple(
+      setting("threshold", &C::threshold, "Acceptance threshold on the product's similarity with p"),
+      setting("acceptance", &C::acceptance, "'magnitude' |p^H q| / (|p| |q|) or 'real' Re(p^H q) / (|p| |q|)"),
+      setting("max_candidates", &C::max_candidates, "At most this many configurations scored in all"),
+      setting("max_radius", &C::max_radius, "No neighbourhood beyond this many state steps"),
+      setting("deadline", &C::deadline, "Wall-clock limit in seconds (None: none)").none_means_infinity());
 };
 
 }  // namespace cmlarm::py_bind

@@ -85,7 +85,7 @@ TrackResult Controller::track(const Eigen::Vector2d& target, std::optional<doubl
   tick.within = [this, &tick](const std::vector<Index>& idx) { return (arm_->end_effector(idx) - tick.aim).norm() <= tick.tolerance; };
 
   track_locally(tick, r);
-  if (tick.chosen.empty() && config_.track.global && !tick.expired()) track_globally(tick, r);
+  if (tick.chosen.empty() && config_.track.global_search && !tick.expired()) track_globally(tick, r);
   ++reaches_;
   finish_tick(tick, r);
   r.latency_s = std::chrono::duration<double>(Clock::now() - called).count();

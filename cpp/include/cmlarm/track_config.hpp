@@ -20,7 +20,7 @@ struct TrackConfig {
   /// When nothing near the current configuration is within the tolerance, run the global factorizer
   /// (warm: from the current configuration) and move its answer towards the current configuration
   /// while it stays within the tolerance.
-  bool global = true;
+  bool global_search = true;
 };
 
 /// Throws unless deadline > 0 (inf allowed), max_candidates in 1..10^6, max_radius in 0..64.
