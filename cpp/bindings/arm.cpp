@@ -110,8 +110,34 @@ void bind_track_result(py::module_& m) {
       .def_readonly("schedule", &TrackResult::schedule)
       .def_property_readonly("end_effector", [](const TrackResult& r) { return to_numpy(Eigen::VectorXd(r.end_effector)); })
       .def_readonly("displacement", &TrackResult::displacement)
-      .def_readonly("latency_s", &TrackResult::latency_s);
+      .def_readonly("latency_s", &TrackResult::latency_s)
+      .def_readonly("tick", &TrackResult::tick)
+      .def_property_readonly("steps", [](const TrackResult& r) { return static_cast<Index>(r.trajectory.size()) - 1; },
+                             "Poses executed: the trajectory's steps.");
 }
+
+/// Controller.follow's iterator: one tick per target of a Python iterable (a generator included).
+struct Follow {
+  py::object owner;  // keeps the controller alive
+  Controller* controller;
+  py::iterator targets;
+  std::optional<double> deadline;
+  Index tick = 0;
+
+  TrackResult next() {
+    if (targets == py::iterator::sentinel()) throw py::stop_iteration();
+    const py::object target = py::reinterpret_borrow<py::object>(*targets);
+    ++targets;
+    const Index at = tick++;
+    try {
+      const Eigen::Vector2d t = point_arg(target, "target");
+      py::gil_scoped_release release;
+      return controller->track(t, deadline);
+    } catch (const std::invalid_argument& e) {  // the tick is named; the controller stays where it was
+      throw py::value_error("tick " + show(at) + ": " + e.what());
+    }
+  }
+};
 
 void bind_reach(py::module_& m) {
   py::enum_<ReachStatus>(m, "ReachStatus", "How a reach ended; str() and .name give the record's string.")
@@ -149,6 +175,9 @@ void bind_reach(py::module_& m) {
       .def_readonly("displacement", &ReachResult::displacement);
 
   bind_track_result(m);
+  py::class_<Follow>(m, "Follow", "The ticks of Controller.follow, one TrackResult per target.")
+      .def("__iter__", [](Follow& f) -> Follow& { return f; }, py::return_value_policy::reference_internal)
+      .def("__next__", &Follow::next);
 
   py::class_<Controller>(m, "Controller", "Reaches targets with one arm (shared, not copied), remembering its configuration.")
       .def(py::init([](std::shared_ptr<Arm> arm, const ReachConfig& config, const std::vector<Index>& start) {
@@ -174,7 +203,14 @@ void bind_reach(py::module_& m) {
         return c.track(t, d, tol);
       }, py::arg("target"), py::arg("deadline") = py::none(), py::arg("tolerance") = py::none(),
       "One control tick: the admissible configuration within the tolerance that changes the arm least, found near "
-      "the current one first; deadline (s) overrides config.track.deadline, tolerance config.tolerance.");
+      "the current one first; deadline (s) overrides config.track.deadline, tolerance config.tolerance.")
+      .def("follow", [](py::object self, const py::iterable& targets, const py::object& deadline) {
+        Follow f{self, &self.cast<Controller&>(), py::iter(targets), optional_float(deadline, "deadline")};
+        if (f.deadline && !(*f.deadline > 0)) fail("deadline", "is " + show(*f.deadline) + "; a tick's budget must be > 0 seconds");
+        return f;
+      }, py::arg("targets"), py::arg("deadline") = py::none(),
+      "Track every target of an iterable (a generator included), one tick each: an iterator of TrackResult. "
+      "A bad target raises ValueError naming its tick and ends the path; the controller stays where it was.");
   m.def("reach_factorize_config", &reach_factorize_config, py::arg("arm"), py::arg("config"),
         "The factorizer settings a Controller uses for config on arm: thresholds from the tolerance.");
 }

@@ -57,6 +57,7 @@ TrackResult Controller::track(const Eigen::Vector2d& target, std::optional<doubl
   const WriteLock lock(this, mutex_);
   check_target(target);
   TrackResult r;
+  r.tick = ticks_++;
   r.target = target;
   r.start = current_;
   r.tolerance = tol;

@@ -107,7 +107,8 @@ class Controller {
   ReachConfig config_;
   FactorizeConfig factorize_config_;  // from the tolerance, computed once
   std::vector<Index> current_;
-  Index reaches_ = 0;
+  Index reaches_ = 0;  // reaches and ticks: each seeds its factorizations with config.factorize.seed + this count
+  Index ticks_ = 0;
   /// Reaches and set_current from several threads run one at a time (each sees the last one's pose).
   mutable ObjectMutex mutex_;
 };

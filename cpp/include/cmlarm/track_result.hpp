@@ -11,6 +11,7 @@
 namespace cmlarm {
 
 struct TrackResult {
+  Index tick = 0;               ///< the controller's ticks before this one
   bool success = false;
   /// Reached (within the tolerance), BeyondTolerance, OutOfReach / BelowFloor (the aim is the nearest
   /// point within the bounds), Blocked (nothing admissible: the arm stays).
