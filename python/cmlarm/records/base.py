@@ -1,0 +1,67 @@
+"""The record machinery: a dataclass whose ``to_dict()`` is the JSON record, keys in field order; a field
+whose value is ``ABSENT`` is left out (None is a JSON null), a field marked ``flat`` (a dict of settings)
+is spread in place, and ``key`` names a JSON key that is no identifier ("within_0.1").
+"""
+
+from __future__ import annotations
+
+import copy
+import dataclasses
+import json
+from typing import Any, ClassVar, List, Optional, Tuple
+
+
+#: The value of a field left out of the record.
+ABSENT: Any = type("Absent", (), {"__repr__": lambda self: "ABSENT"})()
+
+
+def key(name: str, default: Any = dataclasses.MISSING) -> Any:
+    """A field written under the JSON key `name`."""
+    return dataclasses.field(default=default, metadata={"key": name})
+
+
+def flat(empty: bool = True) -> Any:
+    """A field (a dict, or a record) whose items are written in its place; an empty dict by default."""
+    return dataclasses.field(**({"default_factory": dict} if empty else {}), metadata={"flat": True})
+
+
+class Record:
+    """The base of every record: ``to_dict`` (and ``to_json``) in field order; ``TAG``, when a class sets
+    it, is the (key, value) written first ("experiment" or "kind")."""
+
+    TAG: ClassVar[Optional[Tuple[str, str]]] = None
+
+    def to_dict(self) -> dict:
+        out = dict([self.TAG]) if self.TAG else {}
+        for f in dataclasses.fields(self):
+            value = getattr(self, f.name)
+            if value is ABSENT:
+                continue
+            if f.metadata.get("flat"):
+                out.update(value.to_dict() if isinstance(value, Record) else copy.deepcopy(value))
+                continue
+            out[f.metadata.get("key", f.name)] = value.to_dict() if isinstance(value, Record) else copy.deepcopy(value)
+        return out
+
+    def to_json(self) -> str:
+        return json.dumps(self.to_dict(), allow_nan=False)
+
+    def __getitem__(self, name: str) -> Any:
+        """The value of a JSON key, as in the record's dict (``rec["within_0.1"]``)."""
+        return self.to_dict()[name]
+
+    @classmethod
+    def from_dict(cls, data: dict):
+        """The record of its JSON form (the TAG key dropped; classes without flat fields)."""
+        names = {f.metadata.get("key", f.name): f.name for f in dataclasses.fields(cls)}
+        return cls(**{names[k]: v for k, v in data.items() if not (cls.TAG and k == cls.TAG[0])})
+
+
+def as_dicts(records) -> List[dict]:
+    """Records as their JSON form, whether typed or already plain dicts (read back from a .jsonl)."""
+    return [r.to_dict() if isinstance(r, Record) else r for r in records]
+
+
+def floats(values) -> List[float]:
+    """Plain floats of any sequence of numbers (numpy scalars included)."""
+    return [float(v) for v in values]

@@ -1,0 +1,100 @@
+"""The reach record: one reach, 2D or 3D, as plain data (docs/guide/reaching.md: the reach record)."""
+
+from __future__ import annotations
+
+import dataclasses
+from typing import TYPE_CHECKING, Any, Dict, List, Optional
+
+from .. import _core
+from ..kinematics import relative_joint_angles
+from ..spec import spec_record
+from .base import ABSENT, Record, floats
+
+if TYPE_CHECKING:
+    from ..arm import BaseTurn
+
+
+@dataclasses.dataclass
+class Reach(Record):
+    """One reach, 2D or 3D, as plain data (``to_dict`` gives the JSON record; README: the JSON record).
+
+    It carries what a reader needs to recompute it: the lengths, the angles of every step, the settings.
+    A 3D record lists the base first in ``start``, ``indices``, ``angles_rad``, ``joint_rad`` and each pose."""
+
+    target: List[float]
+    preset: str
+    method: str
+    seed: int
+    success: bool
+    status: str  #: the string form of ReachStatus
+    reason: str
+    aim: List[float]  #: the point factorized (in 3D, in the arm's plane)
+    used_nearest: bool
+    start: List[int]
+    indices: List[int]
+    angles_rad: List[float]
+    joint_rad: List[float]
+    end_effector: List[float]
+    displacement: float
+    similarity: float
+    threshold: float
+    threshold_start: float
+    threshold_floor: float
+    inits: int
+    iterations: int
+    attempts: int
+    steps: int
+    schedule: str
+    trajectory_rad: List[List[float]]
+    lengths: List[float]
+    tolerance: float
+    settings: Dict[str, Any]
+    # 3D only (ABSENT in 2D: left out of the record)
+    plane_target: Optional[List[float]] = ABSENT
+    azimuth_target: Optional[float] = ABSENT
+    plane_displacement: Optional[float] = ABSENT
+    base_steps: Optional[int] = ABSENT
+    base_states: Optional[int] = ABSENT
+
+    @classmethod
+    def build(cls, controller: _core.Controller, result: _core.ReachResult, preset: str = "custom",
+              method: Optional[str] = None, seed: Optional[int] = None, base: Optional["BaseTurn"] = None) -> "Reach":
+        """The record of a ``Controller.reach``: the 2D arm's, or with `base` (:class:`cmlarm.arm.BaseTurn`) the
+        3D arm's, the base first."""
+        arm, f, cfg = controller.arm, result.factorization, result.config
+        angles = floats(arm.angles(result.indices))
+        poses = [floats(arm.angles(c)) for c in result.trajectory]
+        extra: Dict[str, Any] = {}
+        if base is None:
+            outcome = {"target": floats(result.target), "success": bool(result.success), "status": str(result.status),
+                       "reason": result.reason, "end_effector": floats(result.end_effector),
+                       "displacement": float(result.displacement)}
+        else:  # the base's state first, and each pose padded with the last of the shorter plan
+            outcome = {k: getattr(base, k) for k in ("target", "success", "status", "reason", "end_effector",
+                                                     "displacement")}
+            pad = lambda seq, i: seq[min(i, len(seq) - 1)]  # noqa: E731
+            poses = [[pad(base.path, i)] + pad(poses, i) for i in range(max(len(base.path), len(poses)))]
+            extra = {"plane_target": base.plane_target, "azimuth_target": base.azimuth_target,
+                     "plane_displacement": float(result.displacement), "base_steps": base.steps,
+                     "base_states": base.states}
+
+        def first(values: list, attr: str) -> list:
+            return values if base is None else [getattr(base, attr)] + values
+
+        return cls(
+            preset=preset, method=method or cfg.factorize.method, seed=int(cfg.factorize.seed if seed is None else seed),
+            aim=floats(result.aim), used_nearest=bool(result.used_nearest),
+            start=first(list(result.start), "start"), indices=first(list(result.indices), "index"),
+            angles_rad=first(angles, "azimuth"), joint_rad=first(floats(relative_joint_angles(angles)), "azimuth"),
+            similarity=float(f.similarity), threshold=float(f.threshold),
+            threshold_start=float(result.threshold_start), threshold_floor=float(result.threshold_floor),
+            inits=int(f.inits), iterations=int(f.iterations), attempts=int(result.attempts), steps=len(poses) - 1,
+            schedule=result.schedule, trajectory_rad=poses, lengths=floats(result.lengths),
+            tolerance=float(cfg.tolerance), settings={**cfg.to_dict(), "arm": spec_record(arm.spec)},
+            **outcome, **extra)
+
+    @classmethod
+    def planar(cls, controller: _core.Controller, result: _core.ReachResult, preset: str = "custom",
+               method: Optional[str] = None, seed: Optional[int] = None) -> "Reach":
+        """The record of a 2D ``Controller.reach``."""
+        return cls.build(controller, result, preset, method, seed)
