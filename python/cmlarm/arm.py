@@ -17,13 +17,15 @@ then list the base first: ``indices[0]`` is the base's state, ``angles_rad[0]`` 
 from __future__ import annotations
 
 import dataclasses
-from typing import List, Optional, Sequence
+import math
+import time
+from typing import Iterable, Iterator, List, Optional, Sequence
 
 import numpy as np
 
 from . import _core
 from .kinematics import lift, split
-from .records import Reach
+from .records import Reach, Track
 
 #: The FactorizeConfig a controller of `arm` with `config` factorizes with (C++: the thresholds from the tolerance).
 reach_factorize_config = _core.reach_factorize_config
@@ -124,19 +126,25 @@ class Arm3D:
         """Points (..., 2) of the vertical plane at `azimuth` to 3D (..., 3) (:func:`cmlarm.kinematics.lift`)."""
         return lift(plane_points, azimuth)
 
-    def reach(self, target) -> Reach:
+    @staticmethod
+    def _target(target) -> np.ndarray:
         try:
             t = np.asarray(target, float)
         except (TypeError, ValueError):
             raise ValueError(f"target: must be three finite coordinates, got {target!r}") from None
         if t.shape != (3,) or not np.all(np.isfinite(t)):
             raise ValueError(f"target: must be three finite coordinates, got {target!r}")
-        azimuth, plane = split(t)
-        base_start = self.base_index
-        base_plan = self.base.plan(self.base_index, self.base.nearest_node(azimuth))
-        if not base_plan.arrived:
-            raise ValueError(f"base: cannot turn to the azimuth {azimuth:.4g} rad: {base_plan.reason}")
-        result = self.controller.reach(plane)
+        return t
+
+    def _turn(self, azimuth: float):
+        """The base's plan from where it stands to the state nearest `azimuth`."""
+        plan = self.base.plan(self.base_index, self.base.nearest_node(azimuth))
+        if not plan.arrived:
+            raise ValueError(f"base: cannot turn to the azimuth {azimuth:.4g} rad: {plan.reason}")
+        return plan
+
+    def _base_turn(self, t: np.ndarray, plane, azimuth: float, base_start: int, base_plan, result) -> BaseTurn:
+        """Moves the base along its plan and judges the plane result in 3D."""
         self.base_index = base_plan.nodes[-1]
         phi = self.base.node_angles
         final_phi = float(phi[self.base_index])
@@ -148,9 +156,41 @@ class Arm3D:
             reason = (f"the arm reached its plane point within {result.displacement:.4g}, but the base's nearest "
                       f"state ({final_phi:.4g} rad for {azimuth:.4g}) leaves the end effector {displacement:.4g} "
                       f"from the target, beyond the tolerance {self.tolerance:g}; more base states would close it")
-        base = BaseTurn(target=[float(v) for v in t], success=success, status=status, reason=reason,
+        return BaseTurn(target=[float(v) for v in t], success=success, status=status, reason=reason,
                         end_effector=[float(v) for v in ee], displacement=displacement,
                         plane_target=[float(v) for v in plane], azimuth_target=azimuth, start=int(base_start),
                         index=int(self.base_index), azimuth=final_phi, path=[float(phi[n]) for n in base_plan.nodes],
                         steps=base_plan.steps, states=self.base_states)
+
+    def reach(self, target) -> Reach:
+        t = self._target(target)
+        azimuth, plane = split(t)
+        base_start, base_plan = self.base_index, self._turn(azimuth)
+        result = self.controller.reach(plane)
+        base = self._base_turn(t, plane, azimuth, base_start, base_plan, result)
         return Reach.build(self.controller, result, self.preset, self.method, self.seed, base=base)
+
+    def track(self, target, deadline: Optional[float] = None) -> Track:
+        """One control tick (``Controller.track`` in the arm's plane): the base turns to the state nearest the
+        target's azimuth, and the plane is tracked within the tolerance less the chord 2 u sin(|dphi| / 2)
+        that the base's discrete azimuth leaves at the target's horizontal distance u (so the 3D end
+        effector is within the tolerance whenever the plane tick is). The record's latency is the whole tick's."""
+        started = time.perf_counter()
+        t = self._target(target)
+        azimuth, plane = split(t)
+        base_start, base_plan = self.base_index, self._turn(azimuth)
+        chord = 2 * plane[0] * abs(math.sin((float(self.base.node_angles[base_plan.nodes[-1]]) - azimuth) / 2))
+        plane_tol = self.tolerance - chord if chord < self.tolerance else self.tolerance
+        result = self.controller.track(plane, deadline=deadline, tolerance=plane_tol)
+        base = self._base_turn(t, plane, azimuth, base_start, base_plan, result)
+        return Track.build(self.controller, result, base=base, latency_s=time.perf_counter() - started)
+
+    def follow(self, targets: Iterable, deadline: Optional[float] = None) -> Iterator[Track]:
+        """One tick per target of an iterable (a generator included). A bad target raises ValueError naming
+        its tick and ends the path; the arm stays where it was."""
+        for tick, target in enumerate(targets):
+            try:
+                t = self._target(target)
+            except ValueError as err:
+                raise ValueError(f"tick {tick}: {err}") from None
+            yield self.track(t, deadline=deadline)

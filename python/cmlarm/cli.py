@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 from typing import Iterable, Sequence
 
@@ -11,6 +12,7 @@ import numpy as np
 
 from . import _core
 from ._progress import progress
+from .csvfile import read_points
 from .arm import BASE_STATES, METHODS, REACH_DEFAULTS
 from .spec import SPEC_DEFAULTS, arm_name, preset_record
 
@@ -113,36 +115,8 @@ def _reacher(args: argparse.Namespace, dims: int):
 
 
 def _read_targets(path: str) -> np.ndarray:
-    """Every row of a CSV of targets, validated before the first reach: a header x,y or x,y,z (a UTF-8
-    byte-order mark is allowed), then rows of finite numbers; errors name the file and the line."""
-    import csv
-
-    try:
-        with open(path, newline="", encoding="utf-8-sig") as fh:
-            rows = list(csv.reader(fh))
-    except UnicodeDecodeError as err:
-        raise ValueError(f"targets: {path} is not UTF-8 text (byte {err.start}: {err.reason})") from None
-    if not rows:
-        raise ValueError(f"targets: {path} is empty")
-    header = [h.strip().lower() for h in rows[0]]
-    if header not in (["x", "y"], ["x", "y", "z"]):
-        raise ValueError(f"targets: {path} must start with a header x,y or x,y,z (got {','.join(map(repr, rows[0]))})")
-    data = []
-    for line, row in enumerate(rows[1:], 2):
-        if not row or all(not v.strip() for v in row):
-            continue
-        if len(row) != len(header):
-            raise ValueError(f"targets: {path} line {line}: {len(row)} values, expected {len(header)}")
-        try:
-            values = [float(v) for v in row]
-        except ValueError as err:
-            raise ValueError(f"targets: {path} line {line}: {err}") from None
-        if not all(np.isfinite(values)):
-            raise ValueError(f"targets: {path} line {line}: coordinates must be finite, got {','.join(row)}")
-        data.append(values)
-    if not data:
-        raise ValueError(f"targets: {path} has no rows of {len(header)} numbers")
-    return np.array(data, dtype=float)
+    """Every row of a CSV of targets (header x,y or x,y,z), validated before the first reach."""
+    return read_points(path, "targets", (("x", "y"), ("x", "y", "z")))[1]
 
 
 def _check_out(path: str, inputs: Sequence[str], force: bool) -> None:
@@ -200,6 +174,71 @@ def _cmd_reach(args: argparse.Namespace) -> int:
     return 0
 
 
+def _track_path(args: argparse.Namespace) -> np.ndarray:
+    """The targets of `cmlarm track`: --path FILE.csv, or --circle with --speed and --ticks."""
+    from . import paths
+
+    if bool(args.path) == bool(args.circle):
+        raise ValueError("path: give either --path FILE.csv or --circle CX,CY,R[,Z]")
+    if args.path:
+        return paths.read_path(args.path)
+    center, radius = paths.parse_circle(args.circle)
+    return paths.circle(center, radius, speed=args.speed, ticks=args.ticks)
+
+
+def _tracker(args: argparse.Namespace, dims: int):
+    """(follow targets -> iterator of Track records, the arm's lengths) for the arm of the arguments."""
+    from .arm import Arm3D, make_controller
+    from .records import Track
+
+    if not (np.isfinite(args.tolerance) and args.tolerance > 0):
+        raise ValueError(f"tolerance: is {args.tolerance}; must be finite and > 0")
+    if args.deadline is not None and not args.deadline > 0:
+        raise ValueError(f"deadline: is {args.deadline}; a tick's budget must be > 0 seconds")
+    arm = _arm_arg(args)
+    if dims == 3:
+        arm3 = Arm3D(arm, base_states=args.base_states, method=args.method, seed=args.seed, d=args.d,
+                     tolerance=args.tolerance)
+        return (lambda targets: arm3.follow(targets, deadline=args.deadline)), arm3.controller.arm.lengths
+    ctl = make_controller(arm, method=args.method, seed=args.seed, d=args.d, tolerance=args.tolerance)
+    return (lambda targets: (Track.build(ctl, r) for r in ctl.follow(targets, deadline=args.deadline))), ctl.arm.lengths
+
+
+def _cmd_track(args: argparse.Namespace) -> int:
+    from .records.track import summary
+
+    targets = _track_path(args)
+    if args.out:
+        _check_out(args.out, [args.path] if args.path else [], args.force)
+    follow, lengths = _tracker(args, targets.shape[1])
+    records = []
+    with (open(args.out, "w" if args.force else "x") if args.out else open(os.devnull, "w")) as fh:
+        for rec in progress(follow(targets), f"track {len(targets)} ticks", enabled=not args.quiet, total=len(targets)):
+            records.append(rec)
+            fh.write(rec.to_json() + "\n")
+            fh.flush()
+    figures = summary(records)
+    if args.json:
+        print(json.dumps(figures, allow_nan=False))
+    else:
+        print(f"{figures['reached']}/{figures['ticks']} ticks reached within the tolerance {args.tolerance:g}; "
+              f"mean displacement {figures['displacement_mean']:.4f}")
+        print(f"state steps per tick {figures['state_steps_per_tick']:.3f}; ticks with a jump of more than 2 states "
+              f"{figures['jump_ticks']}; found {figures['search']}")
+        print(f"latency per tick p50 {figures['latency_ms_p50']:.3f} ms, p99 {figures['latency_ms_p99']:.3f} ms, "
+              f"max {figures['latency_ms_max']:.2f} ms")
+    dicts = [r.to_dict() for r in records]
+    for option, draw in (("plot", "plot_track"), ("animate", "animate_track")):
+        if getattr(args, option):
+            from . import plots
+
+            getattr(plots, draw)(dicts, lengths, getattr(args, option))
+            print(f"wrote {getattr(args, option)}", file=sys.stderr)
+    if args.out:
+        print(f"wrote {args.out}", file=sys.stderr)
+    return 0 if figures["reached"] == figures["ticks"] else 1
+
+
 def _cmd_presets(args: argparse.Namespace) -> int:
     recs = [preset_record(n) for n in ("paper", "uniform29", "constrained")]
     if args.json:
@@ -210,6 +249,18 @@ def _cmd_presets(args: argparse.Namespace) -> int:
         print(f"{r['name']:<12} {segs}{'  (floor and self-crossing limits)' if r['constrained'] else ''}")
     print("ring<N>      N unit ring segments with m = 19, 23, 29, 31, 37, ... (N = 1..12)")
     return 0
+
+
+def _arm_options(parser: argparse.ArgumentParser) -> None:
+    """The options that choose the arm and its controller (reach and track)."""
+    parser.add_argument("--preset", default="paper", help="paper (default), uniform29, constrained, ring<N> (N = 1..12)")
+    parser.add_argument("--spec", metavar="FILE.json", help="a custom arm: one object as `cmlarm presets --json` prints")
+    parser.add_argument("--method", default=REACH_DEFAULTS.factorize.method, choices=list(METHODS))
+    parser.add_argument("--seed", type=seed_arg, default=0, help="seeds the FPE basis and the restarts (default 0)")
+    parser.add_argument("--d", type=positive_int, default=D, help=f"hypervector dimension (default {D})")
+    parser.add_argument("--tolerance", type=float, default=TOLERANCE, help=f"acceptable displacement (default {TOLERANCE:g})")
+    parser.add_argument("--base-states", type=positive_int, default=BASE_STATES,
+                        help=f"3D: states of the rotating base (default {BASE_STATES})")
 
 
 def build_parser(lab: Iterable[str] = tuple(LAB_COMMANDS)) -> argparse.ArgumentParser:
@@ -231,14 +282,7 @@ def build_parser(lab: Iterable[str] = tuple(LAB_COMMANDS)) -> argparse.ArgumentP
 
     rch = sub.add_parser("reach", help="reach a target with an arm (the main job)")
     rch.add_argument("point", type=float, nargs="*", metavar="X Y [Z]", help="the target; Z for the 3D arm")
-    rch.add_argument("--preset", default="paper", help="paper (default), uniform29, constrained, ring<N> (N = 1..12)")
-    rch.add_argument("--spec", metavar="FILE.json", help="a custom arm: one object as `cmlarm presets --json` prints")
-    rch.add_argument("--method", default=REACH_DEFAULTS.factorize.method, choices=list(METHODS))
-    rch.add_argument("--seed", type=seed_arg, default=0, help="seeds the FPE basis and the restarts (default 0)")
-    rch.add_argument("--d", type=positive_int, default=D, help=f"hypervector dimension (default {D})")
-    rch.add_argument("--tolerance", type=float, default=TOLERANCE, help=f"acceptable displacement (default {TOLERANCE:g})")
-    rch.add_argument("--base-states", type=positive_int, default=BASE_STATES,
-                     help=f"3D: states of the rotating base (default {BASE_STATES})")
+    _arm_options(rch)
     rch.add_argument("--json", action="store_true", help="print one JSON object")
     rch.add_argument("--plot", metavar="FILE", help="write a picture of the arm's path (PNG)")
     rch.add_argument("--animate", metavar="FILE.gif", help="write an animation of the arm's path")
@@ -248,6 +292,21 @@ def build_parser(lab: Iterable[str] = tuple(LAB_COMMANDS)) -> argparse.ArgumentP
     rch.add_argument("--force", action="store_true", help="with --out: overwrite an existing file")
     rch.add_argument("--quiet", action="store_true", help="no progress bar")
     rch.set_defaults(func=_cmd_reach)
+
+    trk = sub.add_parser("track", help="follow a moving target, one control tick per point (the tracking tick)")
+    trk.add_argument("--path", metavar="FILE.csv", help="the path: a CSV with header t,x,y or t,x,y,z, one row per tick")
+    trk.add_argument("--circle", metavar="CX,CY,R[,Z]", help="or a circle (Z: a horizontal circle at that height, 3D)")
+    trk.add_argument("--speed", type=float, default=0.05, help="with --circle: distance per tick (default 0.05)")
+    trk.add_argument("--ticks", type=positive_int, default=300, help="with --circle: number of ticks (default 300)")
+    _arm_options(trk)
+    trk.add_argument("--deadline", type=float, help="budget of one tick in seconds (default: none)")
+    trk.add_argument("--json", action="store_true", help="print the figures as one JSON object")
+    trk.add_argument("--out", metavar="FILE.jsonl", help="one JSON object per tick")
+    trk.add_argument("--force", action="store_true", help="with --out: overwrite an existing file")
+    trk.add_argument("--plot", metavar="FILE", help="write the target's and the end effector's paths and the state steps per tick (PNG)")
+    trk.add_argument("--animate", metavar="FILE.gif", help="write an animation of the arm following the target")
+    trk.add_argument("--quiet", action="store_true", help="no progress bar")
+    trk.set_defaults(func=_cmd_track)
 
     pre = sub.add_parser("presets", help="list the arm presets")
     pre.add_argument("--json", action="store_true")

@@ -99,3 +99,29 @@ def random_walk(start: Sequence[float], speed: float = 0.05, ticks: int = 300, s
             heading = (out[0] - p) / max(np.linalg.norm(out[0] - p), 1e-12)
         p = p + speed * heading
     return out
+
+
+def read_path(path: str) -> np.ndarray:
+    """The points of a path file, checked whole before the first tick: a CSV with header t,x,y or t,x,y,z,
+    then one row per tick with strictly increasing t. Returns (ticks, 2 or 3)."""
+    from .csvfile import read_points
+
+    header, rows = read_points(path, "path", (("t", "x", "y"), ("t", "x", "y", "z")))
+    steps = np.diff(rows[:, 0])
+    if np.any(steps <= 0):
+        line = int(np.argmax(steps <= 0)) + 3  # the header is line 1, the first row line 2
+        raise ValueError(f"path: {path} line {line}: t must increase from row to row (t = {rows[line - 2, 0]:g} "
+                         f"after {rows[line - 3, 0]:g})")
+    return rows[:, 1:]
+
+
+def parse_circle(text: str) -> tuple:
+    """(center, radius) of "CX,CY,R" (a circle in the plane) or "CX,CY,R,Z" (a horizontal circle at height Z)."""
+    try:
+        values = [float(v) for v in text.split(",")]
+    except ValueError:
+        raise ValueError(f"circle: is {text!r}; give CX,CY,R or CX,CY,R,Z") from None
+    if len(values) not in (3, 4) or not all(math.isfinite(v) for v in values):
+        raise ValueError(f"circle: is {text!r}; give CX,CY,R or CX,CY,R,Z (finite numbers)")
+    center = values[:2] + values[3:]
+    return center, values[2]

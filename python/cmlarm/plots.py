@@ -78,3 +78,72 @@ def animate_reach(record: dict, lengths: Sequence[float], path: str, fps: int = 
     anim = FuncAnimation(fig, draw, frames=len(frames), blit=False)
     anim.save(path, writer=PillowWriter(fps=fps))
     plt.close(fig)
+
+
+def plot_track(records: Sequence[dict], lengths: Sequence[float], path: str, title: str = "") -> None:
+    """A followed path: the target's path against the end effector's (left; 3D records in the horizontal
+    plane, seen from above), and per tick the state steps taken and the displacement (right)."""
+    plt = pyplot()
+    targets = np.array([r["target"] for r in records], float)
+    ends = np.array([r["end_effector"] for r in records], float)
+    fig, (ax, bx) = plt.subplots(1, 2, figsize=(10, 4.6), gridspec_kw={"width_ratios": [1, 1.3]})
+    reach = float(np.sum(lengths))
+    ax.add_patch(plt.Circle((0, 0), reach, fill=False, ls=":", color="0.6"))
+    ax.plot(targets[:, 0], targets[:, 1], "-", color="tab:red", lw=2.5, alpha=0.5, label="target")
+    ax.plot(ends[:, 0], ends[:, 1], ".-", color="tab:blue", lw=1, ms=3, label="end effector")
+    last = np.asarray(records[-1]["trajectory_rad"][-1], float)
+    if targets.shape[1] == 2:
+        joints = joint_positions(lengths, last)
+        ax.plot(joints[:, 0], joints[:, 1], "o-", color="0.4", lw=2, label="last pose")
+    ax.set_aspect("equal")
+    ax.set_xlim(-reach - 0.2, reach + 0.2)
+    ax.set_ylim(-reach - 0.2, reach + 0.2)
+    ax.set_xlabel("x")
+    ax.set_ylabel("y")
+    ax.legend(loc="lower left", fontsize=8)
+    ax.set_title("paths" + (" (seen from above)" if targets.shape[1] == 3 else ""), fontsize=9)
+    ticks = np.arange(len(records))
+    bx.bar(ticks, [r["state_steps"] for r in records], color="tab:blue", width=1.0, label="state steps")
+    bx.set_xlabel("tick")
+    bx.set_ylabel("state steps (summed over segments)")
+    cx = bx.twinx()
+    cx.plot(ticks, [r["displacement"] for r in records], color="tab:orange", lw=1, label="displacement")
+    cx.axhline(records[0]["tolerance"], color="tab:orange", ls=":", lw=1)
+    cx.set_ylabel("displacement from the target")
+    bx.set_title("state changes and displacement per tick", fontsize=9)
+    fig.suptitle(title, fontsize=10)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def animate_track(records: Sequence[dict], lengths: Sequence[float], path: str, fps: int = 15) -> None:
+    """An animated GIF of the arm following its target, one frame per tick (the arm's plane for 3D records)."""
+    plt = pyplot()
+    from matplotlib.animation import FuncAnimation, PillowWriter
+
+    dims = len(records[0]["target"])
+    poses = joint_positions(lengths, plane_angles([r["trajectory_rad"][-1] for r in records], dims))
+    targets = np.array([r.get("plane_target", r["target"]) for r in records], float)
+    reach = float(np.sum(lengths))
+    fig, ax = plt.subplots(figsize=(4.8, 4.8))
+    ax.set_aspect("equal")
+    ax.set_xlim(-reach - 0.2, reach + 0.2)
+    ax.set_ylim(-reach - 0.2, reach + 0.2)
+    ax.set_xlabel("horizontal distance" if dims == 3 else "x")
+    ax.set_ylabel("height" if dims == 3 else "y")
+    ax.plot(targets[:, 0], targets[:, 1], "-", color="tab:red", alpha=0.3)
+    (arm_line,) = ax.plot([], [], "o-", color="tab:blue", lw=3)
+    (mark,) = ax.plot([], [], "x", color="tab:red", ms=10, mew=2)
+    title = ax.set_title("", fontsize=9)
+
+    def draw(i):
+        arm_line.set_data(poses[i][:, 0], poses[i][:, 1])
+        mark.set_data([targets[i, 0]], [targets[i, 1]])
+        r = records[i]
+        title.set_text(f"tick {i}: {r['state_steps']} state steps, displacement {r['displacement']:.3f}")
+        return arm_line, mark, title
+
+    anim = FuncAnimation(fig, draw, frames=len(records), blit=False)
+    anim.save(path, writer=PillowWriter(fps=fps))
+    plt.close(fig)

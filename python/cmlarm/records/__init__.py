@@ -25,10 +25,12 @@ from .lab import (
     SummaryRow,
 )
 from .reach import Reach
+from .track import Track
 
 __all__ = [
     "ABSENT", "Record", "as_dicts", "flat", "floats", "key",
     "Reach",
+    "Track",
     "RingPlanOptimality", "LinearRangeCheck", "LearnedCmlQuality", "FactorizerOnArm", "RandomCodebookRecovery",
     "Coverage", "ReachEvaluation", "Segments", "FactorizerEngine", "Factorization", "ReachOutcome", "ReportRow",
     "Score", "SolveRecord", "HardRecord", "SkippedRecord", "CompareRow", "SummaryRow",

@@ -1,0 +1,99 @@
+"""The tracking tick's record: one ``Controller.track`` (or ``Arm3D.track``) as plain data, one JSON line
+per tick of ``cmlarm track`` (docs/guide/tracking.md)."""
+
+from __future__ import annotations
+
+import dataclasses
+from typing import TYPE_CHECKING, List, Optional, Sequence
+
+import numpy as np
+
+from .. import _core
+from .base import ABSENT, Record, floats
+
+if TYPE_CHECKING:
+    from ..arm import BaseTurn
+
+
+@dataclasses.dataclass
+class Track(Record):
+    """One tick. A 3D record lists the base first in ``start``, ``indices``, ``angles_rad`` and each pose;
+    its ``state_steps`` and ``max_jump`` count the base's steps too."""
+
+    tick: int
+    target: List[float]
+    status: str  #: the string form of ReachStatus
+    success: bool
+    reason: str
+    aim: List[float]  #: the point tracked (in 3D, in the arm's plane)
+    used_nearest: bool
+    search: str  #: "local", "global", "nearest" (nothing within the tolerance) or "none" (blocked)
+    radius: int
+    candidates: int
+    inits: int
+    budget_exhausted: bool
+    start: List[int]
+    indices: List[int]
+    angles_rad: List[float]
+    end_effector: List[float]
+    displacement: float
+    state_steps: int
+    max_jump: int
+    steps: int
+    similarity: float
+    threshold: float
+    tolerance: float
+    latency_s: float
+    trajectory_rad: List[List[float]]
+    # 3D only (ABSENT in 2D: left out of the record)
+    plane_target: Optional[List[float]] = ABSENT
+    azimuth_target: Optional[float] = ABSENT
+    plane_displacement: Optional[float] = ABSENT
+    base_steps: Optional[int] = ABSENT
+    base_states: Optional[int] = ABSENT
+
+    @classmethod
+    def build(cls, controller: _core.Controller, result: _core.TrackResult, base: Optional["BaseTurn"] = None,
+              latency_s: Optional[float] = None) -> "Track":
+        """The record of a ``Controller.track``: the 2D arm's, or with `base` the 3D arm's, the base first.
+        `latency_s` (3D: the whole tick's) replaces the controller's own."""
+        arm = controller.arm
+        poses = [floats(arm.angles(c)) for c in result.trajectory]
+        outcome = {"target": floats(result.target), "success": bool(result.success), "status": str(result.status),
+                   "reason": result.reason, "end_effector": floats(result.end_effector),
+                   "displacement": float(result.displacement)}
+        steps, jump, extra = int(result.state_steps), int(result.max_jump), {}
+        start, indices, angles = list(result.start), list(result.indices), floats(arm.angles(result.indices))
+        if base is not None:
+            outcome = {k: getattr(base, k) for k in outcome}
+            pad = lambda seq, i: seq[min(i, len(seq) - 1)]  # noqa: E731
+            poses = [[pad(base.path, i)] + pad(poses, i) for i in range(max(len(base.path), len(poses)))]
+            start, indices, angles = [base.start] + start, [base.index] + indices, [base.azimuth] + angles
+            steps, jump = steps + base.steps, max(jump, base.steps)
+            extra = {"plane_target": base.plane_target, "azimuth_target": base.azimuth_target,
+                     "plane_displacement": float(result.displacement), "base_steps": base.steps,
+                     "base_states": base.states}
+        return cls(tick=int(result.tick), aim=floats(result.aim), used_nearest=bool(result.used_nearest),
+                   search=result.search, radius=int(result.radius), candidates=int(result.candidates),
+                   inits=int(result.inits), budget_exhausted=bool(result.budget_exhausted), start=start,
+                   indices=indices, angles_rad=angles, state_steps=steps, max_jump=jump, steps=len(poses) - 1,
+                   similarity=float(result.similarity), threshold=float(result.threshold),
+                   tolerance=float(controller.config.tolerance),
+                   latency_s=float(result.latency_s if latency_s is None else latency_s), trajectory_rad=poses,
+                   **outcome, **extra)
+
+
+def summary(records: Sequence[Track]) -> dict:
+    """The figures of a followed path: ticks, share within the tolerance, mean displacement, state steps per
+    tick, ticks with a jump of more than 2 states, latency p50 / p99 / max (ms), how ticks were found."""
+    disp = np.array([r.displacement for r in records])
+    lat = np.array([r.latency_s for r in records]) * 1e3
+    searches: dict = {}
+    for r in records:
+        searches[r.search] = searches.get(r.search, 0) + 1
+    return {"ticks": len(records), "reached": int(sum(r.success for r in records)),
+            "within_tolerance": float(np.mean(disp <= np.array([r.tolerance for r in records]))),
+            "displacement_mean": float(disp.mean()), "state_steps_per_tick": float(np.mean([r.state_steps for r in records])),
+            "jump_ticks": int(sum(r.max_jump > 2 for r in records)),
+            "latency_ms_p50": float(np.median(lat)), "latency_ms_p99": float(np.percentile(lat, 99)),
+            "latency_ms_max": float(lat.max()), "search": searches}
