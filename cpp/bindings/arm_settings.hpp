@@ -63,7 +63,8 @@ struct Settings<ReachConfig> {
       setting("tolerance", &C::tolerance, "The acceptable displacement of the end effector from the target"),
       setting("aim", &C::aim, "The first acceptance threshold is the similarity at aim * tolerance"),
       setting("retries", &C::retries, "Fresh factorizations when one lands beyond the tolerance; the closest wins"),
-      setting("track", &C::track, "The tracking tick's budget and search (Controller.track)"));
+      setting("track", &C::track, "The tracking tick's budget and search (Controller.track)"),
+      setting("min_change", &C::min_change, "Reach the accepted configuration within the tolerance that changes the arm least"));
 };
 
 }  // namespace cmlarm::py_bind

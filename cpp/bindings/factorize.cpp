@@ -186,6 +186,8 @@ void init_factorize(py::module_& m) {
       .def_readonly("polished", &FactorizeResult::polished)
       .def_readonly("reason", &FactorizeResult::reason)
       .def_readonly("factor_similarities", &FactorizeResult::factor_similarities)
+      .def_readonly("accepted", &FactorizeResult::accepted,
+                    "Every distinct admissible configuration decoded at the final threshold, the returned one first.")
       .def_property_readonly("trace", [](const FactorizeResult& r) {
         py::list out;
         for (const auto& t : r.trace) {

@@ -1,4 +1,6 @@
 #include "cmlarm/controller.hpp"
+#include "cmlarm/local_search.hpp"
+#include "target.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -164,8 +166,31 @@ void Controller::factorize_with_retries(ReachResult& r) {
     r.factorization.iterations = iterations;
     r.attempts = attempt + 1;
   }
+  if (config_.min_change) {
+    r.factorization.indices = least_change(r.factorization.accepted, r.aim, config_.tolerance, r.factorization.indices);
+    set_similarity(r.factorization, product_similarity<c64>(arm_->codebooks(), p, static_cast<double>(p.norm()), r.factorization.indices),
+                   fc.acceptance);
+    best = distance(r.factorization);
+  }
   r.indices = r.factorization.indices;
   explain_factorization(r, best);
+}
+
+std::vector<Index> Controller::least_change(const std::vector<std::vector<Index>>& candidates, const Eigen::Vector2d& aim,
+                                            double tolerance, const std::vector<Index>& otherwise) const {
+  std::vector<bool> ring;
+  for (const auto& s : arm_->spec().segments) ring.push_back(s.ring);
+  const auto sizes = arm_->sizes();
+  std::vector<Index> best = otherwise;
+  Index fewest = std::numeric_limits<Index>::max();
+  double nearest = std::numeric_limits<double>::infinity();
+  for (const auto& c : candidates) {
+    const double dist = (arm_->end_effector(c) - aim).norm();
+    if (dist > tolerance) continue;
+    const Index steps = state_steps(c, current_, sizes, ring);
+    if (steps < fewest || (steps == fewest && dist < nearest)) best = c, fewest = steps, nearest = dist;
+  }
+  return best;
 }
 
 void Controller::explain_factorization(ReachResult& r, double distance) const {

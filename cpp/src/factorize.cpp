@@ -4,6 +4,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <algorithm>
 #include <map>
 
 #include "engine.hpp"
@@ -124,7 +125,7 @@ class Search {
       traced_ = j;  // its trace is copied when the round ends (complete then)
     }
     if (round_ == 0 && j == 0 && s >= theta_) first_accepted_ = true;
-    if (c_.polish_candidates > 1) pool_.emplace(idx, s);
+    pool_.emplace(idx, s);
     return s >= theta_;
   }
 
@@ -142,7 +143,19 @@ class Search {
     }
   }
 
+  /// The returned configuration, then every other decoding at the final threshold, best first.
+  void list_accepted() {
+    if (best_.indices.empty()) return;
+    best_.accepted.push_back(best_.indices);
+    std::vector<std::pair<double, std::vector<Index>>> ranked;
+    for (const auto& [idx, s] : pool_)
+      if (s >= best_.threshold && idx != best_.indices) ranked.emplace_back(s, idx);
+    std::stable_sort(ranked.begin(), ranked.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
+    for (auto& r : ranked) best_.accepted.push_back(std::move(r.second));
+  }
+
   void finish() {
+    list_accepted();
     best_.inits = total_inits_;
     best_.iterations = total_iterations_;
     best_.rounds = rounds_;
@@ -172,7 +185,7 @@ class Search {
   Index total_inits_ = 0, total_iterations_ = 0, rounds_ = 0, round_ = 0, traced_ = -1;
   bool timed_out_ = false, out_of_budget_ = false, accepted_ = false, first_accepted_ = false;
   double theta_ = 0.0, previous_ = 2.0;
-  std::map<std::vector<Index>, double> pool_;  // distinct admissible decodings, for polish_candidates
+  std::map<std::vector<Index>, double> pool_;  // distinct admissible decodings: polish_candidates, accepted
 };
 
 }  // namespace

@@ -131,8 +131,8 @@ void Controller::track_globally(Tick& tick, TrackResult& r) {
     r.inits += f.inits;
     if (tick.expired()) r.budget_exhausted = true;
     if (f.indices.empty()) continue;
-    if (tick.within(f.indices)) {
-      tick.chosen = f.indices;
+    if (tick.within(f.indices)) {  // the accepted configuration that changes the arm least, then closer still
+      tick.chosen = least_change(f.accepted, tick.aim, tick.tolerance, f.indices);
       pull_towards_current(tick, tick.chosen);
       r.search = "global";
       r.similarity = product_similarity<c64>(arm_->codebooks(), tick.p, tick.p_norm, tick.chosen).by(fc.acceptance);

@@ -232,6 +232,8 @@ class FactorizeResult:
     @property
     def reason(self) -> str: ...
     @property
+    def accepted(self) -> List[List[int]]: ...
+    @property
     def factor_similarities(self) -> List[float]: ...
     @property
     def trace(self) -> List[Real]: ...
@@ -437,6 +439,7 @@ class ReachConfig:
     aim: float
     retries: int
     track: TrackConfig
+    min_change: bool
     def __init__(
         self,
         *,
@@ -446,6 +449,7 @@ class ReachConfig:
         aim: float = ...,
         retries: int = ...,
         track: Union[TrackConfig, Dict[str, Any]] = ...,
+        min_change: bool = ...,
     ) -> None: ...
     def to_dict(self) -> Dict[str, Any]: ...
 

@@ -26,6 +26,10 @@ struct FactorizeResult {
   Index rounds = 0;                   ///< rounds run
   bool polished = false;              ///< the pair ascent (config.polish) changed the configuration
   std::string reason;
+  /// Every distinct admissible configuration decoded whose similarity reached the final threshold, the
+  /// returned one first, the others by similarity (a caller may choose among them, e.g. the one that
+  /// changes the arm least: ReachConfig::min_change).
+  std::vector<std::vector<Index>> accepted;
   /// |similarity| of each factor's final estimate with its decoded entry (the paper's Fig. 8a/d).
   std::vector<double> factor_similarities;
   /// With config.trace: for each codebook, (iterations + 1) x m_k real similarities Re(b^H x)/(|b||x|)

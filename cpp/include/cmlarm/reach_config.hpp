@@ -21,6 +21,9 @@ struct ReachConfig {
   Index retries = 2;
   /// The tracking tick's budget and search (Controller::track).
   TrackConfig track;
+  /// A reach takes, among the configurations its factorizer accepted that end within the tolerance, the
+  /// one that changes the arm least (fewest state steps; ties to the nearest), instead of the most similar.
+  bool min_change = false;
 };
 
 /// Throws unless the settings are usable: tolerance finite and > 0, aim in (0, 1], retries >= 0, and
