@@ -167,7 +167,9 @@ void Controller::factorize_with_retries(ReachResult& r) {
     r.attempts = attempt + 1;
   }
   if (config_.min_change) {
-    r.factorization.indices = least_change(r.factorization.accepted, r.aim, config_.tolerance, r.factorization.indices);
+    const Eigen::Vector2d aim = r.aim;
+    const Admissible within = [&](const std::vector<Index>& c) { return (arm_->end_effector(c) - aim).norm() <= config_.tolerance; };
+    r.factorization.indices = least_change(r.factorization.accepted, within, aim, r.factorization.indices);
     set_similarity(r.factorization, product_similarity<c64>(arm_->codebooks(), p, static_cast<double>(p.norm()), r.factorization.indices),
                    fc.acceptance);
     best = distance(r.factorization);
@@ -176,8 +178,8 @@ void Controller::factorize_with_retries(ReachResult& r) {
   explain_factorization(r, best);
 }
 
-std::vector<Index> Controller::least_change(const std::vector<std::vector<Index>>& candidates, const Eigen::Vector2d& aim,
-                                            double tolerance, const std::vector<Index>& otherwise) const {
+std::vector<Index> Controller::least_change(const std::vector<std::vector<Index>>& candidates, const Admissible& within,
+                                            const Eigen::Vector2d& goal, const std::vector<Index>& otherwise) const {
   std::vector<bool> ring;
   for (const auto& s : arm_->spec().segments) ring.push_back(s.ring);
   const auto sizes = arm_->sizes();
@@ -185,8 +187,8 @@ std::vector<Index> Controller::least_change(const std::vector<std::vector<Index>
   Index fewest = std::numeric_limits<Index>::max();
   double nearest = std::numeric_limits<double>::infinity();
   for (const auto& c : candidates) {
-    const double dist = (arm_->end_effector(c) - aim).norm();
-    if (dist > tolerance) continue;
+    if (!within(c)) continue;
+    const double dist = (arm_->end_effector(c) - goal).norm();
     const Index steps = state_steps(c, current_, sizes, ring);
     if (steps < fewest || (steps == fewest && dist < nearest)) best = c, fewest = steps, nearest = dist;
   }

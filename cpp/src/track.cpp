@@ -20,10 +20,13 @@ struct Controller::Tick {
   bool timed = false;
   double tolerance = 0;
   Eigen::Vector2d aim = Eigen::Vector2d::Zero();
+  Eigen::Vector2d goal = Eigen::Vector2d::Zero();  ///< the target: ties and the nearest are measured from it
   Vector<c64> p;
   double p_norm = 1;
   Admissible admissible;          ///< valid, reachable by every CML, and a motion exists (constrained arms)
-  Admissible within;              ///< ends within the tolerance of the aim
+  /// Ends within the tolerance of the target; when nothing does and the target lies beyond the bounds, of
+  /// the aim (a target just beyond the rim may still be within the tolerance of some configuration).
+  Admissible within;
   std::vector<bool> ring;
   std::vector<Index> sizes;
   std::vector<Index> chosen;      ///< within the tolerance, by the minimum-change rule
@@ -74,6 +77,7 @@ TrackResult Controller::track(const Eigen::Vector2d& target, std::optional<doubl
   tick.deadline = called + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(tick.timed ? budget : 0.0));
   tick.tolerance = tol;
   tick.aim = aim.point;
+  tick.goal = target;
   tick.p = arm_->encoder().encode_point<c64>(aim.point);
   tick.p_norm = static_cast<double>(tick.p.norm());
   for (const auto& s : arm_->spec().segments) tick.ring.push_back(s.ring), tick.sizes.push_back(s.states);
@@ -83,9 +87,18 @@ TrackResult Controller::track(const Eigen::Vector2d& target, std::optional<doubl
     if (base && !base(idx)) return false;
     return !constrained || move_to(idx).failure.empty();  // a motion that keeps the limits all the way
   };
-  tick.within = [this, &tick](const std::vector<Index>& idx) { return (arm_->end_effector(idx) - tick.aim).norm() <= tick.tolerance; };
+  const auto near = [this, tol](const Eigen::Vector2d& point) {
+    return [this, tol, point](const std::vector<Index>& idx) { return (arm_->end_effector(idx) - point).norm() <= tol; };
+  };
+  const Admissible near_target = near(target), near_aim = near(aim.point);
+  tick.within = near_target;
 
-  track_locally(tick, r);
+  // Nothing is within the tolerance of a target farther than it beyond the bounds: then the aim's neighbours.
+  if ((target - aim.point).norm() <= tol) track_locally(tick, r);
+  if (tick.chosen.empty() && aim.used_nearest && !tick.expired()) {  // the target beyond the rim: its nearest point will do
+    tick.within = near_aim;
+    track_locally(tick, r);
+  }
   if (tick.chosen.empty() && config_.track.global_search && !tick.expired()) track_globally(tick, r);
   ++reaches_;
   finish_tick(tick, r);
@@ -101,25 +114,28 @@ void Controller::track_locally(Tick& tick, TrackResult& r) const {
   lc.max_radius = config_.track.max_radius;
   if (tick.timed) lc.deadline = std::max(tick.remaining(), 1e-9);
   const LocalSearchResult found = local_search<c64>(arm_->codebooks(), tick.p, current_, tick.ring, lc, tick.admissible, tick.within);
-  r.candidates = found.scored;
-  r.budget_exhausted = found.timed_out;
+  r.candidates += found.scored;
+  r.budget_exhausted = r.budget_exhausted || found.timed_out;
   double nearest = std::numeric_limits<double>::infinity();
-  for (const Candidate& c : found.accepted) {  // ties of the minimum-change rule: the nearest to the aim
-    const double dist = (arm_->end_effector(c.indices) - tick.aim).norm();
+  for (const Candidate& c : found.accepted) {  // ties of the minimum-change rule: the nearest to the goal
+    const double dist = (arm_->end_effector(c.indices) - tick.goal).norm();
     if (dist < nearest) nearest = dist, tick.chosen = c.indices, r.similarity = c.similarity;
   }
   if (!tick.chosen.empty()) {
     r.search = "local";
     r.radius = found.radius;
-  } else if (!found.best.indices.empty()) {
+  } else if (!found.best.indices.empty() && (arm_->end_effector(found.best.indices) - tick.goal).norm() < tick.fallback_distance) {
     tick.fallback = found.best.indices;
-    tick.fallback_distance = (arm_->end_effector(found.best.indices) - tick.aim).norm();
+    tick.fallback_distance = (arm_->end_effector(found.best.indices) - tick.goal).norm();
     r.similarity = found.best.similarity;
   }
 }
 
 void Controller::track_globally(Tick& tick, TrackResult& r) {
+  // Any configuration within the tolerance will do (the rule then takes the one that changes the arm least),
+  // so the factorizer accepts at the similarity of the tolerance itself, without a ladder above it.
   FactorizeConfig fc = factorize_config_;
+  fc.threshold = fc.threshold_floor;
   for (Index attempt = 0; attempt <= config_.retries && tick.chosen.empty(); ++attempt) {
     if (tick.expired()) {
       r.budget_exhausted = true;
@@ -132,13 +148,13 @@ void Controller::track_globally(Tick& tick, TrackResult& r) {
     if (tick.expired()) r.budget_exhausted = true;
     if (f.indices.empty()) continue;
     if (tick.within(f.indices)) {  // the accepted configuration that changes the arm least, then closer still
-      tick.chosen = least_change(f.accepted, tick.aim, tick.tolerance, f.indices);
+      tick.chosen = least_change(f.accepted, tick.within, tick.goal, f.indices);
       pull_towards_current(tick, tick.chosen);
       r.search = "global";
       r.similarity = product_similarity<c64>(arm_->codebooks(), tick.p, tick.p_norm, tick.chosen).by(fc.acceptance);
       return;
     }
-    const double dist = (arm_->end_effector(f.indices) - tick.aim).norm();
+    const double dist = (arm_->end_effector(f.indices) - tick.goal).norm();
     if (dist < tick.fallback_distance) {
       tick.fallback = f.indices, tick.fallback_distance = dist;
       r.similarity = f.similarity;
@@ -182,7 +198,7 @@ void Controller::finish_tick(Tick& tick, TrackResult& r) {
       r.reason = "nothing found within the tolerance " + show_short(tick.tolerance) + (r.budget_exhausted ? " before the deadline" : "") +
                  "; moved to the nearest configuration found, " + show_short(tick.fallback_distance) + " from the target";
     } else if (found && r.status == ReachStatus::Reached) {
-      r.reason = "within " + show_short((arm_->end_effector(current_) - tick.aim).norm()) + " of the target, found by " + how;
+      r.reason = "within " + show_short((arm_->end_effector(current_) - tick.goal).norm()) + " of the target, found by " + how;
     } else if (found) {
       r.reason += "; tracked it within the tolerance, found by " + how;
     }
@@ -191,6 +207,10 @@ void Controller::finish_tick(Tick& tick, TrackResult& r) {
   r.indices = current_;
   r.end_effector = arm_->end_effector(current_);
   r.displacement = std::hypot(r.end_effector.x() - r.target.x(), r.end_effector.y() - r.target.y());
+  if (found && r.status != ReachStatus::Reached && r.displacement <= tick.tolerance) {  // just beyond the rim
+    r.status = ReachStatus::Reached;
+    r.reason += "; the end effector is within the tolerance of the target itself";
+  }
   r.success = r.status == ReachStatus::Reached;
   r.state_steps = state_steps(r.start, r.indices, tick.sizes, tick.ring);
   r.max_jump = largest_step(r.start, r.indices, tick.sizes, tick.ring);

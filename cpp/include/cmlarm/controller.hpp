@@ -89,10 +89,10 @@ class Controller {
   /// Configurations the factorizer may accept now: valid, and every state reachable by its CML.
   Admissible admissible() const;
   void factorize_with_retries(ReachResult& r);
-  /// Of the candidates within `tolerance` of `aim`, the one fewest state steps from the current
-  /// configuration (ties: the nearest to the aim); `otherwise` when none is within.
-  std::vector<Index> least_change(const std::vector<std::vector<Index>>& candidates, const Eigen::Vector2d& aim,
-                                  double tolerance, const std::vector<Index>& otherwise) const;
+  /// Of the candidates `within` accepts, the one fewest state steps from the current configuration (ties:
+  /// the nearest to `goal`); `otherwise` when there is none.
+  std::vector<Index> least_change(const std::vector<std::vector<Index>>& candidates, const Admissible& within,
+                                  const Eigen::Vector2d& goal, const std::vector<Index>& otherwise) const;
   /// Says why a factorization gave no configuration, or whether it reached the tolerance.
   void explain_factorization(ReachResult& r, double distance) const;
   /// Plans every segment to goal and schedules the plans (failure set when a plan or a schedule fails).

@@ -23,6 +23,7 @@ from .lab import (
     SkippedRecord,
     SolveRecord,
     SummaryRow,
+    TrackEvaluation,
 )
 from .reach import Reach
 from .track import Track
@@ -33,5 +34,5 @@ __all__ = [
     "Track",
     "RingPlanOptimality", "LinearRangeCheck", "LearnedCmlQuality", "FactorizerOnArm", "RandomCodebookRecovery",
     "Coverage", "ReachEvaluation", "Segments", "FactorizerEngine", "Factorization", "ReachOutcome", "ReportRow",
-    "Score", "SolveRecord", "HardRecord", "SkippedRecord", "CompareRow", "SummaryRow",
+    "Score", "SolveRecord", "HardRecord", "SkippedRecord", "CompareRow", "SummaryRow", "TrackEvaluation",
 ]

@@ -340,3 +340,29 @@ class SummaryRow(Record):
     peer_path_violations: List[float] = ABSENT
     snapped_success: List[float] = ABSENT
     snapped_displacement: List[float] = ABSENT
+
+
+@dataclasses.dataclass
+class TrackEvaluation(Record):
+    """One follower on one path (``cmlarm experiment track``): the share of reachable ticks within the
+    tolerance, displacement, state steps per tick, ticks with a jump of more than 2 states, latency."""
+
+    TAG = ("experiment", "track")
+    arm: str
+    path: str
+    solver: str
+    method: str
+    seed: int
+    path_seed: int
+    configurations: float
+    ticks: int
+    reachable_ticks: int
+    within_reachable: float
+    displacement_mean: float
+    state_steps_per_tick: float
+    jump_ticks: int
+    base_steps_per_tick: float
+    violations: int
+    latency_ms_p50: float
+    latency_ms_p99: float
+    latency_ms_max: float
