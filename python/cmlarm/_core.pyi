@@ -164,6 +164,7 @@ class FactorizeConfig:
     polish_candidates: int
     decode_unbound: bool
     ridge: float
+    restarts_from_current: bool
     def __init__(
         self,
         *,
@@ -193,6 +194,7 @@ class FactorizeConfig:
         polish_candidates: int = ...,
         decode_unbound: bool = ...,
         ridge: float = ...,
+        restarts_from_current: bool = ...,
     ) -> None: ...
     def to_dict(self) -> Dict[str, Any]: ...
 

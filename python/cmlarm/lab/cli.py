@@ -12,7 +12,7 @@ import numpy as np
 from ..arm import METHODS
 from ..cli import D, TOLERANCE, positive_int, seed_arg
 from .experiments import sweeps
-from .experiments.sweeps import ARM_PRESETS
+from .experiments.sweeps import ARM_PRESETS, TRACK_ARMS, TRACK_SOLVERS, TRACK_TICKS
 
 
 def add_command(sub, name: str, text: str) -> None:
@@ -22,12 +22,13 @@ def add_command(sub, name: str, text: str) -> None:
 
 def _add_experiment(sub, text: str) -> None:
     exp = sub.add_parser("experiment", help=text)
-    exp.add_argument("name", choices=["cml", "factorize", "arm", "segments", "engine"],
+    exp.add_argument("name", choices=["cml", "factorize", "arm", "segments", "engine", "track"],
                      help="cml: ring optimality, linear ranges, learned CMLs; "
                           "factorize: random codebooks and the arm's codebooks, beside the paper; "
                           "arm: coverage (Fig. 6) and reaching with every preset; "
                           "segments: ring<N> arms reaching random targets (time, memory, displacement); "
-                          "engine: factorizer variants against the exhaustive search (time, quality)")
+                          "engine: factorizer variants against the exhaustive search (time, quality); "
+                          "track: arms following paths, tick by tick, against a reach per tick, ik_LM and the optimum")
     exp.add_argument("--d", type=positive_int, default=D)
     exp.add_argument("--seed", type=seed_arg, default=0)
     exp.add_argument("--m", type=positive_int, nargs="+", default=[19, 23, 29], help="ring sizes")
@@ -51,6 +52,13 @@ def _add_experiment(sub, text: str) -> None:
                           "(repeatable; default: both methods, previous engine and defaults)")
     exp.add_argument("--plots", metavar="DIR",
                      help="arm: write the coverage pictures (Fig. 6) into DIR; segments: DIR/segments.png")
+    exp.add_argument("--arms", nargs="+", default=list(TRACK_ARMS), metavar="ARM",
+                     help="track: paper, constrained, 3d, ring<N> (default: " + " ".join(TRACK_ARMS) + ")")
+    exp.add_argument("--solvers", nargs="+", choices=list(TRACK_SOLVERS), default=list(TRACK_SOLVERS),
+                     help="track: the followers (rtb-lm needs roboticstoolbox-python: pip install .[compare])")
+    exp.add_argument("--ticks", type=positive_int, default=TRACK_TICKS, help=f"track: ticks per path (default {TRACK_TICKS})")
+    exp.add_argument("--path-seed", type=seed_arg, default=1, help="track: seed of the paths' geometry (default 1)")
+    exp.add_argument("--table", metavar="FILE.md", help="track: also write the summary table (markdown)")
     exp.add_argument("--quiet", action="store_true", help="no progress bar")
     exp.set_defaults(func=_cmd_experiment)
 
@@ -103,6 +111,11 @@ def _cmd_experiment(args: argparse.Namespace) -> int:
                                         args.target_seed, args.tolerance, args.plots, show)
         if args.plots:
             print(f"wrote {args.plots}/segments.png", file=sys.stderr)
+    elif args.name == "track":
+        records = sweeps.track_sweep(args.arms, args.methods, args.solvers, args.seed, args.path_seed, args.ticks,
+                                     args.table, show)
+        if args.table:
+            print(f"wrote {args.table}", file=sys.stderr)
     else:  # arm
         records = sweeps.arm_sweep(args.presets, args.methods, args.targets, args.d, args.seed, args.target_seed,
                                    args.aim, args.plots, show)

@@ -9,7 +9,12 @@ import numpy as np
 
 from ..._progress import progress
 from ...records import Record
-from . import arm, cml, factorizer, segments as segments_
+from . import arm, cml, factorizer, segments as segments_, track
+
+#: The arms of the tracking sweep, and its followers.
+TRACK_ARMS = ("paper", "constrained", "3d", "ring6", "ring12")
+TRACK_SOLVERS = track.SOLVERS
+TRACK_TICKS = track.TICKS
 
 #: The presets of the arm sweep, in the order of its records.
 ARM_PRESETS = ("paper", "uniform29", "constrained")
@@ -88,3 +93,17 @@ def arm_sweep(presets: Sequence[str], methods: Sequence[str], targets: int, d: i
             records.append(arm.reach_evaluation(preset, targets=targets, method=method, d=d, seed=seed,
                                                 target_seed=target_seed, show_progress=show_progress, aim=aim))
     return records
+
+
+def track_sweep(arms: Sequence[str], methods: Sequence[str], solvers: Sequence[str], seed: int, path_seed: int,
+                ticks: int, table: Optional[str], show_progress: bool) -> List[Record]:
+    """Arms following the five paths (issue 19's evidence); with `table`, its summary as markdown."""
+    for name in arms:
+        if name not in ("paper", "constrained", "3d") and not (name.startswith("ring") and name[4:].isdigit()):
+            raise ValueError(f"arms: {name!r} is not an arm of the experiment; use paper, constrained, 3d or ring<N>")
+    records = track.tracking(arms, methods, solvers, seed=seed, path_seed=path_seed, ticks=ticks,
+                             show_progress=show_progress)
+    if table:
+        with open(table, "w") as fh:
+            fh.write(track.table([r.to_dict() for r in records]))
+    return list(records)

@@ -207,3 +207,33 @@ def tracking(arms: Sequence[str], methods: Sequence[str], solvers: Sequence[str]
 
 __all__ = ["NAMES", "OPTIMUM_LIMIT", "SOLVERS", "follow_optimum", "follow_reach", "follow_rtb", "follow_track",
            "score", "tracking"]
+
+
+def _name(r: dict) -> str:
+    return r["solver"] + (f" ({r['method']})" if r["method"] else "")
+
+
+def table(records: Sequence[dict]) -> str:
+    """The tracking experiment's records as markdown: per arm, per path, one row per follower, with its state
+    steps per tick against the optimum's where there is one."""
+    lines = []
+    for arm in dict.fromkeys(r["arm"] for r in records):
+        rows = [r for r in records if r["arm"] == arm]
+        lines += [f"### {arm} ({rows[0]['configurations']:.3g} configurations)", "",
+                  "| path | follower | within the tolerance (reachable ticks) | mean displacement | state steps per tick "
+                  "(x optimum) | ticks with a jump > 2 states | latency p50 / p99 / max (ms) |",
+                  "|---|---|---|---|---|---|---|"]
+        for path in dict.fromkeys(r["path"] for r in rows):
+            here = [r for r in rows if r["path"] == path]
+            best = next((r for r in here if r["solver"] == "optimum"), None)
+            for r in here:
+                ratio = f" ({r['state_steps_per_tick'] / best['state_steps_per_tick']:.2f}x)" if best and best[
+                    "state_steps_per_tick"] > 0 else ""
+                within = "n/a" if r["within_reachable"] is None or r["within_reachable"] != r["within_reachable"] else \
+                    f"{100 * r['within_reachable']:.1f} % ({r['reachable_ticks']})"
+                latency = "-" if r["solver"] == "optimum" else \
+                    f"{r['latency_ms_p50']:.3f} / {r['latency_ms_p99']:.2f} / {r['latency_ms_max']:.1f}"
+                lines.append(f"| {path} | {_name(r)} | {within} | {r['displacement_mean']:.4f} | "
+                             f"{r['state_steps_per_tick']:.3f}{ratio} | {r['jump_ticks']} | {latency} |")
+        lines.append("")
+    return "\n".join(lines)
