@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "cmlarm/controller.hpp"
+#include "cmlarm/local_search.hpp"
 
 using namespace cmlarm;
 
@@ -119,4 +120,37 @@ TEST(Controller, ExposesTheFactorizerSettingsItDerivesFromTheTolerance) {
   }
   config.tolerance = -1;
   EXPECT_THROW(reach_factorize_config(arm, config), std::invalid_argument);
+}
+
+TEST(Controller, MinChangeTakesTheAcceptedConfigurationThatMovesLeast) {
+  const std::vector<bool> ring{true, true, true};
+  ReachConfig least;
+  least.min_change = true;
+  for (const Eigen::Vector2d& t : {Eigen::Vector2d(1.5, 1.2), Eigen::Vector2d(-0.8, 1.9), Eigen::Vector2d(0.3, -2.2)}) {
+    Controller plain(Arm(preset("paper"))), fewest(Arm(preset("paper")), least);
+    const auto a = plain.reach(t), b = fewest.reach(t);
+    ASSERT_TRUE(b.success) << b.reason;
+    const auto sizes = plain.arm().sizes();
+    // the same factorization, so the same accepted set: the least-change pick moves no more than the most similar
+    EXPECT_LE(state_steps(b.start, b.indices, sizes, ring), state_steps(a.start, a.indices, sizes, ring));
+    const auto& acc = b.factorization.accepted;
+    EXPECT_NE(std::find(acc.begin(), acc.end(), b.indices), acc.end());
+  }
+}
+
+TEST(Factorize, AcceptedListsTheReturnedConfigurationFirstAndEachOnce) {
+  const Arm arm(preset("paper"));
+  FactorizeConfig c;
+  c.threshold = 0.98;
+  const auto r = factorize<c64>(arm.codebooks(), arm.encoder().encode_point<c64>(Eigen::Vector2d(1.1, 0.7)), c);
+  ASSERT_TRUE(r.converged);
+  ASSERT_FALSE(r.accepted.empty());
+  EXPECT_EQ(r.accepted.front(), r.indices);
+  for (std::size_t i = 0; i < r.accepted.size(); ++i)
+    for (std::size_t j = i + 1; j < r.accepted.size(); ++j) EXPECT_NE(r.accepted[i], r.accepted[j]);
+  const Vector<c64> p = arm.encoder().encode_point<c64>(Eigen::Vector2d(1.1, 0.7));
+  for (std::size_t i = 1; i < r.accepted.size(); ++i) {
+    const Vector<c64> q = arm.codebooks().product(r.accepted[i]);
+    EXPECT_GE(std::abs(std::complex<double>(p.dot(q))) / (p.norm() * q.norm()), r.threshold - 1e-6);
+  }
 }
