@@ -279,16 +279,16 @@ def test_a_tolerance_given_to_the_tick_is_the_one_it_searches_with():
     assert optimal >= 0.95 * len(points), f"{optimal}/{len(points)} optimal at tolerance 0.3: {excess[:10]}"
 
 
-@pytest.mark.xfail(strict=True, reason="design: a tick that needs the global factorizer takes its answer pulled "
-                   "greedily towards the current configuration, which is rarely the fewest state steps "
-                   "(1 of 16 far ticks optimal here, up to 15 steps more); the issue asks for the least change")
+@pytest.mark.xfail(strict=True, reason="known limit: a tick the neighbourhood cannot serve (a jump beyond radius 16) "
+                   "takes the factorizer's accepted configuration that changes the arm least, then descends on the "
+                   "change; it is not always the fewest state steps (11 of 26 such ticks here, median 1 step more)")
 def test_a_far_target_takes_the_fewest_state_steps_too():
     g = geometry("paper")
     ctl = controller("paper")
     tol = ctl.config.tolerance
     rng = np.random.default_rng(5)
     far, optimal, excess = 0, 0, []
-    for _ in range(30):
+    for _ in range(150):
         t = g.all_ee[rng.integers(len(g.all))] + rng.normal(scale=0.02, size=2)
         start = list(ctl.current)
         fewest = g.fewest(start, t, tol)
@@ -611,9 +611,6 @@ def test_blocked_states_never_appear_in_any_pose():
     assert within >= 0.9 * len(points)
 
 
-@pytest.mark.xfail(strict=True, reason="design: after its current state is blocked the arm stays on it when "
-                   "that configuration is within the tolerance (admissible() counts the start as reachable, hops 0); "
-                   "should a tick leave a blocked state, or report it?")
 def test_a_tick_leaves_a_state_blocked_under_it():
     arm = cmlarm.Arm(cmlarm.preset("paper"))
     ctl = cmlarm.Controller(arm)
@@ -624,9 +621,6 @@ def test_a_tick_leaves_a_state_blocked_under_it():
     assert r.indices[0] != cur[0], (r.search, r.reason)
 
 
-@pytest.mark.xfail(strict=True, reason="design: state steps are counted round the ring even when a block "
-                   "forces the long way: the tick picks a configuration 2 'state steps' away that takes 27 poses "
-                   "while one 3 poses away is within the tolerance (and the record's state_steps says 2)")
 def test_the_fewest_steps_count_the_way_round_a_block():
     g = geometry("paper")
     arm = cmlarm.Arm(cmlarm.preset("paper"))

@@ -116,25 +116,28 @@ void bind_track_result(py::module_& m) {
                              "Poses executed: the trajectory's steps.");
 }
 
-/// Controller.follow's iterator: one tick per target of a Python iterable (a generator included).
+/// Controller.follow's iterator: one tick per target of a Python iterable (a generator included), each target
+/// asked for only when its tick runs.
 struct Follow {
   py::object owner;  // keeps the controller alive
   Controller* controller;
-  py::iterator targets;
+  py::object targets;  // an iterator
   std::optional<double> deadline;
-  Index tick = 0;
+  Index position = 0;
 
   TrackResult next() {
-    if (targets == py::iterator::sentinel()) throw py::stop_iteration();
-    const py::object target = py::reinterpret_borrow<py::object>(*targets);
-    ++targets;
-    const Index at = tick++;
+    const py::object target = py::reinterpret_steal<py::object>(PyIter_Next(targets.ptr()));
+    if (!target) {
+      if (PyErr_Occurred()) throw py::error_already_set();
+      throw py::stop_iteration();
+    }
+    const Index at = position++;
     try {
       const Eigen::Vector2d t = point_arg(target, "target");
       py::gil_scoped_release release;
       return controller->track(t, deadline);
     } catch (const std::invalid_argument& e) {  // the tick is named; the controller stays where it was
-      throw py::value_error("tick " + show(at) + ": " + e.what());
+      throw py::value_error("tick " + show(at) + ": " + e.what());  // the path's tick, counted from 0
     }
   }
 };
@@ -205,7 +208,7 @@ void bind_reach(py::module_& m) {
       "One control tick: the admissible configuration within the tolerance that changes the arm least, found near "
       "the current one first; deadline (s) overrides config.track.deadline, tolerance config.tolerance.")
       .def("follow", [](py::object self, const py::iterable& targets, const py::object& deadline) {
-        Follow f{self, &self.cast<Controller&>(), py::iter(targets), optional_float(deadline, "deadline")};
+        Follow f{self, &self.cast<Controller&>(), py::iter(targets), optional_float(deadline, "deadline")};  // checked now
         if (f.deadline && !(*f.deadline > 0)) fail("deadline", "is " + show(*f.deadline) + "; a tick's budget must be > 0 seconds");
         return f;
       }, py::arg("targets"), py::arg("deadline") = py::none(),

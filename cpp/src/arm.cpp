@@ -90,20 +90,31 @@ bool Arm::any_blocked() const {
   return std::any_of(cmls_.begin(), cmls_.end(), [](const Cml<c64>& c) { return c.any_blocked(); });
 }
 
-double Arm::similarity_at(double distance, Acceptance acceptance) const {
+namespace {
+/// The kernel of the encoder at `distance` in `directions` evenly spaced directions, by `acceptance`.
+Eigen::ArrayXd kernel_around(const Encoder& encoder, double distance, Acceptance acceptance, int directions) {
   if (!(std::isfinite(distance) && distance >= 0)) fail("distance", "is " + show(distance) + "; must be finite and >= 0");
   // The product of a configuration's states is the encoding of its end effector, so its similarity
   // with the target's encoding is this basis's own kernel at their displacement.
-  const Eigen::MatrixXd& u = encoder_.phases();
-  const double scale = 2 * kPi * distance / encoder_.bandwidth();
-  double best = -1;
-  for (int i = 0; i < 72; ++i) {
-    const double theta = 2 * kPi * i / 72.0;
+  const Eigen::MatrixXd& u = encoder.phases();
+  const double scale = 2 * kPi * distance / encoder.bandwidth();
+  Eigen::ArrayXd out(directions);
+  for (int i = 0; i < directions; ++i) {
+    const double theta = 2 * kPi * i / directions;
     const Eigen::ArrayXd phase = scale * (std::cos(theta) * u.col(0) + std::sin(theta) * u.col(1)).array();
     const double re = phase.cos().mean(), im = phase.sin().mean();
-    best = std::max(best, acceptance == Acceptance::Real ? re : std::hypot(re, im));
+    out(i) = acceptance == Acceptance::Real ? re : std::hypot(re, im);
   }
-  return best;
+  return out;
+}
+}  // namespace
+
+double Arm::similarity_at(double distance, Acceptance acceptance) const {
+  return kernel_around(encoder_, distance, acceptance, 72).maxCoeff();
+}
+
+double Arm::similarity_within(double distance, Acceptance acceptance) const {
+  return kernel_around(encoder_, distance, acceptance, 360).minCoeff();
 }
 
 void Arm::check_indices(const std::vector<Index>& indices, const std::string& name) const { books_.check_indices(indices, name); }

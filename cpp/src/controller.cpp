@@ -116,6 +116,10 @@ Controller::Aim Controller::classify(const Eigen::Vector2d& t) const {
     a.status = ReachStatus::OutOfReach;
     a.reason = "the target is " + show_short(from_base) + " from the base, inside the inner radius " +
                show_short(b.inner_radius()) + "; aiming at the nearest point outside it";
+  } else if (a.used_nearest && from_base <= arm_->reach()) {
+    a.status = ReachStatus::OutOfReach;
+    a.reason = "the target is outside the arm's bounds (the hull of its joint ranges; " + show_short(from_base) +
+               " from the base, reach " + show_short(arm_->reach()) + "); aiming at the nearest point within them";
   } else if (a.used_nearest) {
     a.status = ReachStatus::OutOfReach;
     a.reason = "the target is beyond the arm's reach (" + show_short(from_base) + " from the base, reach " +
@@ -127,13 +131,14 @@ Controller::Aim Controller::classify(const Eigen::Vector2d& t) const {
 Admissible Controller::admissible() const {
   const bool limits = arm_->spec().constrained, blocks = arm_->any_blocked();
   if (!limits && !blocks) return {};
-  // Per segment, the states its CML can get to from where it stands now (O(n + e) each).
+  // Per segment, the states its CML can get to from where it stands now (O(n + e) each); a blocked state is
+  // never admissible, not even the one a segment stands on.
   std::vector<std::vector<Index>> hops;
   if (blocks)
     for (Index k = 0; k < arm_->num_segments(); ++k) hops.push_back(arm_->cml(k).hops_from(current_[static_cast<std::size_t>(k)]));
   return [this, limits, hops = std::move(hops)](const std::vector<Index>& idx) {
     for (std::size_t k = 0; k < hops.size(); ++k)
-      if (hops[k][static_cast<std::size_t>(idx[k])] < 0) return false;
+      if (hops[k][static_cast<std::size_t>(idx[k])] < 0 || arm_->cml(static_cast<Index>(k)).node_blocked(idx[k])) return false;
     return !limits || arm_->valid(idx);
   };
 }

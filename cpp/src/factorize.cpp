@@ -132,6 +132,7 @@ class Search {
   /// The pair ascent of the returned configuration (and of the next-best decodings).
   void polish() {
     if (!c_.polish || best_.indices.empty() || books_.count() < 2) return;
+    if (timed_out_ || (std::isfinite(c_.deadline) && Clock::now() >= deadline_)) return;  // the deadline holds
     const double before = best_.similarity;
     const Ascent a = ascend_candidates<T>(books_, p_, c_, admissible_, {best_.indices, best_.similarity}, pool_);
     best_.indices = a.indices;

@@ -31,6 +31,11 @@ void check_topology(const std::vector<Index>& a, const std::vector<Index>& b, co
   if (a.size() != sizes.size() || b.size() != sizes.size() || ring.size() != sizes.size())
     fail("configurations", "have " + show(a.size()) + " and " + show(b.size()) + " indices for " + show(sizes.size()) +
                                " factors (ring flags: " + show(ring.size()) + ")");
+  for (std::size_t k = 0; k < sizes.size(); ++k) {
+    if (sizes[k] < 1) fail("sizes", "entry " + show(k) + " is " + show(sizes[k]) + "; a factor has at least one state");
+    for (const Index i : {a[k], b[k]})
+      if (i < 0 || i >= sizes[k]) fail("configurations", "index " + show(i) + " of factor " + show(k) + " is outside 0.." + show(sizes[k] - 1));
+  }
 }
 
 /// The states exactly s >= 1 steps from cur on one factor: cur +- s on a line (within 0..m-1); on a ring
@@ -189,12 +194,13 @@ class Search {
                                                 : static_cast<double>(books_.product(idx).norm());
     const double scale = p_norm_ * q_norm;
     const double sim = (c_.acceptance == Acceptance::Real ? static_cast<double>(dot.real()) : static_cast<double>(std::abs(dot))) / scale;
-    const bool clears = sim >= c_.threshold;
     const bool better = result_.best.indices.empty() || sim > result_.best.similarity;
+    bool clears = sim >= c_.threshold;
+    if (clears && accept_ && !accept_(idx)) clears = false;  // the cheap condition before admissible's
     if (!clears && !better) return;
     if (ok_ && !ok_(idx)) return;
     if (better) result_.best = Candidate{idx, sim, r};
-    if (clears && (!accept_ || accept_(idx))) result_.accepted.push_back(Candidate{idx, sim, r});
+    if (clears) result_.accepted.push_back(Candidate{idx, sim, r});
   }
 
   const Codebooks<T>& books_;

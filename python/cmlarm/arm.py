@@ -186,11 +186,18 @@ class Arm3D:
         return Track.build(self.controller, result, base=base, latency_s=time.perf_counter() - started)
 
     def follow(self, targets: Iterable, deadline: Optional[float] = None) -> Iterator[Track]:
-        """One tick per target of an iterable (a generator included). A bad target raises ValueError naming
-        its tick and ends the path; the arm stays where it was."""
-        for tick, target in enumerate(targets):
-            try:
-                t = self._target(target)
-            except ValueError as err:
-                raise ValueError(f"tick {tick}: {err}") from None
-            yield self.track(t, deadline=deadline)
+        """One tick per target of an iterable (a generator included), each asked for when its tick runs. A bad
+        target raises ValueError naming its tick and ends the path; the arm stays where it was. A bad
+        deadline is refused here, before the first tick."""
+        if deadline is not None and not (isinstance(deadline, (int, float)) and not isinstance(deadline, bool) and deadline > 0):
+            raise ValueError(f"deadline: is {deadline!r}; a tick's budget must be > 0 seconds")
+
+        def ticks():
+            for tick, target in enumerate(targets):
+                try:
+                    t = self._target(target)
+                except ValueError as err:
+                    raise ValueError(f"tick {tick}: {err}") from None
+                yield self.track(t, deadline=deadline)
+
+        return ticks()

@@ -181,9 +181,12 @@ def _track_path(args: argparse.Namespace) -> np.ndarray:
     if bool(args.path) == bool(args.circle):
         raise ValueError("path: give either --path FILE.csv or --circle CX,CY,R[,Z]")
     if args.path:
+        if args.speed is not None or args.ticks is not None:
+            raise ValueError("speed: --speed and --ticks shape a --circle; a --path file has its own points")
         return paths.read_path(args.path)
     center, radius = paths.parse_circle(args.circle)
-    return paths.circle(center, radius, speed=args.speed, ticks=args.ticks)
+    return paths.circle(center, radius, speed=0.05 if args.speed is None else args.speed,
+                        ticks=300 if args.ticks is None else args.ticks)
 
 
 def _tracker(args: argparse.Namespace, dims: int):
@@ -296,8 +299,8 @@ def build_parser(lab: Iterable[str] = tuple(LAB_COMMANDS)) -> argparse.ArgumentP
     trk = sub.add_parser("track", help="follow a moving target, one control tick per point (the tracking tick)")
     trk.add_argument("--path", metavar="FILE.csv", help="the path: a CSV with header t,x,y or t,x,y,z, one row per tick")
     trk.add_argument("--circle", metavar="CX,CY,R[,Z]", help="or a circle (Z: a horizontal circle at that height, 3D)")
-    trk.add_argument("--speed", type=float, default=0.05, help="with --circle: distance per tick (default 0.05)")
-    trk.add_argument("--ticks", type=positive_int, default=300, help="with --circle: number of ticks (default 300)")
+    trk.add_argument("--speed", type=float, help="with --circle: distance per tick (default 0.05)")
+    trk.add_argument("--ticks", type=positive_int, help="with --circle: number of ticks (default 300)")
     _arm_options(trk)
     trk.add_argument("--deadline", type=float, help="budget of one tick in seconds (default: none)")
     trk.add_argument("--json", action="store_true", help="print the figures as one JSON object")

@@ -9,9 +9,10 @@ from typing import Sequence, Tuple
 import numpy as np
 
 
-def read_points(path: str, name: str, headers: Sequence[Sequence[str]]) -> Tuple[list, np.ndarray]:
-    """(header, rows) of the CSV at `path`, whose header (case and spaces ignored; a UTF-8 byte-order mark
-    allowed) must be one of `headers`; every row must hold that many finite numbers (blank lines skipped)."""
+def read_points(path: str, name: str, headers: Sequence[Sequence[str]]) -> Tuple[list, np.ndarray, list]:
+    """(header, rows, line numbers) of the CSV at `path`, whose header (case and spaces ignored; a UTF-8
+    byte-order mark allowed) must be one of `headers`; every row must hold that many finite numbers (blank
+    lines skipped; the line numbers are the file's, the header's being 1)."""
     try:
         with open(path, newline="", encoding="utf-8-sig") as fh:
             rows = list(csv.reader(fh))
@@ -26,7 +27,7 @@ def read_points(path: str, name: str, headers: Sequence[Sequence[str]]) -> Tuple
     if header not in allowed:
         raise ValueError(f"{name}: {path} must start with a header {' or '.join(','.join(h) for h in allowed)} "
                          f"(got {','.join(map(repr, rows[0]))})")
-    data = []
+    data, lines = [], []
     for line, row in enumerate(rows[1:], 2):
         if not row or all(not v.strip() for v in row):
             continue
@@ -39,6 +40,7 @@ def read_points(path: str, name: str, headers: Sequence[Sequence[str]]) -> Tuple
         if not all(np.isfinite(values)):
             raise ValueError(f"{name}: {path} line {line}: values must be finite, got {','.join(row)}")
         data.append(values)
+        lines.append(line)
     if not data:
         raise ValueError(f"{name}: {path} has no rows of {len(header)} numbers")
-    return header, np.array(data, dtype=float)
+    return header, np.array(data, dtype=float), lines

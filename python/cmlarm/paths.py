@@ -13,9 +13,18 @@ from typing import Sequence
 import numpy as np
 
 
+def _number(value, name: str, positive: bool = True, infinite: bool = False) -> float:
+    """A real number (not a bool), finite (or +inf where allowed) and > 0 where asked."""
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
+        raise ValueError(f"{name}: is {value!r}; must be a number")
+    v = float(value)
+    if math.isnan(v) or (math.isinf(v) and not (infinite and v > 0)) or (positive and not v > 0):
+        raise ValueError(f"{name}: is {value!r}; must be {'> 0 and ' if positive else ''}finite" + (" (or inf)" if infinite else ""))
+    return v
+
+
 def _check(speed: float, ticks: int) -> None:
-    if not (isinstance(speed, (int, float, np.floating)) and math.isfinite(speed) and speed > 0):
-        raise ValueError(f"speed: is {speed!r}; must be finite and > 0 (distance per tick)")
+    _number(speed, "speed")
     if isinstance(ticks, bool) or not isinstance(ticks, (int, np.integer)) or ticks < 1:
         raise ValueError(f"ticks: is {ticks!r}; must be an integer >= 1")
 
@@ -50,8 +59,7 @@ def along(polyline: np.ndarray, speed: float, ticks: int, closed: bool) -> np.nd
 def circle(center: Sequence[float] = (0.0, 0.0), radius: float = 1.2, speed: float = 0.05, ticks: int = 300) -> np.ndarray:
     """A circle in the plane (a 3D center: at its height), counter-clockwise from angle 0."""
     c = _point(center, "center")
-    if not (math.isfinite(radius) and radius > 0):
-        raise ValueError(f"radius: is {radius!r}; must be finite and > 0")
+    _number(radius, "radius")
     _check(speed, ticks)
     a = speed / radius * np.arange(ticks)
     out = np.tile(c, (ticks, 1))
@@ -64,9 +72,8 @@ def figure_eight(center: Sequence[float] = (0.0, 0.0), width: float = 2.0, heigh
                  ticks: int = 300) -> np.ndarray:
     """A lemniscate of Gerono-like shape, `width` by `height`, through its center."""
     c = _point(center, "center")
-    for name, v in (("width", width), ("height", height)):
-        if not (math.isfinite(v) and v > 0):
-            raise ValueError(f"{name}: is {v!r}; must be finite and > 0")
+    _number(width, "width")
+    _number(height, "height")
     u = np.linspace(0, 2 * np.pi, 2001)[:-1]
     curve = np.tile(c, (u.size, 1))
     curve[:, 0] += width / 2 * np.sin(u)
@@ -88,6 +95,11 @@ def random_walk(start: Sequence[float], speed: float = 0.05, ticks: int = 300, s
     towards the start when farther than `within` from it."""
     p = _point(start, "start")
     _check(speed, ticks)
+    _number(within, "within", infinite=True)
+    if within < speed:
+        raise ValueError(f"within: is {within!r}; must be at least the speed {speed!r}, or the walk cannot move")
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
+        raise ValueError(f"seed: is {seed!r}; must be an integer >= 0")
     rng = np.random.default_rng(seed)
     out = np.empty((ticks, p.size))
     heading = rng.normal(size=p.size)
@@ -106,12 +118,12 @@ def read_path(path: str) -> np.ndarray:
     then one row per tick with strictly increasing t. Returns (ticks, 2 or 3)."""
     from .csvfile import read_points
 
-    header, rows = read_points(path, "path", (("t", "x", "y"), ("t", "x", "y", "z")))
+    _, rows, lines = read_points(path, "path", (("t", "x", "y"), ("t", "x", "y", "z")))
     steps = np.diff(rows[:, 0])
     if np.any(steps <= 0):
-        line = int(np.argmax(steps <= 0)) + 3  # the header is line 1, the first row line 2
-        raise ValueError(f"path: {path} line {line}: t must increase from row to row (t = {rows[line - 2, 0]:g} "
-                         f"after {rows[line - 3, 0]:g})")
+        i = int(np.argmax(steps <= 0)) + 1
+        raise ValueError(f"path: {path} line {lines[i]}: t must increase from row to row (t = {rows[i, 0]:g} "
+                         f"after {rows[i - 1, 0]:g})")
     return rows[:, 1:]
 
 

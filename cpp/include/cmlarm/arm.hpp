@@ -59,6 +59,11 @@ class Arm {
   /// holds on the kernel's main lobe, |delta| < 0.5 L for the uniform basis; the controller checks
   /// the displacement geometrically in any case.)
   double similarity_at(double distance, Acceptance acceptance = Acceptance::Magnitude) const;
+  /// The similarity below which no configuration can be within `distance` of a target: the smallest of
+  /// this encoder's kernel at that distance over 360 directions (on the kernel's main lobe, where it falls
+  /// along every direction, every configuration within the distance is at least this similar). The tracking
+  /// tick screens by it and decides by the geometry.
+  double similarity_within(double distance, Acceptance acceptance = Acceptance::Magnitude) const;
 
   // ---- The workspace table: an opt-in tool (coverage, the exhaustive reference), never on the reach path.
   /// The most configurations the table may hold (2 doubles and one flag each: 5e7 is 850 MB).

@@ -101,11 +101,20 @@ class Controller {
   Schedule schedule(const std::vector<std::vector<Index>>& paths) const;
   void play(ReachResult& r);
   // The tracking tick's steps (track.cpp).
+  Tick begin_tick(const Eigen::Vector2d& target, const Eigen::Vector2d& aim, double tolerance);
+  void search_tick(Tick& tick, TrackResult& r, const Aim& aim);
+  /// Has the tick's budget run out? (It says so in r.)
+  bool spent(const Tick& tick, TrackResult& r) const;
   void track_locally(Tick& tick, TrackResult& r) const;
   void track_globally(Tick& tick, TrackResult& r);
-  /// Moves a configuration within the tolerance one state at a time towards the current one while it stays so.
-  void pull_towards_current(Tick& tick, std::vector<Index>& indices) const;
+  /// Moves a configuration within the tolerance to neighbours (radius 2) that change the arm less while
+  /// they stay within it; true when the deadline cut it short.
+  bool pull_towards_current(Tick& tick, std::vector<Index>& indices) const;
+  /// The change from the current configuration the rule minimizes: state steps, or with blocks the steps
+  /// each CML needs.
+  Index change(const Tick& tick, const std::vector<Index>& indices) const;
   void finish_tick(Tick& tick, TrackResult& r);
+  void explain_tick(const Tick& tick, TrackResult& r, bool found) const;
 
   std::shared_ptr<Arm> arm_;
   ReachConfig config_;
@@ -113,6 +122,7 @@ class Controller {
   std::vector<Index> current_;
   Index reaches_ = 0;  // reaches and ticks: each seeds its factorizations with config.factorize.seed + this count
   Index ticks_ = 0;
+  double track_threshold_ = 0;  // Arm::similarity_within(config.tolerance), on the first tick
   /// Reaches and set_current from several threads run one at a time (each sees the last one's pose).
   mutable ObjectMutex mutex_;
 };
