@@ -65,8 +65,7 @@ struct Settings<FactorizeConfig> {
       setting("polish", &C::polish, "Pair ascent of the returned configuration: two factors at a time, while the similarity rises"),
       setting("polish_candidates", &C::polish_candidates, "Pair ascents in all: the best decoding's and next-best ones' that differ in 3 or more factors"),
       setting("decode_unbound", &C::decode_unbound, "Resonator: decode each factor from its unbound estimate, the product its cleanup computes anyway"),
-      setting("ridge", &C::ridge, "Resonator with 'pinv': ridge lambda as a fraction of mean diag(B^H B) (0: the pseudo-inverse)"),
-      setting("restarts_from_current", &C::restarts_from_current, "With a current configuration, restarts keep its entries where they do not re-draw (else the superposition)"));
+      setting("ridge", &C::ridge, "Resonator with 'pinv': ridge lambda as a fraction of mean diag(B^H B) (0: the pseudo-inverse)"));
 };
 
 template <>

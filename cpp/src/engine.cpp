@@ -64,12 +64,9 @@ void Engine<T>::swap_columns(Index a, Index b) {
 template <class T>
 void Engine<T>::start(Index w, Index first, const std::vector<Index>& current, Rng& rng) {
   set_width(w);
-  static const std::vector<Index> none;
-  for (Index j = 0; j < w; ++j) {
-    const bool initial = first + j == 0;
-    init(j, initial || c_.restarts_from_current ? current : none,
-         initial ? std::vector<char>(static_cast<std::size_t>(n_), 0) : draw_subset(n_, c_.randomize_probability, rng), rng);
-  }
+  for (Index j = 0; j < w; ++j)
+    init(j, current, first + j == 0 ? std::vector<char>(static_cast<std::size_t>(n_), 0)
+                                    : draw_subset(n_, c_.randomize_probability, rng), rng);
 }
 
 template <class T>

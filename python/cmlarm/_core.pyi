@@ -164,7 +164,6 @@ class FactorizeConfig:
     polish_candidates: int
     decode_unbound: bool
     ridge: float
-    restarts_from_current: bool
     def __init__(
         self,
         *,
@@ -194,7 +193,6 @@ class FactorizeConfig:
         polish_candidates: int = ...,
         decode_unbound: bool = ...,
         ridge: float = ...,
-        restarts_from_current: bool = ...,
     ) -> None: ...
     def to_dict(self) -> Dict[str, Any]: ...
 

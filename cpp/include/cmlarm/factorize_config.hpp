@@ -90,10 +90,6 @@ struct FactorizeConfig {
   /// targets the first round accepted 96 % of the paper's arm's targets (93 % with 0), 99 % of the
   /// constrained arm's (93 %), and ring12 took 92 ms per target against 131 (README).
   double ridge = 0.03;
-  /// With a current configuration: restarts keep the current entry of the factors they do not re-draw
-  /// (true), or start those from the superposition, as without one (false). Either way the first
-  /// initialization is the current configuration itself.
-  bool restarts_from_current = true;
 };
 
 /// Throws unless the settings are usable; the message names the setting and its bad value.

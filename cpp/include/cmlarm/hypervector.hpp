@@ -166,12 +166,21 @@ Matrix<T> normalize(const Eigen::Ref<const Matrix<T>>& a) {
   return out;
 }
 
+/// a^H b summed in double precision (float products of large entries overflow: 1.8e19^2 is beyond float).
+template <class T>
+std::complex<double> dot_double(const Eigen::Ref<const Vector<T>>& a, const Eigen::Ref<const Vector<T>>& b) {
+  std::complex<double> sum = 0;
+  for (Eigen::Index i = 0; i < a.size(); ++i)
+    sum += std::conj(static_cast<std::complex<double>>(a(i))) * static_cast<std::complex<double>>(b(i));
+  return sum;
+}
+
 /// Re(a^H b) / d for two vectors of length d.
 template <class T>
 double similarity(const Eigen::Ref<const Vector<T>>& a, const Eigen::Ref<const Vector<T>>& b) {
   require_same_shape(a, b, "a", "b");
   require_nonempty(a, "a");
-  return static_cast<double>(a.dot(b).real()) / static_cast<double>(a.size());
+  return dot_double<T>(a, b).real() / static_cast<double>(a.size());
 }
 
 /// |a^H b| / d for two vectors of length d.
@@ -180,7 +189,7 @@ double similarity_magnitude(const Eigen::Ref<const Vector<T>>& a,
                             const Eigen::Ref<const Vector<T>>& b) {
   require_same_shape(a, b, "a", "b");
   require_nonempty(a, "a");
-  return static_cast<double>(std::abs(a.dot(b))) / static_cast<double>(a.size());
+  return std::abs(dot_double<T>(a, b)) / static_cast<double>(a.size());
 }
 
 /// The complex similarities M^H q / d of q against every column of M (d x n) -> n.
