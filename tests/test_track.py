@@ -704,6 +704,7 @@ def test_cli_circle_writes_a_record_per_tick(tmp_path, capsys):
         assert rec["state_steps"] == g.steps(rec["start"], rec["indices"])
         assert rec["max_jump"] == g.jump(rec["start"], rec["indices"])
         assert rec["latency_s"] > 0
+        assert 0 <= rec["cpu_s"] <= rec["latency_s"] + 1e-3  # the thread's CPU time within the tick's wall time
         if k:
             assert rec["start"] == recs[k - 1]["indices"]
 

@@ -111,6 +111,7 @@ void bind_track_result(py::module_& m) {
       .def_property_readonly("end_effector", [](const TrackResult& r) { return to_numpy(Eigen::VectorXd(r.end_effector)); })
       .def_readonly("displacement", &TrackResult::displacement)
       .def_readonly("latency_s", &TrackResult::latency_s)
+      .def_readonly("cpu_s", &TrackResult::cpu_s, "CPU time of the calling thread in the tick (0 where unknown).")
       .def_readonly("tick", &TrackResult::tick)
       .def_property_readonly("steps", [](const TrackResult& r) { return static_cast<Index>(r.trajectory.size()) - 1; },
                              "Poses executed: the trajectory's steps.");

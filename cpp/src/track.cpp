@@ -7,11 +7,23 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#if defined(__unix__) || defined(__APPLE__)
+#include <time.h>
+#endif
 
 namespace cmlarm {
 
 namespace {
 using Clock = std::chrono::steady_clock;
+
+/// Seconds of CPU time of the calling thread (0 without a per-thread clock).
+double thread_cpu_seconds() {
+#if defined(CLOCK_THREAD_CPUTIME_ID)
+  timespec ts{};
+  if (clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts) == 0) return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+#endif
+  return 0.0;
+}
 }  // namespace
 
 /// One tick's state: its clock, the encoded aim, the rules a configuration must meet, and what was found.
@@ -52,6 +64,7 @@ Index Controller::change(const Tick& tick, const std::vector<Index>& idx) const 
 
 TrackResult Controller::track(const Eigen::Vector2d& target, std::optional<double> deadline, std::optional<double> tolerance) {
   const auto called = Clock::now();  // the budget counts from the call (waiting for another thread's reach included)
+  const double cpu_start = thread_cpu_seconds();
   const double budget = deadline.value_or(config_.track.deadline);
   if (!(budget > 0)) fail("deadline", "is " + show(budget) + "; a tick's budget must be > 0 seconds (inf for none)");
   const double tol = tolerance.value_or(config_.tolerance);
@@ -76,6 +89,7 @@ TrackResult Controller::track(const Eigen::Vector2d& target, std::optional<doubl
   ++reaches_;
   finish_tick(tick, r);
   r.latency_s = std::chrono::duration<double>(Clock::now() - called).count();
+  r.cpu_s = thread_cpu_seconds() - cpu_start;
   return r;
 }
 

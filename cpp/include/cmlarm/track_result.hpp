@@ -40,6 +40,10 @@ struct TrackResult {
   Eigen::Vector2d end_effector = Eigen::Vector2d::Zero();
   double displacement = 0.0;    ///< from the target
   double latency_s = 0.0;       ///< the tick's wall time, from the call to its return
+  /// The CPU time the calling thread spent in the tick (the compute, without time the thread waited or was
+  /// descheduled: on a shared machine wall times carry the scheduler's quanta); 0 where the platform has no
+  /// per-thread clock.
+  double cpu_s = 0.0;
 };
 
 }  // namespace cmlarm

@@ -366,3 +366,5 @@ class TrackEvaluation(Record):
     latency_ms_p50: float
     latency_ms_p99: float
     latency_ms_max: float
+    cpu_ms_p50: Optional[float] = None  #: cmlarm's 2D ticks: the CPU time of the tick (no scheduler quanta)
+    cpu_ms_p99: Optional[float] = None

@@ -44,6 +44,7 @@ class Track(Record):
     threshold: float
     tolerance: float
     latency_s: float
+    cpu_s: float  #: the tick's CPU time (the controller's; 3D: the plane tick's)
     trajectory_rad: List[List[float]]
     # 3D only (ABSENT in 2D: left out of the record)
     plane_target: Optional[List[float]] = ABSENT
@@ -79,7 +80,8 @@ class Track(Record):
                    indices=indices, angles_rad=angles, state_steps=steps, max_jump=jump, steps=len(poses) - 1,
                    similarity=float(result.similarity), threshold=float(result.threshold),
                    tolerance=float(controller.config.tolerance),
-                   latency_s=float(result.latency_s if latency_s is None else latency_s), trajectory_rad=poses,
+                   latency_s=float(result.latency_s if latency_s is None else latency_s), cpu_s=float(result.cpu_s),
+                   trajectory_rad=poses,
                    **outcome, **extra)
 
 

@@ -10,7 +10,7 @@ tick's latency; the scoring is this module's own: forward kinematics of the stat
 from __future__ import annotations
 
 import time
-from typing import Callable, Dict, List, Sequence, Tuple
+from typing import Callable, Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 
@@ -26,7 +26,8 @@ from .track_paths import NAMES, TICKS, arm_paths
 OPTIMUM_LIMIT = 4e5
 SOLVERS = ("track", "reach", "optimum", "rtb-lm")
 
-Ticks = Tuple[List[List[int]], List[float]]  # per tick: the configuration's indices, the latency in seconds
+# Per tick: the configuration's indices, the wall latency in seconds, and (cmlarm's ticks) the CPU time.
+Ticks = Tuple[List[List[int]], List[float], Optional[List[float]]]
 
 
 def _angles(case: Case, indices: Sequence[int]) -> List[float]:
@@ -54,10 +55,10 @@ def follow_track(case: Case, method: str, path: np.ndarray, seed: int) -> Ticks:
     if case.dims == 3:
         arm3 = Arm3D(case.preset, base_states=len(case.base_angles), method=method, seed=seed)
         recs = list(arm3.follow(path))
-        return [r.indices for r in recs], [r.latency_s for r in recs]
+        return [r.indices for r in recs], [r.latency_s for r in recs], None  # the plane tick's CPU time is not the tick's
     ctl = make_controller(case.preset, method=method, seed=seed)
     recs = list(ctl.follow(path))
-    return [list(r.indices) for r in recs], [r.latency_s for r in recs]
+    return [list(r.indices) for r in recs], [r.latency_s for r in recs], [r.cpu_s for r in recs]
 
 
 def follow_reach(case: Case, method: str, path: np.ndarray, seed: int) -> Ticks:
@@ -69,14 +70,14 @@ def follow_reach(case: Case, method: str, path: np.ndarray, seed: int) -> Ticks:
             t0 = time.perf_counter()
             out.append(arm3.reach(t).indices)
             lat.append(time.perf_counter() - t0)
-        return out, lat
+        return out, lat, None
     ctl = make_controller(case.preset, method=method, seed=seed)
     out, lat = [], []
     for t in path:
         t0 = time.perf_counter()
         out.append(list(ctl.reach(t).indices))
         lat.append(time.perf_counter() - t0)
-    return out, lat
+    return out, lat, None
 
 
 def _plane_table(case: Case) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -85,7 +86,8 @@ def _plane_table(case: Case) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
     idx = np.stack([g.ravel() for g in grids], axis=1)
     angles = np.stack([case.node_angles[k][idx[:, k]] for k in range(idx.shape[1])], axis=1)
     ends = np.stack([np.sum(case.lengths * np.cos(angles), axis=1), np.sum(case.lengths * np.sin(angles), axis=1)], 1)
-    valid = np.array([violation(case, a) == "" for a in angles]) if case.constrained else np.ones(len(idx), bool)
+    base = [0.0] * (case.dims == 3)  # violation() takes a whole pose: the 3D arm's azimuth first
+    valid = np.array([violation(case, base + list(a)) == "" for a in angles]) if case.constrained else np.ones(len(idx), bool)
     return idx, ends, valid
 
 
@@ -141,11 +143,11 @@ def follow_rtb(case: Case, path: np.ndarray, seed: int) -> Ticks:
         base = [int(case.base_cml.nearest_node(float(q[0])))] if case.dims == 3 else []
         lat.append(s.time_s + time.perf_counter() - t0)
         out.append(base + plane)
-    return out, lat
+    return out, lat, None
 
 
 def score(case: Case, path: np.ndarray, configs: List[List[int]], latency: List[float],
-          reachable: Sequence[bool]) -> Dict[str, float]:
+          reachable: Sequence[bool], cpu: Optional[List[float]] = None) -> Dict[str, Optional[float]]:
     """The figures of one follower on one path."""
     sizes, rings = _sizes_rings(case)
     prev = list(case.start_indices)
@@ -166,7 +168,9 @@ def score(case: Case, path: np.ndarray, configs: List[List[int]], latency: List[
             "displacement_mean": float(disp_a.mean()), "state_steps_per_tick": float(np.mean(steps)),
             "jump_ticks": int(np.sum(jumps)), "base_steps_per_tick": float(np.mean(base_steps)),
             "violations": int(bad), "latency_ms_p50": float(np.median(lat)), "latency_ms_p99": float(np.percentile(lat, 99)),
-            "latency_ms_max": float(lat.max())}
+            "latency_ms_max": float(lat.max()),
+            "cpu_ms_p50": None if cpu is None else float(np.median(cpu) * 1e3),
+            "cpu_ms_p99": None if cpu is None else float(np.percentile(cpu, 99) * 1e3)}
 
 
 def _reachable_by_bounds(case: Case, path: np.ndarray) -> List[bool]:
@@ -194,14 +198,14 @@ def tracking(arms: Sequence[str], methods: Sequence[str], solvers: Sequence[str]
                 if "reach" in solvers:
                     runs.append(("reach", method, lambda m=method: follow_reach(case, m, path, seed)))
             if "optimum" in solvers and optimum:
-                runs.append(("optimum", "", lambda: optimum[:2]))
+                runs.append(("optimum", "", lambda: (optimum[0], optimum[1], None)))
             if "rtb-lm" in solvers:
                 runs.append(("rtb-lm", "", lambda: follow_rtb(case, path, seed)))
             for solver, method, run in runs:
-                configs, latency = run()
+                configs, latency, cpu = run()
                 records.append(TrackEvaluation(arm=arm, path=name, solver=solver, method=method, seed=seed,
                                                path_seed=path_seed, configurations=case.configurations,
-                                               **score(case, path, configs, latency, reachable)))
+                                               **score(case, path, configs, latency, reachable, cpu)))
     return records
 
 
@@ -221,8 +225,8 @@ def table(records: Sequence[dict]) -> str:
         rows = [r for r in records if r["arm"] == arm]
         lines += [f"### {arm} ({rows[0]['configurations']:.3g} configurations)", "",
                   "| path | follower | within the tolerance (reachable ticks) | mean displacement | state steps per tick "
-                  "(x optimum) | ticks with a jump > 2 states | latency p50 / p99 / max (ms) |",
-                  "|---|---|---|---|---|---|---|"]
+                  "(x optimum) | ticks with a jump > 2 states | latency p50 / p99 / max (ms) | CPU p50 / p99 (ms) |",
+                  "|---|---|---|---|---|---|---|---|"]
         for path in dict.fromkeys(r["path"] for r in rows):
             here = [r for r in rows if r["path"] == path]
             best = next((r for r in here if r["solver"] == "optimum"), None)
@@ -233,7 +237,8 @@ def table(records: Sequence[dict]) -> str:
                     f"{100 * r['within_reachable']:.1f} % ({r['reachable_ticks']})"
                 latency = "-" if r["solver"] == "optimum" else \
                     f"{r['latency_ms_p50']:.3f} / {r['latency_ms_p99']:.2f} / {r['latency_ms_max']:.1f}"
+                cpu = "-" if r.get("cpu_ms_p50") is None else f"{r['cpu_ms_p50']:.3f} / {r['cpu_ms_p99']:.2f}"
                 lines.append(f"| {path} | {_name(r)} | {within} | {r['displacement_mean']:.4f} | "
-                             f"{r['state_steps_per_tick']:.3f}{ratio} | {r['jump_ticks']} | {latency} |")
+                             f"{r['state_steps_per_tick']:.3f}{ratio} | {r['jump_ticks']} | {latency} | {cpu} |")
         lines.append("")
     return "\n".join(lines)
