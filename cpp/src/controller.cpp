@@ -261,10 +261,7 @@ ReachResult Controller::reach(const Eigen::Vector2d& target) {
   r.lengths = arm_->lengths();
   r.config = config_;
   const Aim aim = classify(target);
-  r.aim = aim.point;
-  r.used_nearest = aim.used_nearest;
-  r.status = aim.status;
-  r.reason = aim.reason;
+  take_aim(r, aim);
   factorize_with_retries(r);
   ++reaches_;
   if (r.status != ReachStatus::Blocked) {

@@ -77,10 +77,7 @@ TrackResult Controller::track(const Eigen::Vector2d& target, std::optional<doubl
   r.start = current_;
   r.tolerance = tol;
   const Aim aim = classify(target);
-  r.aim = aim.point;
-  r.used_nearest = aim.used_nearest;
-  r.status = aim.status;
-  r.reason = aim.reason;
+  take_aim(r, aim);
   Tick tick = begin_tick(target, aim.point, tol);
   tick.timed = std::isfinite(budget);
   tick.deadline = called + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(tick.timed ? budget : 0.0));

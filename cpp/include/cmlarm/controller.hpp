@@ -79,6 +79,14 @@ class Controller {
     std::string failure;  ///< why there is no motion ("" when there is one)
   };
   struct Tick;
+  /// Copies what the bounds tell of a target into a reach's or a tick's result.
+  template <class Result>
+  static void take_aim(Result& r, const Aim& a) {
+    r.aim = a.point;
+    r.used_nearest = a.used_nearest;
+    r.status = a.status;
+    r.reason = a.reason;
+  }
   /// A sequence of configurations played together, and its name ("parallel", "sequential 2 0 1", "none").
   struct Schedule {
     std::vector<std::vector<Index>> trajectory;
