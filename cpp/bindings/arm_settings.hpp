@@ -20,7 +20,10 @@ struct Settings<Segment> {
       setting("states", &C::states, "Angle states m: the nodes of the segment's CML").range(1, kMaxNodes),
       setting("ring", &C::ring, "Ring graph: angles start + 2 pi k / m (span ignored); else linear, m angles from start to start + span"),
       setting("start", &C::start, "First angle, in radians"),
-      setting("span", &C::span, "Linear graph: the range of its angles, in radians (Eq. 25: pi or pi / 2)"));
+      setting("span", &C::span, "Linear graph: the range of its angles, in radians (Eq. 25: pi or pi / 2)"),
+      setting("bend", &C::bend, "A bent link: the fixed angle from the segment's joint frame to its vector, in radians"),
+      setting("joint_start", &C::joint_start, "The joint's range relative to the previous segment's joint frame: its first angle, in radians"),
+      setting("joint_span", &C::joint_span, "The joint's range: its width in radians (2 pi or more: no limit)"));
 };
 
 template <>

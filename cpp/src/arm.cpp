@@ -136,16 +136,35 @@ Eigen::Matrix2Xd Arm::joints(const std::vector<Index>& indices) const {
 
 Eigen::Vector2d Arm::end_effector(const std::vector<Index>& indices) const { return joints(indices).col(num_segments()); }
 
+std::string Arm::joint_violation(const Eigen::VectorXd& a) const {
+  double previous = 0;  // the previous segment's joint frame (the plane's angle 0 before the first)
+  for (Index k = 0; k < num_segments(); ++k) {
+    const Segment& g = spec_.segments[static_cast<std::size_t>(k)];
+    const double frame = a(k) - g.bend;
+    if (joint_limited(g)) {
+      const double off = std::remainder(frame - previous - (g.joint_start + g.joint_span / 2), kTwoPi);
+      if (std::abs(off) > g.joint_span / 2 + 1e-9)
+        return "joint " + show(k) + " is at " + show_short(std::remainder(frame - previous, kTwoPi)) + " rad, outside its range [" +
+               show_short(g.joint_start) + ", " + show_short(g.joint_start + g.joint_span) + "]";
+    }
+    previous = frame;
+  }
+  return "";
+}
+
 std::string Arm::violation(const std::vector<Index>& indices) const {
-  if (!spec_.constrained) {
+  if (!limited(spec_)) {
     check_indices(indices, "indices");
     return "";
   }
+  const Eigen::VectorXd angles_now = angles(indices);
+  const std::string joint = joint_violation(angles_now);
+  if (!joint.empty() || !spec_.constrained) return joint;
   const Eigen::Matrix2Xd j = joints(indices);
   for (Index k = 1; k < j.cols(); ++k)
     if (j(1, k) < -1e-9) return "joint " + show(k) + " is below the floor (height " + show(j(1, k)) + ")";
   const Index n = num_segments();
-  const Eigen::VectorXd a = angles(indices);
+  const Eigen::VectorXd& a = angles_now;
   for (Index k = 1; k < n; ++k) {  // adjacent segments folded back onto each other
     const double rel = std::remainder(a(k) - a(k - 1), 2 * kPi);
     if (std::abs(std::abs(rel) - kPi) < 1e-9) return "segments " + show(k - 1) + " and " + show(k) + " fold onto each other";
@@ -184,7 +203,7 @@ const Arm::Table& Arm::table() const {
       if ((i & 0xFFFF) == 0) poll_interrupt();
       const auto idx = unflatten(i);
       table_->points.col(i) = end_effector(idx);
-      if (spec_.constrained) table_->valid[static_cast<std::size_t>(i)] = valid(idx);
+      if (limited(spec_)) table_->valid[static_cast<std::size_t>(i)] = valid(idx);
     }
   });
   return *table_;

@@ -18,7 +18,20 @@ void check_spec(const ArmSpec& spec) {
     if (!std::isfinite(g.start)) fail(nm + ".start", "is " + show(g.start) + "; must be finite");
     if (!g.ring && !(std::isfinite(g.span) && g.span > 0 && g.span <= 2 * kPi + 1e-12))
       fail(nm + ".span", "is " + show(g.span) + "; a range must be non-empty, in (0, 2 pi]");
+    if (!std::isfinite(g.bend)) fail(nm + ".bend", "is " + show(g.bend) + "; must be finite");
+    if (!std::isfinite(g.joint_start)) fail(nm + ".joint_start", "is " + show(g.joint_start) + "; must be finite");
+    if (!(std::isfinite(g.joint_span) && g.joint_span > 0))
+      fail(nm + ".joint_span", "is " + show(g.joint_span) + "; a joint range must be finite and > 0 (2 pi or more: no limit)");
   }
+}
+
+bool joint_limited(const Segment& g) { return g.joint_span < kTwoPi - 1e-12; }
+
+bool limited(const ArmSpec& spec) {
+  if (spec.constrained) return true;
+  for (const Segment& g : spec.segments)
+    if (joint_limited(g)) return true;
+  return false;
 }
 
 }  // namespace cmlarm

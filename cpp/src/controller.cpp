@@ -129,7 +129,7 @@ Controller::Aim Controller::classify(const Eigen::Vector2d& t) const {
 }
 
 Admissible Controller::admissible() const {
-  const bool limits = arm_->spec().constrained, blocks = arm_->any_blocked();
+  const bool limits = limited(arm_->spec()), blocks = arm_->any_blocked();
   if (!limits && !blocks) return {};
   // Per segment, the states its CML can get to from where it stands now (O(n + e) each); a blocked state is
   // never admissible, not even the one a segment stands on.
@@ -205,8 +205,8 @@ void Controller::explain_factorization(ReachResult& r, double distance) const {
   if (r.indices.empty()) {
     r.status = ReachStatus::Blocked;
     r.reason = std::string("no admissible configuration: every one decoded ") +
-               (arm_->spec().constrained ? "broke the limits" : "") +
-               (arm_->spec().constrained && arm_->any_blocked() ? " or " : "") +
+               (limited(arm_->spec()) ? "broke the limits" : "") +
+               (limited(arm_->spec()) && arm_->any_blocked() ? " or " : "") +
                (arm_->any_blocked() ? "needs a state some segment cannot get to" : "") + " (" + r.factorization.reason + ")";
   } else if (r.status == ReachStatus::Reached) {
     if (distance <= tol) {

@@ -99,3 +99,48 @@ TEST(Arm, SimilarityAtFallsWithDistance) {
   }
   EXPECT_THROW(arm.similarity_at(-1), std::invalid_argument);
 }
+
+TEST(Arm, JointRangesAreRelativeAndHonourBends) {
+  // Two unit rings of 8 states (45 degrees apart); the second joint may turn only 0..90 degrees from the
+  // first segment's joint frame, and the first link is bent by 45 degrees.
+  ArmSpec s;
+  s.segments = {Segment{}, Segment{}};
+  s.segments[0].states = s.segments[1].states = 8;
+  s.segments[0].bend = M_PI / 4;
+  s.segments[1].joint_start = 0;
+  s.segments[1].joint_span = M_PI / 2;
+  EXPECT_TRUE(limited(s));
+  const Arm arm(s);
+  // Segment 0 at 45 degrees has its joint frame at 0; segment 1 at 0..90 degrees is within the range.
+  EXPECT_TRUE(arm.valid({1, 0}));
+  EXPECT_TRUE(arm.valid({1, 1}));
+  EXPECT_TRUE(arm.valid({1, 2}));
+  const std::string why = arm.violation({1, 3});  // 135 degrees from the frame: beyond 90
+  EXPECT_NE(why.find("joint 1"), std::string::npos) << why;
+  EXPECT_NE(why.find("outside its range"), std::string::npos) << why;
+  EXPECT_FALSE(arm.valid({1, 7}));  // -45 degrees
+  // The range wraps: a frame at 315 degrees admits 315..45 degrees.
+  EXPECT_TRUE(arm.valid({0, 0}));   // segment 0 at 0: frame at -45; segment 1 at 0 is +45 from it
+  EXPECT_FALSE(arm.valid({0, 2})); // +135
+  // A controller never reaches into an inadmissible configuration.
+  Controller ctl(arm, {}, {1, 1});
+  const ReachResult r = ctl.reach(Eigen::Vector2d(std::cos(M_PI / 4) - 1, std::sin(M_PI / 4)));  // needs 135 degrees
+  for (const auto& c : r.trajectory) EXPECT_TRUE(ctl.arm().valid(c));
+  EXPECT_FALSE(limited(preset("paper")));
+  EXPECT_TRUE(limited(preset("constrained")));
+}
+
+TEST(Arm, BadJointRanges) {
+  ArmSpec s;
+  s.segments = {Segment{}};
+  s.segments[0].joint_span = 0;
+  EXPECT_THROW(Arm{s}, std::invalid_argument);
+  s.segments[0].joint_span = std::numeric_limits<double>::infinity();
+  EXPECT_THROW(Arm{s}, std::invalid_argument);
+  s.segments[0].joint_span = 1;
+  s.segments[0].joint_start = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_THROW(Arm{s}, std::invalid_argument);
+  s.segments[0].joint_start = 0;
+  s.segments[0].bend = std::numeric_limits<double>::infinity();
+  EXPECT_THROW(Arm{s}, std::invalid_argument);
+}

@@ -327,6 +327,9 @@ class Segment:
     ring: bool
     start: float
     span: float
+    bend: float
+    joint_start: float
+    joint_span: float
     def __init__(
         self,
         *,
@@ -335,6 +338,9 @@ class Segment:
         ring: bool = ...,
         start: float = ...,
         span: float = ...,
+        bend: float = ...,
+        joint_start: float = ...,
+        joint_span: float = ...,
     ) -> None: ...
     def to_dict(self) -> Dict[str, Any]: ...
 

@@ -26,6 +26,7 @@ import numpy as np
 from . import _core
 from .kinematics import lift, split
 from .records import Reach, Track
+from .rotating_base import Aim3D, RotatingBase
 
 #: The FactorizeConfig a controller of `arm` with `config` factorizes with (C++: the thresholds from the tolerance).
 reach_factorize_config = _core.reach_factorize_config
@@ -83,47 +84,65 @@ class BaseTurn:
 
 
 class Arm3D:
-    """A 2D arm in a vertical plane on a rotating base (Sec. III.E).
+    """A 2D arm in a plane on a rotating base (Sec. III.E), the base stated generally (:class:`RotatingBase`).
 
     The base is a circular-coded CML (Eq. 21-24) of ``base_states`` states with its index-to-angle
-    dictionary phi_k = 2 pi k / m. Eq. 20 as printed, p = x^(rho cos(theta) cos(phi)) y^(rho cos(theta)
-    sin(phi)), puts the same cos(theta) on both axes, which cannot be the planar point of a spherical
-    target. We read it as: with rho the distance from the base, phi the azimuth and e the elevation, the
-    arm's plane point is (rho cos e, rho sin e) = (sqrt(a^2 + b^2), c): the horizontal distance and
-    the height. The FPE target is that point, encoded with the arm's own x, y basis; the base turns to
-    the azimuth nearest atan2(b, a). A reach succeeds when the 3D end effector is within the tolerance.
+    dictionary phi_k = 2 pi k / m (a base with a range: the same states on a line over it). Eq. 20 as printed,
+    p = x^(rho cos(theta) cos(phi)) y^(rho cos(theta) sin(phi)), puts the same cos(theta) on both axes, which
+    cannot be the planar point of a spherical target. We read it as: with rho the distance from the base, phi
+    the azimuth and e the elevation, the arm's plane point is (rho cos e, rho sin e) = (sqrt(a^2 + b^2), c):
+    the horizontal distance and the height. The FPE target is that point, encoded with the arm's own x, y
+    basis; the base turns to the azimuth nearest atan2(b, a). A reach succeeds when the 3D end effector is
+    within the tolerance.
+
+    A general base (`base`: any axis, an origin, a plane at an offset from the axis, a range) turns to the state
+    nearest the angle at which the plane passes through the target (of the two, the one on the reference
+    side of the axis unless only the other lies within the arm's bounds), and the plane arm reaches the
+    target's projection on the plane at that state; the target's distance from that plane is left to the
+    base's resolution. `plane_tolerance` (default: the tolerance) is what the plane arm is asked for, so that
+    the 3D end effector, sqrt(plane^2 + out-of-plane^2) from the target, can be within the tolerance.
     """
 
     def __init__(self, arm: ArmLike = "constrained", base_states: int = BASE_STATES, method: str = "resonator",
-                 seed: int = 0, d: int = SPEC_DEFAULTS.d, tolerance: Optional[float] = None, **settings):
-        if not isinstance(base_states, (int, np.integer)) or isinstance(base_states, bool) or base_states < 2:
-            raise ValueError(f"base_states: is {base_states!r}; need an integer >= 2")
-        if base_states > 4096:
-            raise ValueError(f"base_states: is {base_states}; at most 4096 (a CML's node limit: it keeps n x n tables)")
+                 seed: int = 0, d: int = SPEC_DEFAULTS.d, tolerance: Optional[float] = None,
+                 base: Optional[RotatingBase] = None, plane_tolerance: Optional[float] = None,
+                 start: Optional[Sequence[int]] = None, base_start: int = 0, **settings):
+        if base is None:
+            if not isinstance(base_states, (int, np.integer)) or isinstance(base_states, bool) or base_states < 2:
+                raise ValueError(f"base_states: is {base_states!r}; need an integer >= 2")
+            if base_states > 4096:
+                raise ValueError(f"base_states: is {base_states}; at most 4096 (a CML's node limit: it keeps n x n tables)")
+            base = RotatingBase(states=int(base_states))
+        self.geometry = base
         self.preset = arm_name(arm)
-        self.method, self.seed, self.base_states = method, seed, int(base_states)
-        self.controller = make_controller(arm, method=method, seed=seed, d=d, tolerance=tolerance, **settings)
-        self.base = _core.circular_cml(d, self.base_states, seed=seed + 1)
-        self.base_index = 0
+        self.method, self.seed, self.base_states = method, seed, base.states
+        self.controller = make_controller(arm, method=method, seed=seed, d=d, start=start,
+                                          tolerance=plane_tolerance if plane_tolerance is not None else tolerance, **settings)
+        self._tolerance = tolerance if tolerance is not None else self.controller.config.tolerance
+        self.base = base.cml(d, seed + 1)
+        if not (isinstance(base_start, (int, np.integer)) and 0 <= base_start < base.states):
+            raise ValueError(f"base_start: is {base_start!r}; base states are 0..{base.states - 1}")
+        self.base_index = self._base_start = int(base_start)
         self._start = list(self.controller.current)
 
     @property
     def tolerance(self) -> float:
-        return self.controller.config.tolerance
+        """The 3D tolerance (the plane arm's controller may be asked for less: ``plane_tolerance``)."""
+        return self._tolerance
 
     def reset(self) -> None:
-        """Back to the start configuration (base state 0, the arm's default start)."""
-        self.base_index = 0
+        """Back to the start configuration (the base's start state, the arm's start)."""
+        self.base_index = self._base_start
         self.controller.set_current(self._start)
 
     @staticmethod
     def split(target) -> tuple:
-        """(azimuth, (horizontal distance, height)) of a 3D target (:func:`cmlarm.kinematics.split`)."""
+        """(azimuth, (horizontal distance, height)) of a 3D target for the paper's base (:func:`cmlarm.kinematics.split`)."""
         return split(target)
 
     @staticmethod
     def lift(plane_points, azimuth: float) -> np.ndarray:
-        """Points (..., 2) of the vertical plane at `azimuth` to 3D (..., 3) (:func:`cmlarm.kinematics.lift`)."""
+        """Points (..., 2) of the paper base's vertical plane at `azimuth` to 3D (..., 3) (:func:`cmlarm.kinematics.lift`)."""
         return lift(plane_points, azimuth)
 
     @staticmethod
@@ -136,53 +155,71 @@ class Arm3D:
             raise ValueError(f"target: must be three finite coordinates, got {target!r}")
         return t
 
-    def _turn(self, azimuth: float):
-        """The base's plan from where it stands to the state nearest `azimuth`."""
-        plan = self.base.plan(self.base_index, self.base.nearest_node(azimuth))
+    def _aim(self, t: np.ndarray) -> Aim3D:
+        """The base state and plane point of a target: the first branch whose plane point lies within the arm's
+        bounds and the target within the tolerance of whose plane, else the first within the bounds, else the first."""
+        aims = self.geometry.aims(t, self.base.nearest_node, self.base.node_angles)
+        inside = [a for a in aims if self.controller.arm.bounds.contains(a.point)]
+        close = [a for a in inside if a.out_of_plane <= self.tolerance]
+        return (close or inside or aims)[0]
+
+    def _turn(self, aim: Aim3D):
+        """The base's plan from where it stands to the aim's state."""
+        plan = self.base.plan(self.base_index, aim.index)
         if not plan.arrived:
-            raise ValueError(f"base: cannot turn to the azimuth {azimuth:.4g} rad: {plan.reason}")
+            raise ValueError(f"base: cannot turn to the azimuth {aim.azimuth:.4g} rad: {plan.reason}")
         return plan
 
-    def _base_turn(self, t: np.ndarray, plane, azimuth: float, base_start: int, base_plan, result) -> BaseTurn:
+    def _base_turn(self, t: np.ndarray, aim: Aim3D, base_start: int, base_plan, result) -> BaseTurn:
         """Moves the base along its plan and judges the plane result in 3D."""
         self.base_index = base_plan.nodes[-1]
         phi = self.base.node_angles
         final_phi = float(phi[self.base_index])
-        ee = lift(result.end_effector, final_phi)
+        ee = self.geometry.lift(result.end_effector, final_phi)
         displacement = float(np.linalg.norm(ee - t))
         status, reason, success = str(result.status), result.reason, bool(result.success)
         if status == "reached" and displacement > self.tolerance:
             status, success = "beyond_tolerance", False
             reason = (f"the arm reached its plane point within {result.displacement:.4g}, but the base's nearest "
-                      f"state ({final_phi:.4g} rad for {azimuth:.4g}) leaves the end effector {displacement:.4g} "
+                      f"state ({final_phi:.4g} rad for {aim.azimuth:.4g}) leaves the end effector {displacement:.4g} "
                       f"from the target, beyond the tolerance {self.tolerance:g}; more base states would close it")
         return BaseTurn(target=[float(v) for v in t], success=success, status=status, reason=reason,
                         end_effector=[float(v) for v in ee], displacement=displacement,
-                        plane_target=[float(v) for v in plane], azimuth_target=azimuth, start=int(base_start),
+                        plane_target=[float(v) for v in aim.point], azimuth_target=aim.azimuth, start=int(base_start),
                         index=int(self.base_index), azimuth=final_phi, path=[float(phi[n]) for n in base_plan.nodes],
                         steps=base_plan.steps, states=self.base_states)
 
     def reach(self, target) -> Reach:
         t = self._target(target)
-        azimuth, plane = split(t)
-        base_start, base_plan = self.base_index, self._turn(azimuth)
-        result = self.controller.reach(plane)
-        base = self._base_turn(t, plane, azimuth, base_start, base_plan, result)
-        return Reach.build(self.controller, result, self.preset, self.method, self.seed, base=base)
+        aim = self._aim(t)
+        base_start, base_plan = self.base_index, self._turn(aim)
+        result = self.controller.reach(aim.point)
+        base = self._base_turn(t, aim, base_start, base_plan, result)
+        rec = Reach.build(self.controller, result, self.preset, self.method, self.seed, base=base)
+        if not self.geometry.paper:  # a general base: its geometry, to recompute the 3D end effector
+            rec.settings["base"] = self.geometry.record()
+        return rec
+
+    def _plane_tolerance(self, aim: Aim3D) -> float:
+        """What a tick asks of the plane so that the 3D end effector is within the tolerance whenever the plane
+        is: the paper's base, the tolerance less the chord 2 u sin(|dphi| / 2) its discrete azimuth leaves at the
+        target's horizontal distance u; a general base, sqrt(tol^2 - w^2) for the target's distance w from the plane."""
+        tol = self.tolerance
+        if self.geometry.paper:
+            chord = 2 * aim.point[0] * abs(math.sin((aim.angle - aim.azimuth) / 2))
+            return tol - chord if chord < tol else tol
+        return math.sqrt(tol * tol - aim.out_of_plane ** 2) if aim.out_of_plane < tol else tol
 
     def track(self, target, deadline: Optional[float] = None) -> Track:
         """One control tick (``Controller.track`` in the arm's plane): the base turns to the state nearest the
-        target's azimuth, and the plane is tracked within the tolerance less the chord 2 u sin(|dphi| / 2)
-        that the base's discrete azimuth leaves at the target's horizontal distance u (so the 3D end
-        effector is within the tolerance whenever the plane tick is). The record's latency is the whole tick's."""
+        target's azimuth, and the plane is tracked within what leaves the 3D end effector within the tolerance
+        (:meth:`_plane_tolerance`). The record's latency is the whole tick's."""
         started = time.perf_counter()
         t = self._target(target)
-        azimuth, plane = split(t)
-        base_start, base_plan = self.base_index, self._turn(azimuth)
-        chord = 2 * plane[0] * abs(math.sin((float(self.base.node_angles[base_plan.nodes[-1]]) - azimuth) / 2))
-        plane_tol = self.tolerance - chord if chord < self.tolerance else self.tolerance
-        result = self.controller.track(plane, deadline=deadline, tolerance=plane_tol)
-        base = self._base_turn(t, plane, azimuth, base_start, base_plan, result)
+        aim = self._aim(t)
+        base_start, base_plan = self.base_index, self._turn(aim)
+        result = self.controller.track(aim.point, deadline=deadline, tolerance=self._plane_tolerance(aim))
+        base = self._base_turn(t, aim, base_start, base_plan, result)
         return Track.build(self.controller, result, base=base, latency_s=time.perf_counter() - started)
 
     def follow(self, targets: Iterable, deadline: Optional[float] = None) -> Iterator[Track]:

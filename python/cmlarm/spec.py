@@ -15,11 +15,13 @@ ArmLike = Union[str, _core.ArmSpec, Dict[str, Any]]
 #: The C++ defaults of a spec (d, seed, bandwidth, constrained, name) and of a segment.
 SPEC_DEFAULTS = _core.ArmSpec([])
 SEGMENT_DEFAULTS = _core.Segment()
+#: A segment's bend and joint range in a spec record (written only when they differ from the defaults).
+JOINT_KEYS = {"bend_rad": "bend", "joint_start_rad": "joint_start", "joint_span_rad": "joint_span"}
 
 
 def spec_from_record(record: Dict[str, Any], d: Optional[int] = None, seed: Optional[int] = None) -> _core.ArmSpec:
     """An ArmSpec from plain data: ``{"segments": [{"length", "states", "graph": "ring" | "linear",
-    "start_rad", "span_rad"}, ...], "constrained": bool, "name": str, "d", "seed", "bandwidth"}``
+    "start_rad", "span_rad", "bend_rad", "joint_start_rad", "joint_span_rad"}, ...], "constrained": bool, "name": str, "d", "seed", "bandwidth"}``
     (the shape ``preset_record`` writes; only ``segments`` with ``states`` is required)."""
     if not isinstance(record, dict) or not isinstance(record.get("segments"), list):
         raise ValueError("spec: must be an object with a list 'segments'")
@@ -33,7 +35,8 @@ def spec_from_record(record: Dict[str, Any], d: Optional[int] = None, seed: Opti
         try:
             segments.append(_core.Segment(length=float(s.get("length", SEGMENT_DEFAULTS.length)), states=int(s["states"]),
                                           ring=graph == "ring", start=float(s.get("start_rad", SEGMENT_DEFAULTS.start)),
-                                          span=float(s.get("span_rad", SEGMENT_DEFAULTS.span))))
+                                          span=float(s.get("span_rad", SEGMENT_DEFAULTS.span)),
+                                          **{attr: float(s[key]) for key, attr in JOINT_KEYS.items() if key in s}))
         except (TypeError, ValueError) as err:
             raise ValueError(f"spec: segments[{k}]: {err}") from None
     return _core.ArmSpec(segments, d=int(d if d is not None else record.get("d", SPEC_DEFAULTS.d)),
@@ -67,9 +70,20 @@ def spec_record(spec: _core.ArmSpec) -> dict:
     return {"name": spec.name, "d": spec.d, "seed": spec.seed, "bandwidth": spec.bandwidth,
             "constrained": spec.constrained,
             "segments": [{"length": s.length, "states": s.states, "graph": "ring" if s.ring else "linear",
-                          "start_rad": s.start, "span_rad": (2 * math.pi if s.ring else s.span)}
+                          "start_rad": s.start, "span_rad": (2 * math.pi if s.ring else s.span), **_joint(s)}
                          for s in spec.segments],
             "lengths": [s.length for s in spec.segments]}
+
+
+def _joint(segment: _core.Segment) -> dict:
+    """A segment's bend and joint range as record entries, those that differ from the defaults."""
+    return {key: getattr(segment, attr) for key, attr in JOINT_KEYS.items()
+            if getattr(segment, attr) != getattr(SEGMENT_DEFAULTS, attr)}
+
+
+def bends(spec: _core.ArmSpec) -> List[float]:
+    """Each segment's bend (radians; 0 for a straight link)."""
+    return [s.bend for s in spec.segments]
 
 
 def preset_record(name: str, d: Optional[int] = None, seed: Optional[int] = None) -> dict:

@@ -49,9 +49,10 @@ class Arm {
   /// 2 x (n + 1): the base, each joint, the end effector.
   Eigen::Matrix2Xd joints(const std::vector<Index>& indices) const;
   Eigen::Vector2d end_effector(const std::vector<Index>& indices) const;
-  /// Does the configuration respect the limits (always true for an unconstrained arm)?
+  /// Does the configuration respect the limits (always true for an arm without any, limited(spec) false)?
   bool valid(const std::vector<Index>& indices) const;
-  /// Why a configuration is invalid ("" if valid): "below the floor" or "segments i and j cross".
+  /// Why a configuration is invalid ("" if valid): "joint k is at ... outside its range", "below the floor"
+  /// or "segments i and j cross".
   std::string violation(const std::vector<Index>& indices) const;
   /// The similarity (by `acceptance`) above which the product of a configuration's states, compared
   /// with the encoding of a target, guarantees an end effector within `distance` of it: the largest
@@ -82,6 +83,8 @@ class Arm {
  private:
   struct Table;
   const Table& table() const;
+  /// Why the absolute angles `a` break some segment's joint range ("" when none does).
+  std::string joint_violation(const Eigen::VectorXd& a) const;
   ArmSpec spec_;
   Encoder encoder_;
   std::vector<Cml<c64>> cmls_;

@@ -5,9 +5,11 @@ from __future__ import annotations
 import dataclasses
 from typing import TYPE_CHECKING, Any, Dict, List, Optional
 
+import numpy as np
+
 from .. import _core
 from ..kinematics import relative_joint_angles
-from ..spec import spec_record
+from ..spec import bends, spec_record
 from .base import ABSENT, Record, floats
 
 if TYPE_CHECKING:
@@ -85,7 +87,8 @@ class Reach(Record):
             preset=preset, method=method or cfg.factorize.method, seed=int(cfg.factorize.seed if seed is None else seed),
             aim=floats(result.aim), used_nearest=bool(result.used_nearest),
             start=first(list(result.start), "start"), indices=first(list(result.indices), "index"),
-            angles_rad=first(angles, "azimuth"), joint_rad=first(floats(relative_joint_angles(angles)), "azimuth"),
+            angles_rad=first(angles, "azimuth"),
+            joint_rad=first(floats(relative_joint_angles(np.subtract(angles, bends(arm.spec)))), "azimuth"),
             similarity=float(f.similarity), threshold=float(f.threshold),
             threshold_start=float(result.threshold_start), threshold_floor=float(result.threshold_floor),
             inits=int(f.inits), iterations=int(f.iterations), attempts=int(result.attempts), steps=len(poses) - 1,
