@@ -5,6 +5,9 @@ option(CMLARM_BUILD_TESTS "Build the C++ unit tests (GoogleTest) and register th
 option(CMLARM_BUILD_PYTHON "Build the pybind11 module cmlarm._core" OFF)
 option(CMLARM_BUILD_EXAMPLES "Build the example controller and test it against the installed package" OFF)
 option(CMLARM_WERROR "Treat compiler warnings as errors" OFF)
+# The CMLs, codebooks and factorizers are templates on the scalar; Python uses them for complex64 only, so
+# the Python module's build (pyproject.toml) turns this off and compiles about half as much.
+option(CMLARM_COMPLEX128 "Instantiate the CMLs, codebooks and factorizers for complex128 as well as complex64" ON)
 # -march=native lets Eigen use the machine's vector units (AVX2/AVX-512, FMA): 2-4x faster codebook
 # products (benchmarks/bench_factorize.py). The flag is a PUBLIC requirement of cmlarm::cmlarm, so that
 # every user of the headers agrees on Eigen's alignment. Turn it off for binaries that must run on

@@ -37,6 +37,14 @@ target_include_directories(cmlarm PUBLIC
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(cmlarm PUBLIC Eigen3::Eigen Threads::Threads)
 set_target_properties(cmlarm PROPERTIES POSITION_INDEPENDENT_CODE ON)
+# A unity build (-DCMAKE_UNITY_BUILD=ON, which the Python module's build sets) compiles the sources in two
+# batches instead of one by one: Eigen's headers are read twice instead of 30 times. The pseudo-inverse's SVD
+# (hypervector.cpp), the longest file to compile by far, stays alone, so that it builds beside the batches.
+set_target_properties(cmlarm PROPERTIES UNITY_BUILD_BATCH_SIZE 15)
+set_source_files_properties(src/hypervector.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
+if(NOT CMLARM_COMPLEX128)
+  target_compile_definitions(cmlarm PUBLIC CMLARM_COMPLEX128=0)
+endif()
 if(CMLARM_NATIVE)
   include(CheckCXXCompilerFlag)
   check_cxx_compiler_flag("-march=native" CMLARM_HAS_MARCH_NATIVE)

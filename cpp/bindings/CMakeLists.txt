@@ -1,5 +1,10 @@
 find_package(Python 3.9 REQUIRED COMPONENTS Interpreter Development.Module)
 find_package(pybind11 CONFIG REQUIRED)
+# No link-time optimization (pybind11 adds -flto unless told): the bindings are conversion only, and LTO's link
+# ran after every other step, alone, for 18 CPU seconds of the build (docs/guide/cpp.md: build time).
+if(NOT DEFINED CMAKE_INTERPROCEDURAL_OPTIMIZATION)
+  set(CMAKE_INTERPROCEDURAL_OPTIMIZATION OFF)
+endif()
 pybind11_add_module(_core MODULE
   module.cpp
   common.cpp
@@ -11,6 +16,8 @@ pybind11_add_module(_core MODULE
   arm.cpp
 )
 target_link_libraries(_core PRIVATE cmlarm::cmlarm)
+# With -DCMAKE_UNITY_BUILD=ON (the wheel's build): two batches of four files, which build side by side.
+set_target_properties(_core PROPERTIES UNITY_BUILD_BATCH_SIZE 4)
 # The one version number is the CMake project's; pyproject reads it from CMakeLists.txt.
 target_compile_definitions(_core PRIVATE CMLARM_VERSION="${PROJECT_VERSION}")
 cmlarm_warnings(_core)

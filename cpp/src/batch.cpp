@@ -78,8 +78,10 @@ std::vector<FactorizeResult> factorize_batch(const Codebooks<T>& books, const Ei
 template std::vector<FactorizeResult> factorize_batch<c64>(const Codebooks<c64>&, const Eigen::Ref<const Matrix<c64>>&,
                                                            const FactorizeConfig&, unsigned,
                                                            const std::vector<std::vector<Index>>&);
+#if CMLARM_COMPLEX128  // (hypervector.hpp)
 template std::vector<FactorizeResult> factorize_batch<c128>(const Codebooks<c128>&, const Eigen::Ref<const Matrix<c128>>&,
                                                             const FactorizeConfig&, unsigned,
                                                             const std::vector<std::vector<Index>>&);
+#endif
 
 }  // namespace cmlarm

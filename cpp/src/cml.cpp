@@ -409,6 +409,8 @@ Plan<T> Cml<T>::plan(const Eigen::Ref<const Vector<T>>& start, const Eigen::Ref<
 }
 
 template class Cml<c64>;
+#if CMLARM_COMPLEX128  // (hypervector.hpp)
 template class Cml<c128>;
+#endif
 
 }  // namespace cmlarm

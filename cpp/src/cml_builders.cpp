@@ -62,7 +62,9 @@ Cml<T> circular_cml(Index d, Index m, std::uint64_t seed, double offset, bool li
   template Cml<T> linear_cml<T>(const Encoder&, Index, double, double, double);                      \
   template Cml<T> circular_cml<T>(Index, Index, std::uint64_t, double, bool);
 CMLARM_INSTANTIATE(c64)
+#if CMLARM_COMPLEX128  // (hypervector.hpp)
 CMLARM_INSTANTIATE(c128)
+#endif
 #undef CMLARM_INSTANTIATE
 
 }  // namespace cmlarm

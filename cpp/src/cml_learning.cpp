@@ -60,6 +60,8 @@ Cml<T> learn_cml(Index n, const std::vector<Edge>& edges, const LearnConfig& c) 
 }
 
 template Cml<c64> learn_cml<c64>(Index, const std::vector<Edge>&, const LearnConfig&);
+#if CMLARM_COMPLEX128  // (hypervector.hpp)
 template Cml<c128> learn_cml<c128>(Index, const std::vector<Edge>&, const LearnConfig&);
+#endif
 
 }  // namespace cmlarm

@@ -125,6 +125,8 @@ double Codebooks<T>::configurations() const {
 }
 
 template class Codebooks<c64>;
+#if CMLARM_COMPLEX128  // (hypervector.hpp)
 template class Codebooks<c128>;
+#endif
 
 }  // namespace cmlarm

@@ -162,6 +162,8 @@ std::vector<double> Engine<T>::factor_similarities(Index j, const std::vector<In
 }
 
 template class Engine<c64>;
+#if CMLARM_COMPLEX128  // (hypervector.hpp)
 template class Engine<c128>;
+#endif
 
 }  // namespace cmlarm

@@ -122,7 +122,9 @@ FactorizeResult exhaustive_factorize(const Codebooks<T>& books, const Eigen::Ref
   template FactorizeResult exhaustive_factorize<T>(const Codebooks<T>&, const Eigen::Ref<const Vector<T>>&,                  \
                                                    const FactorizeConfig&, const Admissible&);
 CMLARM_INSTANTIATE(c64)
+#if CMLARM_COMPLEX128  // (hypervector.hpp)
 CMLARM_INSTANTIATE(c128)
+#endif
 #undef CMLARM_INSTANTIATE
 
 }  // namespace cmlarm

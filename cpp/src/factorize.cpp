@@ -191,7 +191,9 @@ FactorizeResult factorize(const Codebooks<T>& books, const Eigen::Ref<const Vect
 
 template FactorizeResult factorize<c64>(const Codebooks<c64>&, const Eigen::Ref<const Vector<c64>>&, const FactorizeConfig&,
                                         const std::vector<Index>&, const Admissible&);
+#if CMLARM_COMPLEX128  // (hypervector.hpp)
 template FactorizeResult factorize<c128>(const Codebooks<c128>&, const Eigen::Ref<const Vector<c128>>&, const FactorizeConfig&,
                                          const std::vector<Index>&, const Admissible&);
+#endif
 
 }  // namespace cmlarm

@@ -2,10 +2,11 @@
 
 #include <cmath>
 
+#include "pi.hpp"
+
 namespace cmlarm {
 
 namespace {
-constexpr double kTwoPi = 6.283185307179586476925286766559;
 
 template <class T>
 T phasor(double phase) {

@@ -70,6 +70,8 @@ std::unique_ptr<IterativeMethod<T>> make_hopfield(const Codebooks<T>& books, con
 }
 
 template std::unique_ptr<IterativeMethod<c64>> make_hopfield<c64>(const Codebooks<c64>&, const FactorizeConfig&, Index);
+#if CMLARM_COMPLEX128  // (hypervector.hpp)
 template std::unique_ptr<IterativeMethod<c128>> make_hopfield<c128>(const Codebooks<c128>&, const FactorizeConfig&, Index);
+#endif
 
 }  // namespace cmlarm

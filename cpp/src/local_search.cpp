@@ -247,8 +247,10 @@ LocalSearchResult local_search(const Codebooks<T>& books, const Eigen::Ref<const
 template LocalSearchResult local_search<c64>(const Codebooks<c64>&, const Eigen::Ref<const Vector<c64>>&, const std::vector<Index>&,
                                              const std::vector<bool>&, const LocalSearchConfig&, const Admissible&,
                                              const Admissible&);
+#if CMLARM_COMPLEX128  // (hypervector.hpp)
 template LocalSearchResult local_search<c128>(const Codebooks<c128>&, const Eigen::Ref<const Vector<c128>>&,
                                               const std::vector<Index>&, const std::vector<bool>&, const LocalSearchConfig&,
                                               const Admissible&, const Admissible&);
+#endif
 
 }  // namespace cmlarm

@@ -13,6 +13,8 @@ std::unique_ptr<IterativeMethod<T>> make_method(const Codebooks<T>& books, const
 }
 
 template std::unique_ptr<IterativeMethod<c64>> make_method<c64>(const Codebooks<c64>&, const FactorizeConfig&, Index);
+#if CMLARM_COMPLEX128  // (hypervector.hpp)
 template std::unique_ptr<IterativeMethod<c128>> make_method<c128>(const Codebooks<c128>&, const FactorizeConfig&, Index);
+#endif
 
 }  // namespace cmlarm

@@ -137,7 +137,9 @@ Ascent ascend_candidates(const Codebooks<T>& books, const Eigen::Ref<const Vecto
   template Ascent ascend_candidates<T>(const Codebooks<T>&, const Eigen::Ref<const Vector<T>>&, const FactorizeConfig&, \
                                        const Admissible&, const Ascent&, const std::map<std::vector<Index>, double>&);
 CMLARM_INSTANTIATE(c64)
+#if CMLARM_COMPLEX128  // (hypervector.hpp)
 CMLARM_INSTANTIATE(c128)
+#endif
 #undef CMLARM_INSTANTIATE
 
 }  // namespace cmlarm

@@ -148,6 +148,8 @@ RoundResult run_round(Engine<T>& engine, const RoundOptions& options, const OnDo
 }
 
 template RoundResult run_round<c64>(Engine<c64>&, const RoundOptions&, const OnDone&);
+#if CMLARM_COMPLEX128  // (hypervector.hpp)
 template RoundResult run_round<c128>(Engine<c128>&, const RoundOptions&, const OnDone&);
+#endif
 
 }  // namespace cmlarm

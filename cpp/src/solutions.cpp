@@ -101,7 +101,9 @@ Index closest_configuration(const std::vector<std::vector<Index>>& candidates, c
 
 template std::vector<FactorizeResult> factorize_solutions<c64>(const Codebooks<c64>&, const Eigen::Ref<const Vector<c64>>&, Index,
                                                                const FactorizeConfig&, const std::vector<Index>&);
+#if CMLARM_COMPLEX128  // (hypervector.hpp)
 template std::vector<FactorizeResult> factorize_solutions<c128>(const Codebooks<c128>&, const Eigen::Ref<const Vector<c128>>&,
                                                                 Index, const FactorizeConfig&, const std::vector<Index>&);
+#endif
 
 }  // namespace cmlarm

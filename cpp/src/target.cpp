@@ -40,7 +40,9 @@ void set_similarity(FactorizeResult& r, const Similarity& s, Acceptance acceptan
   template Similarity product_similarity<T>(const Codebooks<T>&, const Eigen::Ref<const Vector<T>>&, double,   \
                                             const std::vector<Index>&);
 CMLARM_INSTANTIATE(c64)
+#if CMLARM_COMPLEX128  // (hypervector.hpp)
 CMLARM_INSTANTIATE(c128)
+#endif
 #undef CMLARM_INSTANTIATE
 
 }  // namespace cmlarm

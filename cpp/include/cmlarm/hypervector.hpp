@@ -23,6 +23,14 @@
 
 #include "cmlarm/check.hpp"
 
+// CMLARM_COMPLEX128: 1 (the default) instantiates the CMLs, codebooks and factorizers for complex128 as well
+// as complex64; 0 (CMake's -DCMLARM_COMPLEX128=OFF, which the Python module's build sets: Python's Cml,
+// Codebooks and factorizers are complex64) leaves those out and halves their compile time. The array
+// functions (random_phasors, the encoder, bind, similarity, ...) take both scalars either way.
+#ifndef CMLARM_COMPLEX128
+#define CMLARM_COMPLEX128 1
+#endif
+
 namespace cmlarm {
 
 using Index = Eigen::Index;
