@@ -29,9 +29,10 @@ build build/asan "-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sani
 ASAN_OPTIONS=detect_leaks=1:halt_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
   ctest --test-dir build/asan -j "$JOBS" --output-on-failure
 pkg=build/asan/pkg
-rm -rf "$pkg" && mkdir -p "$pkg/cmlarm"
-# the library alone, without cmlarm.lab: the library's tests below never import the lab
-cp python/cmlarm/*.py python/cmlarm/*.pyi python/cmlarm/py.typed "$pkg/cmlarm/"
+rm -rf "$pkg" && mkdir -p "$pkg"
+# the library alone (its subpackages, such as cmlarm.records, included), without cmlarm.lab: the library's
+# tests below never import the lab
+tar -C python --exclude=cmlarm/lab --exclude=__pycache__ -cf - cmlarm | tar -C "$pkg" -xf -
 cp build/asan/cpp/bindings/_core*.so "$pkg/cmlarm/"
 # The Python interpreter is not instrumented: the ASan runtime is preloaded (with libstdc++, so that its
 # exception interceptor resolves); leaks are Python's own, so leak detection is off here.

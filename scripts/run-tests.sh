@@ -31,6 +31,9 @@ cmake -S . -B build/ctest -DCMAKE_BUILD_TYPE=Release -DCMLARM_BUILD_TESTS=ON -DC
 cmake --build build/ctest -j "$JOBS"
 ctest --test-dir build/ctest --output-on-failure -j "$JOBS"
 
+echo "== C++: the README's quick start, as it stands (scripts/cpp-quickstart.sh)"
+PYTHON="$PY" bash scripts/cpp-quickstart.sh
+
 echo "== Python: pytest"
 # Run from outside the source tree so that the installed package (with its compiled _core) is tested.
 # CMLARM_EXAMPLE: the C++ example program, for the test that Python and C++ reach the same configuration.

@@ -4,7 +4,7 @@ import sys
 
 import pytest
 
-from cmlarm import cli
+from cmlarm import cli, cli_arm
 
 
 def run(*args):
@@ -105,7 +105,7 @@ def test_interrupt_exits_130_without_a_traceback(monkeypatch, capsys):
     def interrupted(*args):
         raise KeyboardInterrupt
 
-    monkeypatch.setattr(cli, "_reacher", interrupted)
+    monkeypatch.setattr(cli_arm, "reacher", interrupted)
     assert cli.main(["reach", "1", "1"]) == 130
     assert "interrupted" in capsys.readouterr().err
 
@@ -129,7 +129,7 @@ def test_reach_errors(tmp_path):
 def test_presets_json(capsys):
     assert cli.main(["presets", "--json"]) == 0
     recs = json.loads(capsys.readouterr().out)
-    assert [r["name"] for r in recs] == ["paper", "uniform29", "constrained"]
+    assert [r["name"] for r in recs] == ["paper", "uniform29", "constrained"] + [f"ring{n}" for n in range(1, 13)]
 
 
 def test_reach_csv_3d_resets_base_and_arm(tmp_path):
@@ -161,10 +161,10 @@ def test_reach_any_ring_arm_and_a_custom_spec(tmp_path, capsys):
     assert rec["status"] == "reached" and len(rec["indices"]) == 6 and rec["lengths"] == [1.0] * 6
     spec = tmp_path / "arm.json"
     spec.write_text(json.dumps({"name": "two", "segments": [{"length": 1.5, "states": 31}, {"length": 1.0, "states": 29}]}))
-    assert cli.main(["reach", "1.2", "1.4", "--spec", str(spec), "--json", "--tolerance", "0.05"]) == 0
+    code = cli.main(["reach", "1.2", "1.4", "--spec", str(spec), "--json", "--tolerance", "0.05"])
     rec = json.loads(capsys.readouterr().out)
     assert rec["preset"] == "two" and rec["lengths"] == [1.5, 1.0] and rec["tolerance"] == 0.05
-    assert rec["success"] == (rec["displacement"] <= 0.05)
+    assert rec["success"] == (rec["displacement"] <= 0.05) and code == (0 if rec["success"] else 1)
 
 
 def test_reach_tolerance_and_spec_errors(tmp_path):

@@ -151,7 +151,10 @@ class Arm3D:
         ee = lift(result.end_effector, final_phi)
         displacement = float(np.linalg.norm(ee - t))
         status, reason, success = str(result.status), result.reason, bool(result.success)
-        if status == "reached" and displacement > self.tolerance:
+        if status == "reached" and displacement <= self.tolerance:
+            reason = (f"the end effector is {displacement:.4g} from the target, within the tolerance {self.tolerance:g}; "
+                      f"in the arm's plane: {result.reason}")
+        elif status == "reached":
             status, success = "beyond_tolerance", False
             reason = (f"the arm reached its plane point within {result.displacement:.4g}, but the base's nearest "
                       f"state ({final_phi:.4g} rad for {azimuth:.4g}) leaves the end effector {displacement:.4g} "

@@ -1,20 +1,22 @@
-"""The ``cmlarm`` command line."""
+"""The ``cmlarm`` command line: move a robot arm to a target point by cognitive map learners (CMLs)."""
 
 from __future__ import annotations
 
 import argparse
 import json
-import os
 import sys
+import textwrap
 from typing import Iterable, Sequence
 
 import numpy as np
 
 from . import _core
-from ._progress import progress
-from .csvfile import read_points
-from .arm import BASE_STATES, METHODS, REACH_DEFAULTS
-from .spec import SPEC_DEFAULTS, arm_name, preset_record
+from .cli_arm import (CLI_BASE_STATES, D, EXIT_BAD_INPUT, EXIT_INTERRUPTED, EXIT_MISSED, EXIT_OK, TOLERANCE,
+                      arm_options, cmd_reach, cmd_track, positive_int, seed_arg)
+from .spec import PRESET_NAMES, preset_record
+
+__all__ = ["CLI_BASE_STATES", "D", "EXIT_BAD_INPUT", "EXIT_INTERRUPTED", "EXIT_MISSED", "EXIT_OK", "LAB_COMMANDS",
+           "TOLERANCE", "build_parser", "main", "positive_int", "seed_arg"]
 
 #: The lab's commands (:mod:`cmlarm.lab.cli`), with their help lines: imported only when one of them runs.
 LAB_COMMANDS = {
@@ -22,27 +24,22 @@ LAB_COMMANDS = {
     "reproduce": "regenerate the paper's Sec. IV (tables and Figs. 3-8) into a folder",
     "compare": "cmlarm against IK solvers, exhaustive search and torchhd, 3 to 12 segments",
 }
-#: The defaults of the options, from the C++ structs.
-D = SPEC_DEFAULTS.d
-TOLERANCE = REACH_DEFAULTS.tolerance
 BANDWIDTH = _core.Encoder().bandwidth
+EPILOG = """exit status:
+  0    success: the target reached within the tolerance (a batch, a track: every target, every tick)
+  1    a reach (or a batch's target, a track's tick) that did not reach; its record says why
+  2    bad input: the message names the argument (also a missing package an option needs)
+  130  interrupted (Ctrl-C)
+
+`cmlarm COMMAND --help` describes a command; README.md and docs/guide/reaching.md, all of them."""
 
 
-def seed_arg(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"must be an integer, got {text!r}") from None
-    if not 0 <= value < 2 ** 32 - 1:
-        raise argparse.ArgumentTypeError(f"must be in 0..{2 ** 32 - 2}, got {value}")
-    return value
+class HelpFormatter(argparse.RawDescriptionHelpFormatter):
+    """Descriptions and epilogs as written (the exit-status table), a command's help line beside its name."""
 
-
-def positive_int(text: str) -> int:
-    value = int(text)
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"must be >= 1, got {value}")
-    return value
+    def __init__(self, prog: str):
+        super().__init__(prog, max_help_position=28, width=100)
+        self._action_max_length = 20  # so that `experiment` and its help line share a line
 
 
 def _cmd_encode(args: argparse.Namespace) -> int:
@@ -58,260 +55,123 @@ def _cmd_encode(args: argparse.Namespace) -> int:
     ]
     if args.json:
         print(json.dumps({"target": target.tolist(), "d": args.d, "seed": args.seed, "nearby": rows}))
-        return 0
+        return EXIT_OK
     print(f"target ({args.x:g}, {args.y:g}) encoded with d={args.d}, seed={args.seed}")
     print(f"{'dx':>6} {'dy':>6} {'similarity':>11} {'expected':>9}")
     for r in rows:
         print(f"{r['dx']:6.2f} {r['dy']:6.2f} {r['similarity']:11.4f} {r['kernel']:9.4f}")
-    return 0
+    return EXIT_OK
 
 
-def _print_reach(rec: dict) -> None:
-    dims = len(rec["target"])
-    print(f"target {tuple(round(v, 4) for v in rec['target'])}  preset {rec['preset']}  method {rec['method']}  "
-          f"seed {rec['seed']}")
-    print(f"status       {rec['status']} ({'success' if rec['success'] else 'failure'}): {rec['reason']}")
-    names = (["base"] if dims == 3 else []) + [f"segment {k}" for k in range(len(rec['indices']) - (dims == 3))]
-    for name, i, a, j in zip(names, rec["indices"], rec["angles_rad"], rec["joint_rad"]):
-        print(f"  {name:<10} state {i:3d}  angle {np.degrees(a):8.2f} deg  joint {np.degrees(j):8.2f} deg")
-    print(f"end effector {tuple(round(v, 4) for v in rec['end_effector'])}  displacement {rec['displacement']:.4f}")
-    print(f"steps        {rec['steps']} ({rec['schedule'] or 'parallel'})")
-    print(f"factorizer   similarity {rec['similarity']:.4f} at threshold {rec['threshold']:.4f}, "
-          f"{rec['inits']} initializations, {rec['iterations']} iterations")
-
-
-def _arm_arg(args: argparse.Namespace):
-    """The arm of --spec FILE.json (a spec record) or --preset NAME."""
-    if not getattr(args, "spec", None):
-        return args.preset
-    try:
-        with open(args.spec) as fh:
-            record = json.load(fh)
-    except json.JSONDecodeError as err:
-        raise ValueError(f"spec: {args.spec} is not JSON: {err}") from None
-    return record
-
-
-def _reacher(args: argparse.Namespace, dims: int):
-    """(reach one target -> record dict, reset to the start) for the arm of the arguments."""
-    from .arm import Arm3D, make_controller
-    from .records import Reach
-
-    if not (np.isfinite(args.tolerance) and args.tolerance > 0):
-        raise ValueError(f"tolerance: is {args.tolerance}; must be finite and > 0")
-    arm = _arm_arg(args)
-    name = arm_name(arm)
-    if dims == 3:
-        arm3 = Arm3D(arm, base_states=args.base_states, method=args.method, seed=args.seed, d=args.d,
-                     tolerance=args.tolerance)
-        return (lambda target: arm3.reach(target).to_dict()), arm3.reset
-    ctl = make_controller(arm, method=args.method, seed=args.seed, d=args.d, tolerance=args.tolerance)
-    start = list(ctl.current)
-
-    def one(target):
-        return Reach.planar(ctl, ctl.reach(target), name, args.method, args.seed).to_dict()
-
-    return one, lambda: ctl.set_current(start)
-
-
-def _read_targets(path: str) -> np.ndarray:
-    """Every row of a CSV of targets (header x,y or x,y,z), validated before the first reach."""
-    return read_points(path, "targets", (("x", "y"), ("x", "y", "z")))[1]
-
-
-def _check_out(path: str, inputs: Sequence[str], force: bool) -> None:
-    """--out is never an input file, and an existing one is replaced only with --force."""
-    import os
-
-    for other in inputs:
-        if os.path.exists(path) and os.path.exists(other) and os.path.samefile(path, other):
-            raise ValueError(f"out: {path} is the input file {other}; choose another --out")
-    if os.path.exists(path) and not force:
-        raise ValueError(f"out: {path} exists; use --force to overwrite it")
-
-
-def _cmd_reach(args: argparse.Namespace) -> int:
-    if args.targets:
-        if args.point:
-            raise ValueError("targets: give either X Y [Z] or --targets FILE, not both")
-        if not args.out:
-            raise ValueError("out: --targets needs --out FILE.jsonl")
-        data = _read_targets(args.targets)
-        _check_out(args.out, [args.targets], args.force)
-        one, reset = _reacher(args, data.shape[1])
-        ok = 0
-        # complete lines, flushed one by one: an interrupted batch keeps every finished row
-        with open(args.out, "w" if args.force else "x") as fh:
-            for row in progress(list(data), f"reach {len(data)} targets", enabled=not args.quiet):
-                if not args.chain:
-                    reset()
-                rec = one(row)
-                ok += rec["success"]
-                fh.write(json.dumps(rec, allow_nan=False) + "\n")
-                fh.flush()
-        print(f"{ok}/{len(data)} targets reached within tolerance; wrote {args.out}", file=sys.stderr)
-        return 0
-    if len(args.point) not in (2, 3):
-        raise ValueError(f"target: give X Y or X Y Z, got {len(args.point)} numbers")
-    if not np.all(np.isfinite(args.point)):
-        raise ValueError(f"target: coordinates must be finite, got {' '.join(map(str, args.point))}")
-    one, _ = _reacher(args, len(args.point))
-    rec = one(np.array(args.point, float))
-    if args.json:
-        print(json.dumps(rec, allow_nan=False))
+def _segment_text(k: int, s: dict) -> str:
+    """One segment of a preset: graph, states, length, and the range of a linear graph (radians and degrees)."""
+    if s["graph"] == "ring":
+        rng = "the whole circle"
     else:
-        _print_reach(rec)
-    if args.plot:
-        from .plots import plot_reach
-
-        plot_reach(rec, rec["lengths"], args.plot)
-        print(f"wrote {args.plot}", file=sys.stderr)
-    if args.animate:
-        from .plots import animate_reach
-
-        animate_reach(rec, rec["lengths"], args.animate)
-        print(f"wrote {args.animate}", file=sys.stderr)
-    return 0
-
-
-def _track_path(args: argparse.Namespace) -> np.ndarray:
-    """The targets of `cmlarm track`: --path FILE.csv, or --circle with --speed and --ticks."""
-    from . import paths
-
-    if bool(args.path) == bool(args.circle):
-        raise ValueError("path: give either --path FILE.csv or --circle CX,CY,R[,Z]")
-    if args.path:
-        return paths.read_path(args.path)
-    center, radius = paths.parse_circle(args.circle)
-    return paths.circle(center, radius, speed=args.speed, ticks=args.ticks)
-
-
-def _tracker(args: argparse.Namespace, dims: int):
-    """(follow targets -> iterator of Track records, the arm's lengths) for the arm of the arguments."""
-    from .arm import Arm3D, make_controller
-    from .records import Track
-
-    if not (np.isfinite(args.tolerance) and args.tolerance > 0):
-        raise ValueError(f"tolerance: is {args.tolerance}; must be finite and > 0")
-    if args.deadline is not None and not args.deadline > 0:
-        raise ValueError(f"deadline: is {args.deadline}; a tick's budget must be > 0 seconds")
-    arm = _arm_arg(args)
-    if dims == 3:
-        arm3 = Arm3D(arm, base_states=args.base_states, method=args.method, seed=args.seed, d=args.d,
-                     tolerance=args.tolerance)
-        return (lambda targets: arm3.follow(targets, deadline=args.deadline)), arm3.controller.arm.lengths
-    ctl = make_controller(arm, method=args.method, seed=args.seed, d=args.d, tolerance=args.tolerance)
-    return (lambda targets: (Track.build(ctl, r) for r in ctl.follow(targets, deadline=args.deadline))), ctl.arm.lengths
-
-
-def _cmd_track(args: argparse.Namespace) -> int:
-    from .records.track import summary
-
-    targets = _track_path(args)
-    if args.out:
-        _check_out(args.out, [args.path] if args.path else [], args.force)
-    follow, lengths = _tracker(args, targets.shape[1])
-    records = []
-    with (open(args.out, "w" if args.force else "x") if args.out else open(os.devnull, "w")) as fh:
-        for rec in progress(follow(targets), f"track {len(targets)} ticks", enabled=not args.quiet, total=len(targets)):
-            records.append(rec)
-            fh.write(rec.to_json() + "\n")
-            fh.flush()
-    figures = summary(records)
-    if args.json:
-        print(json.dumps(figures, allow_nan=False))
-    else:
-        print(f"{figures['reached']}/{figures['ticks']} ticks reached within the tolerance {args.tolerance:g}; "
-              f"mean displacement {figures['displacement_mean']:.4f}")
-        print(f"state steps per tick {figures['state_steps_per_tick']:.3f}; ticks with a jump of more than 2 states "
-              f"{figures['jump_ticks']}; found {figures['search']}")
-        print(f"latency per tick p50 {figures['latency_ms_p50']:.3f} ms, p99 {figures['latency_ms_p99']:.3f} ms, "
-              f"max {figures['latency_ms_max']:.2f} ms")
-    dicts = [r.to_dict() for r in records]
-    for option, draw in (("plot", "plot_track"), ("animate", "animate_track")):
-        if getattr(args, option):
-            from . import plots
-
-            getattr(plots, draw)(dicts, lengths, getattr(args, option))
-            print(f"wrote {getattr(args, option)}", file=sys.stderr)
-    if args.out:
-        print(f"wrote {args.out}", file=sys.stderr)
-    return 0 if figures["reached"] == figures["ticks"] else 1
+        a, b = s["start_rad"], s["start_rad"] + s["span_rad"]
+        rng = f"[{a:.4g}, {b:.4g}] rad ({np.degrees(a):.1f} .. {np.degrees(b):.1f} deg)"
+    return f"  segment {k}  {s['graph']:<6} {s['states']:3d} states  length {s['length']:g}  range {rng}"
 
 
 def _cmd_presets(args: argparse.Namespace) -> int:
-    recs = [preset_record(n) for n in ("paper", "uniform29", "constrained")]
-    if args.json:
-        print(json.dumps(recs))
-        return 0
-    for r in recs:
-        segs = ", ".join(f"{s['graph']} m={s['states']} r={s['length']:g}" for s in r["segments"])
-        print(f"{r['name']:<12} {segs}{'  (floor and self-crossing limits)' if r['constrained'] else ''}")
-    print("ring<N>      N unit ring segments with m = 19, 23, 29, 31, 37, ... (N = 1..12)")
-    return 0
+    if args.name is not None and args.name not in PRESET_NAMES:
+        raise ValueError(f"preset: is {args.name!r}; use one of paper, uniform29, constrained, ring1 .. ring12")
+    names = [args.name] if args.name else PRESET_NAMES[:3]
+    if args.json:  # one object for one preset (a spec file as it is), else a list of every preset
+        recs = [preset_record(n) for n in (names if args.name else PRESET_NAMES)]
+        print(json.dumps(recs[0] if args.name else recs))
+        return EXIT_OK
+    for name in names:
+        r = preset_record(name)
+        limits = "never below the floor, never crossing itself" if r["constrained"] else "no limits"
+        print(f"{name}: {len(r['segments'])} segments, {limits}")
+        for k, s in enumerate(r["segments"]):
+            print(_segment_text(k, s))
+    if not args.name:
+        print("ring<N>: N = 1..12 unit ring segments with m = 19, 23, 29, 31, 37, 41, 43, 47, 53, 59, 61, 67 states, "
+              "no limits (`cmlarm presets ring6`)")
+        print("A spec file for --spec: `cmlarm presets NAME --json > my_arm.json`, then edit it.")
+    return EXIT_OK
 
 
-def _arm_options(parser: argparse.ArgumentParser) -> None:
-    """The options that choose the arm and its controller (reach and track)."""
-    parser.add_argument("--preset", default="paper", help="paper (default), uniform29, constrained, ring<N> (N = 1..12)")
-    parser.add_argument("--spec", metavar="FILE.json", help="a custom arm: one object as `cmlarm presets --json` prints")
-    parser.add_argument("--method", default=REACH_DEFAULTS.factorize.method, choices=list(METHODS))
-    parser.add_argument("--seed", type=seed_arg, default=0, help="seeds the FPE basis and the restarts (default 0)")
-    parser.add_argument("--d", type=positive_int, default=D, help=f"hypervector dimension (default {D})")
-    parser.add_argument("--tolerance", type=float, default=TOLERANCE, help=f"acceptable displacement (default {TOLERANCE:g})")
-    parser.add_argument("--base-states", type=positive_int, default=BASE_STATES,
-                        help=f"3D: states of the rotating base (default {BASE_STATES})")
-
-
-def build_parser(lab: Iterable[str] = tuple(LAB_COMMANDS)) -> argparse.ArgumentParser:
-    """The command line. The lab's commands named in `lab` (default: all) come with their options, which
-    imports the lab; the others are a name and a help line, so that `cmlarm reach` imports no lab."""
-    lab = set(lab)
-    parser = argparse.ArgumentParser(prog="cmlarm", description=__doc__)
-    sub = parser.add_subparsers(dest="command", required=True)
-
-    enc = sub.add_parser("encode", help="encode a point and print its similarity to nearby points")
-    enc.add_argument("x", type=float)
-    enc.add_argument("y", type=float)
+def _add_encode(sub) -> None:
+    enc = sub.add_parser("encode", help="encode a point and print its similarity to nearby points (the FPE kernel)",
+                         description="Encode a point by FPE (Eq. 7-8) and print its similarity to nearby points, "
+                                     "beside the kernel the encoder expects.")
+    enc.add_argument("x", type=float, help="the point's x")
+    enc.add_argument("y", type=float, help="the point's y")
     enc.add_argument("--d", type=positive_int, default=D, help=f"hypervector dimension (default {D})")
     enc.add_argument("--seed", type=seed_arg, default=0, help="seed of the encoder's bases (default 0)")
     enc.add_argument("--bandwidth", type=float, default=BANDWIDTH, help=f"length scale L (default {BANDWIDTH:g})")
-    enc.add_argument("--offsets", type=float, nargs="+", default=[-0.5, -0.1, 0.0, 0.1, 0.5])
+    enc.add_argument("--offsets", type=float, nargs="+", default=[-0.5, -0.1, 0.0, 0.1, 0.5], metavar="DX",
+                     help="offsets in x and in y of the nearby points (default -0.5 -0.1 0 0.1 0.5)")
     enc.add_argument("--json", action="store_true", help="print one JSON object")
     enc.set_defaults(func=_cmd_encode)
 
-    rch = sub.add_parser("reach", help="reach a target with an arm (the main job)")
-    rch.add_argument("point", type=float, nargs="*", metavar="X Y [Z]", help="the target; Z for the 3D arm")
-    _arm_options(rch)
-    rch.add_argument("--json", action="store_true", help="print one JSON object")
-    rch.add_argument("--plot", metavar="FILE", help="write a picture of the arm's path (PNG)")
+
+def _add_reach(sub) -> None:
+    rch = sub.add_parser(
+        "reach", help="reach a target with an arm (the main job)",
+        description=textwrap.fill("Reach a target: X Y with a planar arm, X Y Z with the 3D arm (the arm in a "
+                                  f"vertical plane on a rotating base of {CLI_BASE_STATES} states, --base-states).", 90),
+        epilog=EPILOG, formatter_class=HelpFormatter)
+    rch.add_argument("point", type=float, nargs="*", metavar="X Y [Z]", help="the target; Z asks for the 3D arm")
+    arm_options(rch)
+    rch.add_argument("--json", action="store_true", help="print the reach record as one JSON object")
+    rch.add_argument("--plot", metavar="FILE.png", help="write a picture of the arm's path (3D: the arm's plane "
+                                                        "and a top view)")
     rch.add_argument("--animate", metavar="FILE.gif", help="write an animation of the arm's path")
     rch.add_argument("--targets", metavar="FILE.csv", help="reach every row of a CSV with header x,y or x,y,z")
     rch.add_argument("--out", metavar="FILE.jsonl", help="with --targets: one JSON object per line")
     rch.add_argument("--chain", action="store_true", help="with --targets: start each reach where the last ended")
     rch.add_argument("--force", action="store_true", help="with --out: overwrite an existing file")
     rch.add_argument("--quiet", action="store_true", help="no progress bar")
-    rch.set_defaults(func=_cmd_reach)
+    rch.set_defaults(func=cmd_reach)
 
-    trk = sub.add_parser("track", help="follow a moving target, one control tick per point (the tracking tick)")
+
+def _add_track(sub) -> None:
+    trk = sub.add_parser("track", help="follow a moving target, one control tick per point (the tracking tick)",
+                         description="Follow a path, one control tick per point.",
+                         epilog=EPILOG, formatter_class=HelpFormatter)
     trk.add_argument("--path", metavar="FILE.csv", help="the path: a CSV with header t,x,y or t,x,y,z, one row per tick")
     trk.add_argument("--circle", metavar="CX,CY,R[,Z]", help="or a circle (Z: a horizontal circle at that height, 3D)")
     trk.add_argument("--speed", type=float, default=0.05, help="with --circle: distance per tick (default 0.05)")
     trk.add_argument("--ticks", type=positive_int, default=300, help="with --circle: number of ticks (default 300)")
-    _arm_options(trk)
+    arm_options(trk)
     trk.add_argument("--deadline", type=float, help="budget of one tick in seconds (default: none)")
     trk.add_argument("--json", action="store_true", help="print the figures as one JSON object")
     trk.add_argument("--out", metavar="FILE.jsonl", help="one JSON object per tick")
     trk.add_argument("--force", action="store_true", help="with --out: overwrite an existing file")
-    trk.add_argument("--plot", metavar="FILE", help="write the target's and the end effector's paths and the state steps per tick (PNG)")
+    trk.add_argument("--plot", metavar="FILE.png", help="write the target's and the end effector's paths and the state "
+                                                        "steps per tick")
     trk.add_argument("--animate", metavar="FILE.gif", help="write an animation of the arm following the target")
     trk.add_argument("--quiet", action="store_true", help="no progress bar")
-    trk.set_defaults(func=_cmd_track)
+    trk.set_defaults(func=cmd_track)
 
-    pre = sub.add_parser("presets", help="list the arm presets")
-    pre.add_argument("--json", action="store_true")
+
+def _add_presets(sub) -> None:
+    pre = sub.add_parser("presets", help="list the arm presets: segments, states, lengths, ranges",
+                         description="The arm presets: each segment's graph, states, length and range.")
+    pre.add_argument("name", nargs="?", metavar="NAME", help="one preset (paper, uniform29, constrained, ring1 .. ring12)")
+    pre.add_argument("--json", action="store_true",
+                     help="with NAME: its spec record, one object that --spec takes as it is; without: a list of every preset's")
     pre.set_defaults(func=_cmd_presets)
 
+
+def build_parser(lab: Iterable[str] = tuple(LAB_COMMANDS)) -> argparse.ArgumentParser:
+    """The command line. The lab's commands named in `lab` (default: all) come with their options, which
+    imports the lab; the others are a name and a help line, so that `cmlarm reach` imports no lab."""
+    lab = set(lab)
+    parser = argparse.ArgumentParser(
+        prog="cmlarm", formatter_class=HelpFormatter, epilog=EPILOG,
+        description=textwrap.fill("Move a multi-jointed robot arm to a target point by the method of \"Robot Arm "
+                                  "Control via Cognitive Map Learners\": the target is FPE-encoded, factorized into "
+                                  "one state per segment, and each segment's CML plans its way there.", 90))
+    parser.add_argument("--version", action="version", version=f"cmlarm {_core.__version__}",
+                        help="print the version and exit")
+    sub = parser.add_subparsers(dest="command", required=True, title="commands", metavar="COMMAND")
+    for add in (_add_reach, _add_track, _add_presets, _add_encode):
+        add(sub)
     for name, text in LAB_COMMANDS.items():
         if name in lab:
             from .lab.cli import add_command  # the lab, only for its own commands
@@ -327,14 +187,15 @@ def main(argv: Sequence[str] | None = None) -> int:
     command = next((a for a in argv if not a.startswith("-")), None)
     parser = build_parser(lab=[command] if command in LAB_COMMANDS else [])
     args = parser.parse_args(argv)
+    args.argv = argv
     try:
         return args.func(args)
-    except (ValueError, OSError) as err:
+    except (ValueError, OSError) as err:  # SpecError and MissingPackage are ValueErrors
         print(f"cmlarm: error: {err}", file=sys.stderr)
-        return 2
+        return EXIT_BAD_INPUT
     except KeyboardInterrupt:
         print("\ncmlarm: interrupted", file=sys.stderr)
-        return 130
+        return EXIT_INTERRUPTED
 
 
 if __name__ == "__main__":

@@ -1,16 +1,38 @@
-"""Pictures of reaches: the arm's path as a still image, or as an animated GIF (matplotlib)."""
+"""Pictures of reaches and tracks: the arm's path as a still image, or as an animated GIF (matplotlib).
+
+Every PNG carries, as PNG text, the command that drew it and cmlarm's version (:func:`metadata`); a reach's
+picture also the figures it shows (status, displacement, steps, state indices), so that a test can re-run
+the command and compare (tests/test_docs_figures.py)."""
 
 from __future__ import annotations
 
-from typing import Sequence
+import importlib.util
+import json
+from typing import Dict, Optional, Sequence
 
 import numpy as np
 
 from .kinematics import joint_positions, plane_angles
 
+#: The PNG text keys cmlarm writes.
+KEY_COMMAND, KEY_VERSION, KEY_FIGURES, KEY_DATA = "cmlarm:command", "cmlarm:version", "cmlarm:figures", "cmlarm:data"
+
+
+class MissingPackage(ValueError):
+    """An option needs a package that is not installed; the message says what to install."""
+
+
+def require_matplotlib(option: str = "plot") -> None:
+    """Raises MissingPackage (before any work) unless matplotlib can be imported."""
+    if importlib.util.find_spec("matplotlib") is None:
+        raise MissingPackage(f"{option}: needs matplotlib, which is not installed here; install it with "
+                             "`python3 -m pip install matplotlib` (it is one of cmlarm's dependencies: "
+                             "`pip install .` brings it)")
+
 
 def pyplot():
     """matplotlib's pyplot on the Agg backend (files only), imported when a picture is drawn."""
+    require_matplotlib()
     import matplotlib
 
     matplotlib.use("Agg")
@@ -19,68 +41,151 @@ def pyplot():
     return plt
 
 
+def metadata(command: str, figures: Optional[dict] = None, data: Optional[str] = None) -> Dict[str, str]:
+    """The PNG text of a picture: the command that drew it, cmlarm's version, the figures it shows, its data."""
+    from . import _core
+
+    meta = {KEY_COMMAND: command, KEY_VERSION: _core.__version__, "Software": f"cmlarm {_core.__version__}"}
+    if figures is not None:
+        meta[KEY_FIGURES] = json.dumps(figures, sort_keys=True)
+    if data is not None:
+        meta[KEY_DATA] = data
+    return meta
+
+
+def save(fig, path: str, dpi: int, meta: Optional[Dict[str, str]] = None) -> None:
+    """Saves and closes a figure; a PNG gets `meta` as its text (cmlarm's version at least)."""
+    meta = dict(meta or metadata(""))
+    if not meta.get(KEY_COMMAND):
+        meta.pop(KEY_COMMAND, None)
+    is_png = str(path).lower().endswith(".png")
+    fig.savefig(path, dpi=dpi, **({"metadata": meta} if is_png else {}))
+    pyplot().close(fig)
+
+
+def reach_figures(record: dict) -> dict:
+    """The figures a reach picture shows, as its PNG text records them."""
+    return {"status": record["status"], "displacement": round(float(record["displacement"]), 6),
+            "steps": int(record["steps"]), "indices": list(record["indices"])}
+
+
 def _frames(record: dict, lengths: Sequence[float]) -> np.ndarray:
     """(T, n + 1, 2) joint positions along the trajectory (the plane of the arm for 3D records)."""
     return joint_positions(lengths, plane_angles(record["trajectory_rad"], len(record["target"])))
 
 
-def plot_reach(record: dict, lengths: Sequence[float], path: str) -> None:
-    """The start pose (grey), intermediate poses (faded), the final pose (blue), the end-effector path
-    and the target (red cross). 3D records are drawn in the arm's vertical plane."""
+def _draw_plane(ax, record: dict, frames: np.ndarray, reach: float, target) -> None:
+    """The poses and the end-effector path in the arm's plane (2D: the plane; 3D: the arm's vertical plane)."""
     plt = pyplot()
-    frames = _frames(record, lengths)
-    target = np.asarray(record.get("plane_target", record["target"]), float)
-    reach = float(np.sum(lengths))
-    fig, ax = plt.subplots(figsize=(5.5, 5.5))
     ax.add_patch(plt.Circle((0, 0), reach, fill=False, ls=":", color="0.6"))
     for i, f in enumerate(frames[1:-1], 1):
         ax.plot(f[:, 0], f[:, 1], "-", color="tab:blue", alpha=0.12 + 0.3 * i / len(frames), lw=1)
     ax.plot(frames[0][:, 0], frames[0][:, 1], "o-", color="0.5", lw=2, label="start")
     ax.plot(frames[-1][:, 0], frames[-1][:, 1], "o-", color="tab:blue", lw=3, label="final")
     ax.plot(frames[:, -1, 0], frames[:, -1, 1], "-", color="tab:orange", lw=1.5, label="end effector path")
-    ax.plot(*target, "x", color="tab:red", ms=12, mew=3, label="target")
+    # the target as a hollow ring under the end effector's dot, so that neither hides the other
+    ax.plot(*target, "o", mfc="none", mec="tab:red", ms=14, mew=2, label="target", zorder=4)
+    ax.plot(*frames[-1][-1], "o", color="k", ms=4, label="end effector", zorder=5)
     if record.get("preset") == "constrained":
         ax.axhline(0, color="k", lw=1)
     ax.set_aspect("equal")
     ax.set_xlim(-reach - 0.2, reach + 0.2)
     ax.set_ylim(-reach - 0.2, reach + 0.2)
-    ax.set_title(f"{record['preset']} / {record['method']}: {record['status']}, "
-                 f"displacement {record['displacement']:.3f}, {record['steps']} steps", fontsize=9)
+
+
+def _draw_top(ax, record: dict, reach: float) -> None:
+    """A 3D reach seen from above: the base's azimuth, the target's and the end effector's (x, y)."""
+    plt = pyplot()
+    t, e = np.asarray(record["target"], float), np.asarray(record["end_effector"], float)
+    phi = record["angles_rad"][0]
+    ax.add_patch(plt.Circle((0, 0), reach, fill=False, ls=":", color="0.6"))
+    ax.plot([0, reach * np.cos(phi)], [0, reach * np.sin(phi)], "-", color="tab:blue", lw=2,
+            label=f"the arm's plane (base state {record['indices'][0]} of {record['base_states']})")
+    ax.plot(t[0], t[1], "o", mfc="none", mec="tab:red", ms=14, mew=2, label="target", zorder=4)
+    ax.plot(e[0], e[1], "o", color="k", ms=4, label="end effector", zorder=5)
+    ax.set_aspect("equal")
+    ax.set_xlim(-reach - 0.2, reach + 0.2)
+    ax.set_ylim(-reach - 0.2, reach + 0.2)
+    ax.set_xlabel("x")
+    ax.set_ylabel("y")
+    ax.set_title("seen from above", fontsize=9)
+    ax.legend(loc="lower left", fontsize=7)
+
+
+def plot_reach(record: dict, lengths: Sequence[float], path: str, metadata: Optional[Dict[str, str]] = None) -> None:
+    """The start pose (grey), intermediate poses (faded), the final pose (blue), the end-effector path
+    (orange), the target (red ring) and the end effector (black dot). A 3D record: the arm's vertical
+    plane (horizontal distance, height) beside a top view (x, y)."""
+    plt = pyplot()
+    frames = _frames(record, lengths)
+    dims = len(record["target"])
+    target = np.asarray(record.get("plane_target", record["target"]), float)
+    reach = float(np.sum(lengths))
+    fig, axes = plt.subplots(1, dims - 1, figsize=(5.5 * (dims - 1), 5.5), squeeze=False)
+    ax = axes[0, 0]
+    _draw_plane(ax, record, frames, reach, target)
+    ax.set_xlabel("horizontal distance from the base's axis" if dims == 3 else "x")
+    ax.set_ylabel("height" if dims == 3 else "y")
     ax.legend(loc="lower left", fontsize=8)
+    distance = (f"displacement {record['displacement']:.3f} (3D; in the plane {record['plane_displacement']:.3f})"
+                if dims == 3 else f"displacement {record['displacement']:.3f}")
+    title = f"{record['preset']} / {record['method']}: {record['status']}, {distance}, {record['steps']} steps"
+    if dims == 3:
+        ax.set_title("the arm's vertical plane", fontsize=9)
+        _draw_top(axes[0, 1], record, reach)
+        fig.suptitle(title, fontsize=10)
+    else:
+        ax.set_title(title, fontsize=9)
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    meta = dict(metadata or {})
+    meta.setdefault(KEY_FIGURES, json.dumps(reach_figures(record), sort_keys=True))
+    save(fig, path, 110, {**_base_meta(), **meta})
 
 
-def animate_reach(record: dict, lengths: Sequence[float], path: str, fps: int = 6) -> None:
-    """An animated GIF of the arm moving along its trajectory."""
+def _base_meta() -> Dict[str, str]:
+    return metadata("")
+
+
+def animate_reach(record: dict, lengths: Sequence[float], path: str, fps: int = 6,
+                  metadata: Optional[Dict[str, str]] = None) -> None:
+    """An animated GIF of the arm moving along its trajectory (3D records: in the arm's vertical plane);
+    each frame names the arm, the step and the end effector's distance from the target."""
     plt = pyplot()
     from matplotlib.animation import FuncAnimation, PillowWriter
 
     frames = _frames(record, lengths)
+    dims = len(record["target"])
     target = np.asarray(record.get("plane_target", record["target"]), float)
     reach = float(np.sum(lengths))
-    fig, ax = plt.subplots(figsize=(4.5, 4.5))
+    fig, ax = plt.subplots(figsize=(4.8, 4.8))
     ax.set_aspect("equal")
     ax.set_xlim(-reach - 0.2, reach + 0.2)
     ax.set_ylim(-reach - 0.2, reach + 0.2)
-    ax.plot(*target, "x", color="tab:red", ms=12, mew=3)
+    ax.set_xlabel("horizontal distance" if dims == 3 else "x")
+    ax.set_ylabel("height" if dims == 3 else "y")
+    ax.plot(*target, "o", mfc="none", mec="tab:red", ms=14, mew=2)
     (arm_line,) = ax.plot([], [], "o-", color="tab:blue", lw=3)
     (trail,) = ax.plot([], [], "-", color="tab:orange", lw=1.5)
-    title = ax.set_title("")
+    title = ax.set_title("", fontsize=8)
+    plane = " (the arm's vertical plane)" if dims == 3 else ""
 
     def draw(i):
         arm_line.set_data(frames[i][:, 0], frames[i][:, 1])
         trail.set_data(frames[: i + 1, -1, 0], frames[: i + 1, -1, 1])
-        title.set_text(f"step {i}/{len(frames) - 1}")
+        gap = float(np.linalg.norm(frames[i][-1] - target))
+        title.set_text(f"{record['preset']} / {record['method']}{plane}\nstep {i} of {len(frames) - 1}: "
+                       f"{gap:.3f} from the target{' in the plane' if dims == 3 else ''}"
+                       + (f"; final: {record['status']}" if i == len(frames) - 1 else ""))
         return arm_line, trail, title
 
+    fig.tight_layout()
     anim = FuncAnimation(fig, draw, frames=len(frames), blit=False)
     anim.save(path, writer=PillowWriter(fps=fps))
     plt.close(fig)
 
 
-def plot_track(records: Sequence[dict], lengths: Sequence[float], path: str, title: str = "") -> None:
+def plot_track(records: Sequence[dict], lengths: Sequence[float], path: str, title: str = "",
+               metadata: Optional[Dict[str, str]] = None) -> None:
     """A followed path: the target's path against the end effector's (left; 3D records in the horizontal
     plane, seen from above), and per tick the state steps taken and the displacement (right)."""
     plt = pyplot()
@@ -113,11 +218,11 @@ def plot_track(records: Sequence[dict], lengths: Sequence[float], path: str, tit
     bx.set_title("state changes and displacement per tick", fontsize=9)
     fig.suptitle(title, fontsize=10)
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    save(fig, path, 110, {**_base_meta(), **(metadata or {})})
 
 
-def animate_track(records: Sequence[dict], lengths: Sequence[float], path: str, fps: int = 15) -> None:
+def animate_track(records: Sequence[dict], lengths: Sequence[float], path: str, fps: int = 15,
+                  metadata: Optional[Dict[str, str]] = None) -> None:
     """An animated GIF of the arm following its target, one frame per tick (the arm's plane for 3D records)."""
     plt = pyplot()
     from matplotlib.animation import FuncAnimation, PillowWriter
@@ -134,7 +239,7 @@ def animate_track(records: Sequence[dict], lengths: Sequence[float], path: str, 
     ax.set_ylabel("height" if dims == 3 else "y")
     ax.plot(targets[:, 0], targets[:, 1], "-", color="tab:red", alpha=0.3)
     (arm_line,) = ax.plot([], [], "o-", color="tab:blue", lw=3)
-    (mark,) = ax.plot([], [], "x", color="tab:red", ms=10, mew=2)
+    (mark,) = ax.plot([], [], "o", mfc="none", mec="tab:red", ms=10, mew=2)
     title = ax.set_title("", fontsize=9)
 
     def draw(i):

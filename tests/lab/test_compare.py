@@ -69,12 +69,29 @@ def test_hard_targets_and_outputs(run):
     assert "## constrained" in md and "| cmlarm-hopfield | as returned |" in md
 
 
-def test_missing_solver_is_skipped_with_a_hint(tmp_path, monkeypatch):
+def test_a_named_solver_that_cannot_run_is_an_error_before_any_work(tmp_path, monkeypatch, capsys):
     monkeypatch.setattr(compare.SOLVERS["ikpy"], "module", "cmlarm_no_such_module")
-    report = compare.compare(str(tmp_path / "c"), solvers=["cmlarm-hopfield", "ikpy", "kdl"], segments=[3], targets=3)
+    out = tmp_path / "c"
+    with pytest.raises(ValueError, match="ikpy: not installed.*pip install ikpy"):
+        compare.compare(str(out), solvers=["cmlarm-hopfield", "ikpy"], segments=[3], targets=3)
+    with pytest.raises(ValueError, match="kdl: not installable"):
+        compare.compare(str(out), solvers=["cmlarm-hopfield", "kdl"], segments=[3], targets=3)
+    assert not out.exists()
+    assert cli.main(["compare", "--out", str(out), "--solvers", "ikpy", "--quiet"]) == 2
+    assert "pip install ikpy" in capsys.readouterr().err and not out.exists()
+
+
+def test_missing_solvers_are_skipped_with_a_hint_when_none_is_named(tmp_path, monkeypatch):
+    from cmlarm.lab.compare import run
+
+    monkeypatch.setattr(compare.SOLVERS["ikpy"], "module", "cmlarm_no_such_module")
+    monkeypatch.setattr(run, "SOLVERS", {k: compare.SOLVERS[k] for k in ("cmlarm-hopfield", "ikpy")})
+    heard = []
+    report = compare.compare(str(tmp_path / "c"), segments=[3], targets=3, on_skip=heard.append)
     assert any(m.startswith("ikpy: not installed") and "pip install ikpy" in m for m in report["skipped"])
-    assert any(m.startswith("kdl: not installable") for m in report["skipped"])
-    assert {r["solver"] for r in report["rows"]} == {"cmlarm-hopfield"}
+    assert heard == report["skipped"] and {r["solver"] for r in report["rows"]} == {"cmlarm-hopfield"}
+    md = (tmp_path / "c" / "compare.md").read_text()
+    assert "nan" not in md and "no peer ran" in md
 
 
 def test_bad_arguments(tmp_path, capsys):

@@ -11,6 +11,7 @@ import numpy as np
 
 from ..arm import METHODS
 from ..cli import D, TOLERANCE, positive_int, seed_arg
+from ..plots import require_matplotlib
 from .experiments import sweeps
 from .experiments.sweeps import ARM_PRESETS
 
@@ -28,8 +29,8 @@ def _add_experiment(sub, text: str) -> None:
                           "arm: coverage (Fig. 6) and reaching with every preset; "
                           "segments: ring<N> arms reaching random targets (time, memory, displacement); "
                           "engine: factorizer variants against the exhaustive search (time, quality)")
-    exp.add_argument("--d", type=positive_int, default=D)
-    exp.add_argument("--seed", type=seed_arg, default=0)
+    exp.add_argument("--d", type=positive_int, default=D, help=f"hypervector dimension (default {D})")
+    exp.add_argument("--seed", type=seed_arg, default=0, help="seeds the FPE bases and the restarts (default 0)")
     exp.add_argument("--m", type=positive_int, nargs="+", default=[19, 23, 29], help="ring sizes")
     exp.add_argument("--pairs", type=positive_int, default=1000, help="random pairs per learned CML")
     exp.add_argument("--graphs", type=positive_int, default=5, help="random 32-node graphs")
@@ -84,6 +85,8 @@ def _add_compare(sub, text: str) -> None:
 
 def _cmd_experiment(args: argparse.Namespace) -> int:
     show = not args.quiet
+    if args.plots and args.name in ("arm", "segments"):
+        require_matplotlib("plots")
     if args.name == "cml":
         records = sweeps.cml_sweep(args.m, args.d, args.seed, args.pairs, args.graphs, show)
     elif args.name == "factorize":
@@ -125,6 +128,7 @@ def json_safe(value):
 def _cmd_reproduce(args: argparse.Namespace) -> int:
     from .reproduce import reproduce
 
+    require_matplotlib("reproduce")  # its figures: checked before any work
     command = "cmlarm reproduce" + (" --quick" if args.quick else "") + f" --seed {args.seed}" + (
         f" --targets {args.targets}" if args.targets else "")
     report = reproduce(args.out, seed=args.seed, quick=args.quick, targets=args.targets, force=args.force,
@@ -137,6 +141,7 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
 def _cmd_compare(args: argparse.Namespace) -> int:
     from .compare import DEFAULT_SEGMENTS, compare
 
+    require_matplotlib("compare")  # its plots: checked before any work
     try:
         segments = [int(v) for v in args.segments.split(",")] if args.segments else list(DEFAULT_SEGMENTS)
     except ValueError:
@@ -145,9 +150,8 @@ def _cmd_compare(args: argparse.Namespace) -> int:
         f" --targets {args.targets}" if args.targets else "") + f" --segments {','.join(map(str, segments))}" + (
         f" --solvers {' '.join(args.solvers)}" if args.solvers else "")
     report = compare(args.out, solvers=args.solvers, segments=segments, targets=args.targets, quick=args.quick,
-                     seed=args.seed, force=args.force, show_progress=not args.quiet, command=command)
-    for msg in report["skipped"]:
-        print(f"cmlarm: skipped {msg}", file=sys.stderr)
+                     seed=args.seed, force=args.force, show_progress=not args.quiet, command=command,
+                     on_skip=lambda msg: print(f"cmlarm: skipping {msg}", file=sys.stderr))
     print(f"wrote {args.out}/compare.md, compare.json, records.jsonl and {len(report['figures'])} plots "
           f"({len(report['solvers'])} solvers)", file=sys.stderr)
     return 0

@@ -8,32 +8,32 @@ records of :mod:`cmlarm.lab.reproduce` (nothing is recomputed for them).
 from __future__ import annotations
 
 import os
-from typing import Dict, List
+from typing import Dict, List, Optional
 
 import numpy as np
 
 from .. import _core
 from ..arm import METHODS
-from ..plots import pyplot
+from ..plots import pyplot, save
 from .plots import coverage_panels
 from .targets import arm_grid, valid_attainable
 
 _COLOURS = {"resonator": "tab:blue", "hopfield": "tab:orange", "exhaustive": "tab:green"}
 
 
-def _save(fig, directory: str, name: str, title: str, colorbar=None) -> None:
-    """Title, an optional colour bar (image, axes, label) for several panels, and the PNG."""
+def _save(fig, directory: str, name: str, title: str, colorbar=None, meta: Optional[dict] = None) -> None:
+    """Title, an optional colour bar (image, axes, label) for several panels, and the PNG (with `meta` as its
+    text: the command that drew it, cmlarm's version)."""
     if colorbar is not None:
         image, axes, label = colorbar
         fig.colorbar(image, ax=axes, shrink=0.8, label=label)
     fig.suptitle(title)
     if fig.get_layout_engine() is None:
         fig.tight_layout()
-    fig.savefig(os.path.join(directory, name), dpi=90)
-    pyplot().close(fig)
+    save(fig, os.path.join(directory, name), 90, meta)
 
 
-def fig3(seed: int, d: int, directory: str) -> str:
+def fig3(seed: int, d: int, directory: str, meta: Optional[dict] = None) -> str:
     """Similarity of FPE points around a point; binding as addition, unbinding as subtraction of exponents."""
     plt = pyplot()
     enc = _core.Encoder(d=d, seed=seed)
@@ -51,17 +51,19 @@ def fig3(seed: int, d: int, directory: str) -> str:
         im = ax.imshow(sims.reshape(X.shape), origin="lower", extent=[-3.5, 3.5, -3.5, 3.5], cmap="viridis", vmin=-0.2, vmax=1)
         for (x, y), label in marks:
             ax.plot(x, y, "+", color="tab:red", ms=12, mew=2)
-            ax.annotate(label, (x, y), (x + 0.2, y + 0.3), color="white", fontsize=8)
+            right = x > 0.5  # a label right of a point near the right edge would be cut off: put it to the left
+            ax.annotate(label, (x, y), (x - 0.2 if right else x + 0.2, y + 0.3), color="white", fontsize=8,
+                        ha="right" if right else "left")
         ax.set_title(title, fontsize=9)
         ax.set_xlabel("x")
         ax.set_ylabel("y")
     _save(fig, directory, "fig3.png", f"Fig. 3. Similarity of FPE encoded points, multiplication as addition of "
-          f"exponents (d = {d})", (im, axes, "similarity Re(a^H b) / d"))
+          f"exponents (d = {d})", (im, axes, "similarity Re(a^H b) / d"), meta)
     return ("similarity of FPE points with p(1, 1) over a grid; the product p(a) * p(b) is most similar to "
             "p(a + b), and p(a) * conj(p(b)) to p(a - b)")
 
 
-def fig4b(seed: int, d: int, directory: str, m: int = 11) -> str:
+def fig4b(seed: int, d: int, directory: str, m: int = 11, meta: Optional[dict] = None) -> str:
     """Similarities among the node states of a ring CML (FPE) and of a circular-coded CML."""
     plt = pyplot()
     ring = _core.ring_cml(_core.Encoder(d=d, seed=seed), m).states
@@ -74,12 +76,12 @@ def fig4b(seed: int, d: int, directory: str, m: int = 11) -> str:
         ax.set_xlabel("node state")
         ax.set_ylabel("node state")
     _save(fig, directory, "fig4b.png", f"Fig. 4b. Similarities among node state hypervectors, m = {m}",
-          (im, axes, "similarity"))
+          (im, axes, "similarity"), meta)
     return (f"real similarity among the {m} node states of a ring CML (FPE, unit radius) and of a circular-coded "
             "CML (the 3D arm's base)")
 
 
-def fig5(target, seed: int, d: int, directory: str) -> str:
+def fig5(target, seed: int, d: int, directory: str, meta: Optional[dict] = None) -> str:
     """One traced factorization per method: the similarity of each estimate with its codebook entries."""
     plt = pyplot()
     from matplotlib.ticker import MaxNLocator
@@ -95,14 +97,15 @@ def fig5(target, seed: int, d: int, directory: str) -> str:
             ax.set_title(f"{'ab'[row]}) {method}, codebook {k}\n(m = {arm.sizes[k]}, decoded {r.indices[k]})", fontsize=9)
             ax.set_xlabel("codebook entry")
             ax.set_ylabel("iteration")
+            ax.xaxis.set_major_locator(MaxNLocator(integer=True))  # codebook entries and iterations are integers
             ax.yaxis.set_major_locator(MaxNLocator(integer=True))
     _save(fig, directory, "fig5.png", f"Fig. 5. Factorization of the target ({target[0]:g}, {target[1]:g}) via "
-          "a) resonator network, b) modern Hopfield network", (im, axes, "similarity of estimate with entry"))
+          "a) resonator network, b) modern Hopfield network", (im, axes, "similarity of estimate with entry"), meta)
     return ("each row of a panel is one iteration of the last initialization of a traced factorization (K = 1, "
             "no pair ascent), colours the real similarity of the factor's estimate with every entry of its codebook")
 
 
-def fig6(directory: str) -> str:
+def fig6(directory: str, meta: Optional[dict] = None) -> str:
     """The attainable points and their cells for the three arms."""
     plt = pyplot()
     fig, axes = plt.subplots(3, 2, figsize=(10, 14))
@@ -111,8 +114,9 @@ def fig6(directory: str) -> str:
         arm = _core.Arm(_core.preset(preset, d=64, seed=0))
         grid, acc = arm_grid(arm)
         coverage_panels(axes[row, 0], axes[row, 1], valid_attainable(arm), grid, acc, 0.1)
-        axes[row, 0].set_ylabel(label)
-    _save(fig, directory, "fig6.png", "Fig. 6. Attainable points (a, c, e) and 0.1 x 0.1 grid cells covered (b, d, f)")
+        axes[row, 0].set_ylabel(f"{label}\ny")
+    _save(fig, directory, "fig6.png", "Fig. 6. Attainable points (a, c, e) and 0.1 x 0.1 grid cells covered (b, d, f)",
+          meta=meta)
     return "attainable end-effector points of the three arms and the grid cells they cover (white: not covered)"
 
 
@@ -121,7 +125,7 @@ def _recs(records: List[dict], section: str, method: str) -> List[dict]:
             and r["displacement"] is not None]
 
 
-def fig7(records: List[dict], directory: str) -> str:
+def fig7(records: List[dict], directory: str, meta: Optional[dict] = None) -> str:
     """Targets against final positions, and displacement against similarity, 2D and 3D."""
     plt = pyplot()
     fig = plt.figure(figsize=(11, 10))
@@ -155,12 +159,13 @@ def fig7(records: List[dict], directory: str) -> str:
         ax.set_title(f"{'b' if section == '2d' else 'd'}) {section.upper()}: displacement against similarity",
                      fontsize=10)
         ax.legend(fontsize=8)
-    _save(fig, directory, "fig7.png", "Fig. 7. Targets and final arm positions; displacement against hypervector similarity")
+    _save(fig, directory, "fig7.png", "Fig. 7. Targets and final arm positions; displacement against hypervector similarity",
+          meta=meta)
     return ("targets (circles) and the resonator's final end-effector positions (dots), 2D and 3D; displacement "
             "against the similarity of the decoded product with the target, both methods, with Pearson's r")
 
 
-def fig8(records: List[dict], directory: str) -> str:
+def fig8(records: List[dict], directory: str, meta: Optional[dict] = None) -> str:
     """Factor similarities at termination, initializations per target, distinct configurations per point."""
     K = _core.FactorizeConfig().parallel  # the rows use the default factorizer: initializations come in rounds of K
     plt = pyplot()
@@ -187,14 +192,15 @@ def fig8(records: List[dict], directory: str) -> str:
         for ax in (a, b, c):
             ax.set_ylabel("count")
             ax.legend(fontsize=8)
-    _save(fig, directory, "fig8.png", "Fig. 8. Factor similarities, initializations and configurations per point")
+    _save(fig, directory, "fig8.png", "Fig. 8. Factor similarities, initializations and configurations per point",
+          meta=meta)
     return ("histograms over the rows' targets: each factor's similarity with its decoded entry at termination, "
             "initializations per target, and distinct accepted configurations per point in 20 initializations")
 
 
-def draw_all(records: List[dict], seed: int, d: int, directory: str) -> Dict[str, str]:
-    """Every figure into `directory`; returns {file name: caption}."""
+def draw_all(records: List[dict], seed: int, d: int, directory: str, meta: Optional[dict] = None) -> Dict[str, str]:
+    """Every figure into `directory`, each with `meta` as its PNG text; returns {file name: caption}."""
     first = next(r for r in records if r["kind"] == "factorization" and r["section"] == "2d")
-    return {"fig3.png": fig3(seed, d, directory), "fig4b.png": fig4b(seed, d, directory),
-            "fig5.png": fig5(first["target"], seed, d, directory), "fig6.png": fig6(directory),
-            "fig7.png": fig7(records, directory), "fig8.png": fig8(records, directory)}
+    return {"fig3.png": fig3(seed, d, directory, meta), "fig4b.png": fig4b(seed, d, directory, meta=meta),
+            "fig5.png": fig5(first["target"], seed, d, directory, meta), "fig6.png": fig6(directory, meta),
+            "fig7.png": fig7(records, directory, meta), "fig8.png": fig8(records, directory, meta)}

@@ -2,12 +2,12 @@
 
 from __future__ import annotations
 
-from typing import Sequence
+from typing import Optional, Sequence
 
 import numpy as np
 
 from ..arm import REACH_DEFAULTS
-from ..plots import pyplot
+from ..plots import pyplot, save
 
 
 def coverage_panels(a, b, points, grid, covered, cell: float) -> None:
@@ -32,20 +32,21 @@ def coverage_panels(a, b, points, grid, covered, cell: float) -> None:
     b.set_title(f"{len(covered)} of {len(grid)} cells covered ({len(covered) / len(grid):.1%})", fontsize=10)
     for ax in (a, b):
         ax.set_aspect("equal")
+        ax.set_xlabel("x")
+        ax.set_ylabel("y")
 
 
-def plot_coverage(points, grid, covered, cell: float, title: str, path: str) -> None:
+def plot_coverage(points, grid, covered, cell: float, title: str, path: str, metadata: Optional[dict] = None) -> None:
     """Fig. 6 for one arm (see `coverage_panels`), as a PNG."""
     plt = pyplot()
     fig, (a, b) = plt.subplots(1, 2, figsize=(10, 5))
     coverage_panels(a, b, points, grid, covered, cell)
     fig.suptitle(title)
     fig.tight_layout()
-    fig.savefig(path, dpi=100)
-    plt.close(fig)
+    save(fig, path, 100, metadata)
 
 
-def plot_segments(records: Sequence[dict], path: str) -> None:
+def plot_segments(records: Sequence[dict], path: str, metadata: Optional[dict] = None) -> None:
     """ring<N> arms (records of `cmlarm experiment segments`): median time per reach (p95 as a bar) against
     the number of segments on a log scale, and the share reached within the tolerance."""
     plt = pyplot()
@@ -70,15 +71,14 @@ def plot_segments(records: Sequence[dict], path: str) -> None:
     tol = records[0]["tolerance"] if records else REACH_DEFAULTS.tolerance
     b.set_title(f"reached within {tol:g} ({records[0]['targets'] if records else 0} targets per arm)", fontsize=10)
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    save(fig, path, 110, metadata)
 
 
 def _segments_of(arm: str) -> int:
     return 3 if arm == "paper" else int(arm[4:]) if arm.startswith("ring") else 0
 
 
-def plot_compare_time_displacement(rows: Sequence[dict], path: str) -> None:
+def plot_compare_time_displacement(rows: Sequence[dict], path: str, metadata: Optional[dict] = None) -> None:
     """`cmlarm compare`: median time per solve against mean displacement, one point per solver (filled:
     as returned; hollow: snapped to the arm's states), a panel per arm of the paper."""
     plt = pyplot()
@@ -101,11 +101,10 @@ def plot_compare_time_displacement(rows: Sequence[dict], path: str) -> None:
         ax.set_title(f"{arm} (dotted: the tolerance {REACH_DEFAULTS.tolerance:g}; 0: continuous solutions)", fontsize=9)
         ax.legend(fontsize=6, loc="center right")
     fig.tight_layout()
-    fig.savefig(path, dpi=100)
-    plt.close(fig)
+    save(fig, path, 100, metadata)
 
 
-def plot_compare_segments(rows: Sequence[dict], path: str) -> None:
+def plot_compare_segments(rows: Sequence[dict], path: str, metadata: Optional[dict] = None) -> None:
     """`cmlarm compare`: median time per solve against the number of segments (paper = ring3, ring<N>),
     log scale, one line per solver (as returned)."""
     plt = pyplot()
@@ -121,5 +120,4 @@ def plot_compare_segments(rows: Sequence[dict], path: str) -> None:
     ax.set_title("time against the number of segments", fontsize=10)
     ax.legend(fontsize=7)
     fig.tight_layout()
-    fig.savefig(path, dpi=100)
-    plt.close(fig)
+    save(fig, path, 100, metadata)

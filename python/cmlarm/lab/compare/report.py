@@ -29,9 +29,10 @@ def _summary_table(summary: List[dict]) -> List[str]:
          "time | peers' success as returned | peers' success, displacement snapped | path violations, cmlarm / "
          "peers |", "|---|---|---|---|---|---|---|"]
     for s in summary:
+        peer = (f"{s['fastest_peer']}, {s['fastest_peer_ms']:.3g} | {s['speed_ratio']:.0f}x slower"
+                if s.get("fastest_peer") else "no peer ran | (no peer)")
         L.append(f"| {s['arm']} | {s['cmlarm']}, {_f(s['cmlarm_success'], '%')}, {_f(s['cmlarm_displacement'])}, "
-                 f"{s['cmlarm_ms']:.3g} | {s.get('fastest_peer', '')}, {s.get('fastest_peer_ms', float('nan')):.3g} | "
-                 f"{s.get('speed_ratio', float('nan')):.0f}x slower | {rng(s.get('peer_success'), '%')} | "
+                 f"{s['cmlarm_ms']:.3g} | {peer} | {rng(s.get('peer_success'), '%')} | "
                  f"{rng(s.get('snapped_success'), '%')}, {rng(s.get('snapped_displacement'))} | "
                  + (f"{_f(s['cmlarm_path_violations'], '%')} / {rng(s.get('peer_path_violations'), '%')} |"
                     if s["arm"] in ("constrained", "3d") else "(no limits) |"))

@@ -6,7 +6,7 @@ from __future__ import annotations
 import json
 import os
 import platform
-from typing import List, Optional, Sequence
+from typing import Callable, List, Optional, Sequence
 
 import numpy as np
 
@@ -77,9 +77,13 @@ def run_case(case: Case, solvers: Sequence[str], targets: np.ndarray, seed: int,
 
 def compare(out: str = "cmlarm-compare", solvers: Optional[Sequence[str]] = None,
             segments: Sequence[int] = DEFAULT_SEGMENTS, targets: Optional[int] = None, quick: bool = False,
-            seed: int = 0, force: bool = False, show_progress: bool = False, command: str = "cmlarm compare") -> dict:
+            seed: int = 0, force: bool = False, show_progress: bool = False, command: str = "cmlarm compare",
+            on_skip: Optional[Callable[[str], None]] = None) -> dict:
     """Runs every solver on every arm (paper, constrained, 3d, ring<N> for N in segments) and writes
-    compare.md, compare.json, records.jsonl and the plots into `out`; returns compare.json's content."""
+    compare.md, compare.json, records.jsonl and the plots into `out`; returns compare.json's content.
+
+    Before any work: a solver named in `solvers` that cannot run here is an error whose message says what to
+    install; with `solvers` None (all of them), each one that cannot run is skipped, and `on_skip` hears why."""
     from ..reproduce import check_seed
 
     seed = check_seed(seed)
@@ -88,8 +92,12 @@ def compare(out: str = "cmlarm-compare", solvers: Optional[Sequence[str]] = None
     if targets is not None and (isinstance(targets, bool) or not isinstance(targets, (int, np.integer)) or targets < 1):
         raise ValueError(f"targets: is {targets!r}; must be an integer >= 1")
     n = int(targets) if targets is not None else (20 if quick else 100)
-    out = prepare_output(out, force)
     skipped = [msg for msg in (installed(s) for s in names) if msg]
+    if solvers and skipped:
+        raise ValueError("solvers: " + "; ".join(skipped))
+    out = prepare_output(out, force)
+    for msg in skipped:
+        (on_skip or (lambda _: None))(msg)
     runnable = [s for s in names if s in SOLVERS and not installed(s)]
     # ring3 is the paper's arm (m = 19, 23, 29, unit segments): its rows are the paper arm's
     arms = ["paper", "constrained", "3d"] + [f"ring{k}" for k in segments if k != 3]
@@ -107,12 +115,13 @@ def compare(out: str = "cmlarm-compare", solvers: Optional[Sequence[str]] = None
                 fh.write(json.dumps(r, allow_nan=False) + "\n")
         rows = as_dicts(rows_from_records(records))
         timing = torchhd_timing(seed=seed, targets=10 if quick else 100) if TORCHHD in names and not installed(TORCHHD) else None
+        from ...plots import metadata
         from ..plots import plot_compare_segments, plot_compare_time_displacement
 
-        figures = []
-        plot_compare_time_displacement(rows, os.path.join(stage, "time_displacement.png"))
+        figures, meta = [], metadata(command, data="compare.json")
+        plot_compare_time_displacement(rows, os.path.join(stage, "time_displacement.png"), meta)
         figures.append("time_displacement.png")
-        plot_compare_segments(rows, os.path.join(stage, "time_segments.png"))
+        plot_compare_segments(rows, os.path.join(stage, "time_segments.png"), meta)
         figures.append("time_segments.png")
         report = {"seed": seed, "quick": bool(quick), "command": command, "targets": n, "segments": segments,
                   "solvers": runnable, "skipped": skipped, "versions": versions(), "rows": rows,

@@ -20,7 +20,8 @@ PAPER_COVERAGE = {"uniform29": {"points": 24389, "coverage": 0.745}, "paper": {"
                   "constrained": {"coverage": 0.994}}
 
 
-def coverage(preset: str, d: int = 256, seed: int = 0, cell: float = 0.1, plot: Optional[str] = None) -> Coverage:
+def coverage(preset: str, d: int = 256, seed: int = 0, cell: float = 0.1, plot: Optional[str] = None,
+             metadata: Optional[dict] = None) -> Coverage:
     """Fig. 6: attainable end-effector points and the share of grid cells they cover.
 
     Cell rule: the grid points are (i, j) * cell with |(i, j)| * cell < reach (the sum of the
@@ -34,7 +35,7 @@ def coverage(preset: str, d: int = 256, seed: int = 0, cell: float = 0.1, plot: 
     if plot:
         from ..plots import plot_coverage
 
-        plot_coverage(pts, grid, acc, cell, f"{preset}: coverage of 0.1 x 0.1 cells", plot)
+        plot_coverage(pts, grid, acc, cell, f"{preset}: coverage of 0.1 x 0.1 cells", plot, metadata)
     return Coverage(preset=preset, configurations=int(len(arm.attainable())), valid_configurations=int(len(pts)),
                     distinct_points=distinct, grid_points=int(len(grid)), covered=int(len(acc)),
                     coverage=len(acc) / len(grid), cell=cell, paper=PAPER_COVERAGE.get(preset))

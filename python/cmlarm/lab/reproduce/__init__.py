@@ -32,10 +32,11 @@ __all__ = ["BASE_STATES", "D", "LARGE_TARGETS", "PAPER_CONSTRAINED", "PAPER_TARG
            "reproduce", "rows_from_records"]
 
 
-def _figures(records: List[dict], seed: int, directory: str) -> Dict[str, str]:
+def _figures(records: List[dict], seed: int, directory: str, command: str) -> Dict[str, str]:
+    from ...plots import metadata
     from .. import figures  # matplotlib, only when a report is drawn
 
-    return figures.draw_all(records, seed=seed, d=D, directory=directory)
+    return figures.draw_all(records, seed=seed, d=D, directory=directory, meta=metadata(command, data="records.jsonl"))
 
 
 def reproduce(out: str = "cmlarm-report", seed: int = 0, quick: bool = False, targets: Optional[int] = None,
@@ -55,7 +56,7 @@ def reproduce(out: str = "cmlarm-report", seed: int = 0, quick: bool = False, ta
         with open(os.path.join(stage, "records.jsonl"), "w") as fh:
             for r in records:
                 fh.write(json.dumps(r, allow_nan=False) + "\n")
-        captions = _figures(records, seed, stage)
+        captions = _figures(records, seed, stage, command)
         report = {"seed": seed, "quick": bool(quick), "command": command, "version": _core.__version__,
                   "settings": {"d": D, "targets": n, "large": large, "base_states": BASE_STATES,
                                "solution_inits": SOLUTION_INITS, "factorize": _core.FactorizeConfig().to_dict(),

@@ -1,0 +1,298 @@
+"""The arm commands of the ``cmlarm`` command line: ``reach`` and ``track`` (their options, the arm they
+choose, the text they print, their exit status). :mod:`cmlarm.cli` builds the parser and runs them."""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import json
+import os
+import sys
+from typing import Any, Sequence
+
+import numpy as np
+
+from ._progress import progress
+from .arm import METHODS, REACH_DEFAULTS
+from .csvfile import read_points
+from .spec import SPEC_DEFAULTS, arm_name, spec_from_record
+
+#: Exit statuses of every command (README: exit status).
+EXIT_OK, EXIT_MISSED, EXIT_BAD_INPUT, EXIT_INTERRUPTED = 0, 1, 2, 130
+#: The defaults of the options, from the C++ structs; the 3D arm's base as in the README's 3D results.
+D = SPEC_DEFAULTS.d
+SEED = SPEC_DEFAULTS.seed
+TOLERANCE = REACH_DEFAULTS.tolerance
+CLI_BASE_STATES = 360
+
+
+def seed_arg(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be an integer, got {text!r}") from None
+    if not 0 <= value < 2 ** 32 - 1:
+        raise argparse.ArgumentTypeError(f"must be in 0..{2 ** 32 - 2}, got {value}")
+    return value
+
+
+def positive_int(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be an integer, got {text!r}") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"must be >= 1, got {value}")
+    return value
+
+
+def arm_options(parser: argparse.ArgumentParser) -> None:
+    """The options that choose the arm and its controller (reach and track)."""
+    parser.add_argument("--preset", help="the arm: paper (the default), uniform29, constrained, ring<N> (N = 1..12); "
+                                         "not with --spec")
+    parser.add_argument("--spec", metavar="FILE.json", help="a custom arm: one spec object, as `cmlarm presets NAME "
+                                                            "--json` prints; not with --preset")
+    parser.add_argument("--method", default=REACH_DEFAULTS.factorize.method, choices=list(METHODS),
+                        help="the factorizer: resonator network (Eq. 16, the default) or modern Hopfield network (Eq. 19)")
+    parser.add_argument("--seed", type=seed_arg, help=f"seeds the FPE basis and the restarts (default: the spec file's "
+                                                      f"seed, else {SEED}); given, it wins over the file's")
+    parser.add_argument("--d", type=positive_int, help=f"hypervector dimension (default: the spec file's d, else {D}); "
+                                                       "given, it wins over the file's")
+    parser.add_argument("--tolerance", type=float, default=TOLERANCE,
+                        help=f"acceptable displacement of the end effector (default {TOLERANCE:g})")
+    parser.add_argument("--base-states", type=positive_int,
+                        help=f"3D only (a target X Y Z): states of the rotating base (default {CLI_BASE_STATES})")
+
+
+@dataclasses.dataclass
+class ArmChoice:
+    """The arm the options name: a preset name or a checked spec record, its name, and the basis (d, seed)."""
+
+    arm: Any
+    name: str
+    d: int
+    seed: int
+
+
+def read_spec(path: str) -> dict:
+    """The spec record of --spec FILE.json, checked against the schema (errors name the file and the key)."""
+    try:
+        with open(path, encoding="utf-8") as fh:
+            record = json.load(fh)
+    except json.JSONDecodeError as err:
+        raise ValueError(f"spec: {path}: not JSON: {err}") from None
+    except UnicodeDecodeError as err:
+        raise ValueError(f"spec: {path}: not UTF-8 text: {err}") from None
+    except OSError as err:
+        raise ValueError(f"spec: cannot read {path}: {err.strerror or err}") from None
+    spec_from_record(record, source=path)
+    return record
+
+
+def arm_choice(args: argparse.Namespace) -> ArmChoice:
+    """--preset NAME or --spec FILE.json (not both), with --d and --seed: an option given wins over the
+    file's value, the file's over the default."""
+    if args.spec and args.preset:
+        raise ValueError("spec: give either --preset NAME or --spec FILE.json, not both")
+    if not args.spec:
+        name = args.preset or "paper"
+        return ArmChoice(name, name, D if args.d is None else args.d, SEED if args.seed is None else args.seed)
+    record = read_spec(args.spec)
+    return ArmChoice(record, arm_name(record), record.get("d", D) if args.d is None else args.d,
+                     record.get("seed", SEED) if args.seed is None else args.seed)
+
+
+def _check_arm_args(args: argparse.Namespace, dims: int) -> None:
+    if not (np.isfinite(args.tolerance) and args.tolerance > 0):
+        raise ValueError(f"tolerance: is {args.tolerance}; must be finite and > 0")
+    if dims == 2 and args.base_states is not None:
+        raise ValueError("base-states: is for the 3D arm, which a target of three coordinates (X Y Z) asks for; "
+                         "this target is 2D")
+
+
+def make_arm(args: argparse.Namespace, dims: int):
+    """(the controller of a 2D target or the Arm3D of a 3D one, the arm's choice)."""
+    from .arm import Arm3D, make_controller
+
+    _check_arm_args(args, dims)
+    choice = arm_choice(args)
+    settings = dict(method=args.method, seed=choice.seed, d=choice.d, tolerance=args.tolerance)
+    if dims == 3:
+        base = CLI_BASE_STATES if args.base_states is None else args.base_states
+        return Arm3D(choice.arm, base_states=base, **settings), choice
+    return make_controller(choice.arm, **settings), choice
+
+
+def reacher(args: argparse.Namespace, dims: int):
+    """(reach one target -> record dict, reset to the start) for the arm of the arguments."""
+    from .records import Reach
+
+    arm, choice = make_arm(args, dims)
+    if dims == 3:
+        return (lambda target: arm.reach(target).to_dict()), arm.reset
+    start = list(arm.current)
+
+    def one(target):
+        return Reach.planar(arm, arm.reach(target), choice.name, args.method, choice.seed).to_dict()
+
+    return one, lambda: arm.set_current(start)
+
+
+def print_reach(rec: dict) -> None:
+    """A reach record as text: the arm (3D: its base), the status, each segment, both distances in 3D."""
+    dims = len(rec["target"])
+    arm = f"{rec['preset']}" + (f" in 3D, on a rotating base of {rec['base_states']} states" if dims == 3 else "")
+    print(f"target       {tuple(round(v, 4) for v in rec['target'])}  arm {arm}  method {rec['method']}  seed {rec['seed']}")
+    print(f"status       {rec['status']} ({'success' if rec['success'] else 'failure'}): {rec['reason']}")
+    names = (["base"] if dims == 3 else []) + [f"segment {k}" for k in range(len(rec['indices']) - (dims == 3))]
+    for name, i, a, j in zip(names, rec["indices"], rec["angles_rad"], rec["joint_rad"]):
+        print(f"  {name:<10} state {i:3d}  angle {np.degrees(a):8.2f} deg  joint {np.degrees(j):8.2f} deg")
+    print(f"end effector {tuple(round(v, 4) for v in rec['end_effector'])}")
+    print(f"displacement {rec['displacement']:.4f} from the target{' in 3D' if dims == 3 else ''} "
+          f"(the tolerance {rec['tolerance']:g} is judged on it)")
+    if dims == 3:
+        print(f"  in the arm's plane {rec['plane_displacement']:.4f} from the plane point "
+              f"{tuple(round(v, 4) for v in rec['plane_target'])} (horizontal distance, height)")
+    print(f"steps        {rec['steps']} ({rec['schedule'] or 'parallel'})")
+    print(f"factorizer   similarity {rec['similarity']:.4f} at threshold {rec['threshold']:.4f}, "
+          f"{rec['inits']} initializations, {rec['iterations']} iterations")
+
+
+def read_targets(path: str) -> np.ndarray:
+    """Every row of a CSV of targets (header x,y or x,y,z), validated before the first reach."""
+    return read_points(path, "targets", (("x", "y"), ("x", "y", "z")))[1]
+
+
+def check_out(path: str, inputs: Sequence[str], force: bool) -> None:
+    """--out is never an input file, and an existing one is replaced only with --force."""
+    for other in inputs:
+        if os.path.exists(path) and os.path.exists(other) and os.path.samefile(path, other):
+            raise ValueError(f"out: {path} is the input file {other}; choose another --out")
+    if os.path.exists(path) and not force:
+        raise ValueError(f"out: {path} exists; use --force to overwrite it")
+
+
+def _reach_batch(args: argparse.Namespace) -> int:
+    if args.point:
+        raise ValueError("targets: give either X Y [Z] or --targets FILE, not both")
+    if not args.out:
+        raise ValueError("out: --targets needs --out FILE.jsonl")
+    for option in ("plot", "animate"):
+        if getattr(args, option):
+            raise ValueError(f"{option}: draws one reach; with --targets, reach one of its rows to draw it")
+    data = read_targets(args.targets)
+    check_out(args.out, [args.targets], args.force)
+    one, reset = reacher(args, data.shape[1])
+    ok = 0
+    # complete lines, flushed one by one: an interrupted batch keeps every finished row
+    with open(args.out, "w" if args.force else "x") as fh:
+        for row in progress(list(data), f"reach {len(data)} targets", enabled=not args.quiet):
+            if not args.chain:
+                reset()
+            rec = one(row)
+            ok += rec["success"]
+            fh.write(json.dumps(rec, allow_nan=False) + "\n")
+            fh.flush()
+    print(f"{ok}/{len(data)} targets reached within tolerance; wrote {args.out}", file=sys.stderr)
+    return EXIT_OK if ok == len(data) else EXIT_MISSED
+
+
+def cmd_reach(args: argparse.Namespace) -> int:
+    """Exit status 0 when the target is reached within the tolerance, 1 when not (the record says why)."""
+    from . import plots
+
+    if args.targets:
+        return _reach_batch(args)
+    if len(args.point) not in (2, 3):
+        raise ValueError(f"target: give X Y or X Y Z, got {len(args.point)} numbers")
+    if not np.all(np.isfinite(args.point)):
+        raise ValueError(f"target: coordinates must be finite, got {' '.join(map(str, args.point))}")
+    for option in ("plot", "animate"):
+        if getattr(args, option):
+            plots.require_matplotlib(option)
+    one, _ = reacher(args, len(args.point))
+    rec = one(np.array(args.point, float))
+    if args.json:
+        print(json.dumps(rec, allow_nan=False))
+    else:
+        print_reach(rec)
+    meta = plots.metadata(command_line(args.argv))
+    for option, draw in (("plot", plots.plot_reach), ("animate", plots.animate_reach)):
+        if getattr(args, option):
+            draw(rec, rec["lengths"], getattr(args, option), metadata=meta)
+            print(f"wrote {getattr(args, option)}", file=sys.stderr)
+    return EXIT_OK if rec["success"] else EXIT_MISSED
+
+
+def command_line(argv: Sequence[str]) -> str:
+    """The command as a user types it: cmlarm and its arguments (quoted where the shell needs it)."""
+    import shlex
+
+    return " ".join(["cmlarm"] + [shlex.quote(a) for a in argv])
+
+
+def _track_path(args: argparse.Namespace) -> np.ndarray:
+    """The targets of `cmlarm track`: --path FILE.csv, or --circle with --speed and --ticks."""
+    from . import paths
+
+    if bool(args.path) == bool(args.circle):
+        raise ValueError("path: give either --path FILE.csv or --circle CX,CY,R[,Z]")
+    if args.path:
+        return paths.read_path(args.path)
+    center, radius = paths.parse_circle(args.circle)
+    return paths.circle(center, radius, speed=args.speed, ticks=args.ticks)
+
+
+def _tracker(args: argparse.Namespace, dims: int):
+    """(follow targets -> iterator of Track records, the arm's lengths) for the arm of the arguments."""
+    from .records import Track
+
+    if args.deadline is not None and not args.deadline > 0:
+        raise ValueError(f"deadline: is {args.deadline}; a tick's budget must be > 0 seconds")
+    arm, _ = make_arm(args, dims)
+    if dims == 3:
+        return (lambda targets: arm.follow(targets, deadline=args.deadline)), arm.controller.arm.lengths
+    return (lambda targets: (Track.build(arm, r) for r in arm.follow(targets, deadline=args.deadline))), arm.arm.lengths
+
+
+def _print_track(figures: dict, tolerance: float) -> None:
+    print(f"{figures['reached']}/{figures['ticks']} ticks reached within the tolerance {tolerance:g}; "
+          f"mean displacement {figures['displacement_mean']:.4f}")
+    print(f"state steps per tick {figures['state_steps_per_tick']:.3f}; ticks with a jump of more than 2 states "
+          f"{figures['jump_ticks']}; found {figures['search']}")
+    print(f"latency per tick p50 {figures['latency_ms_p50']:.3f} ms, p99 {figures['latency_ms_p99']:.3f} ms, "
+          f"max {figures['latency_ms_max']:.2f} ms")
+
+
+def cmd_track(args: argparse.Namespace) -> int:
+    """Exit status 0 when every tick reached within the tolerance, 1 otherwise."""
+    from . import plots
+    from .records.track import summary
+
+    targets = _track_path(args)
+    if args.out:
+        check_out(args.out, [args.path] if args.path else [], args.force)
+    for option in ("plot", "animate"):
+        if getattr(args, option):
+            plots.require_matplotlib(option)
+    follow, lengths = _tracker(args, targets.shape[1])
+    records = []
+    with (open(args.out, "w" if args.force else "x") if args.out else open(os.devnull, "w")) as fh:
+        for rec in progress(follow(targets), f"track {len(targets)} ticks", enabled=not args.quiet, total=len(targets)):
+            records.append(rec)
+            fh.write(rec.to_json() + "\n")
+            fh.flush()
+    figures = summary(records)
+    if args.json:
+        print(json.dumps(figures, allow_nan=False))
+    else:
+        _print_track(figures, args.tolerance)
+    dicts = [r.to_dict() for r in records]
+    meta = plots.metadata(command_line(args.argv))
+    for option, draw in (("plot", plots.plot_track), ("animate", plots.animate_track)):
+        if getattr(args, option):
+            draw(dicts, lengths, getattr(args, option), metadata=meta)
+            print(f"wrote {getattr(args, option)}", file=sys.stderr)
+    if args.out:
+        print(f"wrote {args.out}", file=sys.stderr)
+    return EXIT_OK if figures["reached"] == figures["ticks"] else EXIT_MISSED
