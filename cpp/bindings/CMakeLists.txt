@@ -5,15 +5,17 @@ find_package(pybind11 CONFIG REQUIRED)
 if(NOT DEFINED CMAKE_INTERPROCEDURAL_OPTIMIZATION)
   set(CMAKE_INTERPROCEDURAL_OPTIMIZATION OFF)
 endif()
+# In this order so that a unity build's two batches of four take about as long each (arm.cpp and
+# factorize.cpp are the longest files, the module, common and settings the shortest).
 pybind11_add_module(_core MODULE
   module.cpp
+  arm.cpp
   common.cpp
+  factorize.cpp
   settings.cpp
+  cml.cpp
   hypervector.cpp
   fpe.cpp
-  cml.cpp
-  factorize.cpp
-  arm.cpp
 )
 target_link_libraries(_core PRIVATE cmlarm::cmlarm)
 # With -DCMAKE_UNITY_BUILD=ON (the wheel's build): two batches of four files, which build side by side.
