@@ -21,6 +21,7 @@ LAB_COMMANDS = {
     "experiment": "run an experiment and print one JSON record per line",
     "reproduce": "regenerate the paper's Sec. IV (tables and Figs. 3-8) into a folder",
     "compare": "cmlarm against IK solvers, exhaustive search and torchhd, 3 to 12 segments",
+    "sweep": "run a parameter sweep of an experiment (a TOML spec) on local workers or a Dask cluster, resumably",
 }
 #: The defaults of the options, from the C++ structs.
 D = SPEC_DEFAULTS.d

@@ -13,11 +13,12 @@ from ..arm import METHODS
 from ..cli import D, TOLERANCE, positive_int, seed_arg
 from .experiments import sweeps
 from .experiments.sweeps import ARM_PRESETS, TRACK_ARMS, TRACK_SOLVERS, TRACK_TICKS
+from .sweep.command import add_fan_out_options, add_sweep
 
 
 def add_command(sub, name: str, text: str) -> None:
     """Adds the lab command `name` (with the help line `text`) to the subparsers `sub`."""
-    {"experiment": _add_experiment, "reproduce": _add_reproduce, "compare": _add_compare}[name](sub, text)
+    {"experiment": _add_experiment, "reproduce": _add_reproduce, "compare": _add_compare, "sweep": add_sweep}[name](sub, text)
 
 
 def _add_experiment(sub, text: str) -> None:
@@ -72,6 +73,7 @@ def _add_reproduce(sub, text: str) -> None:
     rep.add_argument("--targets", type=positive_int, help="targets per row (default 100, as the paper; --quick 20)")
     rep.add_argument("--force", action="store_true", help="replace the report in a non-empty --out")
     rep.add_argument("--quiet", action="store_true", help="no progress bar")
+    add_fan_out_options(rep, "default: this process")
     rep.set_defaults(func=_cmd_reproduce)
 
 
@@ -87,6 +89,7 @@ def _add_compare(sub, text: str) -> None:
     cmp_.add_argument("--seed", type=seed_arg, default=0, help="FPE basis and restarts; targets with seed + 1 (default 0)")
     cmp_.add_argument("--force", action="store_true", help="replace the report in a non-empty --out")
     cmp_.add_argument("--quiet", action="store_true", help="no progress bar")
+    add_fan_out_options(cmp_, "default: this process")
     cmp_.set_defaults(func=_cmd_compare)
 
 
@@ -141,7 +144,8 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
     command = "cmlarm reproduce" + (" --quick" if args.quick else "") + f" --seed {args.seed}" + (
         f" --targets {args.targets}" if args.targets else "")
     report = reproduce(args.out, seed=args.seed, quick=args.quick, targets=args.targets, force=args.force,
-                       show_progress=not args.quiet, command=command)
+                       show_progress=not args.quiet, command=command, workers=args.workers, scheduler=args.scheduler,
+                       timeout=args.timeout)
     print(f"wrote {args.out}/report.md, report.json, records.jsonl and {len(report['figures'])} figures",
           file=sys.stderr)
     return 0
@@ -158,7 +162,8 @@ def _cmd_compare(args: argparse.Namespace) -> int:
         f" --targets {args.targets}" if args.targets else "") + f" --segments {','.join(map(str, segments))}" + (
         f" --solvers {' '.join(args.solvers)}" if args.solvers else "")
     report = compare(args.out, solvers=args.solvers, segments=segments, targets=args.targets, quick=args.quick,
-                     seed=args.seed, force=args.force, show_progress=not args.quiet, command=command)
+                     seed=args.seed, force=args.force, show_progress=not args.quiet, command=command,
+                     workers=args.workers, scheduler=args.scheduler, timeout=args.timeout)
     for msg in report["skipped"]:
         print(f"cmlarm: skipped {msg}", file=sys.stderr)
     print(f"wrote {args.out}/compare.md, compare.json, records.jsonl and {len(report['figures'])} plots "

@@ -14,6 +14,7 @@ from ... import _core
 from ..._progress import progress
 from ...records import HardRecord, SkippedRecord, SolveRecord, as_dicts
 from .._output import prepare_output, write_folder, write_report
+from ..pool import CONNECT_TIMEOUT, fan_out
 from ..targets import reachable
 from .cases import Case, hard_targets, make_case
 from .report import render_markdown
@@ -75,11 +76,24 @@ def run_case(case: Case, solvers: Sequence[str], targets: np.ndarray, seed: int,
     return records
 
 
+def arm_records(arm: str, solvers: Sequence[str], targets: int, seed: int, hard: bool,
+                show_progress: bool = False) -> list:
+    """The records of `solvers` on one arm of the comparison (its case and targets made here: a task that a
+    Dask worker can run)."""
+    case = make_case(arm, seed)
+    pts = reachable(case.arm, targets, seed + 1, dims=case.dims)
+    return run_case(case, solvers, pts, seed, hard=hard, show_progress=show_progress)
+
+
 def compare(out: str = "cmlarm-compare", solvers: Optional[Sequence[str]] = None,
             segments: Sequence[int] = DEFAULT_SEGMENTS, targets: Optional[int] = None, quick: bool = False,
-            seed: int = 0, force: bool = False, show_progress: bool = False, command: str = "cmlarm compare") -> dict:
+            seed: int = 0, force: bool = False, show_progress: bool = False, command: str = "cmlarm compare",
+            workers: Optional[int] = None, scheduler: Optional[str] = None, timeout: float = CONNECT_TIMEOUT) -> dict:
     """Runs every solver on every arm (paper, constrained, 3d, ring<N> for N in segments) and writes
-    compare.md, compare.json, records.jsonl and the plots into `out`; returns compare.json's content."""
+    compare.md, compare.json, records.jsonl and the plots into `out`; returns compare.json's content.
+    With `workers` (a local Dask cluster) or `scheduler` (a running one's address), each (arm, solver) is a
+    task on Dask's workers: the same records in the same order, but the times are measured beside the other
+    workers' (one worker per core keeps them comparable)."""
     from ..reproduce import check_seed
 
     seed = check_seed(seed)
@@ -95,13 +109,15 @@ def compare(out: str = "cmlarm-compare", solvers: Optional[Sequence[str]] = None
     arms = ["paper", "constrained", "3d"] + [f"ring{k}" for k in segments if k != 3]
     hard_arms = {"paper", "constrained", f"ring{max(segments)}"}
 
+    here = not workers and not scheduler
+    # here: one task per arm (its case and optimum made once); on workers: one per arm and solver
+    tasks = [(arm, group, n, seed, arm in hard_arms, show_progress and here) for arm in arms
+             for group in ([runnable] if here else [[s] for s in runnable])]
+
     def fill(stage: str) -> dict:
-        records = []
-        for arm in arms:
-            case = make_case(arm, seed)
-            pts = reachable(case.arm, n, seed + 1, dims=case.dims)
-            records += run_case(case, runnable, pts, seed, hard=arm in hard_arms, show_progress=show_progress)
-        records = as_dicts(records)
+        done = fan_out(arm_records, tasks, workers, scheduler, timeout, label=f"compare: {len(tasks)} tasks",
+                       show_progress=show_progress)
+        records = as_dicts([r for part in done for r in part])
         with open(os.path.join(stage, "records.jsonl"), "w") as fh:
             for r in records:
                 fh.write(json.dumps(r, allow_nan=False) + "\n")

@@ -121,19 +121,19 @@ def random_codebook_recovery(sizes: Sequence[int] = (19, 23, 29), trials: int = 
 
 def factorizer_engine(preset: str = "paper", targets: int = 300, d: int = SPEC_DEFAULTS.d, seed: int = 0, target_seed: int = 1,
                       variants: Optional[dict] = None, tolerance: Optional[float] = None, aim: Optional[float] = None,
-                      show_progress: bool = False) -> List[FactorizerEngine]:
+                      show_progress: bool = False, exhaustive: bool = True) -> List[FactorizerEngine]:
     """Each variant (name -> FactorizeConfig keywords, "method" among them) on the same random accessible
     grid targets, with the thresholds the controller derives from `tolerance` and `aim` (None: the
     ReachConfig defaults), one record per variant: share accepted in the first round, rounds and
     initializations, displacement (recomputed from the indices), share within the tolerance, median and p95
-    time per target; and the exhaustive search (method "exhaustive") in the same run."""
+    time per target; and (unless not `exhaustive`) the exhaustive search (method "exhaustive") in the same run."""
     arm = _core.Arm(_core.preset(preset, d=d, seed=seed))
     pts = accessible_targets(arm, targets, np.random.default_rng(target_seed))
     P = arm.encoder.encode(pts)
     variants = variants if variants is not None else {
         "resonator (previous engine)": {"method": "resonator", **ENGINE_V1}, "resonator": {"method": "resonator"},
         "hopfield (previous engine)": {"method": "hopfield", **ENGINE_V1}, "hopfield": {"method": "hopfield"}}
-    variants = {"exhaustive": {"method": "exhaustive"}, **variants}
+    variants = {"exhaustive": {"method": "exhaustive"}, **variants} if exhaustive else dict(variants)
     admissible = arm.valid if arm.spec.constrained else None
     reach = {k: v for k, v in (("tolerance", tolerance), ("aim", aim)) if v is not None}
     out = []

@@ -8,7 +8,7 @@ import resource
 import subprocess
 import sys
 import time
-from typing import List, Sequence
+from typing import List, Optional, Sequence
 
 import numpy as np
 
@@ -17,14 +17,15 @@ from ...arm import METHODS, REACH_DEFAULTS, make_controller
 from ...kinematics import end_effector
 from ...records import Segments
 from ...spec import SPEC_DEFAULTS
-from ..targets import in_reach
+from ..targets import reachable
 
 
 def segments_run(preset: str, method: str, targets: int, d: int, seed: int, target_seed: int,
-                 tolerance: float) -> Segments:
-    """One arm in this process: reach `targets` random targets (chained), time each reach."""
-    ctl = make_controller(preset, method=method, seed=seed, d=d, tolerance=tolerance)
-    pts = in_reach(ctl.arm, targets, target_seed)
+                 tolerance: float, aim: Optional[float] = None, factorize: Optional[dict] = None) -> Segments:
+    """One arm in this process: reach `targets` random reachable targets (chained), time each reach. `aim` and
+    `factorize` (FactorizeConfig keywords but method and seed) are the controller's (None: the defaults)."""
+    ctl = make_controller(preset, method=method, seed=seed, d=d, tolerance=tolerance, aim=aim, **(factorize or {}))
+    pts = reachable(ctl.arm, targets, target_seed)
     disp, times, inits, statuses = [], [], [], {}
     for t in pts:
         t0 = time.perf_counter()

@@ -10,7 +10,7 @@ tick's latency; the scoring is this module's own: forward kinematics of the stat
 from __future__ import annotations
 
 import time
-from typing import Callable, Dict, List, Sequence, Tuple
+from typing import Callable, Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 
@@ -176,14 +176,15 @@ def _reachable_by_bounds(case: Case, path: np.ndarray) -> List[bool]:
 
 
 def tracking(arms: Sequence[str], methods: Sequence[str], solvers: Sequence[str] = SOLVERS, seed: int = 0,
-             path_seed: int = 1, ticks: int = TICKS, show_progress: bool = False) -> List[TrackEvaluation]:
-    """One record per arm, path and follower (cmlarm's followers once per method)."""
+             path_seed: int = 1, ticks: int = TICKS, show_progress: bool = False,
+             paths: Optional[Sequence[str]] = None) -> List[TrackEvaluation]:
+    """One record per arm, path (of `paths`; None: all five) and follower (cmlarm's followers once per method)."""
     records: List[TrackEvaluation] = []
     for arm in arms:
         case = make_case(arm, seed=seed)
-        paths = arm_paths(arm, float(np.sum(case.lengths)), path_seed, ticks)
-        for name in progress(list(paths), f"track {arm}", enabled=show_progress):
-            path = paths[name]
+        drawn = arm_paths(arm, float(np.sum(case.lengths)), path_seed, ticks)
+        for name in progress([n for n in drawn if paths is None or n in paths], f"track {arm}", enabled=show_progress):
+            path = drawn[name]
             enumerable = case.configurations <= OPTIMUM_LIMIT
             optimum = follow_optimum(case, path) if enumerable else None
             reachable = optimum[2] if optimum else _reachable_by_bounds(case, path)

@@ -21,6 +21,7 @@ import numpy as np
 from ... import _core
 from ...records import as_dicts
 from .._output import prepare_output, write_folder, write_report
+from ..pool import CONNECT_TIMEOUT
 from .records import compute_records
 from .report import render_markdown
 from .rows import rows_from_records
@@ -39,10 +40,11 @@ def _figures(records: List[dict], seed: int, directory: str) -> Dict[str, str]:
 
 
 def reproduce(out: str = "cmlarm-report", seed: int = 0, quick: bool = False, targets: Optional[int] = None,
-              force: bool = False, show_progress: bool = False, command: str = "cmlarm reproduce") -> dict:
+              force: bool = False, show_progress: bool = False, command: str = "cmlarm reproduce",
+              workers: Optional[int] = None, scheduler: Optional[str] = None, timeout: float = CONNECT_TIMEOUT) -> dict:
     """Writes report.md, report.json, records.jsonl and one PNG per figure into `out` and returns the
     report (the content of report.json). Written through `cmlarm.lab._output.write_folder`: an interrupted run
-    leaves no report."""
+    leaves no report. `workers` / `scheduler`: the records' parts run on Dask's workers (:func:`compute_records`)."""
     seed = check_seed(seed)
     if targets is not None and (isinstance(targets, bool) or not isinstance(targets, (int, np.integer)) or targets < 1):
         raise ValueError(f"targets: is {targets!r}; must be an integer >= 1")
@@ -51,7 +53,7 @@ def reproduce(out: str = "cmlarm-report", seed: int = 0, quick: bool = False, ta
     out = prepare_output(out, force)
 
     def fill(stage: str) -> dict:
-        records = as_dicts(compute_records(seed, n, large, show_progress))
+        records = as_dicts(compute_records(seed, n, large, show_progress, workers, scheduler, timeout))
         with open(os.path.join(stage, "records.jsonl"), "w") as fh:
             for r in records:
                 fh.write(json.dumps(r, allow_nan=False) + "\n")

@@ -3,7 +3,7 @@ controller's reaches. Seeds as the package says: bases S, targets S + 1, restart
 
 from __future__ import annotations
 
-from typing import List
+from typing import List, Optional, Sequence
 
 import numpy as np
 
@@ -13,6 +13,7 @@ from ...arm import FACTORIZE_METHODS, METHODS, Arm3D, make_controller
 from ...kinematics import end_effector, lift, split
 from ...records import ABSENT, Coverage, Factorization, Reach, ReachOutcome
 from ..experiments import coverage, trajectory_violations
+from ..pool import CONNECT_TIMEOUT, fan_out
 from ..targets import accessible_targets, arm_grid, turned, valid_attainable
 from .settings import BASE_STATES, D, PAPER_TARGETS, RELAXED_THRESHOLD, SOLUTION_INITS, check_seed
 
@@ -24,7 +25,8 @@ def _distinct(arm, p, cfg, admissible) -> int:
 
 
 def _factorization_records(section: str, arm, targets: np.ndarray, main: int, seed: int,
-                           base=None, show_progress: bool = False) -> List[Factorization]:
+                           base=None, show_progress: bool = False,
+                           methods: Sequence[str] = FACTORIZE_METHODS) -> List[Factorization]:
     """One record per (method, target) for the resonator, Hopfield (default FactorizeConfig: the paper's
     threshold policy, 0.99 relaxed by 0.01 after 50 initializations) and the exhaustive optimum. 2D targets
     are plane points; 3D targets (x, y, z) are split into an azimuth, turned to by the base's nearest state,
@@ -33,7 +35,7 @@ def _factorization_records(section: str, arm, targets: np.ndarray, main: int, se
     P = arm.encoder.encode(plane)
     admissible = arm.valid if arm.spec.constrained else None
     out = []
-    for method in FACTORIZE_METHODS:
+    for method in methods:
         for i in progress(range(len(targets)), f"{section} {method}: factorize", enabled=show_progress,
                           total=len(targets)):
             r = _core.factorize(arm.codebooks, P[i], _core.FactorizeConfig(method=method, seed=seed + i),
@@ -70,10 +72,11 @@ def _factorization(section: str, method: str, i: int, main: bool, target, arm, r
         factor_similarities=[round(float(s), 6) for s in r.factor_similarities])
 
 
-def _reach_records(section: str, targets: np.ndarray, seed: int, show_progress: bool = False) -> List[ReachOutcome]:
+def _reach_records(section: str, targets: np.ndarray, seed: int, show_progress: bool = False,
+                   methods: Sequence[str] = METHODS) -> List[ReachOutcome]:
     """The whole controller (factorize, plan, schedule), chained over the targets from one start."""
     out = []
-    for method in METHODS:
+    for method in methods:
         if section == "3d":
             arm3 = Arm3D("constrained", base_states=BASE_STATES, method=method, seed=seed, d=D)
             one = lambda t: arm3.reach(t)  # noqa: E731
@@ -104,24 +107,49 @@ def _coverage_record(preset: str) -> Coverage:
     return rec
 
 
-def compute_records(seed: int = 0, targets: int = PAPER_TARGETS, large: int = 0,
-                    show_progress: bool = False) -> list:
+def record_part(kind: str, args: tuple, show_progress: bool = False) -> list:
+    """One independent part of the report's records (a task of :func:`record_parts`): "coverage" (preset),
+    "factorization" (section, method, targets, main, seed) or "reach" (section, method, targets, seed)."""
+    if kind == "coverage":
+        return [_coverage_record(*args)]
+    if kind == "reach":
+        section, method, targets, seed = args
+        return _reach_records(section, targets, seed, show_progress, methods=[method])
+    section, method, targets, main, seed = args
+    arm = _core.Arm(_core.preset("paper" if section == "2d" else "constrained", d=D, seed=seed))
+    base = _core.circular_cml(D, BASE_STATES, seed=seed + 1) if section == "3d" else None
+    return _factorization_records(section, arm, targets, main, seed, base=base, show_progress=show_progress,
+                                  methods=[method])
+
+
+def record_parts(seed: int, targets: int, large: int) -> List[tuple]:
+    """The report's records as independent parts, (kind, args) for :func:`record_part`, in the report's order:
+    coverage per preset, factorizations per section and method, reaches per section and method. The targets
+    are drawn here, from one generator seeded with S + 1 (the 2D set first), as the package says."""
+    total = max(int(targets), int(large))
+    rng = np.random.default_rng(seed + 1)
+    t2 = accessible_targets(_core.Arm(_core.preset("paper", d=D, seed=seed)), total, rng)
+    t3 = turned(accessible_targets(_core.Arm(_core.preset("constrained", d=D, seed=seed)), total, rng), rng)
+    parts: List[tuple] = [("coverage", (p,)) for p in ("uniform29", "paper", "constrained")]
+    for section, pts in (("2d", t2), ("3d", t3)):
+        parts += [("factorization", (section, m, pts, int(targets), seed)) for m in FACTORIZE_METHODS]
+    for section, pts in (("2d", t2), ("3d", t3)):
+        parts += [("reach", (section, m, pts[:targets], seed)) for m in METHODS]
+    return parts
+
+
+def compute_records(seed: int = 0, targets: int = PAPER_TARGETS, large: int = 0, show_progress: bool = False,
+                    workers: Optional[int] = None, scheduler: Optional[str] = None,
+                    timeout: float = CONNECT_TIMEOUT) -> list:
     """Every record of the report. `targets` per paper row; `large` (>= targets, or 0) targets in all for
-    the factorization records that sharpen Fig. 7 (the first `targets` of them are the paper rows')."""
+    the factorization records that sharpen Fig. 7 (the first `targets` of them are the paper rows'). The
+    parts (:func:`record_parts`) run here one after the other, or with `workers` (a local Dask cluster) or
+    `scheduler` (a running one's address) on Dask's workers: the same records in the same order."""
     seed = check_seed(seed)
     if not isinstance(targets, (int, np.integer)) or targets < 1:
         raise ValueError(f"targets: is {targets!r}; must be an integer >= 1")
-    total = max(int(targets), int(large))
-    rng = np.random.default_rng(seed + 1)
-    records: list = [_coverage_record(p) for p in progress(["uniform29", "paper", "constrained"], "coverage (Fig. 6)",
-                                                           enabled=show_progress)]
-    arm2 = _core.Arm(_core.preset("paper", d=D, seed=seed))
-    t2 = accessible_targets(arm2, total, rng)
-    arm3 = _core.Arm(_core.preset("constrained", d=D, seed=seed))
-    t3 = turned(accessible_targets(arm3, total, rng), rng)
-    base = _core.circular_cml(D, BASE_STATES, seed=seed + 1)
-    records += _factorization_records("2d", arm2, t2, targets, seed, show_progress=show_progress)
-    records += _factorization_records("3d", arm3, t3, targets, seed, base=base, show_progress=show_progress)
-    records += _reach_records("2d", t2[:targets], seed, show_progress)
-    records += _reach_records("3d", t3[:targets], seed, show_progress)
-    return records
+    parts = record_parts(seed, targets, large)
+    here = not workers and not scheduler
+    done = fan_out(record_part, [(kind, args, show_progress and here) for kind, args in parts], workers, scheduler,
+                   timeout, label=f"report: {len(parts)} parts", show_progress=show_progress and not here)
+    return [r for part in done for r in part]

@@ -1,0 +1,112 @@
+"""The engine that runs the lab's tasks (a sweep's cells, the parts of ``reproduce`` and ``compare``): Dask ``distributed``, a local cluster of worker processes by default, a
+running scheduler when given its address; or, with no workers, this process, one task after the other.
+
+Nothing here queues, retries or schedules: Dask does (a task lost with its worker is run again on another,
+up to ``distributed.scheduler.allowed-failures`` times). A task is ``fn(*args)`` with ``fn`` importable
+on the workers (a cluster's workers need cmlarm installed, the same version: :func:`.sweep.cells.execute`
+reports its code version, and a sweep refuses a record of other code).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import logging
+import os
+import re
+from typing import Any, Callable, Iterator, Optional, Sequence, Tuple
+
+#: Seconds to wait for a scheduler to answer before the error.
+CONNECT_TIMEOUT = 10.0
+INSTALL_HINT = "pip install 'cmlarm[sweep]' (or --workers 0: this process, one cell after the other, no Dask)"
+
+
+def distributed():
+    """Dask's distributed module, or ValueError with the install hint."""
+    try:
+        import distributed as dd
+    except ImportError:
+        raise ValueError(f"workers: running on workers needs Dask distributed: {INSTALL_HINT}") from None
+    return dd
+
+
+def default_workers() -> int:
+    return max(1, os.cpu_count() or 1)
+
+
+def _check_address(address: str) -> None:
+    if not re.match(r"^(tcp|tls|inproc|ucx|ws|wss)://\S+$|^[^\s:/]+:\d+$", address):
+        raise ValueError(f"scheduler: {address!r} is not a scheduler address; give tcp://HOST:PORT (or HOST:PORT)")
+
+
+@contextlib.contextmanager
+def open_client(workers: Optional[int] = None, scheduler: Optional[str] = None,
+                timeout: float = CONNECT_TIMEOUT) -> Iterator[Any]:
+    """A Dask client: connected to the scheduler at `scheduler` (ValueError naming the address when none
+    answers within `timeout` seconds), or to a new LocalCluster of `workers` processes of one thread each,
+    closed on leaving."""
+    dd = distributed()
+    cluster = None
+    if scheduler:
+        _check_address(scheduler)
+        try:
+            client = dd.Client(scheduler, timeout=timeout, set_as_default=False)
+        except (OSError, TimeoutError) as err:
+            raise ValueError(f"scheduler: no Dask scheduler answers at {scheduler} (waited {timeout:g} s: {err})") from None
+    else:
+        n = default_workers() if workers is None else int(workers)
+        if n < 1:
+            raise ValueError(f"workers: is {n}; a local cluster needs at least 1 worker")
+        cluster = dd.LocalCluster(n_workers=n, processes=True, threads_per_worker=1, dashboard_address=None,
+                                  silence_logs=logging.ERROR)
+        client = dd.Client(cluster, set_as_default=False)
+    try:
+        yield client
+    finally:
+        client.close()
+        if cluster is not None:
+            cluster.close()
+
+
+Outcome = Tuple[int, bool, Any]  # (task index, finished without error, its value or its exception)
+
+
+def outcomes(client, fn: Callable, tasks: Sequence[tuple], keys: Optional[Sequence[str]] = None) -> Iterator[Outcome]:
+    """Submits fn(*task) for every task and yields each outcome as it finishes (Dask's as_completed); a
+    task's result is released once yielded. `keys`: the Dask key of each task (a content key: the same
+    task submitted twice is computed once)."""
+    dd = distributed()
+    futures = {}
+    for i, task in enumerate(tasks):
+        extra = {"key": keys[i]} if keys is not None else {}
+        futures[client.submit(fn, *task, pure=False, **extra)] = i
+    for future, value in dd.as_completed(list(futures), with_results=True, raise_errors=False, loop=client.loop):
+        i = futures.pop(future)
+        yield i, future.status != "error", value
+        future.release()
+
+
+def serial_outcomes(fn: Callable, tasks: Sequence[tuple]) -> Iterator[Outcome]:
+    """The same outcomes, here, one task after the other (an error is the outcome, not raised)."""
+    for i, task in enumerate(tasks):
+        try:
+            yield i, True, fn(*task)
+        except Exception as err:
+            yield i, False, err
+
+
+def fan_out(fn: Callable, tasks: Sequence[tuple], workers: Optional[int] = None, scheduler: Optional[str] = None,
+            timeout: float = CONNECT_TIMEOUT, label: str = "tasks", show_progress: bool = False) -> list:
+    """fn(*task) of every task, in the tasks' order: here, one after the other, when neither `workers` nor
+    `scheduler` is given (or workers is 0); else on Dask's workers (a bar of the tasks done with
+    `show_progress`). The first error is raised."""
+    if not scheduler and not workers:
+        return [fn(*task) for task in tasks]
+    from .._progress import progress
+
+    results: list = [None] * len(tasks)
+    with open_client(workers, scheduler, timeout) as client:
+        for i, ok, value in progress(outcomes(client, fn, tasks), label, enabled=show_progress, total=len(tasks)):
+            if not ok:
+                raise value
+            results[i] = value
+    return results
