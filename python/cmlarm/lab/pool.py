@@ -9,10 +9,12 @@ reports its code version, and a sweep refuses a record of other code).
 
 from __future__ import annotations
 
+import asyncio
 import contextlib
 import logging
 import os
 import re
+import socket
 from typing import Any, Callable, Iterator, Optional, Sequence, Tuple
 
 #: Seconds to wait for a scheduler to answer before the error.
@@ -33,9 +35,31 @@ def default_workers() -> int:
     return max(1, os.cpu_count() or 1)
 
 
-def _check_address(address: str) -> None:
-    if not re.match(r"^(tcp|tls|inproc|ucx|ws|wss)://\S+$|^[^\s:/]+:\d+$", address):
+def _check_address(address: str, timeout: float) -> None:
+    """A scheduler address, checked: its form, and for tcp:// (or HOST:PORT) that something accepts a
+    connection there within `timeout` seconds; ValueError naming the address otherwise."""
+    match = re.match(r"^(?:(tcp|tls|inproc|ucx|ws|wss)://)?(\[[^\]]+\]|[^\s:/\[\]]+):(\d+)$", address)
+    if not match and not address.startswith("inproc://"):
         raise ValueError(f"scheduler: {address!r} is not a scheduler address; give tcp://HOST:PORT (or HOST:PORT)")
+    if match and match.group(1) in (None, "tcp"):
+        host, port = match.group(2).strip("[]"), int(match.group(3))
+        try:
+            socket.create_connection((host, port), timeout=timeout).close()
+            asyncio.run(_handshake(address, timeout))  # a Dask peer, not just an open port
+        except Exception as err:
+            reason = "no answer" if isinstance(err, (socket.timeout, asyncio.TimeoutError)) else \
+                (getattr(err, "strerror", None) or f"{type(err).__name__}: {str(err)[:200]}")
+            raise ValueError(f"scheduler: no Dask scheduler answers at {address} ({reason}; waited at most "
+                             f"{timeout:g} s)") from None
+
+
+async def _handshake(address: str, timeout: float) -> None:
+    """Dask's own handshake with the peer at `address` (an error if it is none)."""
+    from distributed.comm import connect
+
+    comm = await asyncio.wait_for(connect(address if "://" in address else "tcp://" + address, timeout=timeout),
+                                  timeout)
+    await comm.close()
 
 
 @contextlib.contextmanager
@@ -47,17 +71,18 @@ def open_client(workers: Optional[int] = None, scheduler: Optional[str] = None,
     dd = distributed()
     cluster = None
     if scheduler:
-        _check_address(scheduler)
+        _check_address(scheduler, timeout)
         try:
             client = dd.Client(scheduler, timeout=timeout, set_as_default=False)
-        except (OSError, TimeoutError) as err:
-            raise ValueError(f"scheduler: no Dask scheduler answers at {scheduler} (waited {timeout:g} s: {err})") from None
+        except Exception as err:  # an answer, but no scheduler's (or none in time)
+            raise ValueError(f"scheduler: no Dask scheduler answers at {scheduler} within {timeout:g} s "
+                             f"({type(err).__name__}: {str(err)[:200]})") from None
     else:
         n = default_workers() if workers is None else int(workers)
         if n < 1:
             raise ValueError(f"workers: is {n}; a local cluster needs at least 1 worker")
-        cluster = dd.LocalCluster(n_workers=n, processes=True, threads_per_worker=1, dashboard_address=None,
-                                  silence_logs=logging.ERROR)
+        cluster = dd.LocalCluster(n_workers=n, processes=True, threads_per_worker=1, dashboard_address=":0",
+                                  scheduler_kwargs={"dashboard": False}, silence_logs=logging.ERROR)
         client = dd.Client(cluster, set_as_default=False)
     try:
         yield client

@@ -11,8 +11,8 @@ import json
 from typing import Any, ClassVar, List, Optional, Tuple
 
 
-#: The value of a field left out of the record.
-ABSENT: Any = type("Absent", (), {"__repr__": lambda self: "ABSENT"})()
+#: The value of a field left out of the record (pickled by name: still ABSENT in another process).
+ABSENT: Any = type("Absent", (), {"__repr__": lambda self: "ABSENT", "__reduce__": lambda self: "ABSENT"})()
 
 
 def key(name: str, default: Any = dataclasses.MISSING) -> Any:

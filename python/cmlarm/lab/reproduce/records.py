@@ -3,6 +3,7 @@ controller's reaches. Seeds as the package says: bases S, targets S + 1, restart
 
 from __future__ import annotations
 
+import functools
 from typing import List, Optional, Sequence
 
 import numpy as np
@@ -107,6 +108,12 @@ def _coverage_record(preset: str) -> Coverage:
     return rec
 
 
+@functools.lru_cache(maxsize=2)
+def _base(seed: int):
+    """The 3D arm's base CML (seeded with S + 1), built once per process (it takes a second or two; only read)."""
+    return _core.circular_cml(D, BASE_STATES, seed=seed + 1)
+
+
 def record_part(kind: str, args: tuple, show_progress: bool = False) -> list:
     """One independent part of the report's records (a task of :func:`record_parts`): "coverage" (preset),
     "factorization" (section, method, targets, main, seed) or "reach" (section, method, targets, seed)."""
@@ -117,7 +124,7 @@ def record_part(kind: str, args: tuple, show_progress: bool = False) -> list:
         return _reach_records(section, targets, seed, show_progress, methods=[method])
     section, method, targets, main, seed = args
     arm = _core.Arm(_core.preset("paper" if section == "2d" else "constrained", d=D, seed=seed))
-    base = _core.circular_cml(D, BASE_STATES, seed=seed + 1) if section == "3d" else None
+    base = _base(seed) if section == "3d" else None
     return _factorization_records(section, arm, targets, main, seed, base=base, show_progress=show_progress,
                                   methods=[method])
 
