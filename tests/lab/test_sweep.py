@@ -19,6 +19,7 @@ except ImportError:  # a skip would test nothing: the sweep's engine is part of 
                       "(scripts/run-tests.sh installs it)") from None
 
 from cmlarm import cli
+from cmlarm.lab.pool import local_cluster
 from cmlarm.lab.sweep import EXPERIMENTS, STORE_FILE, load_spec, parse_spec, read_lines, run_sweep
 from cmlarm.lab.sweep.run import _line
 
@@ -31,8 +32,7 @@ SMALL = {"experiment": "reach", "grid": {"arm": ["ring3", "ring5"], "method": ["
 
 @pytest.fixture(scope="module")
 def cluster():
-    with distributed.LocalCluster(n_workers=2, processes=True, threads_per_worker=1, dashboard_address=":0",
-                                  scheduler_kwargs={"dashboard": False}, silence_logs=50) as c:
+    with local_cluster(2) as c:
         yield c
 
 

@@ -14,7 +14,9 @@ import contextlib
 import logging
 import os
 import re
+import signal
 import socket
+import threading
 from typing import Any, Callable, Iterator, Optional, Sequence, Tuple
 
 #: Seconds to wait for a scheduler to answer before the error.
@@ -62,6 +64,33 @@ async def _handshake(address: str, timeout: float) -> None:
     await comm.close()
 
 
+def local_cluster(workers: int):
+    """A LocalCluster of `workers` processes of one thread each, no dashboard. Its workers keep glibc's own
+    malloc trim threshold: Dask's nannies set MALLOC_TRIM_THRESHOLD_=65536 (to hand freed memory back to the
+    system), which also fixes the mmap threshold, so that every large temporary of the C++ core is mapped and
+    unmapped anew (page faults: a reach cell took 17 % more CPU time in such a worker than in this process)."""
+    import dask
+
+    dd = distributed()
+    with dask.config.set({"distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_": None}), _no_ctrl_c():
+        return dd.LocalCluster(n_workers=workers, processes=True, threads_per_worker=1, dashboard_address=":0",
+                               scheduler_kwargs={"dashboard": False}, silence_logs=logging.ERROR)
+
+
+@contextlib.contextmanager
+def _no_ctrl_c():
+    """SIGINT ignored while the workers are spawned (they inherit it): Ctrl-C reaches the process group, and
+    the sweep's own process, not each worker, stops the cluster (no traceback from every worker)."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, previous)
+
+
 @contextlib.contextmanager
 def open_client(workers: Optional[int] = None, scheduler: Optional[str] = None,
                 timeout: float = CONNECT_TIMEOUT) -> Iterator[Any]:
@@ -81,8 +110,7 @@ def open_client(workers: Optional[int] = None, scheduler: Optional[str] = None,
         n = default_workers() if workers is None else int(workers)
         if n < 1:
             raise ValueError(f"workers: is {n}; a local cluster needs at least 1 worker")
-        cluster = dd.LocalCluster(n_workers=n, processes=True, threads_per_worker=1, dashboard_address=":0",
-                                  scheduler_kwargs={"dashboard": False}, silence_logs=logging.ERROR)
+        cluster = local_cluster(n)
         client = dd.Client(cluster, set_as_default=False)
     try:
         yield client

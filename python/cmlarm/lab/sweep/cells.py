@@ -132,17 +132,17 @@ EXPERIMENTS: Dict[str, Experiment] = _experiments()
 
 def execute(experiment: str, settings: Dict[str, Any]) -> Dict[str, Any]:
     """Runs one cell here (a Dask worker, or this process) and returns its outcome: ``status`` "done" with
-    its ``records``, or "failed" with the ``error`` and its ``traceback``; with the ``elapsed_s``, the
-    ``host`` and the ``code_version`` of the code that ran it. Only KeyboardInterrupt and SystemExit pass."""
+    its ``records``, or "failed" with the ``error`` and its ``traceback``; with its wall time ``elapsed_s``, the
+    CPU time of its thread ``cpu_s``, the ``host`` and the ``code_version`` of the code that ran it. Only KeyboardInterrupt and SystemExit pass."""
     from ..cli import json_safe
     from .store import code_version
 
-    started = time.perf_counter()
+    started, cpu = time.perf_counter(), time.thread_time()
     out: Dict[str, Any] = {"code_version": code_version(), "host": platform.node()}
     try:
         records = json_safe(EXPERIMENTS[experiment].run(dict(settings)))
         out.update(status="done", records=records)
     except Exception as err:  # the cell's own failure: recorded, and the sweep goes on
         out.update(status="failed", error=f"{type(err).__name__}: {err}", traceback=traceback.format_exc())
-    out["elapsed_s"] = time.perf_counter() - started
+    out["elapsed_s"], out["cpu_s"] = time.perf_counter() - started, time.thread_time() - cpu
     return out

@@ -6,7 +6,7 @@ file whole or not at all (an interrupted write leaves a last line without its ne
 run cuts off); appending needs no rewrite of what is there; and it needs no dependency (pyarrow). A line:
 
 ``{"key", "status": "done" | "failed", "experiment", "settings", "code_version", "records" | "error" and
-"traceback", "elapsed_s", "host", "finished"}``
+"traceback", "elapsed_s", "cpu_s", "host", "finished"}``
 
 A cell's **key** is the SHA-256 of its experiment, its settings (every setting, the defaults filled in)
 and the **code version**: ``cmlarm.__version__`` and a hash of the installed package's files (every
