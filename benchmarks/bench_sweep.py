@@ -99,6 +99,7 @@ def main(argv=None) -> int:
     for r in tiny_runs.values():
         r["wall_per_cell_ms"] = 1e3 * r["wall_s"] / r["cells"]
         r["cell_ms"] = 1e3 * r["cells_s"] / r["cells"]
+        r["overhead_per_cell_ms"] = 1e3 * (r["wall_s"] * r["workers"] - r["cells_s"]) / r["cells"]
     for r in runs.values():
         start = r.get("cluster_start_stop_s", 0.0)
         r["overhead_per_cell_ms"] = 1e3 * ((r["wall_s"] - start) * r["workers"] - r["cells_s"]) / r["cells"]
@@ -121,7 +122,7 @@ def main(argv=None) -> int:
         print(f"{k:<36} {v:.2f}x")
     for name, r in tiny_runs.items():
         print(f"{args.tiny} one-reach cells, {name:<38} load {r['load_before']:.2f}: {r['wall_per_cell_ms']:.1f} ms of wall "
-              f"time per cell ({r['cell_ms']:.1f} ms in the cell)")
+              f"time per cell, {r['cell_ms']:.1f} ms in the cell, overhead {r['overhead_per_cell_ms']:.1f} ms per cell")
     if args.out:
         with open(args.out, "w") as fh:
             json.dump(report, fh, indent=1)

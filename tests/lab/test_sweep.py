@@ -74,6 +74,10 @@ def write_spec(path, text):
     ('experiment = "reach"\n[grid]\nmethod = "newton"\n', "grid.method: is 'newton'"),
     ('experiment = "reach"\n[grid]\narm = "ring13"\n', "grid.arm: 'ring13'"),
     ('experiment = "walk"\n[grid]\narm = "paper"\n', "experiment: is 'walk'"),
+    ('experiment = ["reach"]\n[grid]\narm = "paper"\n', "experiment: is ['reach']"),
+    ('experiment = "reach"\n[grid]\narm = {start = 1, stop = 3}\n', "grid.arm: a range table is for numbers"),
+    ('experiment = "reach"\n[grid]\nd = {start = 1, stop = 3, num = 2}\n', "grid.d: num spaces numbers"),
+    ('experiment = "track"\n[grid.factorize]\nbeta = 1.0\n', "grid: unknown key 'factorize'"),
     ('experiment = "reach"\n[grid\n', "not TOML"),
 ])
 def test_bad_specs_name_the_file_and_the_key(tmp_path, text, message):

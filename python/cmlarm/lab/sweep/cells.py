@@ -15,6 +15,7 @@ The experiments (docs/guide/sweep.md lists every setting):
 from __future__ import annotations
 
 import dataclasses
+import json
 import platform
 import time
 import traceback
@@ -141,6 +142,7 @@ def execute(experiment: str, settings: Dict[str, Any]) -> Dict[str, Any]:
     out: Dict[str, Any] = {"code_version": code_version(), "host": platform.node()}
     try:
         records = json_safe(EXPERIMENTS[experiment].run(dict(settings)))
+        json.dumps(records, allow_nan=False)  # a record that is no JSON fails its cell here, not the sweep
         out.update(status="done", records=records)
     except Exception as err:  # the cell's own failure: recorded, and the sweep goes on
         out.update(status="failed", error=f"{type(err).__name__}: {err}", traceback=traceback.format_exc())

@@ -99,7 +99,7 @@ def parse_spec(data: Dict[str, Any], path: str = "<spec>") -> Spec:
     empty list or range, a grid that names at least one setting."""
     _unknown(path, data, TOP_KEYS)
     name = data.get("experiment")
-    if name not in EXPERIMENTS:
+    if not isinstance(name, str) or name not in EXPERIMENTS:
         raise ValueError(f"{path}: experiment: is {name!r}; use one of {', '.join(EXPERIMENTS)}")
     exp = EXPERIMENTS[name]
     grid = _table(path, "grid", data.get("grid"))
@@ -125,8 +125,10 @@ def parse_spec(data: Dict[str, Any], path: str = "<spec>") -> Spec:
     if "arm" in values:
         for arm in values["arm"]:
             _check_arm(f"{path}: grid.arm", arm, allow_3d=name == "track")
+    if not isinstance(data.get("description", ""), str):
+        raise ValueError(f"{path}: description: must be a string, got {data['description']!r}")
     spec = Spec(path=path, experiment=exp, values=values, report={k: str(v) for k, v in report.items()},
-                description=str(data.get("description", "")))
+                description=data.get("description", ""))
     _check_report(spec)
     if spec.size > MAX_CELLS:
         raise ValueError(f"{path}: grid: {spec.size} cells, more than {MAX_CELLS}; a range is too long")
@@ -172,6 +174,8 @@ def _value(where: str, v: Any, setting: Setting) -> Any:
 def _range(where: str, raw: Dict[str, Any], setting: Setting) -> List[Any]:
     """{start, stop, step}: integers start, start + step, ... before stop (Python's range, step 1 by
     default); {start, stop, num}: num numbers evenly spaced from start to stop, both included."""
+    if setting.kind not in (int, float):
+        raise ValueError(f"{where}: a range table is for numbers; give a value or a list, got {raw!r}")
     _unknown(where, raw, ("start", "stop", "step", "num"))
     if "start" not in raw or "stop" not in raw or ("step" in raw and "num" in raw):
         raise ValueError(f"{where}: a range is {{start, stop}} with step (integers) or num (numbers), got {raw!r}")
