@@ -9,7 +9,8 @@ The sweep: reach, ring4/ring5/ring6 x resonator/hopfield x `--seeds` seeds (48 c
 speed-ups, the clusters' start-up, and the scheduling overhead per cell: (wall x workers - cells' time) / cells,
 for a cluster run also less its start-up; and a sweep of `--tiny` cells of one reach each (d = 64), serial and on
 the 2-worker cluster, whose wall time per cell is the sweep's own cost. The machine's load average (1 minute) is
-written before and after each run.
+written before and after each run, and the cores the machine's other jobs kept busy during it on average
+("others": the machine's busy CPU time from /proc/stat less this process's and the cells', over the wall time).
 """
 
 from __future__ import annotations
@@ -18,6 +19,7 @@ import argparse
 import json
 import os
 import platform
+import resource
 import sys
 import tempfile
 import time
@@ -52,17 +54,34 @@ def load() -> float:
     return os.getloadavg()[0]
 
 
+def machine_busy_s() -> float:
+    """CPU seconds the machine has been busy (all cores, all processes), from /proc/stat (Linux)."""
+    with open("/proc/stat") as fh:
+        ticks = [int(v) for v in fh.readline().split()[1:]]
+    user, nice, system, _idle, _iowait, irq, softirq, steal = (ticks + [0] * 8)[:8]
+    return (user + nice + system + irq + softirq + steal) / os.sysconf("SC_CLK_TCK")
+
+
+def own_cpu_s() -> float:
+    """CPU seconds of this process and of its children that have ended (a --workers run's worker processes)."""
+    return sum(r.ru_utime + r.ru_stime for r in (resource.getrusage(resource.RUSAGE_SELF),
+                                                  resource.getrusage(resource.RUSAGE_CHILDREN)))
+
+
 def timed_sweep(spec: str, where: list, workers: int) -> dict:
     """One run of `cmlarm sweep` into a new folder: wall time, the cells' own time, overhead per cell."""
     out = tempfile.mkdtemp(prefix="bench-sweep-")
-    before = load()
+    before, machine, own = load(), machine_busy_s(), own_cpu_s()
     t0 = time.perf_counter()
     assert cli.main(["sweep", spec, "--out", out, "--quiet", *where]) == 0
     wall = time.perf_counter() - t0
+    machine, own = machine_busy_s() - machine, own_cpu_s() - own
     lines = read_lines(os.path.join(out, STORE_FILE))
-    busy = sum(line["elapsed_s"] for line in lines)
+    cpu = sum(line["cpu_s"] for line in lines)
+    mine = own + (cpu if where[0] == "--scheduler" else 0.0)  # the --scheduler cluster's workers are still running
     return {"load_before": round(before, 2), "load_after": round(load(), 2), "cells": len(lines), "wall_s": wall,
-            "cells_s": busy, "cells_cpu_s": sum(line["cpu_s"] for line in lines), "workers": workers}
+            "cells_s": sum(line["elapsed_s"] for line in lines), "cells_cpu_s": cpu, "workers": workers,
+            "other_jobs_cores": max(0.0, machine - mine) / wall}
 
 
 def cluster_start(workers: int) -> float:
@@ -113,10 +132,11 @@ def main(argv=None) -> int:
               "machine": f"{platform.machine()}, {os.cpu_count()} cores", "spec": SPEC.format(seeds=args.seeds,
                                                                                               targets=args.targets),
               "runs": runs, "figures": figures, "tiny_spec": TINY.format(cells=args.tiny), "tiny_runs": tiny_runs}
-    print(f"{'run':<40} {'load':>11} {'cells':>5} {'wall s':>7} {'cells s':>7} {'cpu s':>7} {'overhead/cell':>13}")
+    print(f"{'run':<40} {'load':>11} {'others':>6} {'cells':>5} {'wall s':>7} {'cells s':>7} {'cpu s':>7} "
+          f"{'overhead/cell':>13}")
     for name, r in runs.items():
-        print(f"{name:<40} {r['load_before']:5.2f}-{r['load_after']:5.2f} {r['cells']:5d} {r['wall_s']:7.2f} "
-              f"{r['cells_s']:7.2f} {r['cells_cpu_s']:7.2f} {r['overhead_per_cell_ms']:10.1f} ms")
+        print(f"{name:<40} {r['load_before']:5.2f}-{r['load_after']:5.2f} {r['other_jobs_cores']:6.2f} {r['cells']:5d} "
+              f"{r['wall_s']:7.2f} {r['cells_s']:7.2f} {r['cells_cpu_s']:7.2f} {r['overhead_per_cell_ms']:10.1f} ms")
     print(f"cluster start + stop: 1 worker {starts[1]:.2f} s, 2 workers {starts[2]:.2f} s")
     for k, v in figures.items():
         print(f"{k:<36} {v:.2f}x")

@@ -251,3 +251,27 @@ def test_compare_fanned_out_by_the_cli_equals_the_serial_run(cluster, tmp_path):
     assert cli.main(args + ["--out", str(tmp_path / "b"), "--scheduler", cluster.scheduler_address]) == 0
     a, b = ([json.loads(line) for line in open(tmp_path / d / "records.jsonl")] for d in ("a", "b"))
     assert len(a) > 4 and _untimed(a) == _untimed(b)
+
+
+def test_progress_counts_and_estimates():
+    import io
+
+    from cmlarm.lab.sweep.progress import Progress
+
+    stream = io.StringIO()
+    p = Progress(10, 3, lambda: 2, stream=stream)
+    assert p.eta() is None and "eta -" in p.line()
+    p.update(True)
+    p.update(False, force=True)
+    assert "sweep 4/10 done (3 before), 1 failed, 2 running, 3 waiting" in stream.getvalue()
+    assert p.eta() is not None and p.eta() >= 0
+
+
+def test_cli_options_are_checked(tmp_path, capsys):
+    path = write_spec(tmp_path / "s.toml", 'experiment = "reach"\n[grid]\nd = 256\n')
+    for bad in (["--workers", "-1"], ["--workers", "2", "--scheduler", "tcp://127.0.0.1:1"]):
+        with pytest.raises(SystemExit) as err:
+            cli.main(["sweep", path, "--out", str(tmp_path / "o"), *bad])
+        assert err.value.code == 2
+    assert cli.main(["sweep", str(tmp_path / "missing.toml"), "--out", str(tmp_path / "o")]) == 2
+    assert "cannot read" in capsys.readouterr().err
