@@ -1,7 +1,7 @@
 """`cmlarm sweep` on 1 and 2 local workers and on a 2-worker LocalCluster through --scheduler, against the same
 cells run one after the other in this process, in one run; times are written, never asserted.
 
-    python benchmarks/bench_sweep.py [--out docs/results/sweep.json] [--seeds 8] [--targets 60]
+    python benchmarks/bench_sweep.py [--out docs/results/sweep.json] [--seeds 8] [--targets 60] [--rounds 1]
 
 The sweep: reach, ring4/ring5/ring6 x resonator/hopfield x `--seeds` seeds (48 cells by default), d = 512,
 `--targets` targets per cell. Figures: wall time of each run (the local clusters' start and stop included, the
@@ -92,25 +92,13 @@ def cluster_start(workers: int) -> float:
     return time.perf_counter() - t0
 
 
-def main(argv=None) -> int:
-    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("--out", help="write the figures as JSON here")
-    p.add_argument("--seeds", type=int, default=8)
-    p.add_argument("--targets", type=int, default=60)
-    p.add_argument("--tiny", type=int, default=400, help="cells of the overhead sweep (default 400)")
-    args = p.parse_args(argv)
-    spec_dir = tempfile.mkdtemp(prefix="bench-sweep-spec-")
-    spec = os.path.join(spec_dir, "bench.toml")
-    with open(spec, "w") as fh:
-        fh.write(SPEC.format(seeds=args.seeds, targets=args.targets))
+def one_round(spec: str, tiny: str) -> dict:
+    """The four runs of the sweep and the two of the overhead sweep, and their ratios."""
     runs = {"serial (--workers 0, this process)": timed_sweep(spec, ["--workers", "0"], 1)}
     starts = {n: cluster_start(n) for n in (1, 2)}
     for n in (1, 2):
         runs[f"--workers {n} (its own LocalCluster)"] = {**timed_sweep(spec, ["--workers", str(n)], n),
                                                          "cluster_start_stop_s": starts[n]}
-    tiny = os.path.join(spec_dir, "tiny.toml")
-    with open(tiny, "w") as fh:
-        fh.write(TINY.format(cells=args.tiny))
     tiny_runs = {"serial (--workers 0, this process)": timed_sweep(tiny, ["--workers", "0"], 1)}
     with local_cluster(2) as cluster:  # as --workers 2 makes it, but started before the clock
         runs["--scheduler (a 2-worker LocalCluster)"] = timed_sweep(spec, ["--scheduler", cluster.scheduler_address], 2)
@@ -128,21 +116,47 @@ def main(argv=None) -> int:
                "speedup_scheduler_over_1_worker": one["wall_s"] / sched["wall_s"],
                "speedup_2_workers_over_serial": serial["wall_s"] / two["wall_s"],
                "speedup_scheduler_over_serial": serial["wall_s"] / sched["wall_s"]}
-    report = {"version": __version__, "code_version": code_version(), "python": platform.python_version(),
-              "machine": f"{platform.machine()}, {os.cpu_count()} cores", "spec": SPEC.format(seeds=args.seeds,
-                                                                                              targets=args.targets),
-              "runs": runs, "figures": figures, "tiny_spec": TINY.format(cells=args.tiny), "tiny_runs": tiny_runs}
-    print(f"{'run':<40} {'load':>11} {'others':>6} {'cells':>5} {'wall s':>7} {'cells s':>7} {'cpu s':>7} "
+    return {"runs": runs, "cluster_start_stop_s": starts, "figures": figures, "tiny_runs": tiny_runs}
+
+
+def show(k: int, rnd: dict, tiny_cells: int) -> None:
+    print(f"round {k}: {'run':<40} {'load':>11} {'others':>6} {'cells':>5} {'wall s':>7} {'cells s':>7} {'cpu s':>7} "
           f"{'overhead/cell':>13}")
-    for name, r in runs.items():
-        print(f"{name:<40} {r['load_before']:5.2f}-{r['load_after']:5.2f} {r['other_jobs_cores']:6.2f} {r['cells']:5d} "
-              f"{r['wall_s']:7.2f} {r['cells_s']:7.2f} {r['cells_cpu_s']:7.2f} {r['overhead_per_cell_ms']:10.1f} ms")
-    print(f"cluster start + stop: 1 worker {starts[1]:.2f} s, 2 workers {starts[2]:.2f} s")
-    for k, v in figures.items():
-        print(f"{k:<36} {v:.2f}x")
-    for name, r in tiny_runs.items():
-        print(f"{args.tiny} one-reach cells, {name:<38} load {r['load_before']:.2f}: {r['wall_per_cell_ms']:.1f} ms of wall "
-              f"time per cell, {r['cell_ms']:.1f} ms in the cell, overhead {r['overhead_per_cell_ms']:.1f} ms per cell")
+    for name, r in rnd["runs"].items():
+        print(f"round {k}: {name:<40} {r['load_before']:5.2f}-{r['load_after']:5.2f} {r['other_jobs_cores']:6.2f} "
+              f"{r['cells']:5d} {r['wall_s']:7.2f} {r['cells_s']:7.2f} {r['cells_cpu_s']:7.2f} "
+              f"{r['overhead_per_cell_ms']:10.1f} ms")
+    starts = rnd["cluster_start_stop_s"]
+    print(f"round {k}: cluster start + stop: 1 worker {starts[1]:.2f} s, 2 workers {starts[2]:.2f} s; " +
+          ", ".join(f"{name} {v:.2f}x" for name, v in rnd["figures"].items()))
+    for name, r in rnd["tiny_runs"].items():
+        print(f"round {k}: {tiny_cells} one-reach cells, {name}: others {r['other_jobs_cores']:.2f} cores, "
+              f"{r['wall_per_cell_ms']:.1f} ms of wall time per cell, {r['cell_ms']:.1f} ms in the cell, overhead "
+              f"{r['overhead_per_cell_ms']:.1f} ms per cell")
+
+
+def main(argv=None) -> int:
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--out", help="write the figures as JSON here")
+    p.add_argument("--seeds", type=int, default=8)
+    p.add_argument("--targets", type=int, default=60)
+    p.add_argument("--tiny", type=int, default=400, help="cells of the overhead sweep (default 400)")
+    p.add_argument("--rounds", type=int, default=1, help="rounds of all the runs, one after the other (default 1)")
+    args = p.parse_args(argv)
+    folder = tempfile.mkdtemp(prefix="bench-sweep-spec-")
+    spec, tiny = os.path.join(folder, "bench.toml"), os.path.join(folder, "tiny.toml")
+    with open(spec, "w") as fh:
+        fh.write(SPEC.format(seeds=args.seeds, targets=args.targets))
+    with open(tiny, "w") as fh:
+        fh.write(TINY.format(cells=args.tiny))
+    rounds = []
+    for k in range(args.rounds):
+        rounds.append(one_round(spec, tiny))
+        show(k + 1, rounds[-1], args.tiny)
+    report = {"version": __version__, "code_version": code_version(), "python": platform.python_version(),
+              "machine": f"{platform.machine()}, {os.cpu_count()} cores",
+              "spec": SPEC.format(seeds=args.seeds, targets=args.targets), "tiny_spec": TINY.format(cells=args.tiny),
+              "rounds": rounds}
     if args.out:
         with open(args.out, "w") as fh:
             json.dump(report, fh, indent=1)
