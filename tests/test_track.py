@@ -718,7 +718,7 @@ def test_cli_3d_circle(tmp_path, capsys):
     assert len(recs) == 20
     for rec in recs:
         m = rec["base_states"]
-        assert m == cmlarm.arm.BASE_STATES
+        assert m == cli.CLI_BASE_STATES  # the command line's 3D base, the 3D results'
         phi = 2 * math.pi * rec["indices"][0] / m
         u, v = g.end_effector(rec["indices"][1:])
         ee = np.array([u * math.cos(phi), u * math.sin(phi), v])
