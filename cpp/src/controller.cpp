@@ -21,6 +21,8 @@ Controller::Controller(std::shared_ptr<Arm> arm, ReachConfig config, std::vector
     : arm_(std::move(arm)), config_(std::move(config)) {
   if (!arm_) fail("arm", "is null");
   factorize_config_ = reach_factorize_config(*arm_, config_);
+  // The tracking tick's screen, computed here (about 7 ms at d = 1024) so that no tick pays for it.
+  track_threshold_ = arm_->similarity_within(config_.tolerance, factorize_config_.acceptance);
   if (start.empty()) {  // rings: index 0 (stretched along +x); linear graphs: the middle of the range
     for (const auto& g : arm_->spec().segments) start.push_back(g.ring ? 0 : g.states / 2);
     const std::string why = arm_->violation(start);

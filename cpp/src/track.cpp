@@ -94,7 +94,6 @@ Controller::Tick Controller::begin_tick(const Eigen::Vector2d& target, const Eig
   Tick tick;
   tick.tolerance = tol;
   // A smaller tolerance's region lies within the configured one's, where the kernel is no lower: its bound holds.
-  if (!(track_threshold_ > 0)) track_threshold_ = arm_->similarity_within(config_.tolerance, factorize_config_.acceptance);
   tick.threshold = tol <= config_.tolerance ? track_threshold_ : arm_->similarity_within(tol, factorize_config_.acceptance);
   tick.aim = aim;
   tick.goal = target;

@@ -130,7 +130,7 @@ class Controller {
   std::vector<Index> current_;
   Index reaches_ = 0;  // reaches and ticks: each seeds its factorizations with config.factorize.seed + this count
   Index ticks_ = 0;
-  double track_threshold_ = 0;  // Arm::similarity_within(config.tolerance), on the first tick
+  double track_threshold_ = 0;  // Arm::similarity_within(config.tolerance), computed by the constructor
   /// Reaches and set_current from several threads run one at a time (each sees the last one's pose).
   mutable ObjectMutex mutex_;
 };
