@@ -281,7 +281,8 @@ def test_a_tolerance_given_to_the_tick_is_the_one_it_searches_with():
 
 @pytest.mark.xfail(strict=True, reason="known limit: a tick the neighbourhood cannot serve (a jump beyond radius 16) "
                    "takes the factorizer's accepted configuration that changes the arm least, then descends on the "
-                   "change; it is not always the fewest state steps (11 of 26 such ticks here, median 1 step more)")
+                   "change; it is not always the fewest state steps (the fewest on 11 of 26 such ticks here, "
+                   "median 1 step more)")
 def test_a_far_target_takes_the_fewest_state_steps_too():
     g = geometry("paper")
     ctl = controller("paper")
