@@ -3,7 +3,8 @@
 #  2. under <prefix>/cmeel.prefix for each prefix of CMAKE_PREFIX_PATH, which is where the cmeel-eigen
 #     wheel puts it (scikit-build-core adds the build environment's site-packages to CMAKE_PREFIX_PATH);
 #  3. under the cmeel.prefix of the site-packages of the Python that Python_EXECUTABLE names, else of the
-#     python3 on PATH (after `python3 -m pip install cmeel-eigen`, a plain `cmake -S . -B build` finds it).
+#     active virtual environment's (VIRTUAL_ENV, CONDA_PREFIX), else of the python3 on PATH (after
+#     `python3 -m pip install cmeel-eigen`, a plain `cmake -S . -B build` finds it).
 # Fails with the command that installs it when none of them has it.
 find_package(Eigen3 3.4 CONFIG QUIET)
 if(NOT Eigen3_FOUND)
@@ -11,7 +12,17 @@ if(NOT Eigen3_FOUND)
   if(Python_EXECUTABLE)
     set(_cmlarm_eigen_python "${Python_EXECUTABLE}")
   else()
-    find_program(CMLARM_EIGEN_PYTHON NAMES python3 python DOC "The Python whose cmeel-eigen cmlarm's build may use")
+    # An active virtual environment's Python first: a cmake launched through a shim (pyenv's) may see a PATH
+    # that puts another Python ahead of the environment's.
+    set(_cmlarm_python_hints "")
+    if(DEFINED ENV{VIRTUAL_ENV})
+      list(APPEND _cmlarm_python_hints "$ENV{VIRTUAL_ENV}/bin")
+    endif()
+    if(DEFINED ENV{CONDA_PREFIX})
+      list(APPEND _cmlarm_python_hints "$ENV{CONDA_PREFIX}/bin")
+    endif()
+    find_program(CMLARM_EIGEN_PYTHON NAMES python3 python HINTS ${_cmlarm_python_hints}
+                 DOC "The Python whose cmeel-eigen cmlarm's build may use")
     set(_cmlarm_eigen_python "${CMLARM_EIGEN_PYTHON}")
   endif()
   set(_cmlarm_eigen_site "")

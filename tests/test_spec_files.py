@@ -18,7 +18,18 @@ def test_presets_name_json_is_a_spec_file_as_it_is(name, tmp_path, capsys):
     spec.write_text(text)
     assert cli.main(["reach", "1.2", "0.9", "--spec", str(spec), "--json"]) in (0, 1)
     rec = json.loads(capsys.readouterr().out)
-    assert rec["preset"] == name and rec["settings"]["arm"] == json.loads(text)
+    assert rec["preset"] == name and rec["settings"]["arm"] == {**json.loads(text), "lengths": rec["lengths"]}
+
+
+def test_a_segment_length_edited_in_the_presets_file_is_used(tmp_path, capsys):
+    assert cli.main(["presets", "paper", "--json"]) == 0
+    record = json.loads(capsys.readouterr().out)
+    assert "lengths" not in record
+    record["segments"][0]["length"] = 2.0
+    spec = tmp_path / "edited.json"
+    spec.write_text(json.dumps(record))
+    assert cli.main(["reach", "1.2", "0.9", "--spec", str(spec), "--json"]) in (0, 1)
+    assert json.loads(capsys.readouterr().out)["lengths"] == [2.0, 1.0, 1.0]
 
 
 def test_every_preset_record_round_trips():

@@ -80,7 +80,8 @@ def _cmd_presets(args: argparse.Namespace) -> int:
     names = [args.name] if args.name else PRESET_NAMES[:3]
     if args.json:  # one object for one preset (a spec file as it is), else a list of every preset
         recs = [preset_record(n) for n in (names if args.name else PRESET_NAMES)]
-        print(json.dumps(recs[0] if args.name else recs))
+        # the spec file of one preset leaves out the readers' `lengths`, so that editing a segment's length is enough
+        print(json.dumps({k: v for k, v in recs[0].items() if k != "lengths"} if args.name else recs))
         return EXIT_OK
     for name in names:
         r = preset_record(name)

@@ -204,7 +204,7 @@ def cmd_reach(args: argparse.Namespace) -> int:
     if args.targets:
         return _reach_batch(args)
     if len(args.point) not in (2, 3):
-        raise ValueError(f"target: give X Y or X Y Z, got {len(args.point)} numbers")
+        raise ValueError(f"target: give X Y or X Y Z, got {len(args.point)} number{'' if len(args.point) == 1 else 's'}")
     if not np.all(np.isfinite(args.point)):
         raise ValueError(f"target: coordinates must be finite, got {' '.join(map(str, args.point))}")
     for option in ("plot", "animate"):
