@@ -23,7 +23,7 @@ def test_version():
 def test_top_level_help_lists_every_command_with_a_line_and_the_exit_statuses():
     r = run("--help")
     assert r.returncode == 0
-    for name in ("reach", "track", "presets", "encode", "experiment", "reproduce", "compare"):
+    for name in ("reach", "track", "presets", "encode", "experiment", "reproduce", "compare", "sweep"):
         line = next(l for l in r.stdout.splitlines() if l.strip().startswith(name + " "))
         assert len(line.split()) > 2, line  # the command, then its help line
     assert "exit status" in r.stdout and "130" in r.stdout and "--version" in r.stdout

@@ -719,7 +719,7 @@ def test_cli_3d_circle(tmp_path, capsys):
     assert len(recs) == 20
     for rec in recs:
         m = rec["base_states"]
-        assert m == cli.CLI_BASE_STATES  # the command line's 3D base, the 3D results'
+        assert m == 360  # the command line's 3D base (the README's, the 3D results')
         phi = 2 * math.pi * rec["indices"][0] / m
         u, v = g.end_effector(rec["indices"][1:])
         ee = np.array([u * math.cos(phi), u * math.sin(phi), v])
@@ -796,9 +796,13 @@ def test_cli_a_bad_path_file_is_refused_before_any_tick(case, tmp_path, capsys):
     ([], "path"),
     (["--circle", "0,0,1.2", "--path", "x.csv"], "path"),
     (["--path", "missing.csv"], "missing.csv"),
+    (["--path", "p.csv", "--speed", "0.1"], "shape a --circle"),
+    (["--path", "p.csv", "--ticks", "10"], "shape a --circle"),
+    (["--circle", "0,0,1.2", "--plot", "no/such/folder/t.png"], "plot: the folder of"),
 ])
 def test_cli_bad_arguments_exit_2_and_write_nothing(args, words, tmp_path, capsys, monkeypatch):
     monkeypatch.chdir(tmp_path)
+    (tmp_path / "p.csv").write_text("t,x,y\n0,1.2,0.5\n0.1,1.2,0.6\n")
     assert cli.main(["track", *args, "--out", "o.jsonl", "--quiet"]) == 2
     assert words in capsys.readouterr().err
     assert not (tmp_path / "o.jsonl").exists()

@@ -79,7 +79,8 @@ struct Settings<LocalSearchConfig> {
       setting("acceptance", &C::acceptance, "'magnitude' |p^H q| / (|p| |q|) or 'real' Re(p^H q) / (|p| |q|)"),
       setting("max_candidates", &C::max_candidates, "At most this many configurations scored in all"),
       setting("max_radius", &C::max_radius, "No neighbourhood beyond this many state steps"),
-      setting("deadline", &C::deadline, "Wall-clock limit in seconds (None: none)").none_means_infinity());
+      setting("deadline", &C::deadline, "Wall-clock limit in seconds (None: none)").none_means_infinity(),
+      setting("screen_first", &C::screen_first, "Ask accept before scoring a candidate (same accepted set; best among the accepted)"));
 };
 
 }  // namespace cmlarm::py_bind

@@ -134,7 +134,17 @@ Eigen::Matrix2Xd Arm::joints(const std::vector<Index>& indices) const {
   return j;
 }
 
-Eigen::Vector2d Arm::end_effector(const std::vector<Index>& indices) const { return joints(indices).col(num_segments()); }
+Eigen::Vector2d Arm::end_effector(const std::vector<Index>& indices) const {
+  // joints()' last column, summed in the same order (the same doubles), with no allocation: the tracking
+  // tick asks it of thousands of candidates
+  check_indices(indices, "indices");
+  Eigen::Vector2d e = Eigen::Vector2d::Zero();
+  for (Index k = 0; k < num_segments(); ++k) {
+    const double a = cmls_[static_cast<std::size_t>(k)].node_angles()(indices[static_cast<std::size_t>(k)]);
+    e += spec_.segments[static_cast<std::size_t>(k)].length * Eigen::Vector2d(std::cos(a), std::sin(a));
+  }
+  return e;
+}
 
 std::string Arm::violation(const std::vector<Index>& indices) const {
   if (!spec_.constrained) {

@@ -145,7 +145,7 @@ class Search {
       poll_interrupt();
       if (timed_ && Clock::now() >= deadline_) result_.timed_out = true;
       if (stopped()) return;
-      unbind_except(set);
+      if (!c_.screen_first) unbind_except(set);
       for (const auto& part : parts) {
         cand_ = cur_;
         descend(set, part, 0, r);
@@ -178,9 +178,15 @@ class Search {
       cand_[static_cast<std::size_t>(k)] = state;
       const auto b = books_[k].col(state);
       if (i + 1 == set.size()) {
-        consider(cand_, partial_[i].cwiseProduct(b).sum(), r);
+        if (!c_.screen_first) {
+          consider(cand_, partial_[i].cwiseProduct(b).sum(), r);
+        } else if (accept_ && !accept_(cand_)) {
+          ++result_.scored;  // visited, refused unscored: the same candidates count as without screening
+        } else {
+          consider(cand_, (p_.conjugate().array() * books_.product(cand_).array()).sum(), r);  // the few screened in
+        }
       } else {
-        partial_[i + 1] = partial_[i].cwiseProduct(b);
+        if (!c_.screen_first) partial_[i + 1] = partial_[i].cwiseProduct(b);  // screening: no products on the way
         descend(set, part, i + 1, r);
       }
     }

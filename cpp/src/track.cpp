@@ -123,7 +123,9 @@ void Controller::search_tick(Tick& tick, TrackResult& r, const Aim& aim) {
   }
   tick.within = near_target;
   // Nothing is within the tolerance of a target farther than it beyond the bounds: then the aim's neighbours.
-  if ((tick.goal - aim.point).norm() <= tol) track_locally(tick, r);
+  // A target beyond the bounds but within the tolerance of them is met by few configurations, if any (a
+  // stretched arm pointing at it): the geometry is asked first, and the candidates it refuses go unscored.
+  if ((tick.goal - aim.point).norm() <= tol) track_locally(tick, r, aim.used_nearest);
   if (tick.chosen.empty() && aim.used_nearest && !spent(tick, r)) {
     tick.within = near_aim;
     track_locally(tick, r);
@@ -136,8 +138,9 @@ bool Controller::spent(const Tick& tick, TrackResult& r) const {
   return r.budget_exhausted;
 }
 
-void Controller::track_locally(Tick& tick, TrackResult& r) const {
+void Controller::track_locally(Tick& tick, TrackResult& r, bool screen_first) const {
   LocalSearchConfig lc;
+  lc.screen_first = screen_first;
   lc.threshold = tick.threshold;
   lc.acceptance = factorize_config_.acceptance;
   lc.max_candidates = config_.track.max_candidates;

@@ -126,6 +126,34 @@ TEST(LocalSearch, StopsAtTheCandidateCapAndReportsIt) {
   EXPECT_FALSE(r.best.indices.empty());
 }
 
+TEST(LocalSearch, ScreeningFirstAcceptsTheSameAtTheSameRadius) {
+  const Books s;
+  Rng rng(9);
+  for (int trial = 0; trial < 30; ++trial) {
+    const std::vector<Index> cur{static_cast<Index>(rng.below(11)), static_cast<Index>(rng.below(13)), static_cast<Index>(rng.below(9))};
+    const Vector<c64> p = s.enc.encode_point<c64>(Eigen::Vector2d(rng.uniform() * 3 - 1.5, rng.uniform() * 3 - 1.5));
+    // a selective condition: the first factor even and the last one at most 3
+    const Admissible accept = [](const std::vector<Index>& idx) { return idx[0] % 2 == 0 && idx[2] <= 3; };
+    LocalSearchConfig cfg;
+    cfg.threshold = 0.8;
+    cfg.max_radius = 40;
+    cfg.max_candidates = trial % 3 == 0 ? 50 : 100000;  // a cap cuts both searches at the same candidate
+    const auto plain = local_search<c64>(s.books, p, cur, s.ring, cfg, {}, accept);
+    cfg.screen_first = true;
+    const auto screened = local_search<c64>(s.books, p, cur, s.ring, cfg, {}, accept);
+    EXPECT_EQ(screened.radius, plain.radius) << "trial " << trial;
+    EXPECT_EQ(screened.scored, plain.scored) << "trial " << trial;
+    ASSERT_EQ(screened.accepted.size(), plain.accepted.size()) << "trial " << trial;
+    for (std::size_t i = 0; i < plain.accepted.size(); ++i) {
+      EXPECT_EQ(screened.accepted[i].indices, plain.accepted[i].indices);
+      EXPECT_NEAR(screened.accepted[i].similarity, plain.accepted[i].similarity, 1e-5);  // one product, not the partial ones
+    }
+    if (!screened.best.indices.empty() && screened.best.steps > 0) {
+      EXPECT_TRUE(accept(screened.best.indices));  // the best seen is among those screened in
+    }
+  }
+}
+
 TEST(LocalSearch, BadInputNamesTheArgument) {
   const Books s;
   const Vector<c64> p = s.books.product({1, 2, 3});

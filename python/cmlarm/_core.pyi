@@ -278,6 +278,7 @@ class LocalSearchConfig:
     max_candidates: int
     max_radius: int
     deadline: float
+    screen_first: bool
     def __init__(
         self,
         *,
@@ -286,6 +287,7 @@ class LocalSearchConfig:
         max_candidates: int = ...,
         max_radius: int = ...,
         deadline: Optional[float] = ...,
+        screen_first: bool = ...,
     ) -> None: ...
     def to_dict(self) -> Dict[str, Any]: ...
 

@@ -163,6 +163,18 @@ def read_targets(path: str) -> np.ndarray:
     return read_points(path, "targets", (("x", "y"), ("x", "y", "z")))[1]
 
 
+def check_figures(args: argparse.Namespace) -> None:
+    """--plot and --animate, before any work: matplotlib installed, the file's folder there."""
+    from . import plots
+
+    for option in ("plot", "animate"):
+        path = getattr(args, option)
+        if path:
+            plots.require_matplotlib(option)
+            if not os.path.isdir(os.path.dirname(os.path.abspath(path))):
+                raise ValueError(f"{option}: the folder of {path} does not exist")
+
+
 def check_out(path: str, inputs: Sequence[str], force: bool) -> None:
     """--out is never an input file, and an existing one is replaced only with --force."""
     for other in inputs:
@@ -207,9 +219,7 @@ def cmd_reach(args: argparse.Namespace) -> int:
         raise ValueError(f"target: give X Y or X Y Z, got {len(args.point)} number{'' if len(args.point) == 1 else 's'}")
     if not np.all(np.isfinite(args.point)):
         raise ValueError(f"target: coordinates must be finite, got {' '.join(map(str, args.point))}")
-    for option in ("plot", "animate"):
-        if getattr(args, option):
-            plots.require_matplotlib(option)
+    check_figures(args)
     one, _ = reacher(args, len(args.point))
     rec = one(np.array(args.point, float))
     if args.json:
@@ -275,9 +285,7 @@ def cmd_track(args: argparse.Namespace) -> int:
     targets = _track_path(args)
     if args.out:
         check_out(args.out, [args.path] if args.path else [], args.force)
-    for option in ("plot", "animate"):
-        if getattr(args, option):
-            plots.require_matplotlib(option)
+    check_figures(args)
     follow, lengths = _tracker(args, targets.shape[1])
     records = []
     with (open(args.out, "w" if args.force else "x") if args.out else open(os.devnull, "w")) as fh:

@@ -41,3 +41,17 @@ def test_experiment_engine_small(capsys):
     assert 0 <= hop["first_round"] <= 1 and hop["time_median_s"] > 0
     r = run("experiment", "engine", "--variant", "{not json")
     assert r.returncode == 2 and "variant:" in r.stderr
+
+
+def test_experiment_track_refuses_what_it_would_ignore_or_lose(tmp_path, capsys):
+    base = ["experiment", "track", "--arms", "paper", "--solvers", "optimum", "--ticks", "3", "--quiet"]
+    assert cli.main([*base, "--table", str(tmp_path / "no" / "t.md")]) == 2
+    assert "table: the folder of" in capsys.readouterr().err
+    assert cli.main([*base, "--d", "512"]) == 2
+    assert "--d and --tolerance are not among its options" in capsys.readouterr().err
+    assert cli.main([*base, "--tolerance", "0.05"]) == 2
+    capsys.readouterr()
+    assert cli.main([*base, "--table", str(tmp_path / "t.md")]) == 0
+    recs = [json.loads(line) for line in capsys.readouterr().out.splitlines()]
+    assert len(recs) == 5 and {r["path"] for r in recs} == {"circle", "eight", "line", "walk", "leave"}
+    assert (tmp_path / "t.md").read_text().count("| optimum |") == 5

@@ -207,6 +207,26 @@ def test_a_scheduler_that_does_not_answer_is_named(tmp_path):
         run_sweep(parse_spec(SMALL), str(tmp_path / "s"), scheduler=address, timeout=2)
     with pytest.raises(ValueError, match="'nowhere' is not a scheduler address"):
         run_sweep(parse_spec(SMALL), str(tmp_path / "s"), scheduler="nowhere", timeout=2)
+    with pytest.raises(ValueError, match="only tcp:// schedulers are supported"):
+        run_sweep(parse_spec(SMALL), str(tmp_path / "s"), scheduler="inproc://foo", timeout=2)
+
+
+def test_a_dry_run_refuses_the_folders_a_run_refuses_and_writes_nothing(tmp_path, capsys):
+    path = write_spec(tmp_path / "s.toml", 'experiment = "reach"\n[grid]\narm = ["ring3"]\nd = 256\n[targets]\ncount = 3\n')
+    taken = tmp_path / "taken"
+    taken.mkdir()
+    (taken / "notes.txt").write_text("mine\n")
+    assert cli.main(["sweep", path, "--out", str(taken), "--dry-run"]) == 2
+    assert "is not empty and holds no sweep" in capsys.readouterr().err
+    assert cli.main(["sweep", path, "--out", path, "--dry-run"]) == 2
+    assert "is not a folder" in capsys.readouterr().err
+    assert cli.main(["sweep", path, "--out", str(tmp_path / "new"), "--dry-run"]) == 0
+    assert not (tmp_path / "new").exists()
+    for bad in ("-1", "nan", "soon"):
+        with pytest.raises(SystemExit) as stop:
+            cli.main(["sweep", path, "--out", str(tmp_path / "new"), "--timeout", bad])
+        assert stop.value.code == 2
+        assert "--timeout" in capsys.readouterr().err
 
 
 def test_cli_sweep_on_a_scheduler_and_on_its_own_local_cluster(cluster, tmp_path, capsys):

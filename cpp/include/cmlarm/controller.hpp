@@ -113,7 +113,7 @@ class Controller {
   void search_tick(Tick& tick, TrackResult& r, const Aim& aim);
   /// Has the tick's budget run out? (It says so in r.)
   bool spent(const Tick& tick, TrackResult& r) const;
-  void track_locally(Tick& tick, TrackResult& r) const;
+  void track_locally(Tick& tick, TrackResult& r, bool screen_first = false) const;
   void track_globally(Tick& tick, TrackResult& r);
   /// Moves a configuration within the tolerance to neighbours (radius 2) that change the arm less while
   /// they stay within it; true when the deadline cut it short.

@@ -34,6 +34,11 @@ struct LocalSearchConfig {
   Index max_radius = 8;
   /// Wall-clock limit in seconds, checked before every group of candidates (inf: none).
   double deadline = std::numeric_limits<double>::infinity();
+  /// Ask `accept` of a candidate before scoring it (for a cheap and selective `accept`: a controller's
+  /// geometric check of a target few configurations can meet). The accepted configurations and the radius
+  /// are the same as without; a candidate `accept` refuses still counts towards max_candidates, unscored,
+  /// and `best` is then the best of the current configuration and the accepted ones.
+  bool screen_first = false;
 };
 
 void check_config(const LocalSearchConfig& c);

@@ -118,6 +118,9 @@ def _cmd_experiment(args: argparse.Namespace) -> int:
         if args.plots:
             print(f"wrote {args.plots}/segments.png", file=sys.stderr)
     elif args.name == "track":
+        if args.d != D or args.tolerance != TOLERANCE:
+            raise ValueError(f"d: the tracking experiment runs its arms at d = {D} and the tolerance {TOLERANCE:g}; "
+                             "--d and --tolerance are not among its options")
         records = sweeps.track_sweep(args.arms, args.methods, args.solvers, args.seed, args.path_seed, args.ticks,
                                      args.table, show)
         if args.table:

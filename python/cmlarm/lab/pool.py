@@ -43,7 +43,10 @@ def _check_address(address: str, timeout: float) -> None:
     match = re.match(r"^(?:(tcp|tls|inproc|ucx|ws|wss)://)?(\[[^\]]+\]|[^\s:/\[\]]+):(\d+)$", address)
     if not match and not address.startswith("inproc://"):
         raise ValueError(f"scheduler: {address!r} is not a scheduler address; give tcp://HOST:PORT (or HOST:PORT)")
-    if match and match.group(1) in (None, "tcp"):
+    if not match or match.group(1) not in (None, "tcp"):
+        raise ValueError(f"scheduler: {address!r}: only tcp:// schedulers are supported (tls, ws, ucx and inproc "
+                         "need settings of their own); give tcp://HOST:PORT (or HOST:PORT)")
+    if match:
         host, port = match.group(2).strip("[]"), int(match.group(3))
         try:
             socket.create_connection((host, port), timeout=timeout).close()

@@ -3,6 +3,7 @@ records the command prints, one per line."""
 
 from __future__ import annotations
 
+import os
 from typing import List, Optional, Sequence
 
 import numpy as np
@@ -101,6 +102,8 @@ def track_sweep(arms: Sequence[str], methods: Sequence[str], solvers: Sequence[s
     for name in arms:
         if name not in ("paper", "constrained", "3d") and not (name.startswith("ring") and name[4:].isdigit()):
             raise ValueError(f"arms: {name!r} is not an arm of the experiment; use paper, constrained, 3d or ring<N>")
+    if table and not os.path.isdir(os.path.dirname(os.path.abspath(table))):
+        raise ValueError(f"table: the folder of {table} does not exist")  # before the work, not after it
     records = track.tracking(arms, methods, solvers, seed=seed, path_seed=path_seed, ticks=ticks,
                              show_progress=show_progress)
     if table:

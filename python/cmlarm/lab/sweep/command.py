@@ -4,6 +4,7 @@ and the fan-out options that ``reproduce`` and ``compare`` share with it."""
 from __future__ import annotations
 
 import argparse
+import math
 import sys
 
 from ..pool import CONNECT_TIMEOUT
@@ -19,6 +20,16 @@ def _workers(text: str) -> int:
     return value
 
 
+def _seconds(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be a number of seconds, got {text!r}") from None
+    if not (math.isfinite(value) and value > 0):
+        raise argparse.ArgumentTypeError(f"must be finite and > 0, got {text}")
+    return value
+
+
 def add_fan_out_options(parser: argparse.ArgumentParser, default: str) -> None:
     """--workers N | --scheduler ADDRESS, and --timeout (the scheduler's)."""
     where = parser.add_mutually_exclusive_group()
@@ -27,7 +38,7 @@ def add_fan_out_options(parser: argparse.ArgumentParser, default: str) -> None:
     where.add_argument("--scheduler", metavar="ADDRESS",
                        help="run on the workers of the running Dask scheduler at ADDRESS (tcp://HOST:PORT); "
                             "they need the same cmlarm installed")
-    parser.add_argument("--timeout", type=float, default=CONNECT_TIMEOUT, metavar="S",
+    parser.add_argument("--timeout", type=_seconds, default=CONNECT_TIMEOUT, metavar="S",
                         help=f"seconds to wait for --scheduler to answer (default {CONNECT_TIMEOUT:g})")
 
 

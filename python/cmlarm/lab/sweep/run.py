@@ -36,13 +36,16 @@ class SweepResult:
         return self.skipped + self.done == self.cells
 
 
-def check_out(out: str) -> str:
-    """The sweep's folder: new, empty, or one that holds a sweep's store; ValueError otherwise."""
+def check_out(out: str, create: bool = True) -> str:
+    """The sweep's folder: new, empty, or one that holds a sweep's store; ValueError otherwise. Created
+    unless `create` is false (a dry run writes nothing)."""
     out = os.path.abspath(out)
     if os.path.exists(out) and not os.path.isdir(out):
         raise ValueError(f"out: {out} exists and is not a folder")
     if os.path.isdir(out) and os.listdir(out) and not os.path.exists(os.path.join(out, STORE_FILE)):
         raise ValueError(f"out: {out} is not empty and holds no sweep ({STORE_FILE}); choose another folder")
+    if not create:
+        return out
     try:
         os.makedirs(out, exist_ok=True)
     except OSError as err:
@@ -113,13 +116,14 @@ def run_sweep(spec: Union[Spec, str], out: str, workers: Optional[int] = None, s
     spec = load_spec(spec) if isinstance(spec, str) else spec
     if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or workers < 0):
         raise ValueError(f"workers: is {workers!r}; must be an integer >= 0 (0: this process, no Dask)")
-    choices(spec, figure, by, series)  # the summary's settings, checked before any cell runs
+    choices(spec, figure, by, series)  # the summary's settings (a figure's name is known once a record is)
     version = code_version()
     cells = spec.cells()
     keyed = [(cell_key(spec.experiment.name, c, version), c) for c in cells]
     if dry_run:
         from .store import read_lines
 
+        out = check_out(out, create=False)
         latest = {line["key"]: line for line in read_lines(os.path.join(out, STORE_FILE))}
         skipped = sum(latest.get(k, {}).get("status") == "done" for k, _ in keyed)
         return SweepResult(os.path.abspath(out), len(cells), skipped, 0, 0, version, {})
