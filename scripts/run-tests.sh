@@ -19,9 +19,9 @@ if ! ls /usr/lib/*/cmake/GTest/GTestConfig.cmake /usr/lib/cmake/GTest/GTestConfi
   fi
 fi
 
-echo "== pip install .[test] (builds the extension)"
+echo "== pip install .[test,sweep] (builds the extension)"
 "$PY" -m pip install --quiet --upgrade pip
-"$PY" -m pip install --quiet ".[test]" cmeel-eigen
+"$PY" -m pip install --quiet ".[test,sweep]" cmeel-eigen
 
 echo "== C++: configure, build, ctest"
 # Eigen: a system libeigen3-dev if present, otherwise the cmeel-eigen wheel in this Python's site-packages.
@@ -30,6 +30,9 @@ cmake -S . -B build/ctest -DCMAKE_BUILD_TYPE=Release -DCMLARM_BUILD_TESTS=ON -DC
   -DCMLARM_WERROR=ON -DCMAKE_PREFIX_PATH="$SITE" >/dev/null
 cmake --build build/ctest -j "$JOBS"
 ctest --test-dir build/ctest --output-on-failure -j "$JOBS"
+
+echo "== C++: the README's quick start, as it stands (scripts/cpp-quickstart.sh)"
+PYTHON="$PY" bash scripts/cpp-quickstart.sh
 
 echo "== Python: pytest"
 # Run from outside the source tree so that the installed package (with its compiled _core) is tested.

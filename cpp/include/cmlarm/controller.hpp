@@ -113,7 +113,7 @@ class Controller {
   void search_tick(Tick& tick, TrackResult& r, const Aim& aim);
   /// Has the tick's budget run out? (It says so in r.)
   bool spent(const Tick& tick, TrackResult& r) const;
-  void track_locally(Tick& tick, TrackResult& r) const;
+  void track_locally(Tick& tick, TrackResult& r, bool screen_first = false) const;
   void track_globally(Tick& tick, TrackResult& r);
   /// Moves a configuration within the tolerance to neighbours (radius 2) that change the arm less while
   /// they stay within it; true when the deadline cut it short.
@@ -130,7 +130,7 @@ class Controller {
   std::vector<Index> current_;
   Index reaches_ = 0;  // reaches and ticks: each seeds its factorizations with config.factorize.seed + this count
   Index ticks_ = 0;
-  double track_threshold_ = 0;  // Arm::similarity_within(config.tolerance), on the first tick
+  double track_threshold_ = 0;  // Arm::similarity_within(config.tolerance), computed by the constructor
   /// Reaches and set_current from several threads run one at a time (each sees the last one's pose).
   mutable ObjectMutex mutex_;
 };

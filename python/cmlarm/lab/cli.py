@@ -11,13 +11,15 @@ import numpy as np
 
 from ..arm import METHODS
 from ..cli import D, TOLERANCE, positive_int, seed_arg
+from ..plots import require_matplotlib
 from .experiments import sweeps
 from .experiments.sweeps import ARM_PRESETS, TRACK_ARMS, TRACK_SOLVERS, TRACK_TICKS
+from .sweep.command import add_fan_out_options, add_sweep
 
 
 def add_command(sub, name: str, text: str) -> None:
     """Adds the lab command `name` (with the help line `text`) to the subparsers `sub`."""
-    {"experiment": _add_experiment, "reproduce": _add_reproduce, "compare": _add_compare}[name](sub, text)
+    {"experiment": _add_experiment, "reproduce": _add_reproduce, "compare": _add_compare, "sweep": add_sweep}[name](sub, text)
 
 
 def _add_experiment(sub, text: str) -> None:
@@ -29,8 +31,8 @@ def _add_experiment(sub, text: str) -> None:
                           "segments: ring<N> arms reaching random targets (time, memory, displacement); "
                           "engine: factorizer variants against the exhaustive search (time, quality); "
                           "track: arms following paths, tick by tick, against a reach per tick, ik_LM and the optimum")
-    exp.add_argument("--d", type=positive_int, default=D)
-    exp.add_argument("--seed", type=seed_arg, default=0)
+    exp.add_argument("--d", type=positive_int, default=D, help=f"hypervector dimension (default {D})")
+    exp.add_argument("--seed", type=seed_arg, default=0, help="seeds the FPE bases and the restarts (default 0)")
     exp.add_argument("--m", type=positive_int, nargs="+", default=[19, 23, 29], help="ring sizes")
     exp.add_argument("--pairs", type=positive_int, default=1000, help="random pairs per learned CML")
     exp.add_argument("--graphs", type=positive_int, default=5, help="random 32-node graphs")
@@ -72,6 +74,7 @@ def _add_reproduce(sub, text: str) -> None:
     rep.add_argument("--targets", type=positive_int, help="targets per row (default 100, as the paper; --quick 20)")
     rep.add_argument("--force", action="store_true", help="replace the report in a non-empty --out")
     rep.add_argument("--quiet", action="store_true", help="no progress bar")
+    add_fan_out_options(rep, "default: this process")
     rep.set_defaults(func=_cmd_reproduce)
 
 
@@ -87,11 +90,14 @@ def _add_compare(sub, text: str) -> None:
     cmp_.add_argument("--seed", type=seed_arg, default=0, help="FPE basis and restarts; targets with seed + 1 (default 0)")
     cmp_.add_argument("--force", action="store_true", help="replace the report in a non-empty --out")
     cmp_.add_argument("--quiet", action="store_true", help="no progress bar")
+    add_fan_out_options(cmp_, "default: this process")
     cmp_.set_defaults(func=_cmd_compare)
 
 
 def _cmd_experiment(args: argparse.Namespace) -> int:
     show = not args.quiet
+    if args.plots and args.name in ("arm", "segments"):
+        require_matplotlib("plots")
     if args.name == "cml":
         records = sweeps.cml_sweep(args.m, args.d, args.seed, args.pairs, args.graphs, show)
     elif args.name == "factorize":
@@ -112,6 +118,9 @@ def _cmd_experiment(args: argparse.Namespace) -> int:
         if args.plots:
             print(f"wrote {args.plots}/segments.png", file=sys.stderr)
     elif args.name == "track":
+        if args.d != D or args.tolerance != TOLERANCE:
+            raise ValueError(f"d: the tracking experiment runs its arms at d = {D} and the tolerance {TOLERANCE:g}; "
+                             "--d and --tolerance are not among its options")
         records = sweeps.track_sweep(args.arms, args.methods, args.solvers, args.seed, args.path_seed, args.ticks,
                                      args.table, show)
         if args.table:
@@ -138,10 +147,12 @@ def json_safe(value):
 def _cmd_reproduce(args: argparse.Namespace) -> int:
     from .reproduce import reproduce
 
+    require_matplotlib("reproduce")  # its figures: checked before any work
     command = "cmlarm reproduce" + (" --quick" if args.quick else "") + f" --seed {args.seed}" + (
         f" --targets {args.targets}" if args.targets else "")
     report = reproduce(args.out, seed=args.seed, quick=args.quick, targets=args.targets, force=args.force,
-                       show_progress=not args.quiet, command=command)
+                       show_progress=not args.quiet, command=command, workers=args.workers, scheduler=args.scheduler,
+                       timeout=args.timeout)
     print(f"wrote {args.out}/report.md, report.json, records.jsonl and {len(report['figures'])} figures",
           file=sys.stderr)
     return 0
@@ -150,6 +161,7 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
 def _cmd_compare(args: argparse.Namespace) -> int:
     from .compare import DEFAULT_SEGMENTS, compare
 
+    require_matplotlib("compare")  # its plots: checked before any work
     try:
         segments = [int(v) for v in args.segments.split(",")] if args.segments else list(DEFAULT_SEGMENTS)
     except ValueError:
@@ -158,9 +170,9 @@ def _cmd_compare(args: argparse.Namespace) -> int:
         f" --targets {args.targets}" if args.targets else "") + f" --segments {','.join(map(str, segments))}" + (
         f" --solvers {' '.join(args.solvers)}" if args.solvers else "")
     report = compare(args.out, solvers=args.solvers, segments=segments, targets=args.targets, quick=args.quick,
-                     seed=args.seed, force=args.force, show_progress=not args.quiet, command=command)
-    for msg in report["skipped"]:
-        print(f"cmlarm: skipped {msg}", file=sys.stderr)
+                     seed=args.seed, force=args.force, show_progress=not args.quiet, command=command,
+                     on_skip=lambda msg: print(f"cmlarm: skipping {msg}", file=sys.stderr),
+                     workers=args.workers, scheduler=args.scheduler, timeout=args.timeout)
     print(f"wrote {args.out}/compare.md, compare.json, records.jsonl and {len(report['figures'])} plots "
           f"({len(report['solvers'])} solvers)", file=sys.stderr)
     return 0

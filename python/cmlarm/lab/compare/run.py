@@ -6,7 +6,7 @@ from __future__ import annotations
 import json
 import os
 import platform
-from typing import List, Optional, Sequence
+from typing import Callable, List, Optional, Sequence
 
 import numpy as np
 
@@ -14,6 +14,7 @@ from ... import _core
 from ..._progress import progress
 from ...records import HardRecord, SkippedRecord, SolveRecord, as_dicts
 from .._output import prepare_output, write_folder, write_report
+from ..pool import CONNECT_TIMEOUT, fan_out
 from ..targets import reachable
 from .cases import Case, hard_targets, make_case
 from .report import render_markdown
@@ -75,11 +76,28 @@ def run_case(case: Case, solvers: Sequence[str], targets: np.ndarray, seed: int,
     return records
 
 
+def arm_records(arm: str, solvers: Sequence[str], targets: int, seed: int, hard: bool,
+                show_progress: bool = False) -> list:
+    """The records of `solvers` on one arm of the comparison (its case and targets made here: a task that a
+    Dask worker can run)."""
+    case = make_case(arm, seed)
+    pts = reachable(case.arm, targets, seed + 1, dims=case.dims)
+    return run_case(case, solvers, pts, seed, hard=hard, show_progress=show_progress)
+
+
 def compare(out: str = "cmlarm-compare", solvers: Optional[Sequence[str]] = None,
             segments: Sequence[int] = DEFAULT_SEGMENTS, targets: Optional[int] = None, quick: bool = False,
-            seed: int = 0, force: bool = False, show_progress: bool = False, command: str = "cmlarm compare") -> dict:
+            seed: int = 0, force: bool = False, show_progress: bool = False, command: str = "cmlarm compare",
+            on_skip: Optional[Callable[[str], None]] = None, workers: Optional[int] = None,
+            scheduler: Optional[str] = None, timeout: float = CONNECT_TIMEOUT) -> dict:
     """Runs every solver on every arm (paper, constrained, 3d, ring<N> for N in segments) and writes
-    compare.md, compare.json, records.jsonl and the plots into `out`; returns compare.json's content."""
+    compare.md, compare.json, records.jsonl and the plots into `out`; returns compare.json's content.
+
+    Before any work: a solver named in `solvers` that cannot run here is an error whose message says what to
+    install; with `solvers` None (all of them), each one that cannot run is skipped, and `on_skip` hears why.
+    With `workers` (a local Dask cluster) or `scheduler` (a running one's address), each (arm, solver) is a
+    task on Dask's workers: the same records in the same order, but the times are measured beside the other
+    workers' (one worker per core keeps them comparable)."""
     from ..reproduce import check_seed
 
     seed = check_seed(seed)
@@ -88,31 +106,38 @@ def compare(out: str = "cmlarm-compare", solvers: Optional[Sequence[str]] = None
     if targets is not None and (isinstance(targets, bool) or not isinstance(targets, (int, np.integer)) or targets < 1):
         raise ValueError(f"targets: is {targets!r}; must be an integer >= 1")
     n = int(targets) if targets is not None else (20 if quick else 100)
-    out = prepare_output(out, force)
     skipped = [msg for msg in (installed(s) for s in names) if msg]
+    if solvers and skipped:
+        raise ValueError("solvers: " + "; ".join(skipped))
+    out = prepare_output(out, force)
+    for msg in skipped:
+        (on_skip or (lambda _: None))(msg)
     runnable = [s for s in names if s in SOLVERS and not installed(s)]
     # ring3 is the paper's arm (m = 19, 23, 29, unit segments): its rows are the paper arm's
     arms = ["paper", "constrained", "3d"] + [f"ring{k}" for k in segments if k != 3]
     hard_arms = {"paper", "constrained", f"ring{max(segments)}"}
 
+    here = not workers and not scheduler
+    # here: one task per arm (its case and optimum made once); on workers: one per arm and solver
+    tasks = [(arm, group, n, seed, arm in hard_arms, show_progress and here) for arm in arms
+             for group in ([runnable] if here else [[s] for s in runnable])]
+
     def fill(stage: str) -> dict:
-        records = []
-        for arm in arms:
-            case = make_case(arm, seed)
-            pts = reachable(case.arm, n, seed + 1, dims=case.dims)
-            records += run_case(case, runnable, pts, seed, hard=arm in hard_arms, show_progress=show_progress)
-        records = as_dicts(records)
+        done = fan_out(arm_records, tasks, workers, scheduler, timeout, label=f"compare: {len(tasks)} tasks",
+                       show_progress=show_progress)
+        records = as_dicts([r for part in done for r in part])
         with open(os.path.join(stage, "records.jsonl"), "w") as fh:
             for r in records:
                 fh.write(json.dumps(r, allow_nan=False) + "\n")
         rows = as_dicts(rows_from_records(records))
         timing = torchhd_timing(seed=seed, targets=10 if quick else 100) if TORCHHD in names and not installed(TORCHHD) else None
+        from ...plots import metadata
         from ..plots import plot_compare_segments, plot_compare_time_displacement
 
-        figures = []
-        plot_compare_time_displacement(rows, os.path.join(stage, "time_displacement.png"))
+        figures, meta = [], metadata(command, data="compare.json")
+        plot_compare_time_displacement(rows, os.path.join(stage, "time_displacement.png"), meta)
         figures.append("time_displacement.png")
-        plot_compare_segments(rows, os.path.join(stage, "time_segments.png"))
+        plot_compare_segments(rows, os.path.join(stage, "time_segments.png"), meta)
         figures.append("time_segments.png")
         report = {"seed": seed, "quick": bool(quick), "command": command, "targets": n, "segments": segments,
                   "solvers": runnable, "skipped": skipped, "versions": versions(), "rows": rows,
