@@ -24,6 +24,7 @@ add_library(cmlarm
   src/bounds.cpp
   src/local_search.cpp
   src/arm.cpp
+  src/rotating_base.cpp
   src/reach_config.cpp
   src/track_config.cpp
   src/reach_result.cpp

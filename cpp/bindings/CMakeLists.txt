@@ -16,6 +16,7 @@ pybind11_add_module(_core MODULE
   cml.cpp
   hypervector.cpp
   fpe.cpp
+  rotating_base.cpp
 )
 target_link_libraries(_core PRIVATE cmlarm::cmlarm)
 # With -DCMAKE_UNITY_BUILD=ON (the wheel's build): two batches of four files, which build side by side.

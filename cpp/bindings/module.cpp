@@ -37,4 +37,5 @@ PYBIND11_MODULE(_core, m) {
   cmlarm::py_bind::init_cml(m);
   cmlarm::py_bind::init_factorize(m);
   cmlarm::py_bind::init_arm(m);
+  cmlarm::py_bind::init_rotating_base(m);
 }

@@ -28,6 +28,8 @@
 #include <utility>
 #include <vector>
 
+#include <Eigen/Core>
+
 #include "common.hpp"
 
 namespace cmlarm::py_bind {
@@ -89,6 +91,7 @@ struct Setting {
   Index hi = std::numeric_limits<Index>::max();
   bool none_is_inf = false;  ///< a double whose infinity Python spells None (and to_dict writes None)
   bool positional = false;   ///< may also be passed positionally, in table order (such settings come first)
+  bool axis_names = false;   ///< a 3-vector that may also be named: "x", "y", "z" (or "-x", "-y", "-z")
 
   constexpr Setting range(Index l, Index h) const {
     Setting s = *this;
@@ -98,6 +101,11 @@ struct Setting {
   constexpr Setting none_means_infinity() const {
     Setting s = *this;
     s.none_is_inf = true;
+    return s;
+  }
+  constexpr Setting named_axes() const {
+    Setting s = *this;
+    s.axis_names = true;
     return s;
   }
   constexpr Setting also_positional() const {
@@ -217,6 +225,49 @@ struct Convert<double> : PlainConvert<double> {
   static py::object shown(double v, const Setting<S, double>& s) { return record(v, s); }
   template <class S>
   static std::string arg_type(const Setting<S, double>& s) { return s.none_is_inf ? "Optional[float]" : "float"; }
+};
+
+/// Fixed-size real vectors (a base's axis, origin): any sequence of N finite-or-not numbers in (the struct's
+/// check judges the values), a tuple out, a list in the record; a 3-vector with axis_names also takes "x", "y",
+/// "z" and their negatives.
+template <int N>
+struct Convert<Eigen::Matrix<double, N, 1>> {
+  using V = Eigen::Matrix<double, N, 1>;
+  static inline const std::string type = N == 2 ? "Tuple[float, float]" : "Tuple[float, float, float]";
+  template <class S>
+  static V from(py::handle o, const Setting<S, V>& s) {
+    if (s.axis_names && N == 3 && py::isinstance<py::str>(o)) {
+      const std::string name = py::cast<std::string>(o);
+      const bool negative = !name.empty() && name[0] == '-';
+      const std::string key = negative ? name.substr(1) : name;
+      if (key != "x" && key != "y" && key != "z")
+        throw py::value_error(std::string(s.name) + ": is '" + name + "'; name an axis x, y or z (or -x, -y, -z) or give three numbers");
+      V v = V::Zero();
+      v(key == "x" ? 0 : key == "y" ? 1 : 2) = negative ? -1.0 : 1.0;
+      return v;
+    }
+    const std::string what = std::to_string(N) + " numbers" + (s.axis_names ? " or an axis name x, y, z" : "");
+    if (!py::isinstance<py::sequence>(o) || py::isinstance<py::str>(o))
+      throw py::type_error(std::string(s.name) + ": must be " + what + ", got " + std::string(py::repr(o)));
+    const auto seq = py::reinterpret_borrow<py::sequence>(o);
+    if (static_cast<int>(seq.size()) != N)
+      throw py::value_error(std::string(s.name) + ": has " + std::to_string(seq.size()) + " entries; must be " + what);
+    V v;
+    for (int i = 0; i < N; ++i) v(i) = cast_setting<double>(seq[static_cast<std::size_t>(i)], s.name, what);
+    return v;
+  }
+  template <class S>
+  static py::object to(const V& v, py::handle, const Setting<S, V>& s) { return shown(v, s); }
+  template <class S>
+  static py::object record(const V& v, const Setting<S, V>&) {
+    py::list out;
+    for (int i = 0; i < N; ++i) out.append(py::float_(v(i)));
+    return out;
+  }
+  template <class S>
+  static py::object shown(const V& v, const Setting<S, V>& s) { return py::tuple(record(v, s)); }
+  template <class S>
+  static std::string arg_type(const Setting<S, V>& s) { return s.axis_names ? "Union[str, Sequence[float]]" : "Sequence[float]"; }
 };
 
 /// Enums cross as their names (EnumNames<M>).

@@ -15,6 +15,7 @@ set(CMLARM_TESTS
   test_arm
   test_controller
   test_track
+  test_rotating_base
 )
 foreach(t IN LISTS CMLARM_TESTS)
   add_executable(${t} ${t}.cpp)

@@ -39,6 +39,9 @@ from ._core import (
     TrackConfig,
     TrackResult,
     Rng,
+    RotatingBase,
+    BaseAim,
+    BaseSplit,
     Segment,
     bfs_hops,
     bind,
@@ -158,6 +161,10 @@ __all__ = [
     "reach_factorize_config",
     "Reach",
     "Arm3D",
+    # the 3D arm's base, stated generally: any axis, an origin, a plane at an offset, a range
+    "RotatingBase",
+    "BaseAim",
+    "BaseSplit",
 ]
 
 

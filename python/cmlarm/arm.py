@@ -26,7 +26,7 @@ import numpy as np
 from . import _core
 from .kinematics import lift, split
 from .records import Reach, Track
-from .rotating_base import Aim3D, RotatingBase
+from .rotating_base import Aim3D, RotatingBase, aims, base_cml, is_paper
 
 #: The FactorizeConfig a controller of `arm` with `config` factorizes with (C++: the thresholds from the tolerance).
 reach_factorize_config = _core.reach_factorize_config
@@ -95,12 +95,14 @@ class Arm3D:
     basis; the base turns to the azimuth nearest atan2(b, a). A reach succeeds when the 3D end effector is
     within the tolerance.
 
-    A general base (`base`: any axis, an origin, a plane at an offset from the axis, a range) turns to the state
-    nearest the angle at which the plane passes through the target (of the two, the one on the reference
-    side of the axis unless only the other lies within the arm's bounds), and the plane arm reaches the
-    target's projection on the plane at that state; the target's distance from that plane is left to the
-    base's resolution. `plane_tolerance` (default: the tolerance) is what the plane arm is asked for, so that
-    the 3D end effector, sqrt(plane^2 + out-of-plane^2) from the target, can be within the tolerance.
+    A general base (`base`, a :class:`cmlarm.RotatingBase`: any axis, an origin, a plane at a signed offset from
+    the axis, a range) turns to the state nearest the angle at which its plane passes through the target,
+    atan2(y, x) - asin(d / rho) in the base's frame (of the two planes, the one with the target on the reference
+    side of the axis, u >= 0, unless only the other's point lies within the arm's bounds), and the plane arm
+    reaches the target's point in that plane, sqrt(rho^2 - d^2) across the axis. A target nearer the axis than
+    |d|, or whose planes the base's range does not hold, is out of reach: the arm aims at the nearest plane
+    and the record says why (status out_of_reach). Targets and end effectors are in the frame the base's axis
+    and origin are given in. `plane_tolerance` (default: the tolerance) is what the plane arm is asked for.
     """
 
     def __init__(self, arm: ArmLike = "constrained", base_states: int = BASE_STATES, method: str = "resonator",
@@ -113,13 +115,17 @@ class Arm3D:
             if base_states > 4096:
                 raise ValueError(f"base_states: is {base_states}; at most 4096 (a CML's node limit: it keeps n x n tables)")
             base = RotatingBase(states=int(base_states))
+        elif isinstance(base, dict):
+            base = RotatingBase(**base)
+        elif not isinstance(base, _core.RotatingBase):
+            raise TypeError(f"base: must be a cmlarm.RotatingBase or a dict of its settings, got {base!r}")
         self.geometry = base
         self.preset = arm_name(arm)
         self.method, self.seed, self.base_states = method, seed, base.states
         self.controller = make_controller(arm, method=method, seed=seed, d=d, start=start,
                                           tolerance=plane_tolerance if plane_tolerance is not None else tolerance, **settings)
         self._tolerance = tolerance if tolerance is not None else self.controller.config.tolerance
-        self.base = base.cml(d, seed + 1)
+        self.base = base_cml(base, d, seed + 1)
         if not (isinstance(base_start, (int, np.integer)) and 0 <= base_start < base.states):
             raise ValueError(f"base_start: is {base_start!r}; base states are 0..{base.states - 1}")
         self.base_index = self._base_start = int(base_start)
@@ -156,12 +162,11 @@ class Arm3D:
         return t
 
     def _aim(self, t: np.ndarray) -> Aim3D:
-        """The base state and plane point of a target: the first branch whose plane point lies within the arm's
-        bounds and the target within the tolerance of whose plane, else the first within the bounds, else the first."""
-        aims = self.geometry.aims(t, self.base.nearest_node, self.base.node_angles)
-        inside = [a for a in aims if self.controller.arm.bounds.contains(a.point)]
-        close = [a for a in inside if a.out_of_plane <= self.tolerance]
-        return (close or inside or aims)[0]
+        """The base state and plane point of a target: the first plane through it whose point lies within the
+        arm's bounds, else the first (u >= 0); for a target in no plane of the base, the nearest plane."""
+        candidates = aims(self.geometry, t, self.base.nearest_node, self.base.node_angles)
+        inside = [a for a in candidates if a.in_plane and self.controller.arm.bounds.contains(a.point)]
+        return (inside or candidates)[0]
 
     def _turn(self, aim: Aim3D):
         """The base's plan from where it stands to the aim's state."""
@@ -178,7 +183,12 @@ class Arm3D:
         ee = self.geometry.lift(result.end_effector, final_phi)
         displacement = float(np.linalg.norm(ee - t))
         status, reason, success = str(result.status), result.reason, bool(result.success)
-        if status == "reached" and displacement <= self.tolerance:
+        if not aim.in_plane:
+            status, success = "out_of_reach", False
+            reason = (f"{aim.reason}; the base turned to the nearest plane ({final_phi:.4g} rad) and the arm "
+                      f"aimed at the target's projection on it, leaving the end effector {displacement:.4g} from "
+                      f"the target (in the arm's plane: {result.reason})")
+        elif status == "reached" and displacement <= self.tolerance:
             reason = (f"the end effector is {displacement:.4g} from the target, within the tolerance {self.tolerance:g}; "
                       f"in the arm's plane: {result.reason}")
         elif status == "reached":
@@ -199,19 +209,18 @@ class Arm3D:
         result = self.controller.reach(aim.point)
         base = self._base_turn(t, aim, base_start, base_plan, result)
         rec = Reach.build(self.controller, result, self.preset, self.method, self.seed, base=base)
-        if not self.geometry.paper:  # a general base: its geometry, to recompute the 3D end effector
-            rec.settings["base"] = self.geometry.record()
+        if not is_paper(self.geometry):  # a general base: its geometry, to recompute the 3D end effector
+            rec.settings["base"] = self.geometry.to_dict()
         return rec
 
     def _plane_tolerance(self, aim: Aim3D) -> float:
         """What a tick asks of the plane so that the 3D end effector is within the tolerance whenever the plane
-        is: the paper's base, the tolerance less the chord 2 u sin(|dphi| / 2) its discrete azimuth leaves at the
-        target's horizontal distance u; a general base, sqrt(tol^2 - w^2) for the target's distance w from the plane."""
+        is: the tolerance less the chord 2 rho sin(|dphi| / 2) that the base's discrete angle leaves at the
+        target's distance rho from the axis (rho = hypot(u, d): for the paper's base the horizontal distance u)."""
         tol = self.tolerance
-        if self.geometry.paper:
-            chord = 2 * aim.point[0] * abs(math.sin((aim.angle - aim.azimuth) / 2))
-            return tol - chord if chord < tol else tol
-        return math.sqrt(tol * tol - aim.out_of_plane ** 2) if aim.out_of_plane < tol else tol
+        rho = math.hypot(aim.point[0] + self.geometry.shoulder[0], self.geometry.offset)
+        chord = 2 * rho * abs(math.sin((aim.angle - aim.azimuth) / 2))
+        return tol - chord if chord < tol else tol
 
     def track(self, target, deadline: Optional[float] = None) -> Track:
         """One control tick (``Controller.track`` in the arm's plane): the base turns to the state nearest the
