@@ -6,6 +6,7 @@
 #include "common.hpp"
 #include "settings.hpp"
 
+#include "cmlarm/cml.hpp"  // kMaxNodes
 #include "cmlarm/rotating_base.hpp"
 
 namespace cmlarm::py_bind {
@@ -42,7 +43,7 @@ py::array_t<double> lift_points(const RotatingBase& base, const py::object& poin
   if (!a || !((a.ndim() == 1 && a.shape(0) == 2) || (a.ndim() == 2 && a.shape(1) == 2)))
     fail("points", "must be a point (2,) or points (N, 2) of the chain's plane");
   const Index n = a.ndim() == 1 ? 1 : static_cast<Index>(a.shape(0));
-  const Eigen::Matrix3Xd p = base_lift(base, Eigen::Map<const Eigen::Matrix2Xd>(a.data(), 2, n), angle);
+  const Eigen::Matrix3Xd p = base_lift(base, Eigen::Matrix2Xd(Eigen::Map<const Eigen::Matrix2Xd>(a.data(), 2, n)), angle);
   if (a.ndim() == 1) return to_numpy(Eigen::VectorXd(p.col(0)));
   py::array_t<double> out({static_cast<py::ssize_t>(n), py::ssize_t{3}});
   Eigen::Map<Eigen::Matrix3Xd>(out.mutable_data(), 3, n) = p;
@@ -84,6 +85,7 @@ void init_rotating_base(py::module_& m) {
       .def_readonly("height", &BaseSplit::height)
       .def_readonly("aims", &BaseSplit::aims)
       .def_readonly("reason", &BaseSplit::reason)
+      .def_readonly("nearest", &BaseSplit::nearest, "Without a plane through the target: the nearest plane within the range, the target projected on it.")
       .def_property_readonly("reachable", [](const BaseSplit& s) { return !s.aims.empty(); });
 }
 
