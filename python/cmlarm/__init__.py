@@ -79,6 +79,7 @@ from ._core import (
 from .arm import FACTORIZE_METHODS, METHODS, Arm3D, make_controller, reach_factorize_config
 from .records import Reach
 from .spec import arm_spec, preset_record, spec_from_record, spec_record
+from .urdf import from_urdf
 
 __version__ = _core.__version__  # the CMake project version, the package metadata's too
 
@@ -165,6 +166,8 @@ __all__ = [
     "RotatingBase",
     "BaseAim",
     "BaseSplit",
+    # arms read from URDF (the robots extra: urdf-parser-py)
+    "from_urdf",
 ]
 
 

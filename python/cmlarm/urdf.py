@@ -197,3 +197,167 @@ def read_chain(path: str, tip: str) -> Chain:
             raise ValueError(f"urdf: {path}: the joints above '{tip}' form a loop")
     return Chain(path, robot.name, roots[0], tip, tuple(_joint(path, j) for j in reversed(joints)),
                  tuple(j.name for j in robot.joints))
+
+
+# ---- The arm of a chain: a base joint, then joints whose axes are parallel and perpendicular to it -----------
+
+#: Angles and distances below this count as zero in the structure check (the models' own floats are 1e-15).
+STRUCTURE_TOL = 1e-7
+#: Random poses the structure is checked at (and the zero pose).
+CHECK_POSES = 16
+
+
+@dataclasses.dataclass
+class UrdfArm:
+    """What :func:`from_urdf` read: the chain, the moving joints (the base first), each plane joint's sign (+1:
+    its axis turns the plane's angle up, from e toward the base axis), the base and the plane arm's spec, and the
+    locks held."""
+
+    chain: Chain
+    joint_names: List[str]
+    signs: List[int]
+    base: object  # _core.RotatingBase
+    spec: object  # _core.ArmSpec
+    lock: Dict[str, float]
+
+    def angles(self, q: Dict[str, float]) -> Tuple[float, np.ndarray]:
+        """(base angle, the plane segments' absolute angles) of joint positions q (radians, the URDF's)."""
+        bends = np.array([s.bend for s in self.spec.segments])
+        turns = np.cumsum([sign * float(q[name]) for sign, name in zip(self.signs, self.joint_names[1:])])
+        return float(q[self.joint_names[0]]), bends + turns
+
+    def joint_positions(self, angles_rad: Sequence[float]) -> List[float]:
+        """The URDF joint positions (radians, in the order of joint_names) of a 3D record's angles_rad (the base's
+        angle first, then the segments' absolute angles), each wrapped into its limits where it can be."""
+        phi, a = float(angles_rad[0]), np.asarray(angles_rad[1:], dtype=float)
+        frames = a - np.array([s.bend for s in self.spec.segments])
+        q = [phi] + [sign * (f - prev) for sign, f, prev in zip(self.signs, frames, np.concatenate([[0.0], frames[:-1]]))]
+        out = []
+        for name, v in zip(self.joint_names, q):
+            j = self.chain.joint(name)
+            v = math.remainder(v, 2 * math.pi)
+            if math.isfinite(j.lower):
+                while v < j.lower - 1e-9 and v + 2 * math.pi <= j.upper + 1e-9:
+                    v += 2 * math.pi
+                while v > j.upper + 1e-9 and v - 2 * math.pi >= j.lower - 1e-9:
+                    v -= 2 * math.pi
+            out.append(float(v))
+        return out
+
+
+def _poses(chain: Chain, moving: List[Joint], lock: Dict[str, float], n: int, seed: int = 0) -> Dict[str, np.ndarray]:
+    """The zero pose and n - 1 random poses within the limits (a continuous joint over (-pi, pi]); locks held."""
+    rng = np.random.default_rng(seed)
+    q = {}
+    for j in chain.movable:
+        if j.name in lock:
+            q[j.name] = np.full(n, lock[j.name])
+            continue
+        lo, hi = (j.lower, j.upper) if math.isfinite(j.lower) else (-math.pi, math.pi)
+        q[j.name] = np.concatenate([[min(max(0.0, lo), hi)], rng.uniform(lo, hi, n - 1)])
+    return q
+
+
+def _structure(chain: Chain, moving: List[Joint], lock: Dict[str, float]) -> None:
+    """Refuses, naming the joint, a chain whose moving joints are not a base joint and then joints whose axes
+    are parallel to one another and perpendicular to the base's, at every checked pose."""
+    where = f"urdf: {chain.path}"
+    if len(moving) < 2:
+        raise ValueError(f"{where}: the chain to '{chain.tip}' has {len(moving)} moving joint(s) "
+                         f"({', '.join(j.name for j in moving) or 'none'}) after the locks; a base joint and at least one "
+                         "joint in its plane are needed")
+    for j in moving:
+        if j.type == "prismatic":
+            raise ValueError(f"{where}: joint '{j.name}' is prismatic; the arm's joints must be revolute or continuous "
+                             "(lock it: lock={'" + j.name + "': position})")
+    q = _poses(chain, moving, lock, CHECK_POSES)
+    axes = chain.axes(q)
+    b = axes[moving[0].name][0]
+    n = axes[moving[1].name][0]
+    cos = np.abs(np.einsum("ij,ij->i", b, n))
+    if np.max(cos) > STRUCTURE_TOL:
+        raise ValueError(f"{where}: joint '{moving[1].name}' turns about an axis at cosine {np.max(cos):.3g} to the base "
+                         f"joint '{moving[0].name}''s; the plane's joints must be perpendicular to the base's axis")
+    for j in moving[2:]:
+        off = np.linalg.norm(np.cross(axes[j.name][0], n), axis=1)
+        if np.max(off) > STRUCTURE_TOL:
+            raise ValueError(f"{where}: joint '{j.name}' turns about an axis {math.degrees(math.asin(min(1.0, np.max(off)))):.3g} "
+                             f"degrees from joint '{moving[1].name}''s; the plane's joints must be parallel (lock it, or "
+                             "choose a tip before it)")
+
+
+def from_urdf(path, tip: str, lock: Optional[Dict[str, float]] = None, states=64, base_states: int = 64, **settings):
+    """A 3D arm (:class:`cmlarm.Arm3D`) from the serial chain of a URDF from its root link to the link `tip`.
+
+    After the `lock`ed joints are held at their positions (radians or metres), the chain's first moving joint is
+    the base, and every later one must turn about an axis parallel to the others' and perpendicular to the
+    base's (checked at the zero pose and at random poses within the limits); otherwise ValueError names the
+    joint that breaks it. From the model's own forward kinematics at the zero pose come the base's axis and
+    origin, the plane's offset from the axis and the shoulder, each link's length and bend, and each joint's
+    range (relative, as a motor's). `states` is the states per plane joint (a count >= 2, or one per joint),
+    `base_states` the base's; other keywords go to Arm3D (tolerance, d, method, seed, ...). Targets are in
+    the frame of the URDF's root link. The arm's ``urdf`` (:class:`UrdfArm`) turns a record's angles into the
+    URDF's joint positions."""
+    from . import _core
+    from .arm import Arm3D
+
+    chain = read_chain(path, tip)
+    lock = dict(lock or {})
+    movable = {j.name: j for j in chain.movable}
+    for name, v in lock.items():
+        if name not in movable:
+            what = "is not on the chain to '" + tip + "'" if name in chain.all_joints else "is not a joint of the file"
+            if name in chain.all_joints and any(j.name == name for j in chain.joints):
+                what = "is fixed"
+            raise ValueError(f"urdf: {chain.path}: lock: joint '{name}' {what}")
+        j = movable[name]
+        if not (isinstance(v, (int, float)) and math.isfinite(v) and j.lower - 1e-12 <= v <= j.upper + 1e-12):
+            raise ValueError(f"urdf: {chain.path}: lock: joint '{name}' at {v!r} is outside its limits [{j.lower}, {j.upper}]")
+    moving = [j for j in chain.movable if j.name not in lock]
+    _structure(chain, moving, lock)
+    counts = list(states) if isinstance(states, (list, tuple)) else [states] * (len(moving) - 1)
+    if len(counts) != len(moving) - 1:
+        raise ValueError(f"states: has {len(counts)} counts; the chain's plane has {len(moving) - 1} joints")
+    for k, m in enumerate(counts):
+        if not isinstance(m, (int, np.integer)) or isinstance(m, bool) or m < 2:
+            raise ValueError(f"states: is {m!r} for joint '{moving[k + 1].name}'; need an integer >= 2")
+
+    q0 = {name: v[:1] for name, v in _poses(chain, moving, lock, 1).items()}
+    q0.update({j.name: np.zeros(1) for j in moving})  # the zero pose of the moving joints
+    axes = chain.axes(q0)
+    b, o = axes[moving[0].name][0][0], axes[moving[0].name][1][0]
+    n = axes[moving[1].name][0][0]
+    e = np.cross(n, b)
+    tip_p = chain.tip_positions(q0)[0]
+    d = float((tip_p - o) @ n)
+    # each plane joint's point, moved along its axis into the tip's plane, then the tip: in (u, v) from o
+    pts = [axes[j.name][1][0] for j in moving[1:]]
+    pts = [p + ((tip_p - p) @ n) * n for p in pts] + [tip_p]
+    uv = np.array([[(p - o) @ e, (p - o) @ b] for p in pts])
+    w = np.cross(e, b)
+    signs = [int(round(float(axes[j.name][0][0] @ w))) for j in moving[1:]]
+    segments = []
+    for k, j in enumerate(moving[1:]):
+        du, dv = uv[k + 1] - uv[k]
+        length = math.hypot(du, dv)
+        if not length > STRUCTURE_TOL:
+            nxt = moving[k + 2].name if k + 2 < len(moving) else f"the tip '{tip}'"
+            raise ValueError(f"urdf: {chain.path}: joint '{j.name}' and {nxt} are at the same point of the plane: "
+                             "a link of length 0 (lock one of them, or choose another tip)")
+        bend = math.atan2(dv, du)
+        seg = dict(length=length, states=int(counts[k]), ring=True, start=bend, bend=bend)
+        if math.isfinite(j.lower) and j.upper - j.lower < 2 * math.pi:
+            lo, hi = (j.lower, j.upper) if signs[k] > 0 else (-j.upper, -j.lower)
+            seg.update(joint_start=lo, joint_span=max(hi - lo, 1e-9))
+        segments.append(_core.Segment(**seg))
+    bj = moving[0]
+    full = not math.isfinite(bj.lower) or bj.upper - bj.lower >= 2 * math.pi
+    base = _core.RotatingBase(axis=tuple(b / np.linalg.norm(b)), origin=tuple(o), reference=tuple(e / np.linalg.norm(e)),
+                              offset=d, shoulder=tuple(uv[0]), start=0.0 if full else bj.lower,
+                              span=2 * math.pi if full else bj.upper - bj.lower, states=int(base_states))
+    spec = _core.ArmSpec(segments, name=f"{chain.robot}:{tip}")
+    if "d" in settings:
+        spec.d = int(settings["d"])
+    arm3 = Arm3D(spec, base=base, **settings)
+    arm3.urdf = UrdfArm(chain, [j.name for j in moving], signs, base, spec, lock)
+    return arm3

@@ -1,0 +1,103 @@
+"""Arms from URDF (issue 20, deliverable 2, a first part): cmlarm.from_urdf on a small URDF written for the tests
+(tests/data/arm3.urdf), its forward kinematics against yourdfpy's (an independent parser and FK), a reach whose
+record's joint positions put yourdfpy's tip at the record's end effector, and refusals that name the joint."""
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+pytest.importorskip("urdf_parser_py", reason="the robots extra: pip install '.[robots]'")
+yourdfpy = pytest.importorskip("yourdfpy", reason="the independent check: pip install yourdfpy")
+
+import cmlarm  # noqa: E402
+from cmlarm.kinematics import joint_positions  # noqa: E402
+
+DATA = Path(__file__).with_name("data")
+ARM3 = DATA / "arm3.urdf"
+
+
+def yourdfpy_tip(path, q, tip="tool"):
+    robot = yourdfpy.URDF.load(str(path), load_meshes=False, build_collision_scene_graph=False)
+    robot.update_cfg(q)
+    return robot.get_transform(tip, robot.base_link)[:3, 3]
+
+
+def cmlarm_tip(arm3, q):
+    phi, a = arm3.urdf.angles(q)
+    plane = joint_positions(arm3.controller.arm.lengths, a)
+    return arm3.geometry.lift(plane, phi)[-1]
+
+
+@pytest.fixture(scope="module")
+def arm3():
+    return cmlarm.from_urdf(ARM3, "tool", states=64, base_states=360, tolerance=0.05)
+
+
+def test_structure_read_from_the_model(arm3):
+    u = arm3.urdf
+    assert u.joint_names == ["yaw", "shoulder", "elbow", "wrist"]
+    assert u.signs == [-1, 1, -1]  # y turns the plane's angle down (from x toward -z); the elbow's -y up
+    base = arm3.geometry
+    np.testing.assert_allclose(base.axis, [0, 0, 1], atol=1e-12)
+    np.testing.assert_allclose(base.origin, [0.1, 0.2, 0.3], atol=1e-12)
+    assert abs(base.offset) == pytest.approx(0.25 + 0.05, abs=1e-12)  # the wrist's origin 0.05 along its axis: the tip's plane
+    np.testing.assert_allclose(arm3.controller.arm.lengths, [0.9, 0.8, math.hypot(0.4, 0.1)], atol=1e-12)
+    assert base.full_circle
+
+
+def test_forward_kinematics_agrees_with_yourdfpy(arm3, rng):
+    for _ in range(30):
+        q = {"yaw": rng.uniform(-math.pi, math.pi), "shoulder": rng.uniform(-2.5, 1.0),
+             "elbow": rng.uniform(-2.8, 2.8), "wrist": rng.uniform(-math.pi, math.pi)}
+        np.testing.assert_allclose(cmlarm_tip(arm3, q), yourdfpy_tip(ARM3, q), atol=1e-9)
+
+
+def test_reach_in_the_root_frame_and_the_joint_positions(arm3, rng):
+    reached = 0
+    for _ in range(6):
+        q = {"yaw": rng.uniform(-math.pi, math.pi), "shoulder": rng.uniform(-1.5, 0.5),
+             "elbow": rng.uniform(-2.0, 2.0), "wrist": rng.uniform(-1, 1)}
+        target = yourdfpy_tip(ARM3, q)
+        arm3.reset()
+        rec = arm3.reach(target).to_dict()
+        joints = arm3.urdf.joint_positions(rec["angles_rad"])
+        tip = yourdfpy_tip(ARM3, dict(zip(arm3.urdf.joint_names, joints)))
+        np.testing.assert_allclose(tip, rec["end_effector"], atol=1e-9)
+        assert -2.5 - 1e-9 <= joints[1] <= 1.0 + 1e-9 and -2.8 - 1e-9 <= joints[2] <= 2.8 + 1e-9
+        reached += rec["success"]
+        if rec["success"]:
+            assert np.linalg.norm(tip - target) <= 0.05
+    assert reached >= 4, reached
+
+
+def test_a_chain_without_the_structure_is_refused_naming_the_joint():
+    with pytest.raises(ValueError, match=r"arm3_twisted\.urdf: joint 'elbow' turns about an axis 90 degrees"):
+        cmlarm.from_urdf(DATA / "arm3_twisted.urdf", "tool")
+    # locking the twisted joint at 0 leaves the structure; at 0.3 rad it tilts the wrist's axis by as much
+    arm = cmlarm.from_urdf(DATA / "arm3_twisted.urdf", "tool", lock={"elbow": 0.0}, d=256)
+    assert arm.urdf.joint_names == ["yaw", "shoulder", "wrist"]
+    with pytest.raises(ValueError, match=r"joint 'wrist' turns about an axis 17.2 degrees from joint 'shoulder'"):
+        cmlarm.from_urdf(DATA / "arm3_twisted.urdf", "tool", lock={"elbow": 0.3})
+
+
+def test_bad_input_names_the_file_and_the_element(tmp_path):
+    with pytest.raises(ValueError, match=r"tip 'nose' is not a link"):
+        cmlarm.from_urdf(ARM3, "nose")
+    with pytest.raises(ValueError, match=r"lock: joint 'knee' is not a joint of the file"):
+        cmlarm.from_urdf(ARM3, "tool", lock={"knee": 0.0})
+    with pytest.raises(ValueError, match=r"lock: joint 'tool_joint' is fixed"):
+        cmlarm.from_urdf(ARM3, "tool", lock={"tool_joint": 0.0})
+    with pytest.raises(ValueError, match=r"lock: joint 'shoulder' at 2.0 is outside its limits"):
+        cmlarm.from_urdf(ARM3, "tool", lock={"shoulder": 2.0})
+    with pytest.raises(ValueError, match=r"states: is 1 for joint 'shoulder'"):
+        cmlarm.from_urdf(ARM3, "tool", states=1)
+    with pytest.raises(ValueError, match=r"has 1 moving joint"):
+        cmlarm.from_urdf(ARM3, "upper", lock={"shoulder": 0.0})
+    broken = tmp_path / "broken.urdf"
+    broken.write_text(ARM3.read_text()[:400])
+    with pytest.raises(ValueError, match=r"broken\.urdf does not parse"):
+        cmlarm.from_urdf(broken, "tool")
+    with pytest.raises(ValueError, match=r"is not a file"):
+        cmlarm.from_urdf(tmp_path / "absent.urdf", "tool")
