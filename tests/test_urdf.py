@@ -62,7 +62,8 @@ def test_reach_in_the_root_frame_and_the_joint_positions(arm3, rng):
         target = yourdfpy_tip(ARM3, q)
         arm3.reset()
         rec = arm3.reach(target).to_dict()
-        joints = arm3.urdf.joint_positions(rec["angles_rad"])
+        joints = rec["joint_positions"]
+        assert rec["joint_names"] == ["yaw", "shoulder", "elbow", "wrist"] and "root link 'base_link'" in rec["frame"]
         tip = yourdfpy_tip(ARM3, dict(zip(arm3.urdf.joint_names, joints)))
         np.testing.assert_allclose(tip, rec["end_effector"], atol=1e-9)
         assert -2.5 - 1e-9 <= joints[1] <= 1.0 + 1e-9 and -2.8 - 1e-9 <= joints[2] <= 2.8 + 1e-9

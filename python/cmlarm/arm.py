@@ -129,6 +129,10 @@ class Arm3D:
         if not (isinstance(base_start, (int, np.integer)) and 0 <= base_start < base.states):
             raise ValueError(f"base_start: is {base_start!r}; base states are 0..{base.states - 1}")
         self.base_index = self._base_start = int(base_start)
+        #: The frame targets and end effectors are in (a reach record's `frame` on a general base).
+        self.frame = "the frame the base's axis and origin are given in"
+        #: An arm read from URDF: its cmlarm.urdf.UrdfArm (from_urdf sets it).
+        self.urdf = None
         self._start = list(self.controller.current)
 
     @property
@@ -211,6 +215,10 @@ class Arm3D:
         rec = Reach.build(self.controller, result, self.preset, self.method, self.seed, base=base)
         if not is_paper(self.geometry):  # a general base: its geometry, to recompute the 3D end effector
             rec.settings["base"] = self.geometry.to_dict()
+            rec.frame = self.frame
+        if self.urdf is not None:
+            rec.joint_names = list(self.urdf.joint_names)
+            rec.joint_positions = self.urdf.joint_positions(rec.angles_rad)
         return rec
 
     def _plane_tolerance(self, aim: Aim3D) -> float:

@@ -360,4 +360,5 @@ def from_urdf(path, tip: str, lock: Optional[Dict[str, float]] = None, states=64
         spec.d = int(settings["d"])
     arm3 = Arm3D(spec, base=base, **settings)
     arm3.urdf = UrdfArm(chain, [j.name for j in moving], signs, base, spec, lock)
+    arm3.frame = f"the URDF's root link '{chain.root}' ({chain.path}), metres"
     return arm3

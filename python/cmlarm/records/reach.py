@@ -57,6 +57,11 @@ class Reach(Record):
     plane_displacement: Optional[float] = ABSENT
     base_steps: Optional[int] = ABSENT
     base_states: Optional[int] = ABSENT
+    # 3D on a general base only: the frame targets and end effectors are in; an arm from URDF adds its joints'
+    # names and positions (radians, the URDF's convention: set in any URDF tool, they put the tip at end_effector)
+    frame: Optional[str] = ABSENT
+    joint_names: Optional[List[str]] = ABSENT
+    joint_positions: Optional[List[float]] = ABSENT
 
     @classmethod
     def build(cls, controller: _core.Controller, result: _core.ReachResult, preset: str = "custom",
