@@ -8,7 +8,7 @@ import dataclasses
 import json
 import os
 import sys
-from typing import Any, Sequence
+from typing import Any, Optional, Sequence
 
 import numpy as np
 
@@ -26,24 +26,28 @@ TOLERANCE = REACH_DEFAULTS.tolerance
 CLI_BASE_STATES = 360
 
 
-def seed_arg(text: str) -> int:
+def _int_in(text: str, low: int, high: Optional[int] = None) -> int:
+    """An argparse integer in low..high (high None: no upper bound)."""
     try:
         value = int(text)
     except ValueError:
         raise argparse.ArgumentTypeError(f"must be an integer, got {text!r}") from None
-    if not 0 <= value < 2 ** 32 - 1:
-        raise argparse.ArgumentTypeError(f"must be in 0..{2 ** 32 - 2}, got {value}")
+    if value < low or (high is not None and value > high):
+        raise argparse.ArgumentTypeError(f"must be in {low}..{high}, got {value}" if high is not None
+                                         else f"must be >= {low}, got {value}")
     return value
+
+
+def seed_arg(text: str) -> int:
+    return _int_in(text, 0, 2 ** 32 - 2)
 
 
 def positive_int(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"must be an integer, got {text!r}") from None
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"must be >= 1, got {value}")
-    return value
+    return _int_in(text, 1)
+
+
+def non_negative_int(text: str) -> int:
+    return _int_in(text, 0)
 
 
 def arm_options(parser: argparse.ArgumentParser) -> None:

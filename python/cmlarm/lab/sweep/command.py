@@ -7,17 +7,8 @@ import argparse
 import math
 import sys
 
+from ...cli_arm import non_negative_int
 from ..pool import CONNECT_TIMEOUT
-
-
-def _workers(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"must be an integer, got {text!r}") from None
-    if value < 0:
-        raise argparse.ArgumentTypeError(f"must be >= 0, got {value}")
-    return value
 
 
 def _seconds(text: str) -> float:
@@ -33,7 +24,7 @@ def _seconds(text: str) -> float:
 def add_fan_out_options(parser: argparse.ArgumentParser, default: str) -> None:
     """--workers N | --scheduler ADDRESS, and --timeout (the scheduler's)."""
     where = parser.add_mutually_exclusive_group()
-    where.add_argument("--workers", type=_workers, metavar="N",
+    where.add_argument("--workers", type=non_negative_int, metavar="N",
                        help=f"run on a local Dask cluster of N worker processes; 0: in this process, no Dask ({default})")
     where.add_argument("--scheduler", metavar="ADDRESS",
                        help="run on the workers of the running Dask scheduler at ADDRESS (tcp://HOST:PORT); "
