@@ -154,6 +154,18 @@ def test_base_range():
     assert rec["angles_rad"][0] == pytest.approx(0.8)  # the range's end nearer the first plane
 
 
+def test_a_base_range_plans_every_turn_by_the_shortest_way():
+    """A range's states are half a circle of circular codes on a line: no end is nearer the other round the
+    circle, so the base's CML plans every turn in |i - j| steps (full-circle codes on a line cycled at an end)."""
+    from cmlarm.rotating_base import base_cml
+
+    base = RotatingBase(axis="x", reference="-z", offset=0.085, start=-0.8, span=1.6, states=256)
+    cml = base_cml(base, 1024, 1)
+    for start, goal in [(0, 255), (255, 0), (0, 200), (17, 140), (250, 3)]:
+        plan = cml.plan(start, goal, cmlarm.PlanConfig(max_steps=512))
+        assert plan.arrived and plan.steps == abs(goal - start), (start, goal, plan.reason)
+
+
 def test_bad_bases_are_named():
     with pytest.raises(ValueError, match=r"^base\.axis: .*unit vector"):
         RotatingBase(axis=(0.0, 0.0, 2.0))

@@ -8,11 +8,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-pytest.importorskip("urdf_parser_py", reason="the robots extra: pip install '.[robots]'")
-yourdfpy = pytest.importorskip("yourdfpy", reason="the independent check: pip install yourdfpy")
+import urdf_parser_py  # noqa: F401  (the robots extra: scripts/run-tests.sh installs it, as CI does)
+import yourdfpy  # the independent check (the test extra)
 
-import cmlarm  # noqa: E402
-from cmlarm.kinematics import joint_positions  # noqa: E402
+import cmlarm
+from cmlarm.kinematics import joint_positions
 
 DATA = Path(__file__).with_name("data")
 ARM3 = DATA / "arm3.urdf"
@@ -102,3 +102,28 @@ def test_bad_input_names_the_file_and_the_element(tmp_path):
         cmlarm.from_urdf(broken, "tool")
     with pytest.raises(ValueError, match=r"is not a file"):
         cmlarm.from_urdf(tmp_path / "absent.urdf", "tool")
+    with pytest.raises(ValueError, match=r"ranges: 'yaw' is not a joint of the arm's plane \(shoulder, elbow, wrist\)"):
+        cmlarm.from_urdf(ARM3, "tool", ranges={"yaw": (0.0, 1.0)})
+    with pytest.raises(ValueError, match=r"ranges: joint 'shoulder' at \(-3.0, 0.0\) must be .* within its limits"):
+        cmlarm.from_urdf(ARM3, "tool", ranges={"shoulder": (-3.0, 0.0)})
+    with pytest.raises(ValueError, match=r"ranges: joint 'elbow' needs \(lower, upper\)"):
+        cmlarm.from_urdf(ARM3, "tool", ranges={"elbow": 1.0})
+
+
+def test_ranges_put_a_links_states_on_a_line_over_them():
+    """A narrowed shoulder and elbow: the first link's states on a line over the shoulder's range, the second's
+    over the sum of both (less than a turn), the wrist's (continuous) back on a ring; the default start sits
+    within the ranges, and reaches keep the joints within them."""
+    arm = cmlarm.from_urdf(ARM3, "tool", states=48, base_states=90, tolerance=0.05,
+                           ranges={"shoulder": (-1.5, -0.3), "elbow": (0.4, 1.6)})
+    s = arm.controller.arm.spec.segments
+    assert not s[0].ring and s[0].span == pytest.approx(1.2) and not s[1].ring and s[1].span == pytest.approx(2.4)
+    assert s[2].ring
+    rng = np.random.default_rng(4)
+    for _ in range(4):
+        q = {"yaw": np.array([rng.uniform(-3, 3)]), "shoulder": np.array([rng.uniform(-1.4, -0.4)]),
+             "elbow": np.array([rng.uniform(0.5, 1.5)]), "wrist": np.array([rng.uniform(-3, 3)])}
+        rec = arm.reach(arm.urdf.chain.tip_positions(q)[0])
+        if rec.success:
+            pos = dict(zip(rec.joint_names, rec.joint_positions))
+            assert -1.5 - 1e-9 <= pos["shoulder"] <= -0.3 + 1e-9 and 0.4 - 1e-9 <= pos["elbow"] <= 1.6 + 1e-9

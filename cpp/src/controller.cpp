@@ -237,7 +237,11 @@ Controller::Motion Controller::move_to(const std::vector<Index>& goal) const {
   Schedule s = schedule(m.segment_paths);
   m.trajectory = std::move(s.trajectory);
   m.schedule = std::move(s.name);
-  if (m.trajectory.empty()) m.failure = "no schedule of the segment plans keeps the arm off the floor and uncrossed";
+  if (m.trajectory.empty())
+    m.failure = arm_->spec().constrained
+                    ? "no schedule of the segment plans keeps the arm off the floor and uncrossed"
+                    : "no schedule of the segment plans keeps every joint within its range (the states are the links' "
+                      "own angles: moving one link turns the next joint)";
   return m;
 }
 

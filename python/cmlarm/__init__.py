@@ -79,6 +79,7 @@ from ._core import (
 from .arm import FACTORIZE_METHODS, METHODS, Arm3D, make_controller, reach_factorize_config
 from .records import Reach
 from .spec import arm_spec, preset_record, spec_from_record, spec_record
+from .robots import robot
 from .urdf import from_urdf
 
 __version__ = _core.__version__  # the CMake project version, the package metadata's too
@@ -166,8 +167,9 @@ __all__ = [
     "RotatingBase",
     "BaseAim",
     "BaseSplit",
-    # arms read from URDF (the robots extra: urdf-parser-py)
+    # arms read from URDF (the robots extra), and the named models (UR5, Panda, the A1's legs)
     "from_urdf",
+    "robot",
 ]
 
 

@@ -126,6 +126,8 @@ class Arm3D:
                                           tolerance=plane_tolerance if plane_tolerance is not None else tolerance, **settings)
         self._tolerance = tolerance if tolerance is not None else self.controller.config.tolerance
         self.base = base_cml(base, d, seed + 1)
+        #: A turn is at most half the ring's (a range's: all its) states of single steps.
+        self._base_plan = _core.PlanConfig(max_steps=max(_core.PlanConfig().max_steps, base.states))
         if not (isinstance(base_start, (int, np.integer)) and 0 <= base_start < base.states):
             raise ValueError(f"base_start: is {base_start!r}; base states are 0..{base.states - 1}")
         self.base_index = self._base_start = int(base_start)
@@ -174,7 +176,7 @@ class Arm3D:
 
     def _turn(self, aim: Aim3D):
         """The base's plan from where it stands to the aim's state."""
-        plan = self.base.plan(self.base_index, aim.index)
+        plan = self.base.plan(self.base_index, aim.index, self._base_plan)
         if not plan.arrived:
             raise ValueError(f"base: cannot turn to the azimuth {aim.azimuth:.4g} rad: {plan.reason}")
         return plan

@@ -93,6 +93,10 @@ def _cmd_presets(args: argparse.Namespace) -> int:
         print("ring<N>: N = 1..12 unit ring segments with m = 19, 23, 29, 31, 37, 41, 43, 47, 53, 59, 61, 67 states, "
               "no limits (`cmlarm presets ring6`)")
         print("A spec file for --spec: `cmlarm presets NAME --json > my_arm.json`, then edit it.")
+        from .robots import MODELS
+
+        print("Robots from URDF (`cmlarm reach X Y Z --robot NAME`, metres; pip install '.[robots]'): " +
+              "; ".join(f"{m.name}: {m.title}" for m in MODELS.values()))
     return EXIT_OK
 
 

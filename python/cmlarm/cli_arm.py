@@ -6,6 +6,7 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import json
+import math
 import os
 import sys
 from typing import Any, Optional, Sequence
@@ -15,6 +16,7 @@ import numpy as np
 from ._progress import progress
 from .arm import METHODS, REACH_DEFAULTS
 from .csvfile import read_points
+from .robots import MODELS as _ROBOTS
 from .spec import SPEC_DEFAULTS, arm_name, spec_from_record
 
 #: Exit statuses of every command (README: exit status).
@@ -24,6 +26,7 @@ D = SPEC_DEFAULTS.d
 SEED = SPEC_DEFAULTS.seed
 TOLERANCE = REACH_DEFAULTS.tolerance
 CLI_BASE_STATES = 360
+ROBOT_NAMES = list(_ROBOTS)
 
 
 def _int_in(text: str, low: int, high: Optional[int] = None) -> int:
@@ -62,10 +65,22 @@ def arm_options(parser: argparse.ArgumentParser) -> None:
                                                       f"seed, else {SEED}); given, it wins over the file's")
     parser.add_argument("--d", type=positive_int, help=f"hypervector dimension (default: the spec file's d, else {D}); "
                                                        "given, it wins over the file's")
-    parser.add_argument("--tolerance", type=float, default=TOLERANCE,
-                        help=f"acceptable displacement of the end effector (default {TOLERANCE:g})")
+    parser.add_argument("--tolerance", type=float,
+                        help=f"acceptable displacement of the end effector (default {TOLERANCE:g}; a robot's: its "
+                             "model's, a URDF's: 0.1 x its reach / 3)")
     parser.add_argument("--base-states", type=positive_int,
-                        help=f"3D only (a target X Y Z): states of the rotating base (default {CLI_BASE_STATES})")
+                        help=f"3D only (a target X Y Z): states of the rotating base (default {CLI_BASE_STATES}; a "
+                             "robot's: its model's)")
+    robots = parser.add_argument_group("robots from URDF (pip install 'cmlarm[robots]'; targets X Y Z in metres, in "
+                                       "the URDF's root link's frame)")
+    robots.add_argument("--robot", metavar="NAME", help="a named model: " + ", ".join(ROBOT_NAMES) + " (`cmlarm "
+                                                        "presets` lists them); not with --preset, --spec or --urdf")
+    robots.add_argument("--urdf", metavar="FILE", help="a URDF file; with --tip")
+    robots.add_argument("--tip", metavar="LINK", help="the link whose origin reaches the target (with --urdf)")
+    robots.add_argument("--lock", metavar="JOINT=RAD", action="append", default=[],
+                        help="hold a joint of the chain at a position (repeatable)")
+    robots.add_argument("--states", type=_states_arg, metavar="N", help="states per joint of the arm's plane "
+                                                                         "(default: the model's, a URDF's 64)")
 
 
 @dataclasses.dataclass
@@ -106,7 +121,59 @@ def arm_choice(args: argparse.Namespace) -> ArmChoice:
                      record.get("seed", SEED) if args.seed is None else args.seed)
 
 
+def _states_arg(text: str) -> int:
+    return _int_in(text, 2)
+
+
+def _locks(items: Sequence[str]) -> dict:
+    """--lock JOINT=RAD options as {joint: radians}."""
+    out = {}
+    for item in items:
+        name, sep, value = item.partition("=")
+        try:
+            v = float(value)
+        except ValueError:
+            v = math.nan
+        if not sep or not name or not math.isfinite(v):
+            raise ValueError(f"lock: {item!r} must be JOINT=RADIANS, a joint's name and a finite number")
+        out[name] = v
+    return out
+
+
+def _robot_arm(args: argparse.Namespace, dims: int):
+    """The Arm3D of --robot NAME or --urdf FILE --tip LINK, or None when neither is given."""
+    if not (args.robot or args.urdf or args.tip or args.lock or args.states is not None):
+        return None
+    if args.robot and args.urdf:
+        raise ValueError("robot: give either --robot NAME or --urdf FILE --tip LINK, not both")
+    if args.preset or args.spec:
+        raise ValueError(f"robot: --{'preset' if args.preset else 'spec'} names a planar arm; --robot and --urdf "
+                         "read one from URDF: give one of them")
+    if not (args.robot or args.urdf):
+        raise ValueError("urdf: --tip, --lock and --states are for an arm from URDF: give --urdf FILE (or --robot NAME)")
+    if args.urdf and not args.tip:
+        raise ValueError("tip: --urdf needs --tip LINK, the link whose origin reaches the target")
+    if args.robot and (args.tip or args.lock):
+        raise ValueError(f"robot: '{args.robot}' has its own tip and locks; for others give --urdf FILE --tip LINK")
+    if dims != 3:
+        raise ValueError("target: an arm from URDF reaches a point X Y Z (three coordinates)")
+    settings = dict(method=args.method)
+    for key, value in (("seed", args.seed), ("d", args.d), ("tolerance", args.tolerance),
+                       ("base_states", args.base_states), ("states", args.states)):
+        if value is not None:
+            settings[key] = value
+    if args.robot:
+        from .robots import robot
+
+        return robot(args.robot, **settings)
+    from .urdf import from_urdf
+
+    return from_urdf(args.urdf, args.tip, lock=_locks(args.lock), **settings)
+
+
 def _check_arm_args(args: argparse.Namespace, dims: int) -> None:
+    if args.tolerance is None:
+        args.tolerance = TOLERANCE
     if not (np.isfinite(args.tolerance) and args.tolerance > 0):
         raise ValueError(f"tolerance: is {args.tolerance}; must be finite and > 0")
     if dims == 2 and args.base_states is not None:
@@ -118,6 +185,12 @@ def make_arm(args: argparse.Namespace, dims: int):
     """(the controller of a 2D target or the Arm3D of a 3D one, the arm's choice)."""
     from .arm import Arm3D, make_controller
 
+    if args.tolerance is not None and not (np.isfinite(args.tolerance) and args.tolerance > 0):
+        raise ValueError(f"tolerance: is {args.tolerance}; must be finite and > 0")
+    robot = _robot_arm(args, dims)
+    if robot is not None:
+        args.tolerance = robot.tolerance
+        return robot, ArmChoice(robot.urdf.spec, robot.preset, robot.controller.arm.spec.d, robot.seed)
     _check_arm_args(args, dims)
     choice = arm_choice(args)
     settings = dict(method=args.method, seed=choice.seed, d=choice.d, tolerance=args.tolerance)

@@ -38,13 +38,14 @@ def is_paper(base: _core.RotatingBase) -> bool:
 
 
 def base_cml(base: _core.RotatingBase, d: int, seed: int) -> _core.Cml:
-    """The base's CML: circular-coded (Eq. 21-24) on a ring for a full circle; for a range, m circular states
-    (spread over the circle, so that neighbours stay distinguishable) on a line, no edge from the last back
-    to the first, its node angles the range's."""
+    """The base's CML: circular-coded (Eq. 21-24) on a ring for a full circle; for a range, the first m of 2m
+    circular states (half the circle: neighbours stay distinguishable, and no state is nearer the other end
+    of the line round the circle than along it, which would leave the planner cycling at an end) on a line,
+    no edge from the last back to the first, its node angles the range's."""
     if base.full_circle:
         return _core.circular_cml(d, base.states, seed=seed, offset=base.start)
-    return _core.Cml(_core.circular_states(d, base.states, seed=seed), _core.linear_edges(base.states),
-                     node_angles=base.angles)
+    states = _core.circular_states(d, 2 * base.states, seed=seed)[: base.states]
+    return _core.Cml(states, _core.linear_edges(base.states), node_angles=base.angles)
 
 
 @dataclasses.dataclass(frozen=True)

@@ -286,7 +286,61 @@ def _structure(chain: Chain, moving: List[Joint], lock: Dict[str, float]) -> Non
                              "choose a tip before it)")
 
 
-def from_urdf(path, tip: str, lock: Optional[Dict[str, float]] = None, states=64, base_states: int = 64, **settings):
+#: The paper's arm: three unit links (reach 3), bandwidth 1, tolerance 0.1.
+PAPER_REACH, PAPER_TOLERANCE = 3.0, 0.1
+
+
+def arm_scale(segments) -> float:
+    """The units rule: an arm's size relative to the paper's, its reach (the sum of its link lengths) over 3.
+    The encoder's bandwidth is this scale and the default tolerance 0.1 times it, so that an arm of any size
+    encodes its targets as the paper's arm encodes the same targets scaled by 1 / scale: the same relative
+    precision (a 0.9 m arm's default tolerance is 0.03 m)."""
+    return sum(float(s.length) for s in segments) / PAPER_REACH
+
+
+def _ranges(chain: Chain, moving: List[Joint], ranges: Dict[str, Sequence[float]]) -> Dict[str, Tuple[float, float]]:
+    """Each plane joint's range: its URDF limits (a continuous joint: none), or the narrower (lower, upper) that
+    `ranges` gives it (checked: a plane joint of the chain, finite, lower < upper, within its limits)."""
+    out = {j.name: (j.lower, j.upper) for j in moving[1:]}
+    for name, r in ranges.items():
+        if name not in out:
+            raise ValueError(f"urdf: {chain.path}: ranges: '{name}' is not a joint of the arm's plane "
+                             f"({', '.join(out)})")
+        try:
+            lower, upper = (float(v) for v in r)
+        except (TypeError, ValueError):
+            raise ValueError(f"urdf: {chain.path}: ranges: joint '{name}' needs (lower, upper), got {r!r}") from None
+        j = chain.joint(name)
+        if not (math.isfinite(lower) and math.isfinite(upper) and lower < upper
+                and j.lower - 1e-12 <= lower and upper <= j.upper + 1e-12):
+            raise ValueError(f"urdf: {chain.path}: ranges: joint '{name}' at ({lower}, {upper}) must be finite, lower < "
+                             f"upper, within its limits [{j.lower}, {j.upper}]")
+        out[name] = (lower, upper)
+    return out
+
+
+def nearest_state(seg, angle: float) -> int:
+    """The index of a segment's state nearest an absolute angle (a ring's wraps; a line's is clamped)."""
+    if seg.ring:
+        return int(round(math.remainder(angle - seg.start, 2 * math.pi) / (2 * math.pi / seg.states))) % seg.states
+    step = seg.span / (seg.states - 1)
+    return int(min(max(round((angle - seg.start) / step), 0), seg.states - 1))
+
+
+def _start(joints: List[Joint], limits, signs: List[int], segments) -> List[int]:
+    """The default start: each plane joint at 0, or at the middle of its range when 0 is outside it, as the
+    nearest state of its segment (absolute angles: the bends plus the signed joint positions)."""
+    out, frame = [], 0.0
+    for j, sign, seg in zip(joints, signs, segments):
+        lower, upper = limits[j.name]
+        q = 0.0 if lower <= 0.0 <= upper else 0.5 * (lower + upper)
+        frame += sign * q
+        out.append(nearest_state(seg, frame + seg.bend))
+    return out
+
+
+def from_urdf(path, tip: str, lock: Optional[Dict[str, float]] = None, states=64, base_states: int = 64,
+              ranges: Optional[Dict[str, Sequence[float]]] = None, **settings):
     """A 3D arm (:class:`cmlarm.Arm3D`) from the serial chain of a URDF from its root link to the link `tip`.
 
     After the `lock`ed joints are held at their positions (radians or metres), the chain's first moving joint is
@@ -294,10 +348,14 @@ def from_urdf(path, tip: str, lock: Optional[Dict[str, float]] = None, states=64
     base's (checked at the zero pose and at random poses within the limits); otherwise ValueError names the
     joint that breaks it. From the model's own forward kinematics at the zero pose come the base's axis and
     origin, the plane's offset from the axis and the shoulder, each link's length and bend, and each joint's
-    range (relative, as a motor's). `states` is the states per plane joint (a count >= 2, or one per joint),
-    `base_states` the base's; other keywords go to Arm3D (tolerance, d, method, seed, ...). Targets are in
-    the frame of the URDF's root link. The arm's ``urdf`` (:class:`UrdfArm`) turns a record's angles into the
-    URDF's joint positions."""
+    range (relative, as a motor's; `ranges` {joint: (lower, upper)} narrows a plane joint's, as a task that
+    needs only part of it does). A link whose own angle spans less than a turn over the ranges of the joints up
+    to it has its states on a line over that span, so that a count buys resolution where the link can go.
+    `states` is the states per plane joint (a count >= 2, or one per joint), `base_states` the base's;
+    other keywords go to Arm3D (tolerance, d, method, seed, start, ...). The encoder's bandwidth and the
+    default tolerance follow the units rule (:func:`arm_scale`). Targets are in the frame of the URDF's root
+    link, in its units (metres). The arm's ``urdf`` (:class:`UrdfArm`) turns a record's angles into the URDF's
+    joint positions."""
     from . import _core
     from .arm import Arm3D
 
@@ -336,7 +394,8 @@ def from_urdf(path, tip: str, lock: Optional[Dict[str, float]] = None, states=64
     uv = np.array([[(p - o) @ e, (p - o) @ b] for p in pts])
     w = np.cross(e, b)
     signs = [int(round(float(axes[j.name][0][0] @ w))) for j in moving[1:]]
-    segments = []
+    limits = _ranges(chain, moving, ranges or {})
+    segments, lo_sum, hi_sum = [], 0.0, 0.0
     for k, j in enumerate(moving[1:]):
         du, dv = uv[k + 1] - uv[k]
         length = math.hypot(du, dv)
@@ -346,18 +405,26 @@ def from_urdf(path, tip: str, lock: Optional[Dict[str, float]] = None, states=64
                              "a link of length 0 (lock one of them, or choose another tip)")
         bend = math.atan2(dv, du)
         seg = dict(length=length, states=int(counts[k]), ring=True, start=bend, bend=bend)
-        if math.isfinite(j.lower) and j.upper - j.lower < 2 * math.pi:
-            lo, hi = (j.lower, j.upper) if signs[k] > 0 else (-j.upper, -j.lower)
+        lower, upper = limits[j.name]
+        lo, hi = (lower, upper) if signs[k] > 0 else (-upper, -lower)
+        lo_sum, hi_sum = lo_sum + lo, hi_sum + hi
+        if hi - lo < 2 * math.pi:
             seg.update(joint_start=lo, joint_span=max(hi - lo, 1e-9))
+        if hi_sum - lo_sum < 2 * math.pi:  # the link's own angle spans less than a turn: its states a line over it
+            seg.update(ring=False, start=bend + lo_sum, span=max(hi_sum - lo_sum, 1e-9))
         segments.append(_core.Segment(**seg))
     bj = moving[0]
     full = not math.isfinite(bj.lower) or bj.upper - bj.lower >= 2 * math.pi
     base = _core.RotatingBase(axis=tuple(b / np.linalg.norm(b)), origin=tuple(o), reference=tuple(e / np.linalg.norm(e)),
                               offset=d, shoulder=tuple(uv[0]), start=0.0 if full else bj.lower,
                               span=2 * math.pi if full else bj.upper - bj.lower, states=int(base_states))
-    spec = _core.ArmSpec(segments, name=f"{chain.robot}:{tip}")
+    scale = arm_scale(segments)
+    spec = _core.ArmSpec(segments=segments, name=f"{chain.robot}:{tip}", bandwidth=float(settings.pop("bandwidth", scale)))
     if "d" in settings:
         spec.d = int(settings["d"])
+    settings.setdefault("tolerance", PAPER_TOLERANCE * scale)
+    if "start" not in settings:
+        settings["start"] = _start(moving[1:], limits, signs, segments)
     arm3 = Arm3D(spec, base=base, **settings)
     arm3.urdf = UrdfArm(chain, [j.name for j in moving], signs, base, spec, lock)
     arm3.frame = f"the URDF's root link '{chain.root}' ({chain.path}), metres"

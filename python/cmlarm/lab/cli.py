@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 
 import numpy as np
@@ -15,6 +16,7 @@ from ..plots import require_matplotlib
 from .experiments import sweeps
 from .experiments.sweeps import ARM_PRESETS, TRACK_ARMS, TRACK_SOLVERS, TRACK_TICKS
 from .sweep.command import add_fan_out_options, add_sweep
+from ..robots import MODELS as ROBOT_MODELS
 
 
 def add_command(sub, name: str, text: str) -> None:
@@ -24,13 +26,15 @@ def add_command(sub, name: str, text: str) -> None:
 
 def _add_experiment(sub, text: str) -> None:
     exp = sub.add_parser("experiment", help=text)
-    exp.add_argument("name", choices=["cml", "factorize", "arm", "segments", "engine", "track"],
+    exp.add_argument("name", choices=["cml", "factorize", "arm", "segments", "engine", "track", "robots"],
                      help="cml: ring optimality, linear ranges, learned CMLs; "
                           "factorize: random codebooks and the arm's codebooks, beside the paper; "
                           "arm: coverage (Fig. 6) and reaching with every preset; "
                           "segments: ring<N> arms reaching random targets (time, memory, displacement); "
                           "engine: factorizer variants against the exhaustive search (time, quality); "
-                          "track: arms following paths, tick by tick, against a reach per tick, ik_LM and the optimum")
+                          "track: arms following paths, tick by tick, against a reach per tick, ik_LM and the optimum; "
+                          "robots: the URDF models reaching random targets, FK by PyBullet and Pinocchio, against "
+                          "their continuous IK (pip install .[robots])")
     exp.add_argument("--d", type=positive_int, default=D, help=f"hypervector dimension (default {D})")
     exp.add_argument("--seed", type=seed_arg, default=0, help="seeds the FPE bases and the restarts (default 0)")
     exp.add_argument("--m", type=positive_int, nargs="+", default=[19, 23, 29], help="ring sizes")
@@ -60,7 +64,9 @@ def _add_experiment(sub, text: str) -> None:
                      help="track: the followers (rtb-lm needs roboticstoolbox-python: pip install .[compare])")
     exp.add_argument("--ticks", type=positive_int, default=TRACK_TICKS, help=f"track: ticks per path (default {TRACK_TICKS})")
     exp.add_argument("--path-seed", type=seed_arg, default=1, help="track: seed of the paths' geometry (default 1)")
-    exp.add_argument("--table", metavar="FILE.md", help="track: also write the summary table (markdown)")
+    exp.add_argument("--table", metavar="FILE.md", help="track, robots: also write the summary table (markdown)")
+    exp.add_argument("--models", nargs="+", choices=list(ROBOT_MODELS), default=["ur5", "panda", "a1-fr"],
+                     help="robots: the models (default ur5 panda a1-fr)")
     exp.add_argument("--quiet", action="store_true", help="no progress bar")
     exp.set_defaults(func=_cmd_experiment)
 
@@ -124,6 +130,16 @@ def _cmd_experiment(args: argparse.Namespace) -> int:
         records = sweeps.track_sweep(args.arms, args.methods, args.solvers, args.seed, args.path_seed, args.ticks,
                                      args.table, show)
         if args.table:
+            print(f"wrote {args.table}", file=sys.stderr)
+    elif args.name == "robots":
+        from .experiments import robots
+
+        if args.table and not os.path.isdir(os.path.dirname(os.path.abspath(args.table))):
+            raise ValueError(f"table: the folder of {args.table} does not exist")
+        records = robots.robots_evaluation(args.models, args.targets, args.seed, args.target_seed, show)
+        if args.table:
+            with open(args.table, "w") as fh:
+                fh.write(robots.table([r.to_dict() for r in records]))
             print(f"wrote {args.table}", file=sys.stderr)
     else:  # arm
         records = sweeps.arm_sweep(args.presets, args.methods, args.targets, args.d, args.seed, args.target_seed,

@@ -1,0 +1,103 @@
+"""Robot models by name: arms read from URDF files that wheels on PyPI ship (:func:`cmlarm.from_urdf`).
+
+| name | model | file (wheel) | chain | locked |
+|---|---|---|---|---|
+| ``ur5`` | Universal Robots UR5, its wrist centre | ``ur_description/urdf/ur5_robot.urdf`` (example-robot-data) | base to ``wrist_3_link`` | wrist 2, wrist 3 at 0 |
+| ``panda`` | Franka Panda, joints 1, 2, 4, 6 | ``panda_description/urdf/panda.urdf`` (example-robot-data) | base to ``panda_link8`` | joints 3, 5, 7 at 0 |
+| ``a1-fr``, ``a1-fl``, ``a1-rr``, ``a1-rl`` | Unitree A1, one leg's foot over a trot's hip and knee ranges | ``a1/a1.urdf`` (pybullet's pybullet_data) | trunk to ``<leg>_toe`` | none |
+
+``pip install 'cmlarm[robots]'`` brings the parser and both wheels. Each model's settings (states per joint,
+base states, tolerance, encoder) are the ones its evidence (``cmlarm experiment robots``) was measured with;
+keywords given to :func:`robot` override them.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import os
+import sys
+from typing import Dict, Optional, Tuple
+
+
+@dataclasses.dataclass(frozen=True)
+class RobotModel:
+    """A named model: where its URDF is, its tip, its locks and the settings its arm is built with."""
+
+    name: str
+    title: str
+    wheel: str  #: the PyPI distribution that ships the file
+    file: str  #: the file's path inside the wheel's data folder
+    tip: str
+    lock: Tuple[Tuple[str, float], ...]
+    settings: Tuple[Tuple[str, object], ...]
+
+    def path(self) -> str:
+        """The URDF's path on this machine; ValueError with the install command when the wheel is missing."""
+        root = _data_folder(self.wheel)
+        if root is None:
+            raise ValueError(f"robot '{self.name}': its URDF ships in the wheel {self.wheel}, which is not installed: "
+                             "pip install 'cmlarm[robots]'")
+        path = os.path.join(root, self.file)
+        if not os.path.isfile(path):
+            raise ValueError(f"robot '{self.name}': {path} is missing from the installed {self.wheel}")
+        return path
+
+
+def _data_folder(wheel: str) -> Optional[str]:
+    """The folder the URDFs of a wheel are under: pybullet_data's data path; example-robot-data's
+    ``share/example-robot-data/robots`` under a cmeel.prefix of sys.path."""
+    if wheel == "pybullet":
+        try:
+            import pybullet_data
+        except ImportError:
+            return None
+        return pybullet_data.getDataPath()
+    for entry in sys.path:
+        folder = os.path.join(entry or ".", "cmeel.prefix", "share", "example-robot-data", "robots")
+        if os.path.isdir(folder):
+            return folder
+    return None
+
+
+#: The arms' settings, measured by ``cmlarm experiment robots`` (docs/results/robots.md). The wrist centre's
+#: 5 mm and the foot's 2 mm are the goals we set them; the pair ascent (``polish``) costs more at 64+ states
+#: than it gains.
+_ARM = (("states", 64), ("tolerance", 0.005), ("polish", False))
+#: A leg's hip and knee ranges (URDF radians) that hold a trot's feet, the box x in [-0.08, 0.08] m, height
+#: in [-0.34, -0.20] m in the leg's plane below the hip (hip 0.29-1.38, knee -2.09..-1.02 rad, by the
+#: closed-form leg IK), with a margin; over them, 128 hip and 256 knee states on lines, and a bandwidth of
+#: 0.05 m (the units rule's 0.133 leaves 256 states indistinguishable) put every foot of the box within 2 mm.
+LEG_RANGES = {"upper": (0.25, 1.45), "lower": (-2.15, -0.95)}
+_LEG = (("states", [128, 256]), ("base_states", 256), ("tolerance", 0.002), ("bandwidth", 0.05), ("polish", False))
+
+MODELS: Dict[str, RobotModel] = {m.name: m for m in [
+    RobotModel("ur5", "Universal Robots UR5 (wrist centre)", "example-robot-data", "ur_description/urdf/ur5_robot.urdf",
+               "wrist_3_link", (("wrist_2_joint", 0.0), ("wrist_3_joint", 0.0)), _ARM + (("base_states", 2048),)),
+    # the Panda's base spans 5.8 rad: its states on a line, at most 1,536 of which the base's CML plans reliably
+    RobotModel("panda", "Franka Panda (joints 1, 2, 4, 6)", "example-robot-data", "panda_description/urdf/panda.urdf",
+               "panda_link8", (("panda_joint3", 0.0), ("panda_joint5", 0.0), ("panda_joint7", 0.0)),
+               _ARM + (("base_states", 1024),)),
+] + [RobotModel(f"a1-{leg.lower()}", f"Unitree A1, {leg} leg (foot), a trot's ranges", "pybullet", "a1/a1.urdf",
+                f"{leg}_toe", (), _LEG + (("ranges", {f"{leg}_{j}_joint": r for j, r in LEG_RANGES.items()}),))
+     for leg in ("FR", "FL", "RR", "RL")]}
+
+
+def model(name: str) -> RobotModel:
+    """The named model, or ValueError listing the names."""
+    try:
+        return MODELS[name]
+    except KeyError:
+        raise ValueError(f"robot: unknown model {name!r}; models: {', '.join(MODELS)}") from None
+
+
+def robot(name: str, **settings):
+    """The named model's arm (:class:`cmlarm.Arm3D` from :func:`cmlarm.from_urdf`), its settings overridden by
+    the keywords given (``states``, ``base_states``, ``tolerance``, ``d``, ``seed``, ``method``, ...)."""
+    from .urdf import from_urdf
+
+    m = model(name)
+    kw = dict(m.settings)
+    kw.update(settings)
+    arm = from_urdf(m.path(), m.tip, lock=dict(m.lock), **kw)
+    arm.preset = m.name
+    return arm
