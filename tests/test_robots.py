@@ -185,3 +185,21 @@ def test_cli_robot_bad_input_exits_2(args, message):
     p = run_cli("reach", *args)
     assert p.returncode == 2, (p.returncode, p.stderr)
     assert message in p.stderr
+
+
+def test_cli_plot_and_animation_of_a_robot(tmp_path):
+    """A URDF arm's picture: its plane beside the view along the base's axis; the animation in its plane."""
+    png, gif = tmp_path / "leg.png", tmp_path / "leg.gif"
+    p = run_cli("reach", "0.183", "-0.132", "-0.27", "--robot", "a1-fr", "--plot", str(png), "--animate", str(gif))
+    assert p.returncode == 0, p.stderr
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and gif.read_bytes()[:6] == b"GIF89a"
+
+
+def test_cli_track_with_a_robot(tmp_path):
+    path = tmp_path / "feet.csv"
+    path.write_text("t,x,y,z\n0,0.183,-0.132,-0.27\n0.1,0.19,-0.132,-0.268\n0.2,0.197,-0.132,-0.266\n")
+    out = tmp_path / "feet.jsonl"
+    p = run_cli("track", "--path", str(path), "--robot", "a1-fr", "--out", str(out))
+    assert p.returncode == 0, p.stderr
+    recs = [json.loads(line) for line in out.read_text().splitlines()]
+    assert len(recs) == 3 and all(r["displacement"] <= 0.002 for r in recs)

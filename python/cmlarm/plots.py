@@ -89,8 +89,9 @@ def _draw_plane(ax, record: dict, frames: np.ndarray, reach: float, target) -> N
     if record.get("preset") == "constrained":
         ax.axhline(0, color="k", lw=1)
     ax.set_aspect("equal")
-    ax.set_xlim(-reach - 0.2, reach + 0.2)
-    ax.set_ylim(-reach - 0.2, reach + 0.2)
+    pad = 0.2 if reach >= 1 else 0.1 * reach
+    ax.set_xlim(-reach - pad, reach + pad)
+    ax.set_ylim(-reach - pad, reach + pad)
 
 
 def _draw_top(ax, record: dict, reach: float) -> None:
@@ -112,6 +113,38 @@ def _draw_top(ax, record: dict, reach: float) -> None:
     ax.legend(loc="lower left", fontsize=7)
 
 
+def _draw_along_axis(ax, record: dict, reach: float) -> None:
+    """A reach on a general base (a URDF arm's) seen along the base's axis: the arm's plane at the base's angle
+    (offset from the axis), the target and the end effector, in the base's reference and normal directions."""
+    from . import _core
+
+    base = _core.RotatingBase(**record["settings"]["base"])
+    plt = pyplot()
+    o, b, r = (np.asarray(v, float) for v in (base.origin, base.axis, base.reference))
+    w = np.cross(b, r)
+
+    def flat(p):
+        q = np.asarray(p, float) - o
+        return np.array([q @ r, q @ w])
+
+    phi = record["angles_rad"][0]
+    line = base.lift(np.array([[0.0, 0.0], [reach, 0.0]]) - np.array(base.shoulder), phi)
+    ends = np.array([flat(p) for p in line])
+    ax.add_patch(plt.Circle((0, 0), reach, fill=False, ls=":", color="0.6"))
+    ax.plot(ends[:, 0], ends[:, 1], "-", color="tab:blue", lw=2,
+            label=f"the arm's plane (base state {record['indices'][0]} of {record['base_states']})")
+    ax.plot(*flat(record["target"]), "o", mfc="none", mec="tab:red", ms=14, mew=2, label="target", zorder=4)
+    ax.plot(*flat(record["end_effector"]), "o", color="k", ms=4, label="end effector", zorder=5)
+    ax.plot(0, 0, "+", color="k", ms=10, label="the base's axis")
+    ax.set_aspect("equal")
+    ax.set_xlim(-reach - 0.1 * reach, reach + 0.1 * reach)
+    ax.set_ylim(-reach - 0.1 * reach, reach + 0.1 * reach)
+    ax.set_xlabel(f"along the base's reference {tuple(round(float(v), 3) + 0.0 for v in r)}")
+    ax.set_ylabel(f"along axis x reference {tuple(round(float(v), 3) + 0.0 for v in w)}")
+    ax.set_title("seen along the base's axis", fontsize=9)
+    ax.legend(loc="lower left", fontsize=7)
+
+
 def plot_reach(record: dict, lengths: Sequence[float], path: str, metadata: Optional[Dict[str, str]] = None) -> None:
     """The start pose (grey), intermediate poses (faded), the final pose (blue), the end-effector path
     (orange), the target (red ring) and the end effector (black dot). A 3D record: the arm's vertical
@@ -124,15 +157,16 @@ def plot_reach(record: dict, lengths: Sequence[float], path: str, metadata: Opti
     fig, axes = plt.subplots(1, dims - 1, figsize=(5.5 * (dims - 1), 5.5), squeeze=False)
     ax = axes[0, 0]
     _draw_plane(ax, record, frames, reach, target)
-    ax.set_xlabel("horizontal distance from the base's axis" if dims == 3 else "x")
-    ax.set_ylabel("height" if dims == 3 else "y")
+    general = dims == 3 and "base" in record.get("settings", {})  # a base about any axis (a URDF arm's)
+    ax.set_xlabel("across the base's axis" if general else "horizontal distance from the base's axis" if dims == 3 else "x")
+    ax.set_ylabel("along the base's axis" if general else "height" if dims == 3 else "y")
     ax.legend(loc="lower left", fontsize=8)
     distance = (f"displacement {record['displacement']:.3f} (3D; in the plane {record['plane_displacement']:.3f})"
                 if dims == 3 else f"displacement {record['displacement']:.3f}")
     title = f"{record['preset']} / {record['method']}: {record['status']}, {distance}, {record['steps']} steps"
     if dims == 3:
-        ax.set_title("the arm's vertical plane", fontsize=9)
-        _draw_top(axes[0, 1], record, reach)
+        ax.set_title("the arm's plane" if general else "the arm's vertical plane", fontsize=9)
+        (_draw_along_axis if general else _draw_top)(axes[0, 1], record, reach)
         fig.suptitle(title, fontsize=10)
     else:
         ax.set_title(title, fontsize=9)
@@ -159,15 +193,17 @@ def animate_reach(record: dict, lengths: Sequence[float], path: str, fps: int = 
     reach = float(np.sum(lengths))
     fig, ax = plt.subplots(figsize=(4.8, 4.8))
     ax.set_aspect("equal")
-    ax.set_xlim(-reach - 0.2, reach + 0.2)
-    ax.set_ylim(-reach - 0.2, reach + 0.2)
-    ax.set_xlabel("horizontal distance" if dims == 3 else "x")
-    ax.set_ylabel("height" if dims == 3 else "y")
+    pad = 0.2 if reach >= 1 else 0.1 * reach  # an arm in metres (a URDF's) is smaller than the paper's
+    ax.set_xlim(-reach - pad, reach + pad)
+    ax.set_ylim(-reach - pad, reach + pad)
+    general = dims == 3 and "base" in record.get("settings", {})
+    ax.set_xlabel("across the base's axis" if general else "horizontal distance" if dims == 3 else "x")
+    ax.set_ylabel("along the base's axis" if general else "height" if dims == 3 else "y")
     ax.plot(*target, "o", mfc="none", mec="tab:red", ms=14, mew=2)
     (arm_line,) = ax.plot([], [], "o-", color="tab:blue", lw=3)
     (trail,) = ax.plot([], [], "-", color="tab:orange", lw=1.5)
     title = ax.set_title("", fontsize=8)
-    plane = " (the arm's vertical plane)" if dims == 3 else ""
+    plane = " (the arm's plane)" if general else " (the arm's vertical plane)" if dims == 3 else ""
 
     def draw(i):
         arm_line.set_data(frames[i][:, 0], frames[i][:, 1])
@@ -233,10 +269,12 @@ def animate_track(records: Sequence[dict], lengths: Sequence[float], path: str, 
     reach = float(np.sum(lengths))
     fig, ax = plt.subplots(figsize=(4.8, 4.8))
     ax.set_aspect("equal")
-    ax.set_xlim(-reach - 0.2, reach + 0.2)
-    ax.set_ylim(-reach - 0.2, reach + 0.2)
-    ax.set_xlabel("horizontal distance" if dims == 3 else "x")
-    ax.set_ylabel("height" if dims == 3 else "y")
+    pad = 0.2 if reach >= 1 else 0.1 * reach  # an arm in metres (a URDF's) is smaller than the paper's
+    ax.set_xlim(-reach - pad, reach + pad)
+    ax.set_ylim(-reach - pad, reach + pad)
+    general = dims == 3 and "base" in records[0].get("settings", {})
+    ax.set_xlabel("across the base's axis" if general else "horizontal distance" if dims == 3 else "x")
+    ax.set_ylabel("along the base's axis" if general else "height" if dims == 3 else "y")
     ax.plot(targets[:, 0], targets[:, 1], "-", color="tab:red", alpha=0.3)
     (arm_line,) = ax.plot([], [], "o-", color="tab:blue", lw=3)
     (mark,) = ax.plot([], [], "o", mfc="none", mec="tab:red", ms=10, mew=2)
