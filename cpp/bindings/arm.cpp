@@ -195,11 +195,13 @@ void bind_reach(py::module_& m) {
                              "A copy of the factorizer settings every reach starts from (thresholds from the tolerance).")
       .def_property_readonly("current", &Controller::current)
       .def("set_current", &Controller::set_current, py::arg("indices"))
-      .def("reach", [](Controller& c, const py::object& target) {
+      .def("reach", [](Controller& c, const py::object& target, const py::object& tolerance) {
         const Eigen::Vector2d t = point_arg(target, "target");
+        const auto tol = optional_float(tolerance, "tolerance");
         py::gil_scoped_release release;
-        return c.reach(t);
-      }, py::arg("target"), "Classify against the bounds, factorize, plan every segment, schedule, move.")
+        return c.reach(t, tol);
+      }, py::arg("target"), py::arg("tolerance") = py::none(),
+      "Classify against the bounds, factorize, plan every segment, schedule, move; tolerance overrides config.tolerance.")
       .def("track", [](Controller& c, const py::object& target, const py::object& deadline, const py::object& tolerance) {
         const Eigen::Vector2d t = point_arg(target, "target");
         const auto d = optional_float(deadline, "deadline"), tol = optional_float(tolerance, "tolerance");

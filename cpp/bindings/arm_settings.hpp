@@ -67,7 +67,8 @@ struct Settings<ReachConfig> {
       setting("aim", &C::aim, "The first acceptance threshold is the similarity at aim * tolerance"),
       setting("retries", &C::retries, "Fresh factorizations when one lands beyond the tolerance; the closest wins"),
       setting("track", &C::track, "The tracking tick's budget and search (Controller.track)"),
-      setting("min_change", &C::min_change, "Reach the accepted configuration within the tolerance that changes the arm least"));
+      setting("min_change", &C::min_change, "Reach the accepted configuration within the tolerance that changes the arm least"),
+      setting("coarse", &C::coarse, "Coarse to fine (0: off; else > tolerance): factorize at this tolerance, then refine locally to the tolerance"));
 };
 
 }  // namespace cmlarm::py_bind

@@ -21,6 +21,12 @@ Controller::Controller(std::shared_ptr<Arm> arm, ReachConfig config, std::vector
     : arm_(std::move(arm)), config_(std::move(config)) {
   if (!arm_) fail("arm", "is null");
   factorize_config_ = reach_factorize_config(*arm_, config_);
+  if (config_.coarse > 0) {
+    ReachConfig loose = config_;
+    loose.tolerance = config_.coarse;
+    loose.coarse = 0;
+    coarse_config_ = reach_factorize_config(*arm_, loose);
+  }
   // The tracking tick's screen, computed here (about 7 ms at d = 1024) so that no tick pays for it.
   track_threshold_ = arm_->similarity_within(config_.tolerance, factorize_config_.acceptance);
   if (start.empty()) {  // rings: index 0 (stretched along +x); linear graphs: the middle of the range
@@ -145,41 +151,97 @@ Admissible Controller::admissible() const {
   };
 }
 
-void Controller::factorize_with_retries(ReachResult& r) {
-  FactorizeConfig fc = factorize_config_;
-  fc.seed = config_.factorize.seed + static_cast<std::uint64_t>(reaches_);
-  r.threshold_start = fc.threshold;
-  r.threshold_floor = fc.threshold_floor;
-  const Vector<c64> p = arm_->encoder().encode_point<c64>(r.aim);
-  const Admissible ok = admissible();
+double Controller::factorize_attempts(ReachResult& r, const Vector<c64>& p, const Admissible& ok,
+                                      const FactorizeConfig& base, double good_enough) {
   const auto distance = [&](const FactorizeResult& f) {
     return f.indices.empty() ? std::numeric_limits<double>::infinity() : (arm_->end_effector(f.indices) - r.aim).norm();
   };
-  // The arm sees where its end effector would be: a factorization that lands beyond the tolerance of
-  // the aim is retried with fresh restarts, up to `retries` times; the closest wins.
-  r.factorization = factorize<c64>(arm_->codebooks(), p, fc, current_, ok);
-  r.attempts = 1;
-  double best = distance(r.factorization);
-  for (Index attempt = 1; best > config_.tolerance && attempt <= config_.retries; ++attempt) {
+  FactorizeConfig fc = base;
+  fc.seed = config_.factorize.seed + static_cast<std::uint64_t>(reaches_);
+  // The arm sees where its end effector would be: a factorization that lands beyond `good_enough` of the
+  // aim is retried with fresh restarts, up to `retries` times; the closest wins. Counts add to r's.
+  const Index inits0 = r.factorization.inits, iterations0 = r.factorization.iterations, attempts0 = r.attempts;
+  FactorizeResult first = factorize<c64>(arm_->codebooks(), p, fc, current_, ok);
+  double best = distance(first);
+  Index inits = first.inits, iterations = first.iterations, attempts = 1;
+  FactorizeResult chosen = std::move(first);
+  for (Index attempt = 1; best > good_enough && attempt <= config_.retries; ++attempt) {
     FactorizeConfig again = fc;
     again.seed = fc.seed + 1000003ULL * static_cast<std::uint64_t>(attempt);
     FactorizeResult f = factorize<c64>(arm_->codebooks(), p, again, current_, ok);
-    const Index inits = r.factorization.inits + f.inits, iterations = r.factorization.iterations + f.iterations;
-    if (distance(f) < best) {
-      best = distance(f);
-      r.factorization = std::move(f);
+    inits += f.inits, iterations += f.iterations, ++attempts;
+    if (distance(f) < best) best = distance(f), chosen = std::move(f);
+  }
+  r.factorization = std::move(chosen);
+  r.factorization.inits = inits0 + inits;  // the record counts every initialization spent
+  r.factorization.iterations = iterations0 + iterations;
+  r.attempts = attempts0 + attempts;
+  return best;
+}
+
+bool Controller::refine(ReachResult& r, const Vector<c64>& p, const Admissible& ok, double& best) const {
+  if (r.factorization.indices.empty()) return false;
+  LocalSearchConfig lc;
+  lc.screen_first = true;  // the geometry first: few neighbours are within a tight tolerance
+  lc.threshold = r.config.tolerance <= config_.tolerance  // a smaller tolerance: the same screen holds
+                     ? track_threshold_
+                     : arm_->similarity_within(r.config.tolerance, factorize_config_.acceptance);
+  lc.acceptance = factorize_config_.acceptance;
+  lc.max_candidates = config_.track.max_candidates;
+  lc.max_radius = config_.track.max_radius;
+  const Eigen::Vector2d aim = r.aim;
+  const double tol = r.config.tolerance;
+  const Admissible within = [&](const std::vector<Index>& c) { return (arm_->end_effector(c) - aim).norm() <= tol; };
+  std::vector<bool> ring;
+  for (const auto& s : arm_->spec().segments) ring.push_back(s.ring);
+  const LocalSearchResult found = local_search<c64>(arm_->codebooks(), p, r.factorization.indices, ring, lc, ok, within);
+  if (found.accepted.empty()) return false;
+  const Candidate* pick = nullptr;
+  double nearest = std::numeric_limits<double>::infinity();
+  for (const Candidate& c : found.accepted) {
+    const double dist = (arm_->end_effector(c.indices) - aim).norm();
+    if (dist < nearest) nearest = dist, pick = &c;
+  }
+  r.factorization.indices = pick->indices;
+  set_similarity(r.factorization, product_similarity<c64>(arm_->codebooks(), p, static_cast<double>(p.norm()), pick->indices),
+                 factorize_config_.acceptance);
+  r.factorization.reason += "; refined to the tolerance by a local search (radius " + show(found.radius) + ", " +
+                            show(found.scored) + " candidates)";
+  best = nearest;
+  return true;
+}
+
+void Controller::factorize_with_retries(ReachResult& r) {
+  const bool coarse = config_.coarse > 0;
+  const Vector<c64> p = arm_->encoder().encode_point<c64>(r.aim);
+  const Admissible ok = admissible();
+  r.factorization = FactorizeResult{};
+  r.attempts = 0;
+  const FactorizeConfig& first = coarse ? coarse_config_ : factorize_config_;
+  r.threshold_start = first.threshold;
+  r.threshold_floor = first.threshold_floor;
+  double best = factorize_attempts(r, p, ok, first, coarse ? config_.coarse : r.config.tolerance);
+  // Coarse to fine: the loose factorization refined locally, else the factorizer at the tolerance itself.
+  if (coarse && best > r.config.tolerance && !refine(r, p, ok, best)) {
+    const double loose = best;
+    FactorizeResult coarse_result = r.factorization;
+    r.threshold_start = factorize_config_.threshold;
+    r.threshold_floor = factorize_config_.threshold_floor;
+    best = factorize_attempts(r, p, ok, factorize_config_, r.config.tolerance);
+    if (loose < best) {  // the coarse one was closer after all: keep it, with every count
+      const Index inits = r.factorization.inits, iterations = r.factorization.iterations;
+      r.factorization = std::move(coarse_result);
+      r.factorization.inits = inits, r.factorization.iterations = iterations;
+      best = loose;
     }
-    r.factorization.inits = inits;  // the record counts every initialization spent
-    r.factorization.iterations = iterations;
-    r.attempts = attempt + 1;
   }
   if (config_.min_change) {
     const Eigen::Vector2d aim = r.aim;
-    const Admissible within = [&](const std::vector<Index>& c) { return (arm_->end_effector(c) - aim).norm() <= config_.tolerance; };
+    const Admissible within = [&](const std::vector<Index>& c) { return (arm_->end_effector(c) - aim).norm() <= r.config.tolerance; };
     r.factorization.indices = least_change(r.factorization.accepted, within, aim, r.factorization.indices);
     set_similarity(r.factorization, product_similarity<c64>(arm_->codebooks(), p, static_cast<double>(p.norm()), r.factorization.indices),
-                   fc.acceptance);
-    best = distance(r.factorization);
+                   factorize_config_.acceptance);
+    best = (arm_->end_effector(r.factorization.indices) - aim).norm();
   }
   r.indices = r.factorization.indices;
   explain_factorization(r, best);
@@ -203,7 +265,7 @@ std::vector<Index> Controller::least_change(const std::vector<std::vector<Index>
 }
 
 void Controller::explain_factorization(ReachResult& r, double distance) const {
-  const double tol = config_.tolerance;
+  const double tol = r.config.tolerance;
   if (r.indices.empty()) {
     r.status = ReachStatus::Blocked;
     r.reason = std::string("no admissible configuration: every one decoded ") +
@@ -258,7 +320,9 @@ void Controller::play(ReachResult& r) {
   r.success = r.status == ReachStatus::Reached;
 }
 
-ReachResult Controller::reach(const Eigen::Vector2d& target) {
+ReachResult Controller::reach(const Eigen::Vector2d& target, std::optional<double> tolerance) {
+  const double tol = tolerance.value_or(config_.tolerance);
+  if (!(std::isfinite(tol) && tol > 0)) fail("tolerance", "is " + show(tol) + "; must be finite and > 0");
   const WriteLock lock(this, mutex_);
   check_target(target);
   ReachResult r;
@@ -266,6 +330,7 @@ ReachResult Controller::reach(const Eigen::Vector2d& target) {
   r.start = current_;
   r.lengths = arm_->lengths();
   r.config = config_;
+  r.config.tolerance = tol;
   const Aim aim = classify(target);
   take_aim(r, aim);
   factorize_with_retries(r);

@@ -154,3 +154,42 @@ TEST(Factorize, AcceptedListsTheReturnedConfigurationFirstAndEachOnce) {
     EXPECT_GE(std::abs(std::complex<double>(p.dot(q))) / (p.norm() * q.norm()), r.threshold - 1e-6);
   }
 }
+
+// Coarse to fine: a tight tolerance met by a loose factorization refined locally, in fewer iterations than
+// the factorizer at the tight tolerance spends; a per-reach tolerance judges the result; bad settings named.
+TEST(Controller, CoarseToFineReachesTheTightTolerance) {
+  ArmSpec spec;
+  spec.name = "fine";
+  for (Index m : {64, 64, 64}) spec.segments.push_back(Segment{1.0, m});
+  ReachConfig tight;
+  tight.tolerance = 0.02;
+  ReachConfig coarse = tight;
+  coarse.coarse = 0.1;
+  Controller direct(Arm(spec), tight), refined(Arm(spec), coarse);
+  Index direct_iterations = 0, refined_iterations = 0, refined_reached = 0, direct_reached = 0, said = 0;
+  const std::vector<Eigen::Vector2d> targets = {{1.5, 1.2}, {-1.0, 2.0}, {0.4, -2.1}, {2.2, 0.3}, {-1.7, -1.1}, {0.9, 0.8}};
+  for (const auto& t : targets) {
+    const auto a = direct.reach(t), b = refined.reach(t);
+    direct_iterations += a.factorization.iterations, refined_iterations += b.factorization.iterations;
+    direct_reached += a.success, refined_reached += b.success;
+    EXPECT_EQ(b.success, b.displacement <= 0.02) << b.reason;
+    said += b.reason.find("refined to the tolerance by a local search") != std::string::npos;
+  }
+  EXPECT_GE(refined_reached, static_cast<Index>(targets.size()) - 1);  // (2.2, 0.3) is missed by both here
+  EXPECT_GE(refined_reached, direct_reached);
+  EXPECT_GT(said, 0);  // some reaches were refined rather than factorized at 0.02
+  EXPECT_LT(refined_iterations, direct_iterations);
+
+  // A reach's own tolerance: judged by it, and the result's config says so
+  Controller c(Arm(preset("paper")));
+  const auto r = c.reach(Eigen::Vector2d(1.5, 1.2), 0.05);
+  EXPECT_EQ(r.config.tolerance, 0.05);
+  EXPECT_EQ(r.success, r.displacement <= 0.05) << r.reason;
+  EXPECT_THROW(c.reach(Eigen::Vector2d(1.5, 1.2), 0.0), std::invalid_argument);
+  EXPECT_THROW(c.reach(Eigen::Vector2d(1.5, 1.2), std::numeric_limits<double>::quiet_NaN()), std::invalid_argument);
+  ReachConfig bad;
+  bad.coarse = 0.05;  // not above the tolerance 0.1
+  EXPECT_THROW(Controller(Arm(preset("paper")), bad), std::invalid_argument);
+  bad.coarse = std::numeric_limits<double>::infinity();
+  EXPECT_THROW(Controller(Arm(preset("paper")), bad), std::invalid_argument);
+}

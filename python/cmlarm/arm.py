@@ -44,12 +44,15 @@ BASE_STATES = 64
 
 def make_controller(arm: ArmLike = "paper", method: str = "resonator", seed: int = 0, d: int = SPEC_DEFAULTS.d,
                     tolerance: Optional[float] = None, start: Optional[Sequence[int]] = None,
-                    retries: Optional[int] = None, aim: Optional[float] = None, **factorize) -> _core.Controller:
+                    retries: Optional[int] = None, aim: Optional[float] = None, coarse: Optional[float] = None,
+                    **factorize) -> _core.Controller:
     """A controller for a preset name, a spec record or an ArmSpec. `seed` seeds both the FPE basis (unless
-    an ArmSpec brings its own) and the factorizer's restarts; settings left None keep the C++ defaults."""
+    an ArmSpec brings its own) and the factorizer's restarts; settings left None keep the C++ defaults
+    (`coarse`: ReachConfig.coarse, factorize to it and refine locally to the tolerance)."""
     if method not in METHODS:
         raise ValueError(f"method: is '{method}'; use one of {', '.join(METHODS)}")
-    reach = {k: v for k, v in (("tolerance", tolerance), ("retries", retries), ("aim", aim)) if v is not None}
+    reach = {k: v for k, v in (("tolerance", tolerance), ("retries", retries), ("aim", aim), ("coarse", coarse))
+             if v is not None}
     config = _core.ReachConfig(factorize=_core.FactorizeConfig(method=method, seed=seed, **factorize), **reach)
     return _core.Controller(_core.Arm(arm_spec(arm, d=d, seed=seed)), config, start=list(start or []))
 
@@ -80,6 +83,7 @@ class BaseTurn:
     path: List[float]
     steps: int
     states: int
+    tolerance: Optional[float] = None  #: the 3D tolerance the outcome is judged by (the plane may be asked for less)
 
 
 
@@ -194,7 +198,9 @@ class Arm3D:
             reason = (f"{aim.reason}; the base turned to the nearest plane ({final_phi:.4g} rad) and the arm "
                       f"aimed at the target's projection on it, leaving the end effector {displacement:.4g} from "
                       f"the target (in the arm's plane: {result.reason})")
-        elif status == "reached" and displacement <= self.tolerance:
+        elif (status == "reached" or (status == "beyond_tolerance" and not is_paper(self.geometry))) \
+                and displacement <= self.tolerance:  # a general base's plane was asked for less than the 3D tolerance
+            status, success = "reached", True
             reason = (f"the end effector is {displacement:.4g} from the target, within the tolerance {self.tolerance:g}; "
                       f"in the arm's plane: {result.reason}")
         elif status == "reached":
@@ -206,13 +212,16 @@ class Arm3D:
                         end_effector=[float(v) for v in ee], displacement=displacement,
                         plane_target=[float(v) for v in aim.point], azimuth_target=aim.azimuth, start=int(base_start),
                         index=int(self.base_index), azimuth=final_phi, path=[float(phi[n]) for n in base_plan.nodes],
-                        steps=base_plan.steps, states=self.base_states)
+                        steps=base_plan.steps, states=self.base_states, tolerance=self.tolerance)
 
     def reach(self, target) -> Reach:
         t = self._target(target)
         aim = self._aim(t)
         base_start, base_plan = self.base_index, self._turn(aim)
-        result = self.controller.reach(aim.point)
+        # a general base (a URDF arm's) asks its plane for the tolerance less the base's chord, as a tick does;
+        # the paper's base keeps the plane's own tolerance (its 3D figures are measured so)
+        plane_tol = None if is_paper(self.geometry) else min(self._plane_tolerance(aim), self.controller.config.tolerance)
+        result = self.controller.reach(aim.point, tolerance=plane_tol)
         base = self._base_turn(t, aim, base_start, base_plan, result)
         rec = Reach.build(self.controller, result, self.preset, self.method, self.seed, base=base)
         if not is_paper(self.geometry):  # a general base: its geometry, to recompute the 3D end effector

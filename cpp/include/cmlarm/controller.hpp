@@ -55,8 +55,11 @@ class Controller {
   void set_current(const std::vector<Index>& indices);
   /// Reach a target: classify it against the bounds, factorize (seeded with the current
   /// configuration, retried when it lands beyond the tolerance), plan every segment, schedule the
-  /// plans, move. The controller then stands at the result's final configuration.
-  ReachResult reach(const Eigen::Vector2d& target);
+  /// plans, move. The controller then stands at the result's final configuration. `tolerance` (> 0)
+  /// overrides config().tolerance for this reach: what it is judged by, what the retries and the
+  /// coarse-to-fine refinement aim at (the 3D arm asks its plane for less than its own tolerance); the
+  /// factorizer's thresholds stay config()'s. The result's config says which tolerance it was.
+  ReachResult reach(const Eigen::Vector2d& target, std::optional<double> tolerance = std::nullopt);
   /// One control tick towards a target near the last one (see the top of this header). `deadline`
   /// (seconds, > 0) overrides config().track.deadline; `tolerance` (> 0) overrides config().tolerance for
   /// this tick (the 3D arm asks its plane for less than its own tolerance). The controller then stands
@@ -97,6 +100,13 @@ class Controller {
   /// Configurations the factorizer may accept now: valid, and every state reachable by its CML.
   Admissible admissible() const;
   void factorize_with_retries(ReachResult& r);
+  /// Factorizations of p from `base` (1 + up to `retries` while the closest lands beyond `good_enough` of
+  /// r.aim), the closest kept in r with every count added; its distance from r.aim.
+  double factorize_attempts(ReachResult& r, const Vector<c64>& p, const Admissible& ok, const FactorizeConfig& base,
+                            double good_enough);
+  /// Coarse to fine: the configuration within the tolerance nearest r.aim among those the local search finds
+  /// around r's factorization (true, and best its distance), or false.
+  bool refine(ReachResult& r, const Vector<c64>& p, const Admissible& ok, double& best) const;
   /// Of the candidates `within` accepts, the one fewest state steps from the current configuration (ties:
   /// the nearest to `goal`); `otherwise` when there is none.
   std::vector<Index> least_change(const std::vector<std::vector<Index>>& candidates, const Admissible& within,
@@ -127,6 +137,7 @@ class Controller {
   std::shared_ptr<Arm> arm_;
   ReachConfig config_;
   FactorizeConfig factorize_config_;  // from the tolerance, computed once
+  FactorizeConfig coarse_config_;     // from config.coarse when it is set
   std::vector<Index> current_;
   Index reaches_ = 0;  // reaches and ticks: each seeds its factorizations with config.factorize.seed + this count
   Index ticks_ = 0;

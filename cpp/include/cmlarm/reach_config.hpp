@@ -24,9 +24,16 @@ struct ReachConfig {
   /// A reach takes, among the configurations its factorizer accepted that end within the tolerance, the
   /// one that changes the arm least (fewest state steps; ties to the nearest), instead of the most similar.
   bool min_change = false;
+  /// Coarse to fine (0: off; else > tolerance): the factorizer's thresholds follow from this looser
+  /// tolerance (far fewer iterations at a tight tolerance), and a configuration it finds beyond the tolerance
+  /// is refined by the tracking tick's local search around it (track.max_radius, track.max_candidates) to
+  /// the nearest configuration within the tolerance; only when that finds none does the reach factorize at
+  /// the tolerance itself, as without it.
+  double coarse = 0.0;
 };
 
-/// Throws unless the settings are usable: tolerance finite and > 0, aim in (0, 1], retries >= 0, and
+/// Throws unless the settings are usable: tolerance finite and > 0, aim in (0, 1], retries >= 0, coarse 0 or
+/// finite and > tolerance, and
 /// the factorizer's and planner's own checks.
 void check_config(const ReachConfig& c);
 

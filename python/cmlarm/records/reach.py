@@ -98,7 +98,7 @@ class Reach(Record):
             threshold_start=float(result.threshold_start), threshold_floor=float(result.threshold_floor),
             inits=int(f.inits), iterations=int(f.iterations), attempts=int(result.attempts), steps=len(poses) - 1,
             schedule=result.schedule, trajectory_rad=poses, lengths=floats(result.lengths),
-            tolerance=float(cfg.tolerance), settings={**cfg.to_dict(), "arm": spec_record(arm.spec)},
+            tolerance=float(cfg.tolerance if base is None or base.tolerance is None else base.tolerance), settings={**cfg.to_dict(), "arm": spec_record(arm.spec)},
             **outcome, **extra)
 
     @classmethod

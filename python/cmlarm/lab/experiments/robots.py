@@ -23,7 +23,7 @@ from ..._progress import progress
 from ...robots import MODELS, model, robot
 
 #: The states per plane joint each model is measured with (the model's own settings last).
-STATES = {"ur5": [32, 48, 64], "panda": [32, 48, 64],
+STATES = {"ur5": [48, 64, [96, 96, 64]], "panda": [48, 64, [96, 96, 64]],
           **{f"a1-{leg}": [[64, 128], [96, 192], [128, 256]] for leg in ("fr", "fl", "rr", "rl")}}
 #: The trot box under a hip: forward, sideways about the leg's plane, height below the hip axis (metres).
 BOX = {"forward": (-0.06, 0.06), "side": (-0.05, 0.05), "height": (-0.32, -0.22)}
@@ -52,6 +52,7 @@ class RobotEvaluation:
     fk_error_pinocchio_max: Optional[float]
     within_by_pybullet: Optional[float]  #: the share within the tolerance with PyBullet's tip
     statuses: Dict[str, int]
+    settings: Optional[dict] = None  #: the arm's settings (the model's, with the states of the row)
 
     def to_dict(self) -> dict:
         return dataclasses.asdict(self)
@@ -175,8 +176,19 @@ def evaluate_cml(name: str, states, targets: np.ndarray, seed: int, target_seed:
         statuses[rec.status] = statuses.get(rec.status, 0) + 1
     spec = arm.controller.arm.spec
     books = sum(s.states for s in spec.segments) + arm.geometry.states
-    return _row(name, "cml", states, arm.geometry.states, arm.tolerance, seed, target_seed, targets, tips, positions,
-                times, statuses, int(books * spec.d * 8))
+    row = _row(name, "cml", states, arm.geometry.states, arm.tolerance, seed, target_seed, targets, tips, positions,
+               times, statuses, int(books * spec.d * 8))
+    row.settings = json_ready({**dict(model(name).settings), "states": states, "seed": seed, "d": spec.d})
+    return row
+
+
+def json_ready(value):
+    """Tuples as lists, all the way down (a model's ranges)."""
+    if isinstance(value, dict):
+        return {k: json_ready(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [json_ready(v) for v in value]
+    return value
 
 
 def leg_ik(arm, target: np.ndarray) -> Dict[str, float]:
