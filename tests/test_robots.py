@@ -203,3 +203,10 @@ def test_cli_track_with_a_robot(tmp_path):
     assert p.returncode == 0, p.stderr
     recs = [json.loads(line) for line in out.read_text().splitlines()]
     assert len(recs) == 3 and all(r["displacement"] <= 0.002 for r in recs)
+
+
+def test_the_seed_seeds_the_fpe_basis():
+    a, b = robot("a1-fr", seed=0), robot("a1-fr", seed=11)
+    assert a.controller.arm.spec.seed == 0 and b.controller.arm.spec.seed == 11
+    assert a.controller.arm.encoder.seed == 0 and b.controller.arm.encoder.seed == 11
+    assert not np.allclose(a.controller.arm.encoder.phases, b.controller.arm.encoder.phases)

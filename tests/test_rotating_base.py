@@ -191,3 +191,15 @@ def test_bad_bases_are_named():
     with pytest.raises(ValueError, match=r"^base\.axis: "):
         b.axis = (1.0, 1.0, 0.0)
     assert b.axis == (0.0, 0.0, 1.0)  # a set that fails the check leaves the value
+
+
+def test_a_base_that_cannot_get_there_blocks_the_reach():
+    """A base whose CML cannot get to the target's state (both ways round blocked) is a blocked reach that says
+    so, the base where its plan stopped; not an exception."""
+    arm3 = Arm3D("paper", base=RotatingBase(states=36), tolerance=0.1, d=512)
+    arm3.base.block_node(9)
+    arm3.base.block_node(27)
+    rec = arm3.reach([0.0, -2.0, 0.5]).to_dict()  # azimuth -pi/2: state 27, beyond both blocks from state 0
+    assert rec["status"] == "blocked" and rec["success"] is False
+    assert "the base's CML did not get to state 27" in rec["reason"]
+    assert rec["indices"][0] not in (9, 27)

@@ -130,8 +130,9 @@ class Arm3D:
                                           tolerance=plane_tolerance if plane_tolerance is not None else tolerance, **settings)
         self._tolerance = tolerance if tolerance is not None else self.controller.config.tolerance
         self.base = base_cml(base, d, seed + 1)
-        #: A turn is at most half the ring's (a range's: all its) states of single steps.
-        self._base_plan = _core.PlanConfig(max_steps=max(_core.PlanConfig().max_steps, base.states))
+        #: A turn is at most half the ring's (a range's: all its) states of single steps; twice the states leave
+        #: room for the detours a CML of many circular codes takes (at 1,024 states, up to some 60 steps).
+        self._base_plan = _core.PlanConfig(max_steps=max(_core.PlanConfig().max_steps, 2 * base.states))
         if not (isinstance(base_start, (int, np.integer)) and 0 <= base_start < base.states):
             raise ValueError(f"base_start: is {base_start!r}; base states are 0..{base.states - 1}")
         self.base_index = self._base_start = int(base_start)
@@ -179,11 +180,9 @@ class Arm3D:
         return (inside or candidates)[0]
 
     def _turn(self, aim: Aim3D):
-        """The base's plan from where it stands to the aim's state."""
-        plan = self.base.plan(self.base_index, aim.index, self._base_plan)
-        if not plan.arrived:
-            raise ValueError(f"base: cannot turn to the azimuth {aim.azimuth:.4g} rad: {plan.reason}")
-        return plan
+        """The base's plan from where it stands to the aim's state (one that did not arrive is played as far as
+        it got, and the reach is then blocked: :meth:`_base_turn`)."""
+        return self.base.plan(self.base_index, aim.index, self._base_plan)
 
     def _base_turn(self, t: np.ndarray, aim: Aim3D, base_start: int, base_plan, result) -> BaseTurn:
         """Moves the base along its plan and judges the plane result in 3D."""
@@ -193,7 +192,11 @@ class Arm3D:
         ee = self.geometry.lift(result.end_effector, final_phi)
         displacement = float(np.linalg.norm(ee - t))
         status, reason, success = str(result.status), result.reason, bool(result.success)
-        if not aim.in_plane:
+        if not base_plan.arrived:
+            status, success = "blocked", False
+            reason = (f"the base's CML did not get to state {aim.index} ({aim.azimuth:.4g} rad): {base_plan.reason}; it "
+                      f"stopped at {final_phi:.4g} rad, leaving the end effector {displacement:.4g} from the target")
+        elif not aim.in_plane:
             status, success = "out_of_reach", False
             reason = (f"{aim.reason}; the base turned to the nearest plane ({final_phi:.4g} rad) and the arm "
                       f"aimed at the target's projection on it, leaving the end effector {displacement:.4g} from "

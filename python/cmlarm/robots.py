@@ -62,22 +62,27 @@ def _data_folder(wheel: str) -> Optional[str]:
 #: The arms' settings, measured by ``cmlarm experiment robots`` (docs/results/robots.md). The wrist centre's
 #: 5 mm and the foot's 2 mm are the goals we set them; the pair ascent (``polish``) costs more at 64+ states
 #: than it gains; coarse to fine (ReachConfig.coarse: factorize to 3 cm, then the local search to 5 mm) took
-#: the UR5's median reach from some 69 ms to 7-10 ms on the tuning targets at the same share within.
-_ARM = (("states", 64), ("base_states", 1024), ("tolerance", 0.005), ("coarse", 0.03), ("polish", False))
+#: the UR5's median reach from some 69 ms to 7-10 ms on the tuning targets at the same share within, and
+#: d = 512 with 96 states on the long links to 4.4 ms (100 % within 5 mm on the tuning targets).
+_ARM = (("states", [96, 96, 64]), ("base_states", 1024), ("tolerance", 0.005), ("coarse", 0.03), ("polish", False),
+        ("d", 512))
 #: A leg's hip and knee ranges (URDF radians) that hold a trot's feet, the box x in [-0.08, 0.08] m, height
 #: in [-0.34, -0.20] m in the leg's plane below the hip (hip 0.29-1.38, knee -2.09..-1.02 rad, by the
-#: closed-form leg IK), with a margin; over them, 128 hip and 256 knee states on lines, and a bandwidth of
-#: 0.05 m (the units rule's 0.133 leaves 256 states indistinguishable) put every foot of the box within 2 mm.
+#: closed-form leg IK), with a margin; over them, 96 hip and 192 knee states on lines, and a bandwidth of
+#: 0.05 m (the units rule's 0.133 leaves 192 states indistinguishable) put every foot of the tuning box within
+#: 2 mm, at d = 512 in 3.6 ms (median).
 LEG_RANGES = {"upper": (0.25, 1.45), "lower": (-2.15, -0.95)}
-_LEG = (("states", [128, 256]), ("base_states", 256), ("tolerance", 0.002), ("coarse", 0.006), ("bandwidth", 0.05),
-        ("polish", False))
+_LEG = (("states", [96, 192]), ("base_states", 256), ("tolerance", 0.002), ("coarse", 0.006), ("bandwidth", 0.05),
+        ("polish", False), ("d", 512))
 
 MODELS: Dict[str, RobotModel] = {m.name: m for m in [
     RobotModel("ur5", "Universal Robots UR5 (wrist centre)", "example-robot-data", "ur_description/urdf/ur5_robot.urdf",
                "wrist_3_link", (("wrist_2_joint", 0.0), ("wrist_3_joint", 0.0)), _ARM),
-    # the Panda's base spans 5.8 rad: its states on a line (at most 1,536 of which its CML plans reliably)
+    # the Panda's base spans 5.8 rad: its states on a line (768: every turn of 400 random ones arrived, by the
+    # shortest way; at 1,024, 5 of 400 did not arrive)
     RobotModel("panda", "Franka Panda (joints 1, 2, 4, 6)", "example-robot-data", "panda_description/urdf/panda.urdf",
-               "panda_link8", (("panda_joint3", 0.0), ("panda_joint5", 0.0), ("panda_joint7", 0.0)), _ARM),
+               "panda_link8", (("panda_joint3", 0.0), ("panda_joint5", 0.0), ("panda_joint7", 0.0)),
+               _ARM + (("base_states", 768),)),
 ] + [RobotModel(f"a1-{leg.lower()}", f"Unitree A1, {leg} leg (foot), a trot's ranges", "pybullet", "a1/a1.urdf",
                 f"{leg}_toe", (), _LEG + (("ranges", {f"{leg}_{j}_joint": r for j, r in LEG_RANGES.items()}),))
      for leg in ("FR", "FL", "RR", "RL")]}

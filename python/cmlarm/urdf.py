@@ -422,6 +422,7 @@ def from_urdf(path, tip: str, lock: Optional[Dict[str, float]] = None, states=64
     spec = _core.ArmSpec(segments=segments, name=f"{chain.robot}:{tip}", bandwidth=float(settings.pop("bandwidth", scale)))
     if "d" in settings:
         spec.d = int(settings["d"])
+    spec.seed = int(settings.get("seed", 0))  # the FPE basis: the arm's seed, as a preset's
     settings.setdefault("tolerance", PAPER_TOLERANCE * scale)
     if "start" not in settings:
         settings["start"] = _start(moving[1:], limits, signs, segments)

@@ -42,7 +42,8 @@ def test_rows_recompute_every_reach_with_pybullet(monkeypatch):
         assert 0 <= r["within"] <= 1 and r["displacement_median"] <= r["displacement_max"]
         json.dumps(r, allow_nan=False)
     assert rows[1]["within"] == 1.0 and rows[1]["displacement_max"] < 1e-9
-    assert rows[0]["codebook_bytes"] == (64 + 128 + 256) * 1024 * 8
+    assert rows[0]["codebook_bytes"] == (64 + 128 + 256) * rows[0]["settings"]["d"] * 8
+    assert rows[0]["settings"]["seed"] == 5 and rows[0]["settings"]["states"] == [64, 128]
     text = exp.table(rows)
     assert text.count("\n") == 4 and "| a1-fr | closed-form |" in text
 

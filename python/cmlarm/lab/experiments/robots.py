@@ -24,7 +24,7 @@ from ...robots import MODELS, model, robot
 
 #: The states per plane joint each model is measured with (the model's own settings last).
 STATES = {"ur5": [48, 64, [96, 96, 64]], "panda": [48, 64, [96, 96, 64]],
-          **{f"a1-{leg}": [[64, 128], [96, 192], [128, 256]] for leg in ("fr", "fl", "rr", "rl")}}
+          **{f"a1-{leg}": [[64, 128], [128, 256], [96, 192]] for leg in ("fr", "fl", "rr", "rl")}}
 #: The trot box under a hip: forward, sideways about the leg's plane, height below the hip axis (metres).
 BOX = {"forward": (-0.06, 0.06), "side": (-0.05, 0.05), "height": (-0.32, -0.22)}
 
@@ -266,13 +266,14 @@ def robots_evaluation(models: Sequence[str], targets: int, seed: int, target_see
 
 def table(rows: Sequence[dict]) -> str:
     """The rows as a markdown table."""
-    out = ["| model | solver | states | base states | tolerance (mm) | within | displacement median / p95 / max (mm) | "
+    out = ["| model | solver | states | d | base states | tolerance (mm) | within | displacement median / p95 / max (mm) | "
            "time median / p90 (ms) | codebooks (MiB) | FK vs PyBullet / Pinocchio (m, max) |",
-           "|---|---|---|---|---|---|---|---|---|---|"]
+           "|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         mib = "" if r["codebook_bytes"] is None else f"{r['codebook_bytes'] / 2**20:.2f}"
         pin = "n/a" if r["fk_error_pinocchio_max"] is None else f"{r['fk_error_pinocchio_max']:.1e}"
-        out.append(f"| {r['model']} | {r['solver']} | {r['states'] if r['states'] is not None else ''} | "
+        d = (r.get("settings") or {}).get("d", "")
+        out.append(f"| {r['model']} | {r['solver']} | {r['states'] if r['states'] is not None else ''} | {d} | "
                    f"{r['base_states'] or ''} | {r['tolerance'] * 1e3:g} | {100 * r['within']:.1f} % | "
                    f"{r['displacement_median'] * 1e3:.2f} / {r['displacement_p95'] * 1e3:.2f} / "
                    f"{r['displacement_max'] * 1e3:.2f} | {r['time_median_s'] * 1e3:.2f} / {r['time_p90_s'] * 1e3:.2f} | "
