@@ -68,11 +68,11 @@ _ARM = (("states", [96, 96, 64]), ("base_states", 1024), ("tolerance", 0.005), (
         ("d", 512))
 #: A leg's hip and knee ranges (URDF radians) that hold a trot's feet, the box x in [-0.08, 0.08] m, height
 #: in [-0.34, -0.20] m in the leg's plane below the hip (hip 0.29-1.38, knee -2.09..-1.02 rad, by the
-#: closed-form leg IK), with a margin; over them, 96 hip and 192 knee states on lines, and a bandwidth of
-#: 0.05 m (the units rule's 0.133 leaves 192 states indistinguishable) put every foot of the tuning box within
-#: 2 mm, at d = 512 in 3.6 ms (median).
+#: closed-form leg IK), with a margin; over them, 128 hip and 256 knee states on lines, and a bandwidth of
+#: 0.05 m (the units rule's 0.133 leaves 256 states indistinguishable) put every foot of the tuning box within
+#: 2 mm, at d = 512 in 3.5 ms (median; 96 / 192 states missed 1 of 200).
 LEG_RANGES = {"upper": (0.25, 1.45), "lower": (-2.15, -0.95)}
-_LEG = (("states", [96, 192]), ("base_states", 256), ("tolerance", 0.002), ("coarse", 0.006), ("bandwidth", 0.05),
+_LEG = (("states", [128, 256]), ("base_states", 256), ("tolerance", 0.002), ("coarse", 0.006), ("bandwidth", 0.05),
         ("polish", False), ("d", 512))
 
 MODELS: Dict[str, RobotModel] = {m.name: m for m in [

@@ -24,7 +24,7 @@ from ...robots import MODELS, model, robot
 
 #: The states per plane joint each model is measured with (the model's own settings last).
 STATES = {"ur5": [48, 64, [96, 96, 64]], "panda": [48, 64, [96, 96, 64]],
-          **{f"a1-{leg}": [[64, 128], [128, 256], [96, 192]] for leg in ("fr", "fl", "rr", "rl")}}
+          **{f"a1-{leg}": [[64, 128], [96, 192], [128, 256]] for leg in ("fr", "fl", "rr", "rl")}}
 #: The trot box under a hip: forward, sideways about the leg's plane, height below the hip axis (metres).
 BOX = {"forward": (-0.06, 0.06), "side": (-0.05, 0.05), "height": (-0.32, -0.22)}
 
