@@ -180,6 +180,8 @@ def test_cli_reach_robot_json():
     (["0.2", "0", "-0.27", "--robot", "a1-fr", "--tip", "FR_toe"], "has its own tip and locks"),
     (["0.2", "0", "-0.27", "--robot", "a1-fr", "--tolerance", "-1"], "tolerance: is -1"),
     (["0.2", "0", "-0.27", "--robot", "a1-fr", "--states", "1"], "states"),
+    (["0.2", "0", "-0.27", "--robot", "a1-fr", "--states", "64", "--spacing", "0.01"], "spacing: give either states"),
+    (["0.2", "0", "-0.27", "--spacing", "0.01"], "give --urdf FILE"),
 ])
 def test_cli_robot_bad_input_exits_2(args, message):
     p = run_cli("reach", *args)

@@ -127,3 +127,17 @@ def test_ranges_put_a_links_states_on_a_line_over_them():
         if rec.success:
             pos = dict(zip(rec.joint_names, rec.joint_positions))
             assert -1.5 - 1e-9 <= pos["shoulder"] <= -0.3 + 1e-9 and 0.4 - 1e-9 <= pos["elbow"] <= 1.6 + 1e-9
+
+
+def test_states_by_spacing():
+    """A spacing instead of counts: a ring of ceil(2 pi / spacing) states, a line over its span of
+    ceil(span / spacing) + 1."""
+    arm = cmlarm.from_urdf(ARM3, "tool", spacing=0.05, base_states=64, ranges={"shoulder": (-1.5, -0.3)})
+    s = arm.controller.arm.spec.segments
+    assert not s[0].ring and s[0].states == math.ceil(1.2 / 0.05) + 1
+    assert s[1].ring and s[1].states == math.ceil(2 * math.pi / 0.05)
+    with pytest.raises(ValueError, match="spacing: give either states"):
+        cmlarm.from_urdf(ARM3, "tool", states=32, spacing=0.05)
+    for bad in (0.0, -0.1, 4.0, float("nan")):
+        with pytest.raises(ValueError, match=r"spacing: is .*must be in \(0, pi\]"):
+            cmlarm.from_urdf(ARM3, "tool", spacing=bad)

@@ -81,6 +81,8 @@ def arm_options(parser: argparse.ArgumentParser) -> None:
                         help="hold a joint of the chain at a position (repeatable)")
     robots.add_argument("--states", type=_states_arg, metavar="N", help="states per joint of the arm's plane "
                                                                          "(default: the model's, a URDF's 64)")
+    robots.add_argument("--spacing", type=float, metavar="RAD", help="instead of --states: the angle between "
+                                                                     "neighbouring states of a plane joint (radians)")
 
 
 @dataclasses.dataclass
@@ -142,7 +144,7 @@ def _locks(items: Sequence[str]) -> dict:
 
 def _robot_arm(args: argparse.Namespace, dims: int):
     """The Arm3D of --robot NAME or --urdf FILE --tip LINK, or None when neither is given."""
-    if not (args.robot or args.urdf or args.tip or args.lock or args.states is not None):
+    if not (args.robot or args.urdf or args.tip or args.lock or args.states is not None or args.spacing is not None):
         return None
     if args.robot and args.urdf:
         raise ValueError("robot: give either --robot NAME or --urdf FILE --tip LINK, not both")
@@ -150,7 +152,8 @@ def _robot_arm(args: argparse.Namespace, dims: int):
         raise ValueError(f"robot: --{'preset' if args.preset else 'spec'} names a planar arm; --robot and --urdf "
                          "read one from URDF: give one of them")
     if not (args.robot or args.urdf):
-        raise ValueError("urdf: --tip, --lock and --states are for an arm from URDF: give --urdf FILE (or --robot NAME)")
+        raise ValueError("urdf: --tip, --lock, --states and --spacing are for an arm from URDF: give --urdf FILE (or "
+                         "--robot NAME)")
     if args.urdf and not args.tip:
         raise ValueError("tip: --urdf needs --tip LINK, the link whose origin reaches the target")
     if args.robot and (args.tip or args.lock):
@@ -159,7 +162,7 @@ def _robot_arm(args: argparse.Namespace, dims: int):
         raise ValueError("target: an arm from URDF reaches a point X Y Z (three coordinates)")
     settings = dict(method=args.method)
     for key, value in (("seed", args.seed), ("d", args.d), ("tolerance", args.tolerance),
-                       ("base_states", args.base_states), ("states", args.states)):
+                       ("base_states", args.base_states), ("states", args.states), ("spacing", args.spacing)):
         if value is not None:
             settings[key] = value
     if args.robot:

@@ -106,6 +106,8 @@ def robot(name: str, **settings):
     kw = dict(m.settings)
     if settings.get("tolerance") is not None and "coarse" not in settings and kw.get("coarse"):
         kw["coarse"] = kw["coarse"] / kw["tolerance"] * float(settings["tolerance"])
+    if settings.get("spacing") is not None and "states" not in settings:
+        kw.pop("states", None)  # a spacing asked for instead of the model's counts
     kw.update(settings)
     arm = from_urdf(m.path(), m.tip, lock=dict(m.lock), **kw)
     arm.preset = m.name

@@ -339,8 +339,12 @@ def _start(joints: List[Joint], limits, signs: List[int], segments) -> List[int]
     return out
 
 
-def from_urdf(path, tip: str, lock: Optional[Dict[str, float]] = None, states=64, base_states: int = 64,
-              ranges: Optional[Dict[str, Sequence[float]]] = None, **settings):
+#: States per plane joint unless told.
+STATES = 64
+
+
+def from_urdf(path, tip: str, lock: Optional[Dict[str, float]] = None, states=None, base_states: int = 64,
+              ranges: Optional[Dict[str, Sequence[float]]] = None, spacing: Optional[float] = None, **settings):
     """A 3D arm (:class:`cmlarm.Arm3D`) from the serial chain of a URDF from its root link to the link `tip`.
 
     After the `lock`ed joints are held at their positions (radians or metres), the chain's first moving joint is
@@ -351,7 +355,9 @@ def from_urdf(path, tip: str, lock: Optional[Dict[str, float]] = None, states=64
     range (relative, as a motor's; `ranges` {joint: (lower, upper)} narrows a plane joint's, as a task that
     needs only part of it does). A link whose own angle spans less than a turn over the ranges of the joints up
     to it has its states on a line over that span, so that a count buys resolution where the link can go.
-    `states` is the states per plane joint (a count >= 2, or one per joint), `base_states` the base's;
+    `states` is the states per plane joint (a count >= 2, or one per joint; default 64), or `spacing` the
+    angle between neighbouring states (radians: a ring gets ceil(2 pi / spacing) states, a line over a span
+    ceil(span / spacing) + 1; not with `states`), `base_states` the base's;
     other keywords go to Arm3D (tolerance, d, method, seed, start, ...). The encoder's bandwidth and the
     default tolerance follow the units rule (:func:`arm_scale`). Targets are in the frame of the URDF's root
     link, in its units (metres). The arm's ``urdf`` (:class:`UrdfArm`) turns a record's angles into the URDF's
@@ -373,6 +379,14 @@ def from_urdf(path, tip: str, lock: Optional[Dict[str, float]] = None, states=64
             raise ValueError(f"urdf: {chain.path}: lock: joint '{name}' at {v!r} is outside its limits [{j.lower}, {j.upper}]")
     moving = [j for j in chain.movable if j.name not in lock]
     _structure(chain, moving, lock)
+    if spacing is not None:
+        if states is not None:
+            raise ValueError("spacing: give either states (counts) or spacing (an angle), not both")
+        if not (isinstance(spacing, (int, float)) and not isinstance(spacing, bool) and math.isfinite(spacing)
+                and 0 < spacing <= math.pi):
+            raise ValueError(f"spacing: is {spacing!r}; the angle between neighbouring states must be in (0, pi] radians")
+        states = 2  # a placeholder count, replaced per link below
+    states = STATES if states is None else states
     counts = list(states) if isinstance(states, (list, tuple)) else [states] * (len(moving) - 1)
     if len(counts) != len(moving) - 1:
         raise ValueError(f"states: has {len(counts)} counts; the chain's plane has {len(moving) - 1} joints")
@@ -412,6 +426,9 @@ def from_urdf(path, tip: str, lock: Optional[Dict[str, float]] = None, states=64
             seg.update(joint_start=lo, joint_span=max(hi - lo, 1e-9))
         if hi_sum - lo_sum < 2 * math.pi:  # the link's own angle spans less than a turn: its states a line over it
             seg.update(ring=False, start=bend + lo_sum, span=max(hi_sum - lo_sum, 1e-9))
+        if spacing is not None:
+            seg["states"] = (max(2, math.ceil(2 * math.pi / spacing - 1e-9)) if seg["ring"]
+                             else max(2, math.ceil(seg["span"] / spacing - 1e-9) + 1))
         segments.append(_core.Segment(**seg))
     bj = moving[0]
     full = not math.isfinite(bj.lower) or bj.upper - bj.lower >= 2 * math.pi
