@@ -20,7 +20,10 @@ struct Settings<Segment> {
       setting("states", &C::states, "Angle states m: the nodes of the segment's CML").range(1, kMaxNodes),
       setting("ring", &C::ring, "Ring graph: angles start + 2 pi k / m (span ignored); else linear, m angles from start to start + span"),
       setting("start", &C::start, "First angle, in radians"),
-      setting("span", &C::span, "Linear graph: the range of its angles, in radians (Eq. 25: pi or pi / 2)"));
+      setting("span", &C::span, "Linear graph: the range of its angles, in radians (Eq. 25: pi or pi / 2)"),
+      setting("bend", &C::bend, "A bent link: the fixed angle from the segment's joint frame to its vector, in radians"),
+      setting("joint_start", &C::joint_start, "The joint's range relative to the previous segment's joint frame: its first angle, in radians"),
+      setting("joint_span", &C::joint_span, "The joint's range: its width in radians (2 pi or more: no limit)"));
 };
 
 template <>
@@ -64,7 +67,8 @@ struct Settings<ReachConfig> {
       setting("aim", &C::aim, "The first acceptance threshold is the similarity at aim * tolerance"),
       setting("retries", &C::retries, "Fresh factorizations when one lands beyond the tolerance; the closest wins"),
       setting("track", &C::track, "The tracking tick's budget and search (Controller.track)"),
-      setting("min_change", &C::min_change, "Reach the accepted configuration within the tolerance that changes the arm least"));
+      setting("min_change", &C::min_change, "Reach the accepted configuration within the tolerance that changes the arm least"),
+      setting("coarse", &C::coarse, "Coarse to fine (0: off; else > tolerance): factorize at this tolerance, then refine locally to the tolerance"));
 };
 
 }  // namespace cmlarm::py_bind

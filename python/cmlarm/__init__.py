@@ -39,6 +39,9 @@ from ._core import (
     TrackConfig,
     TrackResult,
     Rng,
+    RotatingBase,
+    BaseAim,
+    BaseSplit,
     Segment,
     bfs_hops,
     bind,
@@ -76,6 +79,8 @@ from ._core import (
 from .arm import FACTORIZE_METHODS, METHODS, Arm3D, make_controller, reach_factorize_config
 from .records import Reach
 from .spec import arm_spec, preset_record, spec_from_record, spec_record
+from .robots import robot
+from .urdf import from_urdf
 
 __version__ = _core.__version__  # the CMake project version, the package metadata's too
 
@@ -158,6 +163,13 @@ __all__ = [
     "reach_factorize_config",
     "Reach",
     "Arm3D",
+    # the 3D arm's base, stated generally: any axis, an origin, a plane at an offset, a range
+    "RotatingBase",
+    "BaseAim",
+    "BaseSplit",
+    # arms read from URDF (the robots extra), and the named models (UR5, Panda, the A1's legs)
+    "from_urdf",
+    "robot",
 ]
 
 

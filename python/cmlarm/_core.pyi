@@ -329,6 +329,9 @@ class Segment:
     ring: bool
     start: float
     span: float
+    bend: float
+    joint_start: float
+    joint_span: float
     def __init__(
         self,
         *,
@@ -337,6 +340,9 @@ class Segment:
         ring: bool = ...,
         start: float = ...,
         span: float = ...,
+        bend: float = ...,
+        joint_start: float = ...,
+        joint_span: float = ...,
     ) -> None: ...
     def to_dict(self) -> Dict[str, Any]: ...
 
@@ -362,6 +368,64 @@ class ArmSpec:
 
 def preset(name: str = "paper", d: int = 1024, seed: int = 0) -> ArmSpec: ...
 def preset_names() -> List[str]: ...
+
+class RotatingBase:
+    _settings: Tuple[Tuple[str, str, str, str, bool], ...]  # (name, type, argument type, doc, positional)
+    axis: Tuple[float, float, float]
+    origin: Tuple[float, float, float]
+    reference: Tuple[float, float, float]
+    offset: float
+    shoulder: Tuple[float, float]
+    start: float
+    span: float
+    states: int
+    def __init__(
+        self,
+        *,
+        axis: Union[str, Sequence[float]] = ...,
+        origin: Sequence[float] = ...,
+        reference: Union[str, Sequence[float]] = ...,
+        offset: float = ...,
+        shoulder: Sequence[float] = ...,
+        start: float = ...,
+        span: float = ...,
+        states: int = ...,
+    ) -> None: ...
+    def to_dict(self) -> Dict[str, Any]: ...
+    @property
+    def frame(self) -> npt.NDArray[np.float64]: ...
+    @property
+    def full_circle(self) -> bool: ...
+    @property
+    def angles(self) -> npt.NDArray[np.float64]: ...
+    @property
+    def spacing(self) -> float: ...
+    def in_range(self, angle: float) -> bool: ...
+    def lift(self, points: ArrayLike, angle: float) -> npt.NDArray[np.float64]: ...
+    def split(self, target: Point) -> BaseSplit: ...
+    def out_of_plane(self, target: Point, angle: float) -> float: ...
+
+class BaseAim:
+    @property
+    def angle(self) -> float: ...
+    @property
+    def point(self) -> npt.NDArray[np.float64]: ...
+    @property
+    def side(self) -> int: ...
+
+class BaseSplit:
+    @property
+    def rho(self) -> float: ...
+    @property
+    def height(self) -> float: ...
+    @property
+    def aims(self) -> List[BaseAim]: ...
+    @property
+    def reason(self) -> str: ...
+    @property
+    def nearest(self) -> BaseAim: ...
+    @property
+    def reachable(self) -> bool: ...
 
 class Bounds:
     def contains(self, point: Point) -> bool: ...
@@ -442,6 +506,7 @@ class ReachConfig:
     retries: int
     track: TrackConfig
     min_change: bool
+    coarse: float
     def __init__(
         self,
         *,
@@ -452,6 +517,7 @@ class ReachConfig:
         retries: int = ...,
         track: Union[TrackConfig, Dict[str, Any]] = ...,
         min_change: bool = ...,
+        coarse: float = ...,
     ) -> None: ...
     def to_dict(self) -> Dict[str, Any]: ...
 
@@ -566,7 +632,7 @@ class Controller:
     @property
     def current(self) -> List[int]: ...
     def set_current(self, indices: Sequence[int]) -> None: ...
-    def reach(self, target: Point) -> ReachResult: ...
+    def reach(self, target: Point, tolerance: Optional[float] = None) -> ReachResult: ...
     def track(self, target: Point, deadline: Optional[float] = ..., tolerance: Optional[float] = ...) -> TrackResult: ...
     def follow(self, targets: Iterable[Point], deadline: Optional[float] = ...) -> Follow: ...
 

@@ -26,6 +26,7 @@ import numpy as np
 from . import _core
 from .kinematics import lift, split
 from .records import Reach, Track
+from .rotating_base import Aim3D, RotatingBase, aims, base_cml, is_paper
 
 #: The FactorizeConfig a controller of `arm` with `config` factorizes with (C++: the thresholds from the tolerance).
 reach_factorize_config = _core.reach_factorize_config
@@ -43,12 +44,15 @@ BASE_STATES = 64
 
 def make_controller(arm: ArmLike = "paper", method: str = "resonator", seed: int = 0, d: int = SPEC_DEFAULTS.d,
                     tolerance: Optional[float] = None, start: Optional[Sequence[int]] = None,
-                    retries: Optional[int] = None, aim: Optional[float] = None, **factorize) -> _core.Controller:
+                    retries: Optional[int] = None, aim: Optional[float] = None, coarse: Optional[float] = None,
+                    **factorize) -> _core.Controller:
     """A controller for a preset name, a spec record or an ArmSpec. `seed` seeds both the FPE basis (unless
-    an ArmSpec brings its own) and the factorizer's restarts; settings left None keep the C++ defaults."""
+    an ArmSpec brings its own) and the factorizer's restarts; settings left None keep the C++ defaults
+    (`coarse`: ReachConfig.coarse, factorize to it and refine locally to the tolerance)."""
     if method not in METHODS:
         raise ValueError(f"method: is '{method}'; use one of {', '.join(METHODS)}")
-    reach = {k: v for k, v in (("tolerance", tolerance), ("retries", retries), ("aim", aim)) if v is not None}
+    reach = {k: v for k, v in (("tolerance", tolerance), ("retries", retries), ("aim", aim), ("coarse", coarse))
+             if v is not None}
     config = _core.ReachConfig(factorize=_core.FactorizeConfig(method=method, seed=seed, **factorize), **reach)
     return _core.Controller(_core.Arm(arm_spec(arm, d=d, seed=seed)), config, start=list(start or []))
 
@@ -79,51 +83,83 @@ class BaseTurn:
     path: List[float]
     steps: int
     states: int
+    tolerance: Optional[float] = None  #: the 3D tolerance the outcome is judged by (the plane may be asked for less)
 
 
 
 class Arm3D:
-    """A 2D arm in a vertical plane on a rotating base (Sec. III.E).
+    """A 2D arm in a plane on a rotating base (Sec. III.E), the base stated generally (:class:`RotatingBase`).
 
     The base is a circular-coded CML (Eq. 21-24) of ``base_states`` states with its index-to-angle
-    dictionary phi_k = 2 pi k / m. Eq. 20 as printed, p = x^(rho cos(theta) cos(phi)) y^(rho cos(theta)
-    sin(phi)), puts the same cos(theta) on both axes, which cannot be the planar point of a spherical
-    target. We read it as: with rho the distance from the base, phi the azimuth and e the elevation, the
-    arm's plane point is (rho cos e, rho sin e) = (sqrt(a^2 + b^2), c): the horizontal distance and
-    the height. The FPE target is that point, encoded with the arm's own x, y basis; the base turns to
-    the azimuth nearest atan2(b, a). A reach succeeds when the 3D end effector is within the tolerance.
+    dictionary phi_k = 2 pi k / m (a base with a range: the same states on a line over it). Eq. 20 as printed,
+    p = x^(rho cos(theta) cos(phi)) y^(rho cos(theta) sin(phi)), puts the same cos(theta) on both axes, which
+    cannot be the planar point of a spherical target. We read it as: with rho the distance from the base, phi
+    the azimuth and e the elevation, the arm's plane point is (rho cos e, rho sin e) = (sqrt(a^2 + b^2), c):
+    the horizontal distance and the height. The FPE target is that point, encoded with the arm's own x, y
+    basis; the base turns to the azimuth nearest atan2(b, a). A reach succeeds when the 3D end effector is
+    within the tolerance.
+
+    A general base (`base`, a :class:`cmlarm.RotatingBase`: any axis, an origin, a plane at a signed offset from
+    the axis, a range) turns to the state nearest the angle at which its plane passes through the target,
+    atan2(y, x) - asin(d / rho) in the base's frame (of the two planes, the one with the target on the reference
+    side of the axis, u >= 0, unless only the other's point lies within the arm's bounds), and the plane arm
+    reaches the target's point in that plane, sqrt(rho^2 - d^2) across the axis. A target nearer the axis than
+    |d|, or whose planes the base's range does not hold, is out of reach: the arm aims at the nearest plane
+    and the record says why (status out_of_reach). Targets and end effectors are in the frame the base's axis
+    and origin are given in. `plane_tolerance` (default: the tolerance) is what the plane arm is asked for.
     """
 
     def __init__(self, arm: ArmLike = "constrained", base_states: int = BASE_STATES, method: str = "resonator",
-                 seed: int = 0, d: int = SPEC_DEFAULTS.d, tolerance: Optional[float] = None, **settings):
-        if not isinstance(base_states, (int, np.integer)) or isinstance(base_states, bool) or base_states < 2:
-            raise ValueError(f"base_states: is {base_states!r}; need an integer >= 2")
-        if base_states > 4096:
-            raise ValueError(f"base_states: is {base_states}; at most 4096 (a CML's node limit: it keeps n x n tables)")
+                 seed: int = 0, d: int = SPEC_DEFAULTS.d, tolerance: Optional[float] = None,
+                 base: Optional[RotatingBase] = None, plane_tolerance: Optional[float] = None,
+                 start: Optional[Sequence[int]] = None, base_start: int = 0, **settings):
+        if base is None:
+            if not isinstance(base_states, (int, np.integer)) or isinstance(base_states, bool) or base_states < 2:
+                raise ValueError(f"base_states: is {base_states!r}; need an integer >= 2")
+            if base_states > 4096:
+                raise ValueError(f"base_states: is {base_states}; at most 4096 (a CML's node limit: it keeps n x n tables)")
+            base = RotatingBase(states=int(base_states))
+        elif isinstance(base, dict):
+            base = RotatingBase(**base)
+        elif not isinstance(base, _core.RotatingBase):
+            raise TypeError(f"base: must be a cmlarm.RotatingBase or a dict of its settings, got {base!r}")
+        self.geometry = base
         self.preset = arm_name(arm)
-        self.method, self.seed, self.base_states = method, seed, int(base_states)
-        self.controller = make_controller(arm, method=method, seed=seed, d=d, tolerance=tolerance, **settings)
-        self.base = _core.circular_cml(d, self.base_states, seed=seed + 1)
-        self.base_index = 0
+        self.method, self.seed, self.base_states = method, seed, base.states
+        self.controller = make_controller(arm, method=method, seed=seed, d=d, start=start,
+                                          tolerance=plane_tolerance if plane_tolerance is not None else tolerance, **settings)
+        self._tolerance = tolerance if tolerance is not None else self.controller.config.tolerance
+        self.base = base_cml(base, d, seed + 1)
+        #: A turn is at most half the ring's (a range's: all its) states of single steps; twice the states leave
+        #: room for the detours a CML of many circular codes takes (at 1,024 states, up to some 60 steps).
+        self._base_plan = _core.PlanConfig(max_steps=max(_core.PlanConfig().max_steps, 2 * base.states))
+        if not (isinstance(base_start, (int, np.integer)) and 0 <= base_start < base.states):
+            raise ValueError(f"base_start: is {base_start!r}; base states are 0..{base.states - 1}")
+        self.base_index = self._base_start = int(base_start)
+        #: The frame targets and end effectors are in (a reach record's `frame` on a general base).
+        self.frame = "the frame the base's axis and origin are given in"
+        #: An arm read from URDF: its cmlarm.urdf.UrdfArm (from_urdf sets it).
+        self.urdf = None
         self._start = list(self.controller.current)
 
     @property
     def tolerance(self) -> float:
-        return self.controller.config.tolerance
+        """The 3D tolerance (the plane arm's controller may be asked for less: ``plane_tolerance``)."""
+        return self._tolerance
 
     def reset(self) -> None:
-        """Back to the start configuration (base state 0, the arm's default start)."""
-        self.base_index = 0
+        """Back to the start configuration (the base's start state, the arm's start)."""
+        self.base_index = self._base_start
         self.controller.set_current(self._start)
 
     @staticmethod
     def split(target) -> tuple:
-        """(azimuth, (horizontal distance, height)) of a 3D target (:func:`cmlarm.kinematics.split`)."""
+        """(azimuth, (horizontal distance, height)) of a 3D target for the paper's base (:func:`cmlarm.kinematics.split`)."""
         return split(target)
 
     @staticmethod
     def lift(plane_points, azimuth: float) -> np.ndarray:
-        """Points (..., 2) of the vertical plane at `azimuth` to 3D (..., 3) (:func:`cmlarm.kinematics.lift`)."""
+        """Points (..., 2) of the paper base's vertical plane at `azimuth` to 3D (..., 3) (:func:`cmlarm.kinematics.lift`)."""
         return lift(plane_points, azimuth)
 
     @staticmethod
@@ -136,56 +172,88 @@ class Arm3D:
             raise ValueError(f"target: must be three finite coordinates, got {target!r}")
         return t
 
-    def _turn(self, azimuth: float):
-        """The base's plan from where it stands to the state nearest `azimuth`."""
-        plan = self.base.plan(self.base_index, self.base.nearest_node(azimuth))
-        if not plan.arrived:
-            raise ValueError(f"base: cannot turn to the azimuth {azimuth:.4g} rad: {plan.reason}")
-        return plan
+    def _aim(self, t: np.ndarray) -> Aim3D:
+        """The base state and plane point of a target: the first plane through it whose point lies within the
+        arm's bounds, else the first (u >= 0); for a target in no plane of the base, the nearest plane."""
+        candidates = aims(self.geometry, t, self.base.nearest_node, self.base.node_angles)
+        inside = [a for a in candidates if a.in_plane and self.controller.arm.bounds.contains(a.point)]
+        return (inside or candidates)[0]
 
-    def _base_turn(self, t: np.ndarray, plane, azimuth: float, base_start: int, base_plan, result) -> BaseTurn:
+    def _turn(self, aim: Aim3D):
+        """The base's plan from where it stands to the aim's state (one that did not arrive is played as far as
+        it got, and the reach is then blocked: :meth:`_base_turn`)."""
+        return self.base.plan(self.base_index, aim.index, self._base_plan)
+
+    def _base_turn(self, t: np.ndarray, aim: Aim3D, base_start: int, base_plan, result) -> BaseTurn:
         """Moves the base along its plan and judges the plane result in 3D."""
         self.base_index = base_plan.nodes[-1]
         phi = self.base.node_angles
         final_phi = float(phi[self.base_index])
-        ee = lift(result.end_effector, final_phi)
+        ee = self.geometry.lift(result.end_effector, final_phi)
         displacement = float(np.linalg.norm(ee - t))
         status, reason, success = str(result.status), result.reason, bool(result.success)
-        if status == "reached" and displacement <= self.tolerance:
+        if not base_plan.arrived:
+            status, success = "blocked", False
+            reason = (f"the base's CML did not get to state {aim.index} ({aim.azimuth:.4g} rad): {base_plan.reason}; it "
+                      f"stopped at {final_phi:.4g} rad, leaving the end effector {displacement:.4g} from the target")
+        elif not aim.in_plane:
+            status, success = "out_of_reach", False
+            reason = (f"{aim.reason}; the base turned to the nearest plane ({final_phi:.4g} rad) and the arm "
+                      f"aimed at the target's projection on it, leaving the end effector {displacement:.4g} from "
+                      f"the target (in the arm's plane: {result.reason})")
+        elif (status == "reached" or (status == "beyond_tolerance" and not is_paper(self.geometry))) \
+                and displacement <= self.tolerance:  # a general base's plane was asked for less than the 3D tolerance
+            status, success = "reached", True
             reason = (f"the end effector is {displacement:.4g} from the target, within the tolerance {self.tolerance:g}; "
                       f"in the arm's plane: {result.reason}")
         elif status == "reached":
             status, success = "beyond_tolerance", False
             reason = (f"the arm reached its plane point within {result.displacement:.4g}, but the base's nearest "
-                      f"state ({final_phi:.4g} rad for {azimuth:.4g}) leaves the end effector {displacement:.4g} "
+                      f"state ({final_phi:.4g} rad for {aim.azimuth:.4g}) leaves the end effector {displacement:.4g} "
                       f"from the target, beyond the tolerance {self.tolerance:g}; more base states would close it")
         return BaseTurn(target=[float(v) for v in t], success=success, status=status, reason=reason,
                         end_effector=[float(v) for v in ee], displacement=displacement,
-                        plane_target=[float(v) for v in plane], azimuth_target=azimuth, start=int(base_start),
+                        plane_target=[float(v) for v in aim.point], azimuth_target=aim.azimuth, start=int(base_start),
                         index=int(self.base_index), azimuth=final_phi, path=[float(phi[n]) for n in base_plan.nodes],
-                        steps=base_plan.steps, states=self.base_states)
+                        steps=base_plan.steps, states=self.base_states, tolerance=self.tolerance)
 
     def reach(self, target) -> Reach:
         t = self._target(target)
-        azimuth, plane = split(t)
-        base_start, base_plan = self.base_index, self._turn(azimuth)
-        result = self.controller.reach(plane)
-        base = self._base_turn(t, plane, azimuth, base_start, base_plan, result)
-        return Reach.build(self.controller, result, self.preset, self.method, self.seed, base=base)
+        aim = self._aim(t)
+        base_start, base_plan = self.base_index, self._turn(aim)
+        # a general base (a URDF arm's) asks its plane for the tolerance less the base's chord, as a tick does;
+        # the paper's base keeps the plane's own tolerance (its 3D figures are measured so)
+        plane_tol = None if is_paper(self.geometry) else min(self._plane_tolerance(aim), self.controller.config.tolerance)
+        result = self.controller.reach(aim.point, tolerance=plane_tol)
+        base = self._base_turn(t, aim, base_start, base_plan, result)
+        rec = Reach.build(self.controller, result, self.preset, self.method, self.seed, base=base)
+        if not is_paper(self.geometry):  # a general base: its geometry, to recompute the 3D end effector
+            rec.settings["base"] = self.geometry.to_dict()
+            rec.frame = self.frame
+        if self.urdf is not None:
+            rec.joint_names = list(self.urdf.joint_names)
+            rec.joint_positions = self.urdf.joint_positions(rec.angles_rad)
+        return rec
+
+    def _plane_tolerance(self, aim: Aim3D) -> float:
+        """What a tick asks of the plane so that the 3D end effector is within the tolerance whenever the plane
+        is: the tolerance less the chord 2 rho sin(|dphi| / 2) that the base's discrete angle leaves at the
+        target's distance rho from the axis (rho = hypot(u, d): for the paper's base the horizontal distance u)."""
+        tol = self.tolerance
+        rho = math.hypot(aim.point[0] + self.geometry.shoulder[0], self.geometry.offset)
+        chord = 2 * rho * abs(math.sin((aim.angle - aim.azimuth) / 2))
+        return tol - chord if chord < tol else tol
 
     def track(self, target, deadline: Optional[float] = None) -> Track:
         """One control tick (``Controller.track`` in the arm's plane): the base turns to the state nearest the
-        target's azimuth, and the plane is tracked within the tolerance less the chord 2 u sin(|dphi| / 2)
-        that the base's discrete azimuth leaves at the target's horizontal distance u (so the 3D end
-        effector is within the tolerance whenever the plane tick is). The record's latency is the whole tick's."""
+        target's azimuth, and the plane is tracked within what leaves the 3D end effector within the tolerance
+        (:meth:`_plane_tolerance`). The record's latency is the whole tick's."""
         started = time.perf_counter()
         t = self._target(target)
-        azimuth, plane = split(t)
-        base_start, base_plan = self.base_index, self._turn(azimuth)
-        chord = 2 * plane[0] * abs(math.sin((float(self.base.node_angles[base_plan.nodes[-1]]) - azimuth) / 2))
-        plane_tol = self.tolerance - chord if chord < self.tolerance else self.tolerance
-        result = self.controller.track(plane, deadline=deadline, tolerance=plane_tol)
-        base = self._base_turn(t, plane, azimuth, base_start, base_plan, result)
+        aim = self._aim(t)
+        base_start, base_plan = self.base_index, self._turn(aim)
+        result = self.controller.track(aim.point, deadline=deadline, tolerance=self._plane_tolerance(aim))
+        base = self._base_turn(t, aim, base_start, base_plan, result)
         return Track.build(self.controller, result, base=base, latency_s=time.perf_counter() - started)
 
     def follow(self, targets: Iterable, deadline: Optional[float] = None) -> Iterator[Track]:

@@ -21,6 +21,9 @@ ArmLike = Union[str, _core.ArmSpec, Dict[str, Any]]
 #: The C++ defaults of a spec (d, seed, bandwidth, constrained, name) and of a segment.
 SPEC_DEFAULTS = _core.ArmSpec([])
 SEGMENT_DEFAULTS = _core.Segment()
+#: A segment's bend and joint range in a spec record (written only when they differ from the defaults).
+JOINT_KEYS = {"bend_rad": "bend", "joint_start_rad": "joint_start", "joint_span_rad": "joint_span"}
+
 #: Limits of a spec (C++: kMaxSegments, kMaxNodes, kMaxDim); seeds as the command line takes them.
 MAX_SEGMENTS, MAX_STATES, MAX_D, MAX_SEED = 12, 4096, 1 << 20, 2 ** 32 - 2
 #: Every preset by name: the three of the paper and the ring<N> family.
@@ -34,7 +37,10 @@ SPEC_KEYS = {"segments": "a list of 1..12 segment objects", "name": "a non-empty
              "lengths": "a list of numbers, the segments' lengths"}
 SEGMENT_KEYS = {"states": f"an integer in 2..{MAX_STATES}", "length": "a finite number > 0",
                 "graph": '"ring" or "linear"', "start_rad": "a finite number (radians)",
-                "span_rad": "a number in (0, 2 pi] (radians; a ring spans 2 pi)"}
+                "span_rad": "a number in (0, 2 pi] (radians; a ring spans 2 pi)",
+                "bend_rad": "a finite number (radians): a bent link's fixed angle",
+                "joint_start_rad": "a finite number (radians): the joint range's first angle",
+                "joint_span_rad": "a finite number > 0 (radians): the joint range's width (2 pi or more: no limit)"}
 
 
 class SpecError(ValueError):
@@ -72,11 +78,13 @@ def _check_segment(s: Any, k: int, fail) -> None:
     m = s["states"]
     if not _is_int(m) or not 2 <= m <= MAX_STATES:
         fail(where + ".states", f"is {m!r} ({_kind(m)}); must be {SEGMENT_KEYS['states']}")
-    for key in ("length", "start_rad", "span_rad"):
+    for key in ("length", "start_rad", "span_rad", *JOINT_KEYS):
         if key in s and not _is_number(s[key]):
             fail(f"{where}.{key}", f"is {s[key]!r} ({_kind(s[key])}); must be a finite number")
     if "length" in s and not s["length"] > 0:
         fail(where + ".length", f"is {s['length']!r}; must be > 0")
+    if "joint_span_rad" in s and not s["joint_span_rad"] > 0:
+        fail(where + ".joint_span_rad", f"is {s['joint_span_rad']!r}; must be > 0")
     graph = s.get("graph", "ring")
     if graph not in ("ring", "linear"):
         fail(where + ".graph", f"is {graph!r}; must be \"ring\" or \"linear\"")
@@ -126,14 +134,15 @@ def check_record(record: Any, source: Optional[str] = None) -> None:
 def spec_from_record(record: Dict[str, Any], d: Optional[int] = None, seed: Optional[int] = None,
                      source: Optional[str] = None) -> _core.ArmSpec:
     """An ArmSpec from plain data: ``{"segments": [{"length", "states", "graph": "ring" | "linear",
-    "start_rad", "span_rad"}, ...], "constrained": bool, "name": str, "d", "seed", "bandwidth"}``
+    "start_rad", "span_rad", "bend_rad", "joint_start_rad", "joint_span_rad"}, ...], "constrained": bool, "name": str, "d", "seed", "bandwidth"}``
     (the shape ``preset_record`` writes; only ``segments`` with ``states`` is required), checked by
     :func:`check_record` (`source`: the file it came from, for the messages). `d` and `seed`, when given,
     take the place of the record's."""
     check_record(record, source)
     segments = [_core.Segment(length=float(s.get("length", SEGMENT_DEFAULTS.length)), states=int(s["states"]),
                               ring=s.get("graph", "ring") == "ring", start=float(s.get("start_rad", SEGMENT_DEFAULTS.start)),
-                              span=float(s.get("span_rad", SEGMENT_DEFAULTS.span)))
+                              span=float(s.get("span_rad", SEGMENT_DEFAULTS.span)),
+                              **{attr: float(s[key]) for key, attr in JOINT_KEYS.items() if key in s})
                 for s in record["segments"]]
     try:
         return _core.ArmSpec(segments, d=int(d if d is not None else record.get("d", SPEC_DEFAULTS.d)),
@@ -169,9 +178,20 @@ def spec_record(spec: _core.ArmSpec) -> dict:
     return {"name": spec.name, "d": spec.d, "seed": spec.seed, "bandwidth": spec.bandwidth,
             "constrained": spec.constrained,
             "segments": [{"length": s.length, "states": s.states, "graph": "ring" if s.ring else "linear",
-                          "start_rad": s.start, "span_rad": (2 * math.pi if s.ring else s.span)}
+                          "start_rad": s.start, "span_rad": (2 * math.pi if s.ring else s.span), **_joint(s)}
                          for s in spec.segments],
             "lengths": [s.length for s in spec.segments]}
+
+
+def _joint(segment: _core.Segment) -> dict:
+    """A segment's bend and joint range as record entries, those that differ from the defaults."""
+    return {key: getattr(segment, attr) for key, attr in JOINT_KEYS.items()
+            if getattr(segment, attr) != getattr(SEGMENT_DEFAULTS, attr)}
+
+
+def bends(spec: _core.ArmSpec) -> List[float]:
+    """Each segment's bend (radians; 0 for a straight link)."""
+    return [s.bend for s in spec.segments]
 
 
 def preset_record(name: str, d: Optional[int] = None, seed: Optional[int] = None) -> dict:

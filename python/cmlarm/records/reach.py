@@ -5,9 +5,11 @@ from __future__ import annotations
 import dataclasses
 from typing import TYPE_CHECKING, Any, Dict, List, Optional
 
+import numpy as np
+
 from .. import _core
 from ..kinematics import relative_joint_angles
-from ..spec import spec_record
+from ..spec import bends, spec_record
 from .base import ABSENT, Record, floats
 
 if TYPE_CHECKING:
@@ -55,6 +57,11 @@ class Reach(Record):
     plane_displacement: Optional[float] = ABSENT
     base_steps: Optional[int] = ABSENT
     base_states: Optional[int] = ABSENT
+    # 3D on a general base only: the frame targets and end effectors are in; an arm from URDF adds its joints'
+    # names and positions (radians, the URDF's convention: set in any URDF tool, they put the tip at end_effector)
+    frame: Optional[str] = ABSENT
+    joint_names: Optional[List[str]] = ABSENT
+    joint_positions: Optional[List[float]] = ABSENT
 
     @classmethod
     def build(cls, controller: _core.Controller, result: _core.ReachResult, preset: str = "custom",
@@ -85,12 +92,13 @@ class Reach(Record):
             preset=preset, method=method or cfg.factorize.method, seed=int(cfg.factorize.seed if seed is None else seed),
             aim=floats(result.aim), used_nearest=bool(result.used_nearest),
             start=first(list(result.start), "start"), indices=first(list(result.indices), "index"),
-            angles_rad=first(angles, "azimuth"), joint_rad=first(floats(relative_joint_angles(angles)), "azimuth"),
+            angles_rad=first(angles, "azimuth"),
+            joint_rad=first(floats(relative_joint_angles(np.subtract(angles, bends(arm.spec)))), "azimuth"),
             similarity=float(f.similarity), threshold=float(f.threshold),
             threshold_start=float(result.threshold_start), threshold_floor=float(result.threshold_floor),
             inits=int(f.inits), iterations=int(f.iterations), attempts=int(result.attempts), steps=len(poses) - 1,
             schedule=result.schedule, trajectory_rad=poses, lengths=floats(result.lengths),
-            tolerance=float(cfg.tolerance), settings={**cfg.to_dict(), "arm": spec_record(arm.spec)},
+            tolerance=float(cfg.tolerance if base is None or base.tolerance is None else base.tolerance), settings={**cfg.to_dict(), "arm": spec_record(arm.spec)},
             **outcome, **extra)
 
     @classmethod
