@@ -331,8 +331,8 @@ def test_3d_errors_are_value_errors():
     for k in range(8):
         if k != 0:
             arm3.base.block_node(k)
-    with pytest.raises(ValueError, match="^base: "):
-        arm3.reach([0.0, 1.5, 0.5])
+    rec = arm3.reach([0.0, 1.5, 0.5])  # a base that cannot turn: a blocked reach that says so
+    assert rec.status == "blocked" and not rec.success and "the base's CML did not get to state" in rec.reason
     with pytest.raises(ValueError, match="^target: "):
         arm3.reach(["a", "b", "c"])
     with pytest.raises(ValueError, match="^base_states: "):

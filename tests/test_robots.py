@@ -99,7 +99,8 @@ def test_reached_joint_positions_put_pybullet_tip_at_the_record(name):
             tip = bullet.tip_at({**arm.urdf.lock, **dict(zip(rec.joint_names, rec.joint_positions))})
             assert np.linalg.norm(tip - np.array(rec.end_effector)) < 1e-7
             assert rec.success == (rec.displacement <= arm.tolerance)
-            assert rec.success or rec.status == "blocked", rec.reason  # the Panda's joint ranges may block a move
+            # the Panda's joint ranges may block a move (docs/results/robots.md); the others reach
+            assert rec.success or (name == "panda" and rec.status == "blocked"), rec.reason
     finally:
         bullet.close()
 
@@ -151,10 +152,40 @@ def test_a_scaled_copy_reaches_the_same_configurations(tmp_path):
         assert b.displacement == pytest.approx(0.3 * a.displacement, rel=1e-4, abs=1e-9)
 
 
-def test_unknown_model_and_missing_file_are_named():
+def test_unknown_model_and_missing_wheel_are_named(monkeypatch):
     with pytest.raises(ValueError, match="unknown model 'ur10'; models: ur5, panda, a1-fr"):
         model("ur10")
     assert set(MODELS) == {"ur5", "panda", "a1-fr", "a1-fl", "a1-rr", "a1-rl"}
+    import cmlarm.robots as robots
+
+    monkeypatch.setattr(robots, "_data_folder", lambda wheel: None)
+    with pytest.raises(ValueError, match=r"robot 'ur5': its URDF ships in the wheel example-robot-data, which is not "
+                                         r"installed: pip install 'cmlarm\[robots\]'"):
+        robot("ur5")
+
+
+def test_model_settings_and_their_overrides():
+    """None keeps the model's setting; a tolerance keeps the model's coarse ratio; the tip and locks are the
+    model's own; a base starts with its joint at 0 (a range's middle)."""
+    leg = robot("a1-fr", tolerance=None, d=None)
+    assert leg.tolerance == 0.002 and leg.controller.config.coarse == pytest.approx(0.006)
+    assert leg.controller.arm.spec.d == 512
+    wide = robot("a1-fr", tolerance=0.004)
+    assert wide.controller.config.coarse == pytest.approx(0.012)
+    assert abs(leg.base.node_angles[leg.base_index]) < leg.geometry.span / leg.geometry.states
+    with pytest.raises(ValueError, match="has its own tip and locks"):
+        robot("ur5", lock={"wrist_2_joint": 0.1})
+    with pytest.raises(ValueError, match=r"base_states: is 3000; a base with a range \(joint 'panda_joint1'\) holds at most 2048"):
+        robot("panda", base_states=3000)
+
+
+def test_cli_prints_the_urdf_joints():
+    p = run_cli("reach", "0.183", "-0.132", "-0.27", "--robot", "a1-fr")
+    assert p.returncode == 0, p.stderr
+    rows = [line.split() for line in p.stdout.splitlines() if line.strip().startswith("FR_")]
+    assert [r[0] for r in rows] == ["FR_hip_joint", "FR_upper_joint", "FR_lower_joint"]
+    knee = float(rows[2][rows[2].index("joint") + 1])
+    assert -2.697 <= np.radians(knee) <= -0.916  # the URDF's own knee angle, within its limits
 
 
 def run_cli(*args):
@@ -179,9 +210,11 @@ def test_cli_reach_robot_json():
     (["0.2", "0", "--robot", "a1-fr"], "reaches a point X Y Z"),
     (["0.2", "0", "-0.27", "--robot", "a1-fr", "--tip", "FR_toe"], "has its own tip and locks"),
     (["0.2", "0", "-0.27", "--robot", "a1-fr", "--tolerance", "-1"], "tolerance: is -1"),
-    (["0.2", "0", "-0.27", "--robot", "a1-fr", "--states", "1"], "states"),
+    (["0.2", "0", "-0.27", "--robot", "a1-fr", "--states", "1"], "argument --states: must be >= 2, got 1"),
+    (["0.2", "0", "-0.27", "--robot", "a1-fr", "--base-states", "3000"], "base_states: is 3000; a base with a range"),
     (["0.2", "0", "-0.27", "--robot", "a1-fr", "--states", "64", "--spacing", "0.01"], "spacing: give either states"),
     (["0.2", "0", "-0.27", "--spacing", "0.01"], "give --urdf FILE"),
+    (["0.2", "0", "-0.27", "--preset", "paper", "--states", "48"], "--preset names a planar arm, whose states its spec gives"),
 ])
 def test_cli_robot_bad_input_exits_2(args, message):
     p = run_cli("reach", *args)

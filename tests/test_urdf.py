@@ -108,6 +108,26 @@ def test_bad_input_names_the_file_and_the_element(tmp_path):
         cmlarm.from_urdf(ARM3, "tool", ranges={"shoulder": (-3.0, 0.0)})
     with pytest.raises(ValueError, match=r"ranges: joint 'elbow' needs \(lower, upper\)"):
         cmlarm.from_urdf(ARM3, "tool", ranges={"elbow": 1.0})
+    with pytest.raises(ValueError, match=r"ranges: must be a dict"):
+        cmlarm.from_urdf(ARM3, "tool", ranges=[("elbow", (0, 1))])
+    with pytest.raises(ValueError, match=r"lock: joint 'shoulder' at '0': a position must be a finite number"):
+        cmlarm.from_urdf(ARM3, "tool", lock={"shoulder": "0"})
+    with pytest.raises(ValueError, match=r"lock: joint 'shoulder' at True"):
+        cmlarm.from_urdf(ARM3, "tool", lock={"shoulder": True})
+    for name, bad in (("base_states", "x"), ("d", "x"), ("seed", -1), ("base_states", 16.7)):
+        with pytest.raises(ValueError, match=rf"^{name}: is .*; need an integer"):
+            cmlarm.from_urdf(ARM3, "tool", **{name: bad})
+    with pytest.raises(ValueError, match=r"spacing: 0.001 rad gives joint 'elbow' \d+ states; at most 4096"):
+        cmlarm.from_urdf(ARM3, "tool", spacing=0.001)
+    assert cmlarm.from_urdf(ARM3, "tool", lock={"shoulder": np.float64(-0.5)}, states=16).urdf.lock == {"shoulder": -0.5}
+
+
+def test_a_joint_without_range_is_refused(tmp_path):
+    stuck = tmp_path / "stuck.urdf"
+    stuck.write_text(ARM3.read_text().replace('lower="-2.8" upper="2.8"', 'lower="0.3" upper="0.3"'))
+    with pytest.raises(ValueError, match=r"joint 'elbow' has no range \(lower 0.3 = upper 0.3\): lock it"):
+        cmlarm.from_urdf(stuck, "tool")
+    assert cmlarm.from_urdf(stuck, "tool", lock={"elbow": 0.3}, states=16).urdf.joint_names == ["yaw", "shoulder", "wrist"]
 
 
 def test_ranges_put_a_links_states_on_a_line_over_them():
@@ -124,9 +144,11 @@ def test_ranges_put_a_links_states_on_a_line_over_them():
         q = {"yaw": np.array([rng.uniform(-3, 3)]), "shoulder": np.array([rng.uniform(-1.4, -0.4)]),
              "elbow": np.array([rng.uniform(0.5, 1.5)]), "wrist": np.array([rng.uniform(-3, 3)])}
         rec = arm.reach(arm.urdf.chain.tip_positions(q)[0])
-        if rec.success:
-            pos = dict(zip(rec.joint_names, rec.joint_positions))
-            assert -1.5 - 1e-9 <= pos["shoulder"] <= -0.3 + 1e-9 and 0.4 - 1e-9 <= pos["elbow"] <= 1.6 + 1e-9
+        pos = dict(zip(rec.joint_names, rec.joint_positions))  # reached or not, the arm stays within the ranges
+        assert -1.5 - 1e-9 <= pos["shoulder"] <= -0.3 + 1e-9 and 0.4 - 1e-9 <= pos["elbow"] <= 1.6 + 1e-9
+        for pose in rec.trajectory_rad:  # every pose of the move: the joints as the URDF has them
+            joints = arm.urdf.joint_positions(pose)
+            assert -1.5 - 1e-9 <= joints[1] <= -0.3 + 1e-9 and 0.4 - 1e-9 <= joints[2] <= 1.6 + 1e-9
 
 
 def test_states_by_spacing():

@@ -109,11 +109,14 @@ class Arm3D:
     and origin are given in. `plane_tolerance` (default: the tolerance) is what the plane arm is asked for.
     """
 
-    def __init__(self, arm: ArmLike = "constrained", base_states: int = BASE_STATES, method: str = "resonator",
+    def __init__(self, arm: ArmLike = "constrained", base_states: Optional[int] = None, method: str = "resonator",
                  seed: int = 0, d: int = SPEC_DEFAULTS.d, tolerance: Optional[float] = None,
                  base: Optional[RotatingBase] = None, plane_tolerance: Optional[float] = None,
                  start: Optional[Sequence[int]] = None, base_start: int = 0, **settings):
+        if base is not None and base_states is not None:
+            raise ValueError("base_states: a base (its states among its settings) is given: give the states there")
         if base is None:
+            base_states = BASE_STATES if base_states is None else base_states
             if not isinstance(base_states, (int, np.integer)) or isinstance(base_states, bool) or base_states < 2:
                 raise ValueError(f"base_states: is {base_states!r}; need an integer >= 2")
             if base_states > 4096:

@@ -95,7 +95,7 @@ def _cmd_presets(args: argparse.Namespace) -> int:
         print("A spec file for --spec: `cmlarm presets NAME --json > my_arm.json`, then edit it.")
         from .robots import MODELS
 
-        print("Robots from URDF (`cmlarm reach X Y Z --robot NAME`, metres; pip install '.[robots]'): " +
+        print("Robots from URDF (`cmlarm reach X Y Z --robot NAME`, metres; pip install 'cmlarm[robots]'): " +
               "; ".join(f"{m.name}: {m.title}" for m in MODELS.values()))
     return EXIT_OK
 

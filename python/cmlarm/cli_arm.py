@@ -63,14 +63,14 @@ def arm_options(parser: argparse.ArgumentParser) -> None:
                         help="the factorizer: resonator network (Eq. 16, the default) or modern Hopfield network (Eq. 19)")
     parser.add_argument("--seed", type=seed_arg, help=f"seeds the FPE basis and the restarts (default: the spec file's "
                                                       f"seed, else {SEED}); given, it wins over the file's")
-    parser.add_argument("--d", type=positive_int, help=f"hypervector dimension (default: the spec file's d, else {D}); "
-                                                       "given, it wins over the file's")
+    parser.add_argument("--d", type=positive_int, help=f"hypervector dimension (default: the spec file's d, a robot's "
+                                                       f"model's, else {D}); given, it wins over the file's")
     parser.add_argument("--tolerance", type=float,
                         help=f"acceptable displacement of the end effector (default {TOLERANCE:g}; a robot's: its "
                              "model's, a URDF's: 0.1 x its reach / 3)")
     parser.add_argument("--base-states", type=positive_int,
                         help=f"3D only (a target X Y Z): states of the rotating base (default {CLI_BASE_STATES}; a "
-                             "robot's: its model's)")
+                             "robot's: its model's; --urdf: 64)")
     robots = parser.add_argument_group("robots from URDF (pip install 'cmlarm[robots]'; targets X Y Z in metres, in "
                                        "the URDF's root link's frame)")
     robots.add_argument("--robot", metavar="NAME", help="a named model: " + ", ".join(ROBOT_NAMES) + " (`cmlarm "
@@ -138,6 +138,8 @@ def _locks(items: Sequence[str]) -> dict:
             v = math.nan
         if not sep or not name or not math.isfinite(v):
             raise ValueError(f"lock: {item!r} must be JOINT=RADIANS, a joint's name and a finite number")
+        if name in out:
+            raise ValueError(f"lock: joint '{name}' is locked twice ({out[name]:g} and {v:g})")
         out[name] = v
     return out
 
@@ -148,12 +150,13 @@ def _robot_arm(args: argparse.Namespace, dims: int):
         return None
     if args.robot and args.urdf:
         raise ValueError("robot: give either --robot NAME or --urdf FILE --tip LINK, not both")
+    if not (args.robot or args.urdf):
+        raise ValueError("urdf: --tip, --lock, --states and --spacing are for an arm from URDF: give --urdf FILE (or "
+                         "--robot NAME)" + (f"; --{'preset' if args.preset else 'spec'} names a planar arm, whose "
+                                            "states its spec gives" if args.preset or args.spec else ""))
     if args.preset or args.spec:
         raise ValueError(f"robot: --{'preset' if args.preset else 'spec'} names a planar arm; --robot and --urdf "
                          "read one from URDF: give one of them")
-    if not (args.robot or args.urdf):
-        raise ValueError("urdf: --tip, --lock, --states and --spacing are for an arm from URDF: give --urdf FILE (or "
-                         "--robot NAME)")
     if args.urdf and not args.tip:
         raise ValueError("tip: --urdf needs --tip LINK, the link whose origin reaches the target")
     if args.robot and (args.tip or args.lock):
@@ -225,14 +228,20 @@ def print_reach(rec: dict) -> None:
     print(f"target       {tuple(round(v, 4) for v in rec['target'])}  arm {arm}  method {rec['method']}  seed {rec['seed']}")
     print(f"status       {rec['status']} ({'success' if rec['success'] else 'failure'}): {rec['reason']}")
     names = (["base"] if dims == 3 else []) + [f"segment {k}" for k in range(len(rec['indices']) - (dims == 3))]
-    for name, i, a, j in zip(names, rec["indices"], rec["angles_rad"], rec["joint_rad"]):
-        print(f"  {name:<10} state {i:3d}  angle {np.degrees(a):8.2f} deg  joint {np.degrees(j):8.2f} deg")
+    if "joint_positions" in rec:  # an arm from URDF: its joints by name, in the URDF's own convention
+        names = rec["joint_names"]
+        for name, i, a, j in zip(names, rec["indices"], rec["angles_rad"], rec["joint_positions"]):
+            print(f"  {name:<20} state {i:4d}  link angle {np.degrees(a):8.2f} deg  joint {np.degrees(j):8.2f} deg (URDF)")
+    else:
+        for name, i, a, j in zip(names, rec["indices"], rec["angles_rad"], rec["joint_rad"]):
+            print(f"  {name:<10} state {i:3d}  angle {np.degrees(a):8.2f} deg  joint {np.degrees(j):8.2f} deg")
     print(f"end effector {tuple(round(v, 4) for v in rec['end_effector'])}")
     print(f"displacement {rec['displacement']:.4f} from the target{' in 3D' if dims == 3 else ''} "
           f"(the tolerance {rec['tolerance']:g} is judged on it)")
     if dims == 3:
         print(f"  in the arm's plane {rec['plane_displacement']:.4f} from the plane point "
-              f"{tuple(round(v, 4) for v in rec['plane_target'])} (horizontal distance, height)")
+              f"{tuple(round(v, 4) for v in rec['plane_target'])} "
+              f"{'(across, along the base axis)' if 'frame' in rec else '(horizontal distance, height)'}")
     print(f"steps        {rec['steps']} ({rec['schedule'] or 'parallel'})")
     print(f"factorizer   similarity {rec['similarity']:.4f} at threshold {rec['threshold']:.4f}, "
           f"{rec['inits']} initializations, {rec['iterations']} iterations")

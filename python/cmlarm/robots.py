@@ -62,7 +62,7 @@ def _data_folder(wheel: str) -> Optional[str]:
 #: The arms' settings, measured by ``cmlarm experiment robots`` (docs/results/robots.md). The wrist centre's
 #: 5 mm and the foot's 2 mm are the goals we set them; the pair ascent (``polish``) costs more at 64+ states
 #: than it gains; coarse to fine (ReachConfig.coarse: factorize to 3 cm, then the local search to 5 mm) took
-#: the UR5's median reach from some 69 ms to 7-10 ms on the tuning targets at the same share within, and
+#: the UR5's median reach from some 69 ms to 7-10 ms on the tuning targets at the same share within (tuning runs, not kept), and
 #: d = 512 with 96 states on the long links to 4.4 ms (100 % within 5 mm on the tuning targets).
 _ARM = (("states", [96, 96, 64]), ("base_states", 1024), ("tolerance", 0.005), ("coarse", 0.03), ("polish", False),
         ("d", 512))
@@ -103,6 +103,9 @@ def robot(name: str, **settings):
     from .urdf import from_urdf
 
     m = model(name)
+    if "lock" in settings or "tip" in settings:
+        raise ValueError(f"robot: '{name}' has its own tip and locks; for others use cmlarm.from_urdf(path, tip, lock=...)")
+    settings = {k: v for k, v in settings.items() if v is not None}  # None: the model's own
     kw = dict(m.settings)
     if settings.get("tolerance") is not None and "coarse" not in settings and kw.get("coarse"):
         kw["coarse"] = kw["coarse"] / kw["tolerance"] * float(settings["tolerance"])

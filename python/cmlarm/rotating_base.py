@@ -15,7 +15,6 @@ and is out of reach. The default base is the paper's (Sec. III.E).
 from __future__ import annotations
 
 import dataclasses
-import math
 from typing import Callable, List, Tuple
 
 import numpy as np
@@ -25,8 +24,6 @@ from . import _core
 #: The base (C++ struct; keyword settings, ``to_dict``).
 RotatingBase = _core.RotatingBase
 BaseSplit = _core.BaseSplit
-#: Its C++ defaults: the paper's base (axis z through the origin, offset 0, a full circle).
-BASE_DEFAULTS = _core.RotatingBase()
 
 
 def is_paper(base: _core.RotatingBase) -> bool:
@@ -74,10 +71,3 @@ def aims(base: _core.RotatingBase, target, nearest: Callable[[float], int], node
         out.append(Aim3D(float(a.angle), index, float(node_angles[index]), (float(a.point[0]), float(a.point[1])),
                          int(a.side), bool(s.aims), s.reason))
     return out
-
-
-def chord(base: _core.RotatingBase, target, aim: Aim3D) -> float:
-    """How far the base's state leaves the target from where the plane point sits at the continuous angle: both
-    are rho from the axis at one height, |angle - azimuth| apart, so 2 rho sin(|dphi| / 2)."""
-    rho = base.split(np.asarray(target, dtype=float)).rho
-    return 2 * rho * abs(math.sin((aim.angle - aim.azimuth) / 2))

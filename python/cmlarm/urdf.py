@@ -365,6 +365,18 @@ def from_urdf(path, tip: str, lock: Optional[Dict[str, float]] = None, states=No
     from . import _core
     from .arm import Arm3D
 
+    settings = {k: v for k, v in settings.items() if v is not None}  # None: the default, as if not given
+    for name in ("d", "seed", "base_states"):
+        v = base_states if name == "base_states" else settings.get(name)
+        low = {"d": 1, "seed": 0, "base_states": 2}[name]
+        if v is not None and not (isinstance(v, (int, np.integer)) and not isinstance(v, bool) and v >= low):
+            raise ValueError(f"{name}: is {v!r}; need an integer >= {low}")
+    if base_states > 4096:
+        raise ValueError(f"base_states: is {base_states}; at most 4096 (a CML's node limit)")
+    if lock is not None and not isinstance(lock, dict):
+        raise ValueError(f"lock: must be a dict {{joint: position}}, got {lock!r}")
+    if ranges is not None and not isinstance(ranges, dict):
+        raise ValueError(f"ranges: must be a dict {{joint: (lower, upper)}}, got {ranges!r}")
     chain = read_chain(path, tip)
     lock = dict(lock or {})
     movable = {j.name: j for j in chain.movable}
@@ -375,9 +387,16 @@ def from_urdf(path, tip: str, lock: Optional[Dict[str, float]] = None, states=No
                 what = "is fixed"
             raise ValueError(f"urdf: {chain.path}: lock: joint '{name}' {what}")
         j = movable[name]
-        if not (isinstance(v, (int, float)) and math.isfinite(v) and j.lower - 1e-12 <= v <= j.upper + 1e-12):
+        if not (isinstance(v, (int, float, np.integer, np.floating)) and not isinstance(v, bool) and math.isfinite(v)):
+            raise ValueError(f"urdf: {chain.path}: lock: joint '{name}' at {v!r}: a position must be a finite number")
+        if not j.lower - 1e-12 <= v <= j.upper + 1e-12:
             raise ValueError(f"urdf: {chain.path}: lock: joint '{name}' at {v!r} is outside its limits [{j.lower}, {j.upper}]")
+        lock[name] = float(v)
     moving = [j for j in chain.movable if j.name not in lock]
+    for j in moving:
+        if j.upper - j.lower < 1e-9:
+            raise ValueError(f"urdf: {chain.path}: joint '{j.name}' has no range (lower {j.lower} = upper {j.upper}): "
+                             f"lock it (lock={{'{j.name}': {j.lower}}})")
     _structure(chain, moving, lock)
     if spacing is not None:
         if states is not None:
@@ -429,9 +448,15 @@ def from_urdf(path, tip: str, lock: Optional[Dict[str, float]] = None, states=No
         if spacing is not None:
             seg["states"] = (max(2, math.ceil(2 * math.pi / spacing - 1e-9)) if seg["ring"]
                              else max(2, math.ceil(seg["span"] / spacing - 1e-9) + 1))
+            if seg["states"] > 4096:
+                raise ValueError(f"spacing: {spacing:g} rad gives joint '{j.name}' {seg['states']} states; at most 4096 "
+                                 "(a CML's node limit): a larger spacing")
         segments.append(_core.Segment(**seg))
     bj = moving[0]
     full = not math.isfinite(bj.lower) or bj.upper - bj.lower >= 2 * math.pi
+    if not full and base_states > 2048:
+        raise ValueError(f"base_states: is {base_states}; a base with a range (joint '{bj.name}') holds at most 2048 (its "
+                         "states are half a circle of twice as many circular codes, at most 4096)")
     base = _core.RotatingBase(axis=tuple(b / np.linalg.norm(b)), origin=tuple(o), reference=tuple(e / np.linalg.norm(e)),
                               offset=d, shoulder=tuple(uv[0]), start=0.0 if full else bj.lower,
                               span=2 * math.pi if full else bj.upper - bj.lower, states=int(base_states))
@@ -443,6 +468,10 @@ def from_urdf(path, tip: str, lock: Optional[Dict[str, float]] = None, states=No
     settings.setdefault("tolerance", PAPER_TOLERANCE * scale)
     if "start" not in settings:
         settings["start"] = _start(moving[1:], limits, signs, segments)
+    if "base_start" not in settings:  # the base joint at 0 too (a range's middle when 0 is outside it)
+        zero = 0.0 if full or bj.lower <= 0.0 <= bj.upper else 0.5 * (bj.lower + bj.upper)
+        turns = np.array([math.remainder(a - zero, 2 * math.pi) for a in base.angles])
+        settings["base_start"] = int(np.argmin(np.abs(turns)))
     arm3 = Arm3D(spec, base=base, **settings)
     arm3.urdf = UrdfArm(chain, [j.name for j in moving], signs, base, spec, lock)
     arm3.frame = f"the URDF's root link '{chain.root}' ({chain.path}), metres"

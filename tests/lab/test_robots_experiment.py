@@ -54,3 +54,6 @@ def test_bad_input():
     p = subprocess.run([sys.executable, "-m", "cmlarm", "experiment", "robots", "--models", "a1-fr", "--targets", "2",
                         "--table", "/nonexistent/folder/t.md", "--quiet"], capture_output=True, text=True)
     assert p.returncode == 2 and "table: the folder of /nonexistent/folder/t.md does not exist" in p.stderr
+    p = subprocess.run([sys.executable, "-m", "cmlarm", "experiment", "robots", "--models", "a1-fr", "--targets", "2",
+                        "--d", "256", "--quiet"], capture_output=True, text=True)
+    assert p.returncode == 2 and "--d, --tolerance and --methods are not among its options" in p.stderr

@@ -134,6 +134,10 @@ def _cmd_experiment(args: argparse.Namespace) -> int:
     elif args.name == "robots":
         from .experiments import robots
 
+        if args.d != D or args.tolerance != TOLERANCE or args.methods != list(METHODS):
+            raise ValueError("d: the robots experiment runs each model with its own settings (d, tolerance, the "
+                             "resonator); --d, --tolerance and --methods are not among its options")
+        robots.require_pybullet()
         if args.table and not os.path.isdir(os.path.dirname(os.path.abspath(args.table))):
             raise ValueError(f"table: the folder of {args.table} does not exist")
         records = robots.robots_evaluation(args.models, args.targets, args.seed, args.target_seed, show)

@@ -58,6 +58,15 @@ class RobotEvaluation:
         return dataclasses.asdict(self)
 
 
+def require_pybullet() -> None:
+    """ValueError with the install command when PyBullet, which recomputes every row's tips, is missing."""
+    try:
+        import pybullet  # noqa: F401
+    except ImportError:
+        raise ValueError("robots: the experiment recomputes every reach with PyBullet, which is not installed: "
+                         "pip install 'cmlarm[robots]'") from None
+
+
 def draw_targets(name: str, n: int, seed: int) -> np.ndarray:
     """(n, 3) targets of a model, in its URDF's root link's frame (module docstring)."""
     rng = np.random.default_rng(seed)
@@ -248,6 +257,7 @@ def evaluate_ik_lm(name: str, targets: np.ndarray, seed: int, target_seed: int) 
 
 def robots_evaluation(models: Sequence[str], targets: int, seed: int, target_seed: int,
                       show: bool = False) -> List[RobotEvaluation]:
+    require_pybullet()
     for name in models:
         model(name)  # unknown names refused before any work
     rows: List[RobotEvaluation] = []
