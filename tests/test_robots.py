@@ -238,6 +238,11 @@ def test_cli_track_with_a_robot(tmp_path):
     assert p.returncode == 0, p.stderr
     recs = [json.loads(line) for line in out.read_text().splitlines()]
     assert len(recs) == 3 and all(r["displacement"] <= 0.002 for r in recs)
+    leg = robot("a1-fr")
+    for r in recs:  # each tick's URDF joint positions put the chain's tip at its end effector
+        assert r["joint_names"] == leg.urdf.joint_names and "trunk" in r["frame"]
+        q = {n: np.array([v]) for n, v in zip(r["joint_names"], r["joint_positions"])}
+        assert np.linalg.norm(leg.urdf.chain.tip_positions(q)[0] - np.array(r["end_effector"])) < 1e-9
 
 
 def test_the_seed_seeds_the_fpe_basis():

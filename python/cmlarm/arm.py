@@ -257,7 +257,13 @@ class Arm3D:
         base_start, base_plan = self.base_index, self._turn(aim)
         result = self.controller.track(aim.point, deadline=deadline, tolerance=self._plane_tolerance(aim))
         base = self._base_turn(t, aim, base_start, base_plan, result)
-        return Track.build(self.controller, result, base=base, latency_s=time.perf_counter() - started)
+        rec = Track.build(self.controller, result, base=base, latency_s=time.perf_counter() - started)
+        if not is_paper(self.geometry):
+            rec.frame = self.frame
+        if self.urdf is not None:
+            rec.joint_names = list(self.urdf.joint_names)
+            rec.joint_positions = self.urdf.joint_positions(rec.angles_rad)
+        return rec
 
     def follow(self, targets: Iterable, deadline: Optional[float] = None) -> Iterator[Track]:
         """One tick per target of an iterable (a generator included), each asked for when its tick runs. A bad

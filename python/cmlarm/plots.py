@@ -229,20 +229,28 @@ def plot_track(records: Sequence[dict], lengths: Sequence[float], path: str, tit
     ends = np.array([r["end_effector"] for r in records], float)
     fig, (ax, bx) = plt.subplots(1, 2, figsize=(10, 4.6), gridspec_kw={"width_ratios": [1, 1.3]})
     reach = float(np.sum(lengths))
-    ax.add_patch(plt.Circle((0, 0), reach, fill=False, ls=":", color="0.6"))
-    ax.plot(targets[:, 0], targets[:, 1], "-", color="tab:red", lw=2.5, alpha=0.5, label="target")
-    ax.plot(ends[:, 0], ends[:, 1], ".-", color="tab:blue", lw=1, ms=3, label="end effector")
+    general = "frame" in records[0]  # a base about any axis (a URDF arm's): the path's own plane, not from above
+    axes = (0, 1)
+    if general:  # the two coordinates of the root link's frame the path spreads over most
+        axes = tuple(sorted(np.argsort(np.ptp(np.vstack([targets, ends]), axis=0))[-2:]))
+    else:
+        ax.add_patch(plt.Circle((0, 0), reach, fill=False, ls=":", color="0.6"))
+    a, b = axes
+    ax.plot(targets[:, a], targets[:, b], "-", color="tab:red", lw=2.5, alpha=0.5, label="target")
+    ax.plot(ends[:, a], ends[:, b], ".-", color="tab:blue", lw=1, ms=3, label="end effector")
     last = np.asarray(records[-1]["trajectory_rad"][-1], float)
     if targets.shape[1] == 2:
         joints = joint_positions(lengths, last)
         ax.plot(joints[:, 0], joints[:, 1], "o-", color="0.4", lw=2, label="last pose")
     ax.set_aspect("equal")
-    ax.set_xlim(-reach - 0.2, reach + 0.2)
-    ax.set_ylim(-reach - 0.2, reach + 0.2)
-    ax.set_xlabel("x")
-    ax.set_ylabel("y")
+    if not general:
+        ax.set_xlim(-reach - 0.2, reach + 0.2)
+        ax.set_ylim(-reach - 0.2, reach + 0.2)
+    ax.set_xlabel("xyz"[a])
+    ax.set_ylabel("xyz"[b])
     ax.legend(loc="lower left", fontsize=8)
-    ax.set_title("paths" + (" (seen from above)" if targets.shape[1] == 3 else ""), fontsize=9)
+    where = f" ({'xyz'[a]}, {'xyz'[b]} in the root link's frame)" if general else " (seen from above)"
+    ax.set_title("paths" + (where if targets.shape[1] == 3 else ""), fontsize=9)
     ticks = np.arange(len(records))
     bx.bar(ticks, [r["state_steps"] for r in records], color="tab:blue", width=1.0, label="state steps")
     bx.set_xlabel("tick")

@@ -52,6 +52,10 @@ class Track(Record):
     plane_displacement: Optional[float] = ABSENT
     base_steps: Optional[int] = ABSENT
     base_states: Optional[int] = ABSENT
+    # 3D on a general base only, as in a Reach record: the frame; an arm from URDF its joints' names and positions
+    frame: Optional[str] = ABSENT
+    joint_names: Optional[List[str]] = ABSENT
+    joint_positions: Optional[List[float]] = ABSENT
 
     @classmethod
     def build(cls, controller: _core.Controller, result: _core.TrackResult, base: Optional["BaseTurn"] = None,
