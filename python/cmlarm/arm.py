@@ -109,11 +109,14 @@ class Arm3D:
     and origin are given in. `plane_tolerance` (default: the tolerance) is what the plane arm is asked for.
     """
 
-    def __init__(self, arm: ArmLike = "constrained", base_states: int = BASE_STATES, method: str = "resonator",
+    def __init__(self, arm: ArmLike = "constrained", base_states: Optional[int] = None, method: str = "resonator",
                  seed: int = 0, d: int = SPEC_DEFAULTS.d, tolerance: Optional[float] = None,
                  base: Optional[RotatingBase] = None, plane_tolerance: Optional[float] = None,
                  start: Optional[Sequence[int]] = None, base_start: int = 0, **settings):
+        if base is not None and base_states is not None:
+            raise ValueError("base_states: a base (its states among its settings) is given: give the states there")
         if base is None:
+            base_states = BASE_STATES if base_states is None else base_states
             if not isinstance(base_states, (int, np.integer)) or isinstance(base_states, bool) or base_states < 2:
                 raise ValueError(f"base_states: is {base_states!r}; need an integer >= 2")
             if base_states > 4096:
@@ -254,7 +257,13 @@ class Arm3D:
         base_start, base_plan = self.base_index, self._turn(aim)
         result = self.controller.track(aim.point, deadline=deadline, tolerance=self._plane_tolerance(aim))
         base = self._base_turn(t, aim, base_start, base_plan, result)
-        return Track.build(self.controller, result, base=base, latency_s=time.perf_counter() - started)
+        rec = Track.build(self.controller, result, base=base, latency_s=time.perf_counter() - started)
+        if not is_paper(self.geometry):
+            rec.frame = self.frame
+        if self.urdf is not None:
+            rec.joint_names = list(self.urdf.joint_names)
+            rec.joint_positions = self.urdf.joint_positions(rec.angles_rad)
+        return rec
 
     def follow(self, targets: Iterable, deadline: Optional[float] = None) -> Iterator[Track]:
         """One tick per target of an iterable (a generator included), each asked for when its tick runs. A bad
