@@ -1,4 +1,8 @@
-"""Ctrl-C stops long C++ work within a second (KeyboardInterrupt), and the counts that bound work are limited."""
+"""Ctrl-C stops long C++ work promptly (KeyboardInterrupt), and the counts that bound work are limited.
+
+The bound on the time to stop (STOPS_WITHIN) is loose: the uninterrupted work takes far longer (the ring5 scan
+many seconds in a Release build, minutes under ASan), so a Ctrl-C that was not honoured still fails it, while a
+slow build on a loaded machine (the ASan stage took 1.53 s once) passes."""
 
 import _thread
 import threading
@@ -8,6 +12,10 @@ import numpy as np
 import pytest
 
 import cmlarm
+
+
+#: Seconds from the start of the call (the Ctrl-C comes at 0.3 s) within which the work must have stopped.
+STOPS_WITHIN = 3.0
 
 
 def interrupted_after(call, delay=0.3):
@@ -26,14 +34,14 @@ def interrupted_after(call, delay=0.3):
 def test_ctrl_c_stops_the_exhaustive_scan(sigint):
     arm = cmlarm.Arm(cmlarm.preset("ring5", d=1024))  # 14.5 million configurations: many seconds
     p = arm.encoder.encode([1.0, 0.5])
-    assert interrupted_after(lambda: cmlarm.factorize(arm.codebooks, p, cmlarm.FactorizeConfig(method="exhaustive"))) < 1.5
+    assert interrupted_after(lambda: cmlarm.factorize(arm.codebooks, p, cmlarm.FactorizeConfig(method="exhaustive"))) < STOPS_WITHIN
 
 
 def test_ctrl_c_stops_many_initializations(sigint):
     books = cmlarm.Codebooks([cmlarm.random_phasors(2048, 50, seed=k) for k in range(4)])
     p = cmlarm.random_phasors(2048, seed=9)  # no exact product: every initialization fails
     cfg = cmlarm.FactorizeConfig(threshold=0.99, threshold_floor=0.99)
-    assert interrupted_after(lambda: cmlarm.factorize_solutions(books, p, 1_000_000, cfg)) < 1.5
+    assert interrupted_after(lambda: cmlarm.factorize_solutions(books, p, 1_000_000, cfg)) < STOPS_WITHIN
 
 
 def test_work_after_an_interrupt_is_normal():
