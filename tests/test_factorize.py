@@ -254,13 +254,19 @@ def test_an_error_in_a_worker_thread_reaches_the_caller(sigint):
 
     books = cmlarm.Codebooks([cmlarm.random_phasors(2048, 50, seed=k) for k in range(4)])
     hard = cmlarm.random_phasors(2048, 64, seed=5)  # no exact products: every target runs all its initializations
+    cfg = cmlarm.FactorizeConfig(threshold_floor=0.98)
+    t0 = time.perf_counter()
+    cmlarm.factorize_batch(books, hard[:2], cfg, threads=2)  # one target per thread, uninterrupted: the unit
+    one_each = time.perf_counter() - t0
     timer = threading.Timer(0.3, _thread.interrupt_main)
     timer.start()
     t0 = time.perf_counter()
     with pytest.raises(KeyboardInterrupt):
-        cmlarm.factorize_batch(books, hard, cmlarm.FactorizeConfig(threshold_floor=0.98), threads=2)
+        cmlarm.factorize_batch(books, hard, cfg, threads=2)
     timer.cancel()
-    assert time.perf_counter() - t0 < 30
+    # stopped within a few targets' time per thread, not after the 32 each the whole batch would take (a ratio
+    # measured in this run: a fixed bound of 30 s failed at 31.8 s under ASan on a slow day)
+    assert time.perf_counter() - t0 < 0.3 + 4 * one_each + 1.0
 
 
 @pytest.mark.parametrize("scale", [1e-30, 1e30])
