@@ -68,6 +68,9 @@ template <class T>
 void bind_cml_methods(py::class_<Cml<T>>& cls, const char* name) {
   using C = Cml<T>;
   cls.def("block_node", &C::block_node, py::arg("node"))
+      .def("block_nodes", &C::block_nodes, py::arg("nodes"),
+           "Blocks every node listed at once (one pseudo-inverse; block_node recomputes it per node). "
+           "ValueError, blocking none, when any is out of range.")
       .def("unblock_node", &C::unblock_node, py::arg("node"))
       .def("block_edge", &C::block_edge, py::arg("edge"))
       .def("unblock_edge", &C::unblock_edge, py::arg("edge"))

@@ -217,6 +217,13 @@ void Cml<T>::block_node(Index i) {
   refresh_available();
 }
 template <class T>
+void Cml<T>::block_nodes(const std::vector<Index>& nodes) {
+  const WriteLock lock(this, mutex_);
+  for (Index i : nodes) check_node(i, "node");
+  for (Index i : nodes) node_blocked_[static_cast<std::size_t>(i)] = 1;
+  refresh_available();
+}
+template <class T>
 void Cml<T>::unblock_node(Index i) {
   const WriteLock lock(this, mutex_);
   check_node(i, "node");

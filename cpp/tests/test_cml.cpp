@@ -66,6 +66,21 @@ TEST(Cml, RingRoutesAroundBlockedNode) {
   EXPECT_EQ(c.plan(0, 6).steps(), 6);
 }
 
+TEST(Cml, BlockingNodesAtOnceEqualsOneByOne) {
+  const Encoder enc(256, 2, 0);
+  auto one = ring_cml<c64>(enc, 19), all = ring_cml<c64>(enc, 19);
+  for (Index n : {3, 4, 11}) one.block_node(n);
+  all.block_nodes({3, 4, 11});
+  for (Index n = 0; n < 19; ++n) EXPECT_EQ(one.node_blocked(n), all.node_blocked(n));
+  EXPECT_TRUE(all.gating().isApprox(one.gating()));
+  const auto a = all.plan(0, 7), b = one.plan(0, 7);
+  EXPECT_EQ(a.nodes, b.nodes);  // the same pseudo-inverse, the same utilities
+  EXPECT_FALSE(a.arrived());    // 3, 4 and 11 cut the ring both ways round from 0 to 7
+  auto bad = ring_cml<c64>(enc, 19);
+  EXPECT_THROW(bad.block_nodes({2, 19}), std::invalid_argument);
+  EXPECT_FALSE(bad.node_blocked(2));  // none blocked when one is out of range
+}
+
 TEST(Cml, PlansWhileAnotherThreadChangesBlocks) {
   const Encoder enc(256, 2, 0);
   auto c = ring_cml<c64>(enc, 23);

@@ -19,7 +19,7 @@ from __future__ import annotations
 import dataclasses
 import math
 import time
-from typing import Iterable, Iterator, List, Optional, Sequence
+from typing import Iterable, Iterator, List, NamedTuple, Optional, Sequence
 
 import numpy as np
 
@@ -45,14 +45,15 @@ BASE_STATES = 64
 def make_controller(arm: ArmLike = "paper", method: str = "resonator", seed: int = 0, d: int = SPEC_DEFAULTS.d,
                     tolerance: Optional[float] = None, start: Optional[Sequence[int]] = None,
                     retries: Optional[int] = None, aim: Optional[float] = None, coarse: Optional[float] = None,
-                    **factorize) -> _core.Controller:
+                    track=None, **factorize) -> _core.Controller:
     """A controller for a preset name, a spec record or an ArmSpec. `seed` seeds both the FPE basis (unless
     an ArmSpec brings its own) and the factorizer's restarts; settings left None keep the C++ defaults
-    (`coarse`: ReachConfig.coarse, factorize to it and refine locally to the tolerance)."""
+    (`coarse`: ReachConfig.coarse, factorize to it and refine locally to the tolerance; `track`: the tracking
+    tick's TrackConfig, or a dict of its settings)."""
     if method not in METHODS:
         raise ValueError(f"method: is '{method}'; use one of {', '.join(METHODS)}")
-    reach = {k: v for k, v in (("tolerance", tolerance), ("retries", retries), ("aim", aim), ("coarse", coarse))
-             if v is not None}
+    reach = {k: v for k, v in (("tolerance", tolerance), ("retries", retries), ("aim", aim), ("coarse", coarse),
+                               ("track", track)) if v is not None}
     config = _core.ReachConfig(factorize=_core.FactorizeConfig(method=method, seed=seed, **factorize), **reach)
     return _core.Controller(_core.Arm(arm_spec(arm, d=d, seed=seed)), config, start=list(start or []))
 
@@ -85,6 +86,17 @@ class BaseTurn:
     states: int
     tolerance: Optional[float] = None  #: the 3D tolerance the outcome is judged by (the plane may be asked for less)
 
+
+
+class Tick3D(NamedTuple):
+    """What one tick of :meth:`Arm3D.tick` did: the target, the base's aim, its start and plan, and the
+    plane's TrackResult (the base then stands at ``plan.nodes[-1]``)."""
+
+    target: np.ndarray
+    aim: Aim3D
+    base_start: int
+    plan: object  # _core.Plan
+    result: object  # _core.TrackResult
 
 
 class Arm3D:
@@ -247,15 +259,21 @@ class Arm3D:
         chord = 2 * rho * abs(math.sin((aim.angle - aim.azimuth) / 2))
         return tol - chord if chord < tol else tol
 
-    def track(self, target, deadline: Optional[float] = None) -> Track:
-        """One control tick (``Controller.track`` in the arm's plane): the base turns to the state nearest the
-        target's azimuth, and the plane is tracked within what leaves the 3D end effector within the tolerance
-        (:meth:`_plane_tolerance`). The record's latency is the whole tick's."""
-        started = time.perf_counter()
+    def tick(self, target, deadline: Optional[float] = None) -> Tick3D:
+        """The tracking tick without its record (a controller of many arms, such as :class:`cmlarm.Quadruped`,
+        ticks so): the base turns to the state nearest the target's azimuth, and the plane is tracked within
+        what leaves the 3D end effector within the tolerance (:meth:`_plane_tolerance`)."""
         t = self._target(target)
         aim = self._aim(t)
         base_start, base_plan = self.base_index, self._turn(aim)
         result = self.controller.track(aim.point, deadline=deadline, tolerance=self._plane_tolerance(aim))
+        self.base_index = base_plan.nodes[-1]
+        return Tick3D(t, aim, base_start, base_plan, result)
+
+    def track(self, target, deadline: Optional[float] = None) -> Track:
+        """One control tick (:meth:`tick`) and its record; the record's latency is the whole tick's."""
+        started = time.perf_counter()
+        t, aim, base_start, base_plan, result = self.tick(target, deadline)
         base = self._base_turn(t, aim, base_start, base_plan, result)
         rec = Track.build(self.controller, result, base=base, latency_s=time.perf_counter() - started)
         if not is_paper(self.geometry):

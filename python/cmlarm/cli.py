@@ -13,6 +13,7 @@ import numpy as np
 from . import _core
 from .cli_arm import (CLI_BASE_STATES, D, EXIT_BAD_INPUT, EXIT_INTERRUPTED, EXIT_MISSED, EXIT_OK, TOLERANCE,
                       arm_options, cmd_reach, cmd_track, positive_int, seed_arg)
+from .cli_walk import add_walk
 from .spec import PRESET_NAMES, preset_record
 
 __all__ = ["CLI_BASE_STATES", "D", "EXIT_BAD_INPUT", "EXIT_INTERRUPTED", "EXIT_MISSED", "EXIT_OK", "LAB_COMMANDS",
@@ -178,6 +179,7 @@ def build_parser(lab: Iterable[str] = tuple(LAB_COMMANDS)) -> argparse.ArgumentP
     sub = parser.add_subparsers(dest="command", required=True, title="commands", metavar="COMMAND")
     for add in (_add_reach, _add_track, _add_presets, _add_encode):
         add(sub)
+    add_walk(sub, HelpFormatter)
     for name, text in LAB_COMMANDS.items():
         if name in lab:
             from .lab.cli import add_command  # the lab, only for its own commands

@@ -1,92 +1,261 @@
-"""Four legs of three CMLs each following a CPG's foot targets through the tracking tick (issue 21, the
-kinematic mode): the A1's legs as arms read from its URDF (:func:`cmlarm.robot`), each foot's target placed
-from its hip's frame into the trunk's, one tick per leg per control step.
+"""The A1's four legs following foot targets (issue 21): twelve CMLs, three per leg, and the closed-form leg IK
+beside them, behind one call shape.
 
-A foot target of the CPG is (x forward, 0, z up) from the hip, in the leg's own plane: the trunk-frame target
-is the hip's origin (the abduction joint), plus the plane's offset to the leg's side, plus (x, z).
+A leg is an arm read from the A1's URDF (:func:`cmlarm.robot`, ``a1-fr`` ...): abduction is its rotating base
+(a circular-coded CML about the trunk's x axis, its plane offset to the leg's side), hip pitch and knee the two
+CMLs in that plane. A foot target is given in its hip's frame, (x forward, y outwards from the plane, z up),
+metres; in the trunk's frame it is the abduction joint's origin, plus the plane's offset to the leg's side,
+plus (x, y, z).
+
+Both controllers take the four targets of a control tick, ``tick(feet)`` with feet (4, 3), and give a
+:class:`LegTick`: each leg's states (the closed form has none), the twelve joint targets in the URDF's order
+(FR, FL, RR, RL x abduction, hip, knee), each foot where the joint targets put it by the chain's own forward
+kinematics (in the hip's frame) and its distance from the target, each leg's status, and the tick's compute time.
 """
 
 from __future__ import annotations
 
-import dataclasses
 import math
 import time
-from typing import Dict, Iterator, List, Optional
+from typing import Dict, List, NamedTuple, Optional, Sequence, Tuple
 
 import numpy as np
 
-from .cpg import LEGS, Cpg, CpgConfig
+from .cpg import LEGS
+
+#: The joints of a leg, in the URDF's order.
+JOINTS = ("hip", "upper", "lower")
+#: The walking tolerance (metres): a tick takes a configuration whose foot is within it, and the nearest it
+#: finds near the current one when none is. 2 mm is the leg model's reach tolerance (cmlarm.robots).
+WALK_TOLERANCE = 0.002
+#: The tracking tick of a walk: local only (the global factorizer's 10-40 ms fallback would break a 2 ms tick;
+#: at 500 Hz a foot moves at most some 2 mm a tick, a few states), up to 8 steps from the current states.
+WALK_TRACK = {"global_search": False, "max_radius": 8}
 
 
-@dataclasses.dataclass
-class WalkTick:
-    """One control tick of the four legs (JSON-able; the issue's keys, the kinematic mode's subset)."""
+class LegTick(NamedTuple):
+    """One control tick of the four legs."""
 
-    t: float
-    phases: List[float]
-    swing: List[bool]
-    foot_targets: List[List[float]]  #: (4, 3) each in its hip's frame, metres
-    indices: List[List[int]]  #: (4, 3) each leg's states: abduction, hip, knee
-    joint_targets: List[float]  #: 12 radians, the URDF's order FR, FL, RR, RL x abduction, hip, knee
-    foot_error: List[float]  #: (4,) commanded target against the configuration's own forward kinematics, metres
-    statuses: List[str]
-    latency_s: float  #: the four ticks' compute time
-
-    def to_dict(self) -> dict:
-        return dataclasses.asdict(self)
+    indices: Optional[List[List[int]]]  #: (4, 3) each leg's states (abduction, hip, knee); None: no states
+    joint_targets: List[float]  #: 12 radians, the URDF's order
+    feet: np.ndarray  #: (4, 3) where the joint targets put each foot, in its hip's frame (forward kinematics)
+    foot_error: List[float]  #: (4,) metres from each foot target
+    statuses: List[str]  #: each leg's: reached, nearest (none within the tolerance), blocked
+    latency_s: float  #: the tick's compute time
 
 
-class Quadruped:
-    """The A1's four legs (``cmlarm.robot('a1-fr')`` ...), each an arm with its own current state."""
+class HipFrames:
+    """Each leg's hip frame in the trunk's: origin (the abduction joint plus the plane's offset), forward, outwards, up."""
 
-    def __init__(self, seed: int = 0, **settings):
+    def __init__(self, arms: Dict[str, object]):
+        self.frames = {}
+        for leg, arm in arms.items():
+            g = arm.geometry
+            axis, ref = np.array(g.axis, float), np.array(g.reference, float)  # forward; "down" at abduction 0
+            side = np.cross(axis, ref) * math.copysign(1.0, g.offset)  # outwards, towards the leg's plane
+            self.frames[leg] = (np.array(g.origin, float) + abs(g.offset) * side, axis, side, -ref)
+
+    def to_trunk(self, leg: str, foot) -> np.ndarray:
+        o, x, y, z = self.frames[leg]
+        return o + foot[0] * x + foot[1] * y + foot[2] * z
+
+    def to_hip(self, leg: str, point) -> np.ndarray:
+        o, x, y, z = self.frames[leg]
+        p = np.asarray(point, float) - o
+        return np.array([p @ x, p @ y, p @ z])
+
+
+def check_block(arms, leg: str, link: str, low, high) -> int:
+    """The link's index in a leg (1 thigh, 2 shank), or ValueError naming the bad argument."""
+    if leg not in arms:
+        raise ValueError(f"leg: is {leg!r}; use one of {', '.join(LEGS)}")
+    if link not in JOINTS[1:]:
+        raise ValueError(f"link: is {link!r}; use upper (the thigh, the hip joint) or lower (the shank, the knee)")
+    if not (isinstance(low, (int, float)) and isinstance(high, (int, float)) and math.isfinite(low)
+            and math.isfinite(high) and low < high):
+        raise ValueError(f"range: is ({low!r}, {high!r}); need finite low < high radians")
+    return JOINTS.index(link)
+
+
+def _check_feet(feet) -> np.ndarray:
+    try:
+        f = np.asarray(feet, float)
+    except (TypeError, ValueError):
+        raise ValueError(f"feet: must be (4, 3) finite metres, got {feet!r}") from None
+    if f.shape != (4, 3) or not np.all(np.isfinite(f)):
+        raise ValueError(f"feet: must be (4, 3) finite metres, got shape {f.shape}" if f.shape != (4, 3)
+                         else "feet: must be finite")
+    return f
+
+
+class CmlLegs:
+    """The twelve CMLs: four leg arms, each with its own current state, one tracking tick per leg per control tick.
+
+    `tolerance` is the walking tolerance (default :data:`WALK_TOLERANCE`), `deadline` each leg's budget per tick
+    (seconds, None: none), `track` the tracking tick's settings (default :data:`WALK_TRACK`); other keywords go to
+    :func:`cmlarm.robot` (seed, d, states, base_states, ...)."""
+
+    name = "cml"
+
+    def __init__(self, seed: int = 0, tolerance: float = WALK_TOLERANCE, deadline: Optional[float] = None,
+                 track: Optional[dict] = None, **settings):
         from .robots import robot
 
-        self.legs = {leg: robot(f"a1-{leg.lower()}", seed=seed, **settings) for leg in LEGS}
+        if deadline is not None and not (isinstance(deadline, (int, float)) and deadline > 0):
+            raise ValueError(f"deadline: is {deadline!r}; a leg's budget must be > 0 seconds")
+        self.deadline = deadline
+        self.legs = {leg: robot(f"a1-{leg.lower()}", seed=seed, tolerance=tolerance,
+                                track=dict(WALK_TRACK, **(track or {})), **settings) for leg in LEGS}
+        self.hips = HipFrames(self.legs)
+        self.joint_names = [n for leg in LEGS for n in self.legs[leg].urdf.joint_names]
+        # each state's joint value: the base's angle; a plane segment's absolute angle less its bend, turned
+        # into the joint's by the difference with the segment before (urdf.UrdfArm.joint_positions, by table)
+        self._angles = {}
+        for leg, arm in self.legs.items():
+            segs = arm.controller.arm.spec.segments
+            self._angles[leg] = [np.array(arm.base.node_angles, float)] + [
+                np.array(arm.controller.arm.cml(k).node_angles, float) - segs[k].bend for k in range(len(segs))]
+        self._signs = {leg: list(arm.urdf.signs) for leg, arm in self.legs.items()}
+        if any(s[0] != s[1] for s in self._signs.values()):  # pragma: no cover - the A1's hip and knee turn alike
+            raise ValueError("the legs' hip and knee turn about opposite axes: a shank's pitch is not its state's")
 
-    def hip_to_trunk(self, leg: str, foot: np.ndarray) -> np.ndarray:
-        """A foot target (x forward, y, z up) in a leg's hip frame to the trunk's frame."""
-        g = self.legs[leg].geometry
-        axis, ref = np.array(g.axis), np.array(g.reference)  # forward; the leg's "down" at abduction 0
-        side = np.cross(axis, ref) * math.copysign(1.0, g.offset)  # towards the leg's plane
-        return np.array(g.origin) + foot[0] * axis + (abs(g.offset) + foot[1]) * side - foot[2] * ref  # z up = -ref
+    def joint_positions(self, leg: str, indices: Sequence[int]) -> List[float]:
+        """A leg's three URDF joint positions (radians) at its states (abduction, hip, knee)."""
+        a = self._angles[leg]
+        phi, f1, f2 = a[0][indices[0]], a[1][indices[1]], a[2][indices[2]]
+        s1, s2 = self._signs[leg]
+        return [float(phi), float(s1 * f1), float(s2 * (f2 - f1))]
 
-    def tick(self, feet: np.ndarray, deadline: Optional[float] = None) -> dict:
-        """One tracking tick per leg towards its foot target (4, 3) in its hip's frame."""
-        out: Dict[str, object] = {}
+    def block_link(self, leg: str, link: str, low: float, high: float) -> int:
+        """Blocks the states of a leg's thigh or shank CML (``upper``, ``lower``) whose pitch lies outside
+        [low, high] radians from now on (a damaged joint, a range cut): the tracking tick then takes the nearest
+        configuration left, as a CML adapts to states it loses. A link's pitch is its angle to the trunk in the
+        URDF's sense: the thigh's is the hip joint's position, the shank's the hip's plus the knee's. Returns the
+        states blocked; ValueError when none would be left."""
+        k = check_block(self.legs, leg, link, low, high)
+        values = self._angles[leg][k] * self._signs[leg][k - 1]
+        keep = (values >= low - 1e-12) & (values <= high + 1e-12)
+        if not keep.any():
+            raise ValueError(f"range: ({low:g}, {high:g}) leaves the {leg} {link} link no state (its states span "
+                             f"{values.min():.3g}..{values.max():.3g} rad)")
+        cml = self.legs[leg].controller.arm.cml(k - 1)
+        blocked = np.flatnonzero(~keep)
+        cml.block_nodes([int(i) for i in blocked])  # one pseudo-inverse, between two ticks
+        return int(blocked.size)
+
+    def tick(self, feet) -> LegTick:
+        feet = _check_feet(feet)
+        started = time.perf_counter()
+        indices, joints, statuses, reached = [], [], [], []
         for k, leg in enumerate(LEGS):
-            out[leg] = self.legs[leg].track(self.hip_to_trunk(leg, feet[k]), deadline=deadline)
-        return out
+            arm = self.legs[leg]
+            out = arm.tick(self.hips.to_trunk(leg, feet[k]), deadline=self.deadline)
+            idx = [int(arm.base_index)] + [int(i) for i in out.result.indices]
+            indices.append(idx)
+            joints.extend(self.joint_positions(leg, idx))
+            statuses.append("reached" if out.plan.arrived else "blocked")
+        latency = time.perf_counter() - started
+        achieved = np.array([self._foot(leg, indices[k]) for k, leg in enumerate(LEGS)])
+        error = np.linalg.norm(achieved - feet, axis=1)
+        statuses = [("reached" if e <= self.legs[leg].tolerance + 1e-12 else "nearest") if s == "reached" else s
+                    for s, e, leg in zip(statuses, error, LEGS)]  # judged in 3D (the plane is asked for less)
+        return LegTick(indices, joints, achieved, [float(e) for e in error], statuses, latency)
 
-    def walk(self, cpg: Cpg, seconds: float, control_hz: float = 100.0, physics_hz: float = 500.0,
-             deadline: Optional[float] = None) -> Iterator[WalkTick]:
-        """The kinematic walk: the CPG integrated at the physics rate, the legs ticked at the control rate."""
-        if not (math.isfinite(seconds) and seconds > 0):
-            raise ValueError(f"seconds: is {seconds!r}; must be finite and > 0")
-        if not (math.isfinite(control_hz) and control_hz > 0):
-            raise ValueError(f"control rate: is {control_hz!r}; must be finite and > 0 Hz")
-        if not (math.isfinite(physics_hz) and physics_hz >= control_hz):
-            raise ValueError(f"physics rate: is {physics_hz!r}; must be finite and >= the control rate {control_hz:g} Hz")
-        substeps = max(1, int(round(physics_hz / control_hz)))
-        dt = 1.0 / physics_hz
-        for _ in range(int(round(seconds * control_hz))):
-            for _ in range(substeps):
-                cpg.step(dt)
-            feet = cpg.foot_targets()
-            started = time.perf_counter()
-            recs = self.tick(feet, deadline=deadline)
-            latency = time.perf_counter() - started
-            yield WalkTick(
-                t=cpg.t, phases=[float(v) for v in cpg.theta], swing=[bool(v) for v in cpg.swing],
-                foot_targets=[[float(v) for v in f] for f in feet],
-                indices=[list(recs[leg].indices) for leg in LEGS],
-                joint_targets=[float(v) for leg in LEGS for v in recs[leg].joint_positions],
-                foot_error=[float(recs[leg].displacement) for leg in LEGS],
-                statuses=[recs[leg].status for leg in LEGS], latency_s=latency)
+    def stand(self, feet) -> LegTick:
+        """Puts each leg at a configuration of its first foot target by a full reach (the factorizer, not a
+        tick), before a walk's first tick; the record's latency is the reaches'."""
+        feet = _check_feet(feet)
+        started = time.perf_counter()
+        for k, leg in enumerate(LEGS):
+            self.legs[leg].reach(self.hips.to_trunk(leg, feet[k]))
+        indices = [[int(self.legs[leg].base_index)] + [int(i) for i in self.legs[leg].controller.current] for leg in LEGS]
+        latency = time.perf_counter() - started
+        achieved = np.array([self._foot(leg, indices[k]) for k, leg in enumerate(LEGS)])
+        error = np.linalg.norm(achieved - feet, axis=1)
+        return LegTick(indices, [v for k, leg in enumerate(LEGS) for v in self.joint_positions(leg, indices[k])], achieved,
+                       [float(e) for e in error], ["reached" if e <= self.legs[leg].tolerance + 1e-12 else "nearest"
+                                                  for e, leg in zip(error, LEGS)], latency)
+
+    def _foot(self, leg: str, idx: Sequence[int]) -> np.ndarray:
+        arm = self.legs[leg]
+        plane = arm.controller.arm.end_effector(idx[1:])
+        return self.hips.to_hip(leg, arm.geometry.lift(plane, float(self._angles[leg][0][idx[0]])))
+
+    def reset(self) -> None:
+        for arm in self.legs.values():
+            arm.reset()
+            for k in range(arm.controller.arm.num_segments):
+                arm.controller.arm.cml(k).unblock_all()
 
 
-def kinematic_walk(gait: str = "trot", seconds: float = 2.0, control_hz: float = 100.0, seed: int = 0,
-                   **cpg_settings) -> List[WalkTick]:
-    """A walk without a simulator: the ticks of :meth:`Quadruped.walk` for a gait."""
-    cpg = Cpg(CpgConfig(gait=gait, **cpg_settings))
-    return list(Quadruped(seed=seed).walk(cpg, seconds, control_hz))
+class ClosedFormLegs:
+    """The baseline: each leg's continuous closed-form IK (abduction from the offset plane, then the law of
+    cosines in it, the knee bent backwards), on the same leg models, so that the difference is the controller.
+    A blocked joint (:meth:`block_joint`) is clamped into its range, as a joint limit would hold it."""
+
+    name = "closed-form"
+
+    def __init__(self, **settings):
+        from .robots import robot
+
+        self.legs = {leg: robot(f"a1-{leg.lower()}", states=[2, 2], base_states=2, **settings) for leg in LEGS}
+        self.hips = HipFrames(self.legs)
+        self.joint_names = [n for leg in LEGS for n in self.legs[leg].urdf.joint_names]
+        self.limits: Dict[Tuple[str, int], Tuple[float, float]] = {}
+
+    def block_link(self, leg: str, link: str, low: float, high: float) -> int:
+        """The link's pitch (:meth:`CmlLegs.block_link`) clamped into [low, high] from now on: the hip's
+        position, or the knee's such that hip plus knee stays within. Returns 0 (no states)."""
+        self.limits[(leg, check_block(self.legs, leg, link, low, high))] = (low, high)
+        return 0
+
+    def stand(self, feet) -> LegTick:
+        """The first foot targets' joints (a tick: the closed form has no state to start from)."""
+        return self.tick(feet)
+
+    def tick(self, feet) -> LegTick:
+        feet = _check_feet(feet)
+        started = time.perf_counter()
+        joints = []
+        for k, leg in enumerate(LEGS):
+            q = leg_ik(self.legs[leg], self.hips.to_trunk(leg, feet[k]))
+            if (leg, 1) in self.limits:
+                q[1] = min(max(q[1], self.limits[(leg, 1)][0]), self.limits[(leg, 1)][1])
+            if (leg, 2) in self.limits:  # the shank's pitch, hip plus knee
+                q[2] = min(max(q[1] + q[2], self.limits[(leg, 2)][0]), self.limits[(leg, 2)][1]) - q[1]
+            joints.extend(q)
+        latency = time.perf_counter() - started
+        achieved = np.array([self.hips.to_hip(leg, self.legs[leg].urdf.chain.tip_positions(
+            {n: np.array([v]) for n, v in zip(self.legs[leg].urdf.joint_names, joints[3 * k: 3 * k + 3])})[0])
+            for k, leg in enumerate(LEGS)])
+        error = np.linalg.norm(achieved - feet, axis=1)
+        statuses = ["reached" if e <= 1e-6 else "nearest" for e in error]
+        return LegTick(None, [float(v) for v in joints], achieved, [float(e) for e in error], statuses, latency)
+
+    def reset(self) -> None:
+        self.limits.clear()
+
+
+def leg_ik(arm, target) -> List[float]:
+    """An A1 leg's closed-form IK (URDF radians: abduction, hip, knee; the knee bent backwards, the URDF's
+    convention) of a foot target in the trunk's frame: the base angle of the plane through it, then the two-link
+    law of cosines in that plane (a target beyond the leg's reach: the leg stretched towards it)."""
+    split = arm.geometry.split(np.asarray(target, float))
+    aim = split.aims[0] if split.aims else split.nearest  # the plane with the foot below the hip (u >= 0)
+    phi, (u, v) = aim.angle, aim.point
+    l1, l2 = (s.length for s in arm.controller.arm.spec.segments)
+    # the foot in the leg's plane from the hip: u = l1 cos q1 + l2 cos(q1 + q2) (down), v = -(l1 sin q1 + l2 sin(q1 + q2))
+    c2 = float(np.clip((u * u + v * v - l1 * l1 - l2 * l2) / (2 * l1 * l2), -1.0, 1.0))
+    q2 = -math.acos(c2)
+    q1 = math.atan2(-v, u) - math.atan2(l2 * math.sin(q2), l1 + l2 * math.cos(q2))
+    return [float(phi), float(q1), float(q2)]
+
+
+CONTROLLERS = {"cml": CmlLegs, "closed-form": ClosedFormLegs}
+
+
+def legs(controller: str, seed: int = 0, **settings):
+    """The leg controller by name (``cml``, ``closed-form``)."""
+    if controller not in CONTROLLERS:
+        raise ValueError(f"controller: is {controller!r}; use one of {', '.join(CONTROLLERS)}")
+    return CmlLegs(seed=seed, **settings) if controller == "cml" else ClosedFormLegs(seed=seed, **settings)

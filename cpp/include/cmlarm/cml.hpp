@@ -102,6 +102,9 @@ class Cml {
 
   // Availability (changes G only).
   void block_node(Index i);
+  /// Blocks every node listed at once: one pseudo-inverse instead of one per node (each costs e x d work).
+  /// Throws, blocking none, when any is out of range.
+  void block_nodes(const std::vector<Index>& nodes);
   void unblock_node(Index i);
   void block_edge(Index e);
   void unblock_edge(Index e);

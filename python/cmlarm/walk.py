@@ -1,0 +1,209 @@
+"""A walk: a CPG's foot targets (:mod:`cmlarm.cpg`), a leg controller (:mod:`cmlarm.quadruped`: the twelve CMLs or
+the closed-form IK) and, with ``sim="pybullet"``, the A1 in PyBullet (:mod:`cmlarm.simulation`); one JSON-able
+record per control tick, and a summary of a walk's records.
+
+A walk starts with the legs at a configuration of the CPG's first foot targets (the CMLs: a full reach per leg,
+not a tick) and, in the simulator, the robot settling on them for `settle_s` seconds; its ticks then run at
+`control_hz`, the CPG and the physics stepping at `physics_hz` between them. A simulated walk has fallen when
+the trunk's roll or pitch passes 30 degrees or its height drops below 0.15 m (:data:`FALL`).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from typing import Dict, Iterator, List, Optional, Sequence
+
+import numpy as np
+
+from .cpg import LEGS, Cpg, CpgConfig
+from .quadruped import check_block, legs
+
+SIMS = ("pybullet", "kinematic")
+#: The motors' low-pass (seconds): a CML's joint targets move in state steps, which at 500 Hz jolt the feet (a 10 s
+#: trot without it: 0.87 of the closed form's distance; with 2 ms, 0.99: tuning runs, seed 0). Both controllers get it.
+SMOOTH_S = 0.002
+#: A fall: |roll| or |pitch| beyond 30 degrees, or the trunk below 0.15 m.
+FALL = {"tilt_rad": math.radians(30.0), "height_m": 0.15}
+
+
+@dataclasses.dataclass(frozen=True)
+class Block:
+    """A leg's link whose states outside [low, high] radians are blocked from time `at` (seconds) on
+    (:meth:`cmlarm.quadruped.CmlLegs.block_link`)."""
+
+    leg: str
+    link: str
+    low: float
+    high: float
+    at: float
+
+    @staticmethod
+    def parse(text: str, at: float) -> "Block":
+        """``LEG:LINK:LOW:HIGH`` (``FR:lower:-1.0:-0.7``) at `at` seconds; ValueError naming what is wrong."""
+        parts = text.split(":")
+        if len(parts) != 4:
+            raise ValueError(f"block: is {text!r}; use LEG:LINK:LOW:HIGH, e.g. FR:lower:-1.0:-0.7 (radians)")
+        leg, link = parts[0].upper(), parts[1]
+        try:
+            low, high = float(parts[2]), float(parts[3])
+        except ValueError:
+            raise ValueError(f"block: is {text!r}; LOW and HIGH must be numbers (radians)") from None
+        if not (math.isfinite(at) and at >= 0):
+            raise ValueError(f"block-at: is {at!r}; must be finite and >= 0 seconds")
+        return Block(leg, link, low, high, at)
+
+
+def _check(seconds: float, control_hz: float, physics_hz: float, sim: str, settle_s: float) -> int:
+    """The physics steps per control tick, or ValueError naming the bad argument."""
+    for name, v in (("seconds", seconds), ("control rate", control_hz), ("physics rate", physics_hz)):
+        if not (isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) and v > 0):
+            raise ValueError(f"{name}: is {v!r}; must be finite and > 0")
+    if sim not in SIMS:
+        raise ValueError(f"sim: is {sim!r}; use one of {', '.join(SIMS)}")
+    if not (math.isfinite(settle_s) and settle_s >= 0):
+        raise ValueError(f"settle: is {settle_s!r}; must be finite and >= 0 seconds")
+    substeps = physics_hz / control_hz
+    if physics_hz < control_hz or abs(substeps - round(substeps)) > 1e-9:
+        raise ValueError(f"physics rate: is {physics_hz:g} Hz; must be a whole multiple of the control rate "
+                         f"{control_hz:g} Hz")
+    return int(round(substeps))
+
+
+def walk(controller: str = "cml", cpg: CpgConfig = CpgConfig(), seconds: float = 10.0, sim: str = "pybullet",
+         control_hz: float = 500.0, physics_hz: float = 500.0, seed: int = 0, block: Optional[Block] = None,
+         settle_s: float = 0.5, smooth_s: float = SMOOTH_S, frames: Optional[list] = None, video_fps: float = 25.0,
+         **settings) -> Iterator[dict]:
+    """The records of one walk, a control tick each (keys: :func:`record`'s). The motors are given the joint
+    targets through a first-order low-pass of time constant `smooth_s` (0: none), whichever the controller.
+    `frames`, a list, receives the simulator's frames at `video_fps`; `settings` go to the leg controller
+    (tolerance, deadline, d, states, ...)."""
+    substeps = _check(seconds, control_hz, physics_hz, sim, settle_s)
+    if not (isinstance(smooth_s, (int, float)) and math.isfinite(smooth_s) and smooth_s >= 0):
+        raise ValueError(f"smooth: is {smooth_s!r}; must be finite and >= 0 seconds")
+    gain = 1.0 / (1.0 + smooth_s * control_hz)  # the low-pass's share of a new target per control tick
+    cpg.check()
+    ctl = legs(controller, seed=seed, **settings)
+    if block is not None:  # its leg, link and range checked before the walk, not at its time
+        check_block(ctl.legs, block.leg, block.link, block.low, block.high)
+    network = Cpg(cpg)
+    first = network.foot_targets()
+    start = ctl.stand(first)
+    world = None
+    if sim == "pybullet":
+        from .simulation import A1World
+
+        world = A1World(ctl.joint_names, physics_hz)
+    try:
+        command = np.array(start.joint_targets)
+        if world is not None:
+            world.reset(command)
+            world.step(int(round(settle_s * physics_hz)))
+            origin = world.trunk()[0]
+        every = max(1, int(round(control_hz / video_fps))) if frames is not None else 0
+        blocked = None
+        for n in range(int(round(seconds * control_hz))):
+            just = None
+            if block is not None and blocked is None and network.t >= block.at - 1e-12:
+                blocked = just = ctl.block_link(block.leg, block.link, block.low, block.high)
+            for _ in range(substeps):
+                network.step(1.0 / physics_hz)
+            feet = network.foot_targets()
+            tick = ctl.tick(feet)
+            body = rpy = achieved = None
+            command = command + gain * (np.array(tick.joint_targets) - command)
+            if world is not None:
+                world.command(command)
+                world.step(substeps)
+                pos, angles, _ = world.trunk()
+                body, rpy = (pos - np.array([origin[0], origin[1], 0.0])).tolist(), angles.tolist()
+                achieved = [ctl.hips.to_hip(leg, f).tolist() for leg, f in zip(LEGS, world.feet())]
+                if every and n % every == 0:
+                    frames.append(world.frame())
+            yield record(ctl.name, network, feet, tick, command, body, rpy, achieved, sim, just)
+    finally:
+        if world is not None:
+            world.close()
+
+
+def record(controller: str, network: Cpg, feet: np.ndarray, tick, command, body, rpy, achieved, sim: str,
+           blocked: Optional[int]) -> dict:
+    """One control tick as a JSON-able dict: the issue's keys and the walk's own."""
+    rec = {
+        "controller": controller,
+        "sim": sim,
+        "t": float(network.t),
+        "phases": [float(v) for v in network.theta],
+        "amplitudes": [float(v) for v in network.r],
+        "swing": [bool(v) for v in network.swing],
+        "foot_targets": [[float(v) for v in f] for f in feet],
+        "indices": tick.indices,
+        "joint_targets": [float(v) for v in tick.joint_targets],
+        "joint_commands": [float(v) for v in command],
+        "foot_error": tick.foot_error,
+        "foot_commanded": [[float(v) for v in f] for f in tick.feet],
+        "foot_positions": achieved,
+        "body_position": body,
+        "body_rpy": rpy,
+        "statuses": tick.statuses,
+        "latency_s": float(tick.latency_s),
+    }
+    if blocked is not None:
+        rec["blocked_states"] = blocked
+    return rec
+
+
+def fell(rec: dict) -> bool:
+    """Whether a simulated tick's trunk is past :data:`FALL` (a kinematic tick never is)."""
+    if rec["body_rpy"] is None:
+        return False
+    roll, pitch, _ = rec["body_rpy"]
+    return abs(roll) > FALL["tilt_rad"] or abs(pitch) > FALL["tilt_rad"] or rec["body_position"][2] < FALL["height_m"]
+
+
+def summary(records: Sequence[dict]) -> dict:
+    """A walk's figures (one controller's records): distance, tilt, height, fall, foot error, tick time."""
+    if not records:
+        raise ValueError("summary: no records")
+    err = np.array([r["foot_error"] for r in records])
+    lat = np.array([r["latency_s"] for r in records])
+    statuses: Dict[str, int] = {}
+    for r in records:
+        for s in r["statuses"]:
+            statuses[s] = statuses.get(s, 0) + 1
+    out = {
+        "controller": records[0]["controller"], "sim": records[0]["sim"], "ticks": len(records),
+        "seconds": float(records[-1]["t"] - records[0]["t"] + (records[1]["t"] - records[0]["t"] if len(records) > 1 else 0)),
+        "foot_error_p50_m": float(np.percentile(err, 50)), "foot_error_p95_m": float(np.percentile(err, 95)),
+        "foot_error_max_m": float(err.max()),
+        "latency_p50_s": float(np.percentile(lat, 50)), "latency_p99_s": float(np.percentile(lat, 99)),
+        "latency_max_s": float(lat.max()), "statuses": statuses,
+    }
+    if records[0]["body_position"] is not None:
+        pos = np.array([r["body_position"] for r in records])
+        rpy = np.array([r["body_rpy"] for r in records])
+        falls = [r["t"] for r in records if fell(r)]
+        achieved = np.array([r["foot_positions"] for r in records])
+        targets = np.array([r["foot_targets"] for r in records])
+        out.update({
+            "distance_m": float(pos[-1, 0] - pos[0, 0]), "speed_m_s": float((pos[-1, 0] - pos[0, 0]) / out["seconds"]),
+            "lateral_drift_m": float(pos[-1, 1] - pos[0, 1]),
+            "max_roll_deg": float(np.degrees(np.abs(rpy[:, 0]).max())),
+            "max_pitch_deg": float(np.degrees(np.abs(rpy[:, 1]).max())),
+            "min_height_m": float(pos[:, 2].min()), "fell": bool(falls), "fell_at_s": falls[0] if falls else None,
+            # the simulated feet against their targets, in the hip frames (stance feet stop on the ground)
+            "foot_tracking_p95_m": float(np.percentile(np.linalg.norm(achieved - targets, axis=2), 95)),
+        })
+    return out
+
+
+def compare(summaries: Sequence[dict]) -> dict:
+    """The CMLs' figures against the closed form's of the same run: the distance ratio, the tick times."""
+    by = {s["controller"]: s for s in summaries}
+    if "cml" not in by or "closed-form" not in by:
+        return {}
+    c, b = by["cml"], by["closed-form"]
+    out = {"latency_p99_ratio": c["latency_p99_s"] / b["latency_p99_s"]}
+    if "distance_m" in c and b["distance_m"] != 0:
+        out["distance_ratio"] = c["distance_m"] / b["distance_m"]
+    return out
