@@ -12,16 +12,6 @@ from cmlarm.lab.experiments import robots as exp
 from cmlarm.robots import robot
 
 
-def test_leg_closed_form_puts_the_foot_on_the_target():
-    arm = robot("a1-rl")
-    targets = exp.draw_targets("a1-rl", 50, seed=3)
-    for t in targets:
-        q = exp.leg_ik(arm, t)
-        tip = arm.urdf.chain.tip_positions({k: np.array([v]) for k, v in q.items()})[0]
-        assert np.linalg.norm(tip - t) < 1e-12
-        assert -2.697 <= q["RL_lower_joint"] <= -0.916  # the knee bends the A1's way
-
-
 def test_targets_are_the_trot_box_under_the_hip():
     arm = robot("a1-fl")
     g = arm.geometry

@@ -20,6 +20,7 @@ from typing import Dict, List, Optional, Sequence
 import numpy as np
 
 from ..._progress import progress
+from ...quadruped import leg_ik
 from ...robots import MODELS, model, robot
 
 #: The states per plane joint each model is measured with (the model's own settings last).
@@ -200,28 +201,13 @@ def json_ready(value):
     return value
 
 
-def leg_ik(arm, target: np.ndarray) -> Dict[str, float]:
-    """The A1 leg's closed-form IK (knee bent backwards, the URDF's convention): abduction from the offset
-    plane, then the two-link law of cosines in it."""
-    split = arm.geometry.split(tuple(float(x) for x in target))
-    aim = split.aims[0] if split.aims else split.nearest  # the plane with the foot below the hip (u >= 0)
-    phi, (u, v) = aim.angle, aim.point
-    l1, l2 = (s.length for s in arm.controller.arm.spec.segments)
-    # the foot in the leg's plane from the hip: u = l1 cos q1 + l2 cos(q1 + q2) (down), v = -(l1 sin q1 + l2 sin(q1 + q2))
-    c2 = float(np.clip((u * u + v * v - l1 * l1 - l2 * l2) / (2 * l1 * l2), -1.0, 1.0))
-    q2 = -math.acos(c2)
-    q1 = math.atan2(-v, u) - math.atan2(l2 * math.sin(q2), l1 + l2 * math.cos(q2))
-    names = arm.urdf.joint_names
-    return {names[0]: float(phi), names[1]: float(q1), names[2]: float(q2)}
-
-
 def evaluate_leg_ik(name: str, targets: np.ndarray, seed: int, target_seed: int) -> RobotEvaluation:
     arm = robot(name)
     chain = arm.urdf.chain
     tips, positions, times = [], [], []
     for t in targets:
         started = time.perf_counter()
-        q = leg_ik(arm, t)
+        q = dict(zip(arm.urdf.joint_names, leg_ik(arm, t)))
         times.append(time.perf_counter() - started)
         positions.append(q)
         tips.append(chain.tip_positions({k: np.array([v]) for k, v in q.items()})[0])
