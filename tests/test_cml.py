@@ -208,6 +208,23 @@ def test_given_actions_never_lead_into_a_blocked_node():
                 assert p.status in ("lost", "unreachable", "no_action", "loop", "max_steps")
 
 
+def test_blocking_nodes_at_once_equals_one_by_one():
+    enc = cmlarm.Encoder(d=256, seed=2)
+    one, many = (cmlarm.linear_cml(enc, 40, 1.0, -1.0, 1.0) for _ in range(2))
+    for n in (5, 6, 30):
+        one.block_node(n)
+    many.block_nodes([5, 6, 30])
+    assert [many.node_blocked(n) for n in range(40)] == [one.node_blocked(n) for n in range(40)]
+    np.testing.assert_array_equal(many.gating, one.gating)
+    for s, g in ((10, 25), (7, 29), (31, 39)):
+        assert many.plan(s, g).nodes == one.plan(s, g).nodes
+        assert many.plan(s, g).arrived
+    assert not many.plan(0, 10).arrived  # 5 and 6 cut the line
+    with pytest.raises(ValueError, match="node"):
+        many.block_nodes([1, 40])
+    assert not many.node_blocked(1)  # a refused list blocks none of it
+
+
 def test_extreme_scales_name_their_argument():
     with pytest.raises(ValueError, match="^radius: is 1e[+]308, more than 1e12 bandwidths"):
         cmlarm.ring_cml(cmlarm.Encoder(8), 5, radius=1e308)

@@ -538,6 +538,11 @@ def test_track_config_is_the_reach_configs_and_is_used():
     assert str(r.status) == "beyond_tolerance" and not r.success
     ctl = controller("paper", track=cmlarm.TrackConfig(max_candidates=7))
     assert ctl.track([-1.0, 0.5]).candidates == 7
+    # make_controller and the arms built on it take the tick's settings as a TrackConfig or a dict
+    ctl = cmlarm.make_controller("paper", track={"max_radius": 0, "global_search": False})
+    assert ctl.config.track.max_radius == 0 and not ctl.config.track.global_search
+    with pytest.raises((TypeError, ValueError)):
+        cmlarm.make_controller("paper", track={"radius": 3})
 
 
 def test_a_tiny_budget_cuts_a_huge_search_short_and_says_so():

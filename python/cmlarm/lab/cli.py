@@ -17,6 +17,7 @@ from .experiments import sweeps
 from .experiments.sweeps import ARM_PRESETS, TRACK_ARMS, TRACK_SOLVERS, TRACK_TICKS
 from .sweep.command import add_fan_out_options, add_sweep
 from ..robots import MODELS as ROBOT_MODELS
+from .experiments.walk import CASES as WALK_CASES, DEFAULT_CASES as WALK_DEFAULT_CASES
 
 
 def add_command(sub, name: str, text: str) -> None:
@@ -26,7 +27,7 @@ def add_command(sub, name: str, text: str) -> None:
 
 def _add_experiment(sub, text: str) -> None:
     exp = sub.add_parser("experiment", help=text)
-    exp.add_argument("name", choices=["cml", "factorize", "arm", "segments", "engine", "track", "robots"],
+    exp.add_argument("name", choices=["cml", "factorize", "arm", "segments", "engine", "track", "robots", "walk"],
                      help="cml: ring optimality, linear ranges, learned CMLs; "
                           "factorize: random codebooks and the arm's codebooks, beside the paper; "
                           "arm: coverage (Fig. 6) and reaching with every preset; "
@@ -34,7 +35,8 @@ def _add_experiment(sub, text: str) -> None:
                           "engine: factorizer variants against the exhaustive search (time, quality); "
                           "track: arms following paths, tick by tick, against a reach per tick, ik_LM and the optimum; "
                           "robots: the URDF models reaching random targets, FK by PyBullet and Pinocchio, against "
-                          "their continuous IK (pip install .[robots])")
+                          "their continuous IK (pip install .[robots]); "
+                          "walk: the A1 in PyBullet, the CMLs against the closed-form leg IK, per gait (pip install .[sim])")
     exp.add_argument("--d", type=positive_int, default=D, help=f"hypervector dimension (default {D})")
     exp.add_argument("--seed", type=seed_arg, default=0, help="seeds the FPE bases and the restarts (default 0)")
     exp.add_argument("--m", type=positive_int, nargs="+", default=[19, 23, 29], help="ring sizes")
@@ -64,9 +66,12 @@ def _add_experiment(sub, text: str) -> None:
                      help="track: the followers (rtb-lm needs roboticstoolbox-python: pip install .[compare])")
     exp.add_argument("--ticks", type=positive_int, default=TRACK_TICKS, help=f"track: ticks per path (default {TRACK_TICKS})")
     exp.add_argument("--path-seed", type=seed_arg, default=1, help="track: seed of the paths' geometry (default 1)")
-    exp.add_argument("--table", metavar="FILE.md", help="track, robots: also write the summary table (markdown)")
+    exp.add_argument("--table", metavar="FILE.md", help="track, robots, walk: also write the summary table (markdown)")
     exp.add_argument("--models", nargs="+", choices=list(ROBOT_MODELS), default=["ur5", "panda", "a1-fr"],
                      help="robots: the models (default ur5 panda a1-fr)")
+    exp.add_argument("--cases", nargs="+", metavar="CASE", help="walk: the cases (default: "
+                     + " ".join(WALK_DEFAULT_CASES) + "; also " + " ".join(sorted(set(WALK_CASES) - set(WALK_DEFAULT_CASES))) + ")")
+    exp.add_argument("--seconds", type=float, default=10.0, help="walk: each walk's duration (default 10)")
     exp.add_argument("--quiet", action="store_true", help="no progress bar")
     exp.set_defaults(func=_cmd_experiment)
 
@@ -144,6 +149,23 @@ def _cmd_experiment(args: argparse.Namespace) -> int:
         if args.table:
             with open(args.table, "w") as fh:
                 fh.write(robots.table([r.to_dict() for r in records]))
+            print(f"wrote {args.table}", file=sys.stderr)
+    elif args.name == "walk":
+        from ..simulation import require_pybullet
+        from .experiments import walk
+
+        if args.d != D or args.tolerance != TOLERANCE or args.methods != list(METHODS):
+            raise ValueError("d: the walk experiment runs the legs with their own settings (cmlarm.robot's a1 legs); "
+                             "--d, --tolerance and --methods are not among its options")
+        if not (np.isfinite(args.seconds) and args.seconds > 0):
+            raise ValueError(f"seconds: is {args.seconds!r}; must be finite and > 0")
+        require_pybullet()
+        if args.table and not os.path.isdir(os.path.dirname(os.path.abspath(args.table))):
+            raise ValueError(f"table: the folder of {args.table} does not exist")
+        records = walk.walk_cases(args.cases or list(walk.DEFAULT_CASES), args.seed, args.seconds, show)
+        if args.table:
+            with open(args.table, "w") as fh:
+                fh.write(walk.table([r.to_dict() for r in records]))
             print(f"wrote {args.table}", file=sys.stderr)
     else:  # arm
         records = sweeps.arm_sweep(args.presets, args.methods, args.targets, args.d, args.seed, args.target_seed,
