@@ -1,6 +1,7 @@
 """Walks (cmlarm.walk, cmlarm walk): kinematic ones, a short simulated trot in PyBullet (the sim extra, which the
 project's test install brings), the records, the figures, the errors."""
 
+import gc
 import json
 import math
 import subprocess
@@ -79,6 +80,16 @@ def test_a_kinematic_walk_has_no_body_and_keeps_the_feet_within_the_tolerance():
     assert "distance_m" not in s and s["foot_error_p95_m"] <= 0.002 + 1e-12
     json.dumps(recs[-1], allow_nan=False)  # JSON-able
     assert recs[1]["t"] - recs[0]["t"] == pytest.approx(0.002)
+
+
+def test_the_garbage_collector_is_off_during_a_walk_and_back_after():
+    stream = walk("closed-form", CpgConfig(), seconds=0.1, sim="kinematic")
+    next(stream)
+    assert not gc.isenabled()  # no collection stalls a tick
+    stream.close()  # a walk abandoned part way
+    assert gc.isenabled()
+    list(walk("closed-form", CpgConfig(), seconds=0.05, sim="kinematic"))
+    assert gc.isenabled()
 
 
 def test_a_block_mid_walk_is_recorded_and_holds():

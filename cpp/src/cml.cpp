@@ -118,6 +118,28 @@ void Cml<T>::init() {
         fail("states", "nodes " + show(i) + " and " + show(j) + " are indistinguishable (similarity " + show(c) +
                            " > " + show(kMaxNodeSimilarity) + "): fewer states, a larger radius or span, or a smaller bandwidth");
     }
+  connected_ = all_reach_all();
+}
+
+template <class T>
+bool Cml<T>::all_reach_all() const {
+  Index first = 0;
+  while (first < num_nodes() && node_blocked_[static_cast<std::size_t>(first)]) ++first;
+  if (first == num_nodes()) return false;
+  std::vector<Edge> forward, backward;
+  for (Index e = 0; e < num_edges(); ++e) {
+    const Edge& ed = edges_[static_cast<std::size_t>(e)];
+    if (edge_blocked_[static_cast<std::size_t>(e)] || node_blocked_[static_cast<std::size_t>(ed.to)] ||
+        node_blocked_[static_cast<std::size_t>(ed.from)])
+      continue;
+    forward.push_back(ed);
+    backward.push_back(Edge{ed.to, ed.from});
+  }
+  const auto there = bfs_hops(num_nodes(), forward, first), back = bfs_hops(num_nodes(), backward, first);
+  for (Index i = 0; i < num_nodes(); ++i)
+    if (!node_blocked_[static_cast<std::size_t>(i)] && (there[static_cast<std::size_t>(i)] < 0 || back[static_cast<std::size_t>(i)] < 0))
+      return false;
+  return true;
 }
 
 template <class T>
@@ -171,6 +193,7 @@ void Cml<T>::refresh_available() {
                  std::any_of(edge_blocked_.begin(), edge_blocked_.end(), [](char c) { return c; });
   open_ = NodeTables{};
   directed_ = NodeTables{};
+  connected_ = all_reach_all();
   if (!any_blocked_) return;
   const auto masked_pinv = [&](auto keep) {
     Matrix<T> masked = actions_;
@@ -351,7 +374,8 @@ Plan<T> Cml<T>::plan(Index start, Index goal, const PlanConfig& config) const {
   auto finish = [&](PlanStatus s, std::string why) { return finished_plan<T>(p, s, std::move(why), kept, config, dim()); };
   if (start == goal) return finish(PlanStatus::Arrived, "already at the goal");
   if (node_blocked(goal)) return finish(PlanStatus::Unreachable, "the goal node " + show(goal) + " is blocked");
-  if (hops_from(start)[static_cast<std::size_t>(goal)] < 0)
+  // Between two unblocked nodes of a graph whose unblocked nodes all reach one another, no search is needed.
+  if (!(connected_ && !node_blocked(start)) && hops_from(start)[static_cast<std::size_t>(goal)] < 0)
     return finish(PlanStatus::Unreachable, "no available path from node " + show(start) + " to node " + show(goal));
 
   // Every state the planner meets is a node state, so Eq. 3 reduces to a difference of columns of

@@ -11,6 +11,7 @@ the trunk's roll or pitch passes 30 degrees or its height drops below 0.15 m (:d
 from __future__ import annotations
 
 import dataclasses
+import gc
 import math
 from typing import Dict, Iterator, List, Optional, Sequence
 
@@ -94,6 +95,9 @@ def walk(controller: str = "cml", cpg: CpgConfig = CpgConfig(), seconds: float =
         from .simulation import A1World
 
         world = A1World(ctl.joint_names, physics_hz)
+    collecting = gc.isenabled()
+    gc.collect()
+    gc.disable()  # a collection inside a tick stalls it for 50-110 ms (tuning runs): none during the walk
     try:
         command = np.array(start.joint_targets)
         if world is not None:
@@ -122,6 +126,8 @@ def walk(controller: str = "cml", cpg: CpgConfig = CpgConfig(), seconds: float =
                     frames.append(world.frame())
             yield record(ctl.name, network, feet, tick, command, body, rpy, achieved, sim, just)
     finally:
+        if collecting:
+            gc.enable()
         if world is not None:
             world.close()
 

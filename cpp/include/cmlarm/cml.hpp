@@ -149,6 +149,9 @@ class Cml {
   void check_node(Index i, const std::string& name) const;
   void check_edge(Index e, const std::string& name) const;
   void refresh_available();
+  /// Every unblocked node reaches every other over the available edges (then a plan between two unblocked
+  /// nodes needs no search to know its goal is reachable); recomputed with the blocks.
+  bool all_reach_all() const;
   /// A pseudo-inverse and its utilities towards every node from every node: Re(P S), e x n.
   struct NodeTables {
     Matrix<T> pinv;
@@ -171,6 +174,7 @@ class Cml {
   std::vector<char> node_blocked_, edge_blocked_;
   std::vector<Index> reverse_;  // the edge with from and to swapped, or -1
   bool any_blocked_ = false;
+  bool connected_ = false;  // all_reach_all() as of the last change of blocks
   /// Readers (plans, gating, availability) share it; block / unblock exclude them (see lock.hpp).
   mutable ObjectMutex mutex_;
 };

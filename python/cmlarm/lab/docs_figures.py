@@ -97,6 +97,7 @@ def pictures() -> List[Picture]:
         _reach(["reach", "1.5", "1.2", "--plot", "docs/reach.png"]),
         _reach(["reach", "1.2", "0.9", "--preset", "constrained", "--plot", "docs/reach_constrained.png"]),
         _reach(["reach", "1.0", "0.5", "0.8", "--preset", "constrained", "--plot", "docs/reach_3d.png"]),
+        _reach(["walk", "--seconds", "10", "--seed", "11", "--quiet", "--plot", "docs/walk.png"]),  # any command's --plot
         _own(["docs/coverage_paper.png", "docs/coverage_constrained.png"], None, _coverage),
         _own(["docs/segments.png"], "docs/results/segments.jsonl", _segments),
         _own(figs, "docs/results/reproduce/records.jsonl (Figs. 7, 8; Figs. 3-6 computed)", _reproduce),
