@@ -219,7 +219,7 @@ def test_blocking_nodes_at_once_equals_one_by_one():
     for s, g in ((10, 25), (7, 29), (31, 39)):
         assert many.plan(s, g).nodes == one.plan(s, g).nodes
         assert many.plan(s, g).arrived
-    assert not many.plan(0, 10).arrived  # 5 and 6 cut the line
+    assert many.plan(0, 10).status == "unreachable"  # 5 and 6 cut the line
     with pytest.raises(ValueError, match="node"):
         many.block_nodes([1, 40])
     assert not many.node_blocked(1)  # a refused list blocks none of it

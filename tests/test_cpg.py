@@ -57,6 +57,17 @@ def test_phases_lock_to_the_gait_even_from_a_perturbed_start(gait):
             assert abs(wrapped(ref[j][-1])) < 0.05  # in phase with FR: lifts off as FR does
 
 
+@pytest.mark.parametrize("gait", list(GAITS))
+def test_at_equal_rates_the_phase_differences_converge_to_the_gaits_offsets(gait):
+    """With swing and stance at one rate the locked phases differ exactly by the gait's offsets (the coupling's
+    sign: a flipped one would drive them to the negated offsets, which differ for the walk)."""
+    cfg = CpgConfig(gait=gait, f_swing=3.0, f_stance=3.0)
+    cpg, _ = run(cfg, seconds=6.0, perturb=np.array([0.0, 0.5, -0.4, 0.7]))
+    offsets = np.array(GAITS[gait])
+    for j in range(1, 4):
+        assert abs(wrapped((cpg.theta[j] - cpg.theta[0]) - (offsets[j] - offsets[0]))) < 1e-3, (gait, j)
+
+
 def test_duty_factor_of_the_simulated_phases():
     cfg = CpgConfig()  # 5 Hz swing, 2.5 Hz stance: 2/3 in stance
     _, hist = run(cfg, seconds=4.0)
@@ -92,9 +103,13 @@ def test_bad_parameters_are_named(kwargs, message):
 
 def test_bad_duty_factor_stride_and_step():
     for duty in (0.0, 1.0, 1.5, -0.2):
-        with pytest.raises(ValueError, match="duty factor: is"):
+        with pytest.raises(ValueError, match="duty_factor: is"):
             config_for_duty(duty, 2.0)
-    with pytest.raises(ValueError, match="stride frequency: is 0"):
+    with pytest.raises(ValueError, match="stride_hz: is 0"):
         config_for_duty(0.6, 0)
+    with pytest.raises(ValueError, match="dt: a step of 0.02 s with alpha 50"):
+        Cpg(CpgConfig()).step(0.02)  # alpha mu dt = 1: the amplitude would oscillate
+    with pytest.raises(ValueError, match="fewer than four steps"):
+        Cpg(CpgConfig(alpha=1.0)).step(0.05)
     with pytest.raises(ValueError, match="dt: is 0"):
         Cpg().step(0)

@@ -72,6 +72,21 @@ def test_cml_legs_follow_a_trot_within_the_tolerance(cml):
     assert max(steps) <= 8
 
 
+def test_sideways_feet_turn_the_abduction_as_the_closed_form_does(cml, closed):
+    """Feet out and in from the leg's plane (y of the hip frame): the base's CML turns, as the closed form."""
+    cml.reset()
+    feet = np.array([[0.0, 0.0, -0.27]] * 4)
+    cml.stand(feet)
+    for y in np.concatenate([np.linspace(0, 0.05, 40), np.linspace(0.05, -0.04, 80)]):
+        f = feet + np.array([0.01, y, 0.0])
+        a, b = cml.tick(f), closed.tick(f)
+    assert max(a.foot_error) <= 0.002 + 1e-12
+    abduction_cml, abduction_closed = np.array(a.joint_targets[0::3]), np.array(b.joint_targets[0::3])
+    assert np.all(np.abs(abduction_closed) > 0.1)  # a real turn: 4 cm at 0.27 m
+    np.testing.assert_allclose(abduction_cml, abduction_closed, atol=0.01)
+    np.testing.assert_allclose(chain_feet(cml, a.joint_targets), a.feet, atol=1e-9)
+
+
 def test_the_cmls_joint_targets_match_the_closed_forms(cml, closed):
     cml.reset()
     feet = trot_feet(100)

@@ -83,13 +83,16 @@ def test_a_kinematic_walk_has_no_body_and_keeps_the_feet_within_the_tolerance():
 
 
 def test_the_garbage_collector_is_off_during_a_walk_and_back_after():
-    stream = walk("closed-form", CpgConfig(), seconds=0.1, sim="kinematic")
+    stream = walk("closed-form", CpgConfig(), seconds=0.1, sim="kinematic", gc_off=True)
     next(stream)
     assert not gc.isenabled()  # no collection stalls a tick
     stream.close()  # a walk abandoned part way
     assert gc.isenabled()
-    list(walk("closed-form", CpgConfig(), seconds=0.05, sim="kinematic"))
+    list(walk("closed-form", CpgConfig(), seconds=0.05, sim="kinematic", gc_off=True))
     assert gc.isenabled()
+    stream = walk("closed-form", CpgConfig(), seconds=0.1, sim="kinematic")
+    next(stream)
+    assert gc.isenabled()  # only when asked for
 
 
 def test_a_block_mid_walk_is_recorded_and_holds():
@@ -110,14 +113,24 @@ def test_the_motors_low_pass():
 
 
 @pytest.mark.parametrize("kwargs, message", [
-    (dict(seconds=0), "seconds: is 0"), (dict(seconds=-1), "seconds"), (dict(control_hz=0), "control rate"),
-    (dict(physics_hz=math.inf), "physics rate"), (dict(physics_hz=750), "whole multiple"),
-    (dict(sim="mujoco"), "sim: is 'mujoco'"), (dict(smooth_s=-1), "smooth"), (dict(settle_s=-1), "settle"),
+    (dict(seconds=0), "seconds: is 0"), (dict(seconds=-1), "seconds"), (dict(control_hz=0), "control_hz: is 0"),
+    (dict(physics_hz=math.inf), "physics_hz: is inf"), (dict(physics_hz=750), "whole multiple"),
+    (dict(sim="mujoco"), "sim: is 'mujoco'"), (dict(smooth_s=-1), "smooth_s"), (dict(settle_s=-1), "settle_s"),
+    (dict(seconds=1e-4), "shorter than one control tick"),
+    (dict(control_hz=10, physics_hz=10), "physics_hz: a step of 0.1 s"),  # the CPG would diverge
     (dict(block=Block("FR", "knee", -1, 0, 0.1)), "link: is 'knee'"),
+    (dict(block=Block("FR", "lower", 1.0, 2.0, 0.1)), "no state"), (dict(block=Block("FR", "lower", -1, 0, 5.0)), "block-at"),
+    (dict(block=Block("FR", "lower", -1, 0, math.nan)), "block-at"),
 ])
 def test_bad_walk_arguments(kwargs, message):
+    # refused when the walk is asked for, before its first tick
     with pytest.raises(ValueError, match=message):
-        next(walk("cml", **{"cpg": CpgConfig(), "sim": "kinematic", **kwargs}))
+        walk("cml", **{"cpg": CpgConfig(), "sim": "kinematic", "seconds": 1.0, **kwargs})
+
+
+def test_the_closed_form_refuses_a_range_its_joints_cannot_reach():
+    with pytest.raises(ValueError, match="no pitch"):
+        walk("closed-form", CpgConfig(), seconds=1.0, sim="kinematic", block=Block("FR", "lower", 3.5, 4.0, 0.5))  # hip + knee at most 3.27
 
 
 def test_bad_block_text():
@@ -141,6 +154,11 @@ def test_cli_kinematic_walk(tmp_path, capsys):
         float(np.percentile([r["foot_error"] for r in lines if r["controller"] == "cml"], 95)))
     assert plot.stat().st_size > 10_000
     assert main(["walk", "--sim", "kinematic", "--seconds", "0.2", "--out", str(out), "--quiet"]) == 2  # exists
+    # a walk refused, or failing part way, leaves no file behind
+    other = tmp_path / "x.jsonl"
+    assert main(["walk", "--sim", "kinematic", "--seconds", "0.2", "--out", str(other), "--quiet",
+                 "--block", "FR:lower:1:2"]) == 2
+    assert not other.exists() and not (tmp_path / "x.jsonl.part").exists()
 
 
 def test_cli_simulated_walk_writes_a_video(tmp_path, capsys):
@@ -157,11 +175,13 @@ def test_cli_simulated_walk_writes_a_video(tmp_path, capsys):
 
 @pytest.mark.parametrize("argv, message", [
     (["--gait", "gallop"], "invalid choice"), (["--seconds", "0"], "seconds: is 0"),
-    (["--seconds", "nan"], "finite"), (["--control-hz", "-5"], "control rate"),
-    (["--duty", "1.2", "--stride-hz", "2"], "duty factor: is 1.2"), (["--duty", "0.6"], "--stride-hz"),
+    (["--seconds", "nan"], "finite"), (["--control-hz", "-5"], "control_hz: is -5"),
+    (["--duty", "1.2", "--stride-hz", "2"], "duty_factor: is 1.2"), (["--duty", "0.6"], "--stride-hz"),
     (["--duty", "0.6", "--stride-hz", "2", "--f-swing", "3"], "not both"), (["--f-stance", "0"], "f_stance: is 0"),
     (["--step", "-0.1"], "d_step"), (["--block", "FR:lower"], "LEG:LINK:LOW:HIGH"), (["--block-at", "1"], "--block"),
     (["--video", "x.gif"], "needs --sim pybullet"), (["--block", "XX:lower:-1:0"], "leg: is 'XX'"),
+    (["--block", "FR:lower:-1:0", "--block-at", "5"], "block-at: is 5"),
+    (["--controller", "closed-form", "--tolerance", "0.003"], "tolerance: is the CMLs' setting"),
 ])
 def test_cli_bad_input(argv, message, capsys):
     try:

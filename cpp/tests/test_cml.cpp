@@ -81,6 +81,26 @@ TEST(Cml, BlockingNodesAtOnceEqualsOneByOne) {
   EXPECT_FALSE(bad.node_blocked(2));  // none blocked when one is out of range
 }
 
+TEST(Cml, OneWayGraphsStillSearchForTheGoal) {
+  // 0 -> 1 -> 2 -> 3, one way: every node is reached from 0 but none reaches 0, so plans must search.
+  const auto s = random_phasors<c64>(1024, 4, 7);
+  const Cml<c64> c(s, {{0, 1}, {1, 2}, {2, 3}});
+  EXPECT_TRUE(c.plan(0, 3).arrived());
+  const auto back = c.plan(3, 0);
+  EXPECT_EQ(back.status, PlanStatus::Unreachable) << back.reason;
+  // a ring stays connected with one node blocked (the other way round), a line does not
+  const Encoder enc(512, 2, 1);
+  auto ring = ring_cml<c64>(enc, 12);
+  ring.block_node(4);
+  EXPECT_TRUE(ring.plan(2, 6).arrived());
+  auto line = linear_cml<c64>(enc, 12, 1.0, -1.0, 1.0);
+  line.block_node(4);
+  EXPECT_EQ(line.plan(2, 6).status, PlanStatus::Unreachable);
+  EXPECT_TRUE(line.plan(6, 11).arrived());
+  line.unblock_node(4);
+  EXPECT_TRUE(line.plan(2, 6).arrived());
+}
+
 TEST(Cml, PlansWhileAnotherThreadChangesBlocks) {
   const Encoder enc(256, 2, 0);
   auto c = ring_cml<c64>(enc, 23);

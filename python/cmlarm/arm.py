@@ -260,7 +260,7 @@ class Arm3D:
         return tol - chord if chord < tol else tol
 
     def tick(self, target, deadline: Optional[float] = None) -> Tick3D:
-        """The tracking tick without its record (a controller of many arms, such as :class:`cmlarm.Quadruped`,
+        """The tracking tick without its record (a controller of many arms, such as :class:`cmlarm.quadruped.CmlLegs`,
         ticks so): the base turns to the state nearest the target's azimuth, and the plane is tracked within
         what leaves the 3D end effector within the tolerance (:meth:`_plane_tolerance`)."""
         t = self._target(target)

@@ -102,36 +102,42 @@ def cmd_walk(args: argparse.Namespace) -> int:
     from .walk import Block, compare, summary, walk
 
     cfg = cpg_config(args)
-    block = Block.parse(args.block, args.seconds / 2 if args.block_at is None else args.block_at) if args.block else None
     if args.block_at is not None and not args.block:
         raise ValueError("block-at: goes with --block")
+    block = Block.parse(args.block, args.seconds / 2 if args.block_at is None else args.block_at) if args.block else None
     if args.video and args.sim != "pybullet":
         raise ValueError("video: needs --sim pybullet (a kinematic walk has no robot to film)")
     if args.out:
         check_out(args.out, [], args.force)
     if args.plot or args.video:
         plots.require_matplotlib("plot" if args.plot else "video")
-    if args.sim == "pybullet":
-        from .simulation import require_pybullet
-
-        require_pybullet()
     controllers = ["cml", "closed-form"] if args.controller == "both" else [args.controller]
     settings = {k: v for k, v in (("tolerance", args.tolerance), ("deadline", args.deadline)) if v is not None}
+    if settings and "cml" not in controllers:
+        raise ValueError(f"{next(iter(settings))}: is the CMLs' setting; --controller closed-form has none")
     extra = {} if args.smooth is None else {"smooth_s": args.smooth}
-    walks, videos, summaries = {}, {}, []
-    with (open(args.out, "w" if args.force else "x") if args.out else open(os.devnull, "w")) as fh:
-        for name in controllers:
-            frames = [] if args.video else None
-            ticks = int(round(args.seconds * args.control_hz))
-            own = settings if name == "cml" else {}
-            records = []
-            stream = walk(name, cfg, seconds=args.seconds, sim=args.sim, control_hz=args.control_hz,
-                          physics_hz=args.physics_hz, seed=args.seed, block=block, frames=frames, **extra, **own)
-            for rec in progress(stream, f"walk {name}", enabled=not args.quiet, total=ticks):
-                records.append(rec)
-                fh.write(json.dumps(rec, allow_nan=False) + "\n")
-            walks[name], videos[name] = records, frames
-            summaries.append(summary(records))
+    videos = {name: [] if args.video else None for name in controllers}
+    # every walk checked and built before anything is written (a bad block or rate refused here)
+    streams = {name: walk(name, cfg, seconds=args.seconds, sim=args.sim, control_hz=args.control_hz,
+                          physics_hz=args.physics_hz, seed=args.seed, block=block, frames=videos[name], gc_off=True,
+                          **extra, **(settings if name == "cml" else {})) for name in controllers}
+    walks, summaries = {}, []
+    part = f"{args.out}.part" if args.out else os.devnull
+    try:
+        with open(part, "w") as fh:
+            for name in controllers:
+                records = []
+                ticks = int(round(args.seconds * args.control_hz))
+                for rec in progress(streams[name], f"walk {name}", enabled=not args.quiet, total=ticks):
+                    records.append(rec)
+                    fh.write(json.dumps(rec, allow_nan=False) + "\n")
+                walks[name] = records
+                summaries.append(summary(records))
+        if args.out:
+            os.replace(part, args.out)
+    finally:
+        if args.out and os.path.exists(part):
+            os.remove(part)  # a walk that failed or was interrupted leaves no file
     figures = {"gait": cfg.gait, "sim": args.sim, "control_hz": args.control_hz, "physics_hz": args.physics_hz,
                "seed": args.seed, "cpg": {k: getattr(cfg, k) for k in ("f_swing", "f_stance", "d_step", "h", "g_c", "g_p")},
                "walks": summaries, "compare": compare(summaries)}
@@ -148,8 +154,11 @@ def cmd_walk(args: argparse.Namespace) -> int:
     if args.video:
         from .simulation import write_gif
 
+        from .walk import frame_every
+
         n = min(len(f) for f in videos.values())
-        write_gif([np.concatenate([videos[c][i] for c in controllers], axis=1) for i in range(n)], args.video, 25.0)
+        fps = args.control_hz / frame_every(args.control_hz, 25.0)
+        write_gif([np.concatenate([videos[c][i] for c in controllers], axis=1) for i in range(n)], args.video, fps)
         print(f"wrote {args.video} ({' | '.join(controllers)}, left to right)", file=sys.stderr)
     if args.out:
         print(f"wrote {args.out}", file=sys.stderr)

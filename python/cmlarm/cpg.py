@@ -67,13 +67,26 @@ class CpgConfig:
             raise ValueError(f"duty factor: is {self.duty_factor}; must be in (0, 1)")
 
 
+def cpg_step_bound(config: CpgConfig, dt: float, name: str = "dt") -> None:
+    """ValueError naming `name` when explicit Euler at step dt would not hold the network: the amplitude's
+    step must keep alpha mu dt <= 0.5 (beyond 1 it oscillates, beyond 2 it diverges), and the phase must take at
+    least four steps through a swing or a stance (dt <= 1 / (8 f) for the faster of the two rates)."""
+    if dt * config.alpha * config.mu > 0.5:
+        raise ValueError(f"{name}: a step of {dt:g} s with alpha {config.alpha:g} and mu {config.mu:g} makes the CPG's "
+                         f"amplitude diverge; need alpha mu dt <= 0.5, a step of at most {0.5 / (config.alpha * config.mu):g} s")
+    fastest = max(config.f_swing, config.f_stance)
+    if dt > 1.0 / (8 * fastest):
+        raise ValueError(f"{name}: a step of {dt:g} s skips through a {fastest:g} Hz phase in fewer than four steps; "
+                         f"need a step of at most {1.0 / (8 * fastest):g} s")
+
+
 def config_for_duty(duty_factor: float, stride_hz: float, **settings) -> CpgConfig:
     """The configuration of a duty factor in (0, 1) and a stride frequency (Hz, > 0): the swing takes
     (1 - duty) of a stride of 1 / stride_hz seconds, the stance the rest."""
     if not (isinstance(duty_factor, (int, float)) and math.isfinite(duty_factor) and 0 < duty_factor < 1):
-        raise ValueError(f"duty factor: is {duty_factor!r}; must be in (0, 1)")
+        raise ValueError(f"duty_factor: is {duty_factor!r}; must be in (0, 1)")
     if not (isinstance(stride_hz, (int, float)) and math.isfinite(stride_hz) and stride_hz > 0):
-        raise ValueError(f"stride frequency: is {stride_hz!r}; must be finite and > 0 Hz")
+        raise ValueError(f"stride_hz: is {stride_hz!r}; must be finite and > 0 Hz")
     period = 1.0 / stride_hz
     # half a phase turn in each: the swing at f_swing takes 1 / (2 f_swing) seconds
     cfg = CpgConfig(f_swing=1.0 / (2 * (1 - duty_factor) * period), f_stance=1.0 / (2 * duty_factor * period), **settings)
@@ -99,6 +112,7 @@ class Cpg:
         """Advances the network by dt seconds (explicit Euler)."""
         if not (math.isfinite(dt) and dt > 0):
             raise ValueError(f"dt: is {dt!r}; must be finite and > 0 seconds")
+        cpg_step_bound(self.config, dt)
         c = self.config
         omega = np.where(np.sin(self.theta) > 0, 2 * math.pi * c.f_swing, 2 * math.pi * c.f_stance)
         diff = self.theta[None, :] - self.theta[:, None] - self.phi  # theta_j - theta_i - phi_ij

@@ -126,21 +126,26 @@ class CmlLegs:
         s1, s2 = self._signs[leg]
         return [float(phi), float(s1 * f1), float(s2 * (f2 - f1))]
 
-    def block_link(self, leg: str, link: str, low: float, high: float) -> int:
-        """Blocks the states of a leg's thigh or shank CML (``upper``, ``lower``) whose pitch lies outside
-        [low, high] radians from now on (a damaged joint, a range cut): the tracking tick then takes the nearest
-        configuration left, as a CML adapts to states it loses. A link's pitch is its angle to the trunk in the
-        URDF's sense: the thigh's is the hip joint's position, the shank's the hip's plus the knee's. Returns the
-        states blocked; ValueError when none would be left."""
+    def check_link(self, leg: str, link: str, low: float, high: float) -> np.ndarray:
+        """The states of the link's CML whose pitch lies outside [low, high] (:meth:`block_link`), blocking none;
+        ValueError naming the argument when the range is bad or would leave the link no state."""
         k = check_block(self.legs, leg, link, low, high)
         values = self._angles[leg][k] * self._signs[leg][k - 1]
         keep = (values >= low - 1e-12) & (values <= high + 1e-12)
         if not keep.any():
             raise ValueError(f"range: ({low:g}, {high:g}) leaves the {leg} {link} link no state (its states span "
                              f"{values.min():.3g}..{values.max():.3g} rad)")
-        cml = self.legs[leg].controller.arm.cml(k - 1)
-        blocked = np.flatnonzero(~keep)
-        cml.block_nodes([int(i) for i in blocked])  # one pseudo-inverse, between two ticks
+        return np.flatnonzero(~keep)
+
+    def block_link(self, leg: str, link: str, low: float, high: float) -> int:
+        """Blocks the states of a leg's thigh or shank CML (``upper``, ``lower``) whose pitch lies outside
+        [low, high] radians from now on (a damaged joint, a range cut): the tracking tick then takes the nearest
+        configuration left, as a CML adapts to states it loses. A link's pitch is its angle to the trunk in the
+        URDF's sense: the thigh's is the hip joint's position, the shank's the hip's plus the knee's. Blocks add
+        up: a second call narrows the first (:meth:`reset` lifts them). Returns the states this call's range
+        leaves out (some may have been blocked already); ValueError, blocking none, when it would leave none."""
+        blocked = self.check_link(leg, link, low, high)
+        self.legs[leg].controller.arm.cml(JOINTS.index(link) - 1).block_nodes([int(i) for i in blocked])  # one pseudo-inverse
         return int(blocked.size)
 
     def tick(self, feet) -> LegTick:
@@ -191,7 +196,7 @@ class CmlLegs:
 class ClosedFormLegs:
     """The baseline: each leg's continuous closed-form IK (abduction from the offset plane, then the law of
     cosines in it, the knee bent backwards), on the same leg models, so that the difference is the controller.
-    A blocked joint (:meth:`block_joint`) is clamped into its range, as a joint limit would hold it."""
+    A blocked link (:meth:`block_link`) is clamped into its range, as a joint limit would hold it."""
 
     name = "closed-form"
 
@@ -203,10 +208,25 @@ class ClosedFormLegs:
         self.joint_names = [n for leg in LEGS for n in self.legs[leg].urdf.joint_names]
         self.limits: Dict[Tuple[str, int], Tuple[float, float]] = {}
 
+    def check_link(self, leg: str, link: str, low: float, high: float) -> Tuple[float, float]:
+        """The range the link's pitch would be clamped into (with any earlier block's), or ValueError naming
+        the argument when it is bad or misses the pitches the leg's joint ranges allow."""
+        k = check_block(self.legs, leg, link, low, high)
+        lo, hi = self.limits.get((leg, k), (-math.inf, math.inf))
+        lo, hi = max(lo, low), min(hi, high)
+        ranges = [self.legs[leg].urdf.chain.joint(n) for n in self.legs[leg].urdf.joint_names[1:]]
+        span = (ranges[0].lower, ranges[0].upper) if k == 1 else (ranges[0].lower + ranges[1].lower,
+                                                                   ranges[0].upper + ranges[1].upper)
+        if not (lo <= hi and lo <= span[1] and hi >= span[0]):
+            raise ValueError(f"range: ({low:g}, {high:g}) leaves the {leg} {link} link no pitch (its joints allow "
+                             f"{span[0]:.3g}..{span[1]:.3g} rad)")
+        return lo, hi
+
     def block_link(self, leg: str, link: str, low: float, high: float) -> int:
         """The link's pitch (:meth:`CmlLegs.block_link`) clamped into [low, high] from now on: the hip's
-        position, or the knee's such that hip plus knee stays within. Returns 0 (no states)."""
-        self.limits[(leg, check_block(self.legs, leg, link, low, high))] = (low, high)
+        position, or the knee's such that hip plus knee stays within; a second call narrows the first, as the
+        CMLs' blocks do. Returns 0 (no states)."""
+        self.limits[(leg, JOINTS.index(link))] = self.check_link(leg, link, low, high)
         return 0
 
     def stand(self, feet) -> LegTick:

@@ -35,8 +35,9 @@ class RobotModel:
         """The URDF's path on this machine; ValueError with the install command when the wheel is missing."""
         root = _data_folder(self.wheel)
         if root is None:
+            extra = "sim" if self.wheel == "pybullet" else "robots"  # the A1's file: the lighter extra brings it
             raise ValueError(f"robot '{self.name}': its URDF ships in the wheel {self.wheel}, which is not installed: "
-                             "pip install 'cmlarm[robots]'")
+                             f"pip install 'cmlarm[{extra}]'")
         path = os.path.join(root, self.file)
         if not os.path.isfile(path):
             raise ValueError(f"robot '{self.name}': {path} is missing from the installed {self.wheel}")

@@ -22,13 +22,15 @@ START_HEIGHT = 0.32  #: m, the trunk's at the start, above the plane
 
 
 def require_pybullet():
-    """The pybullet module, or ValueError naming the missing package and its install command."""
+    """The pybullet module, or MissingPackage (a ValueError) naming the package and its install command."""
+    from .plots import MissingPackage
+
     try:
         import pybullet
         import pybullet_data  # noqa: F401 - the A1's URDF
     except ImportError:
-        raise ValueError("--sim pybullet needs the simulator, which is not installed: pip install 'cmlarm[sim]' "
-                         "(pybullet, with numpy beside it)") from None
+        raise MissingPackage("sim: a simulated walk needs PyBullet, which is not installed: pip install 'cmlarm[sim]' "
+                             "(pybullet, with numpy beside it)") from None
     return pybullet
 
 

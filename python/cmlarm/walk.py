@@ -13,12 +13,13 @@ from __future__ import annotations
 import dataclasses
 import gc
 import math
+import time
 from typing import Dict, Iterator, List, Optional, Sequence
 
 import numpy as np
 
-from .cpg import LEGS, Cpg, CpgConfig
-from .quadruped import check_block, legs
+from .cpg import LEGS, Cpg, CpgConfig, cpg_step_bound
+from .quadruped import legs
 
 SIMS = ("pybullet", "kinematic")
 #: The motors' low-pass (seconds): a CML's joint targets move in state steps, which at 500 Hz jolt the feet (a 10 s
@@ -55,61 +56,87 @@ class Block:
         return Block(leg, link, low, high, at)
 
 
-def _check(seconds: float, control_hz: float, physics_hz: float, sim: str, settle_s: float) -> int:
+def _check(seconds: float, control_hz: float, physics_hz: float, sim: str, settle_s: float, smooth_s: float,
+           cpg: CpgConfig, block: Optional[Block]) -> int:
     """The physics steps per control tick, or ValueError naming the bad argument."""
-    for name, v in (("seconds", seconds), ("control rate", control_hz), ("physics rate", physics_hz)):
+    for name, v in (("seconds", seconds), ("control_hz", control_hz), ("physics_hz", physics_hz)):
         if not (isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) and v > 0):
             raise ValueError(f"{name}: is {v!r}; must be finite and > 0")
     if sim not in SIMS:
         raise ValueError(f"sim: is {sim!r}; use one of {', '.join(SIMS)}")
-    if not (math.isfinite(settle_s) and settle_s >= 0):
-        raise ValueError(f"settle: is {settle_s!r}; must be finite and >= 0 seconds")
+    for name, v in (("settle_s", settle_s), ("smooth_s", smooth_s)):
+        if not (isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) and v >= 0):
+            raise ValueError(f"{name}: is {v!r}; must be finite and >= 0 seconds")
     substeps = physics_hz / control_hz
     if physics_hz < control_hz or abs(substeps - round(substeps)) > 1e-9:
-        raise ValueError(f"physics rate: is {physics_hz:g} Hz; must be a whole multiple of the control rate "
-                         f"{control_hz:g} Hz")
+        raise ValueError(f"physics_hz: is {physics_hz:g} Hz; must be a whole multiple of control_hz, {control_hz:g} Hz")
+    if int(round(seconds * control_hz)) < 1:
+        raise ValueError(f"seconds: is {seconds:g}; shorter than one control tick at {control_hz:g} Hz")
+    cpg.check()
+    cpg_step_bound(cpg, 1.0 / physics_hz, "physics_hz")
+    if block is not None:
+        if not (isinstance(block.at, (int, float)) and math.isfinite(block.at) and 0 <= block.at < seconds):
+            raise ValueError(f"block-at: is {block.at!r}; must be within the walk, 0 <= at < {seconds:g} seconds")
     return int(round(substeps))
 
 
 def walk(controller: str = "cml", cpg: CpgConfig = CpgConfig(), seconds: float = 10.0, sim: str = "pybullet",
          control_hz: float = 500.0, physics_hz: float = 500.0, seed: int = 0, block: Optional[Block] = None,
          settle_s: float = 0.5, smooth_s: float = SMOOTH_S, frames: Optional[list] = None, video_fps: float = 25.0,
-         **settings) -> Iterator[dict]:
-    """The records of one walk, a control tick each (keys: :func:`record`'s). The motors are given the joint
-    targets through a first-order low-pass of time constant `smooth_s` (0: none), whichever the controller.
-    `frames`, a list, receives the simulator's frames at `video_fps`; `settings` go to the leg controller
-    (tolerance, deadline, d, states, ...)."""
-    substeps = _check(seconds, control_hz, physics_hz, sim, settle_s)
-    if not (isinstance(smooth_s, (int, float)) and math.isfinite(smooth_s) and smooth_s >= 0):
-        raise ValueError(f"smooth: is {smooth_s!r}; must be finite and >= 0 seconds")
-    gain = 1.0 / (1.0 + smooth_s * control_hz)  # the low-pass's share of a new target per control tick
-    cpg.check()
+         gc_off: bool = False, **settings) -> Iterator[dict]:
+    """The records of one walk, a control tick each (keys: :func:`record`'s). Every argument is checked, the
+    leg controller built and a block's range tried before this returns (the walk runs as it is iterated).
+    The motors are given the joint targets through a first-order low-pass of time constant `smooth_s` (0:
+    none), whichever the controller. `frames`, a list, receives the simulator's frames at `video_fps` (or the
+    nearest rate that divides the control rate: :func:`frame_every`); `gc_off` turns Python's garbage
+    collector off until the walk ends (a collection inside a tick stalls it for 50-110 ms; the collector is off
+    for the whole process meanwhile); `settings` go to the leg controller (tolerance, deadline, d, states, ...)."""
+    substeps = _check(seconds, control_hz, physics_hz, sim, settle_s, smooth_s, cpg, block)
+    if sim == "pybullet":
+        from .simulation import require_pybullet
+
+        require_pybullet()
     ctl = legs(controller, seed=seed, **settings)
     if block is not None:  # its leg, link and range checked before the walk, not at its time
-        check_block(ctl.legs, block.leg, block.link, block.low, block.high)
+        ctl.check_link(block.leg, block.link, block.low, block.high)
+    return _walk(ctl, cpg, seconds, sim, control_hz, physics_hz, substeps, block, settle_s, smooth_s, frames,
+                 video_fps, gc_off)
+
+
+def frame_every(control_hz: float, video_fps: float) -> int:
+    """The control ticks between two video frames: the video's rate is control_hz / this."""
+    return max(1, int(round(control_hz / video_fps)))
+
+
+def _walk(ctl, cpg: CpgConfig, seconds: float, sim: str, control_hz: float, physics_hz: float, substeps: int,
+          block: Optional[Block], settle_s: float, smooth_s: float, frames: Optional[list], video_fps: float,
+          gc_off: bool) -> Iterator[dict]:
+    gain = 1.0 / (1.0 + smooth_s * control_hz)  # the low-pass's share of a new target per control tick
     network = Cpg(cpg)
-    first = network.foot_targets()
-    start = ctl.stand(first)
+    start = ctl.stand(network.foot_targets())
     world = None
     if sim == "pybullet":
         from .simulation import A1World
 
         world = A1World(ctl.joint_names, physics_hz)
-    collecting = gc.isenabled()
-    gc.collect()
-    gc.disable()  # a collection inside a tick stalls it for 50-110 ms (tuning runs): none during the walk
+    collecting = gc_off and gc.isenabled()
+    if collecting:
+        gc.collect()
+        gc.disable()
     try:
         command = np.array(start.joint_targets)
         if world is not None:
             world.reset(command)
             world.step(int(round(settle_s * physics_hz)))
             origin = world.trunk()[0]
-        every = max(1, int(round(control_hz / video_fps))) if frames is not None else 0
+        every = frame_every(control_hz, video_fps) if frames is not None else 0
         blocked = None
         for n in range(int(round(seconds * control_hz))):
             just = None
             if block is not None and blocked is None and network.t >= block.at - 1e-12:
-                blocked = just = ctl.block_link(block.leg, block.link, block.low, block.high)
+                began = time.perf_counter()
+                blocked = ctl.block_link(block.leg, block.link, block.low, block.high)
+                just = (blocked, time.perf_counter() - began)
             for _ in range(substeps):
                 network.step(1.0 / physics_hz)
             feet = network.foot_targets()
@@ -133,7 +160,7 @@ def walk(controller: str = "cml", cpg: CpgConfig = CpgConfig(), seconds: float =
 
 
 def record(controller: str, network: Cpg, feet: np.ndarray, tick, command, body, rpy, achieved, sim: str,
-           blocked: Optional[int]) -> dict:
+           blocked: Optional[tuple]) -> dict:
     """One control tick as a JSON-able dict: the issue's keys and the walk's own."""
     rec = {
         "controller": controller,
@@ -154,8 +181,8 @@ def record(controller: str, network: Cpg, feet: np.ndarray, tick, command, body,
         "statuses": tick.statuses,
         "latency_s": float(tick.latency_s),
     }
-    if blocked is not None:
-        rec["blocked_states"] = blocked
+    if blocked is not None:  # the tick a block took effect: the states it blocked, the seconds it took (between ticks)
+        rec["blocked_states"], rec["block_s"] = int(blocked[0]), float(blocked[1])
     return rec
 
 
@@ -210,6 +237,6 @@ def compare(summaries: Sequence[dict]) -> dict:
         return {}
     c, b = by["cml"], by["closed-form"]
     out = {"latency_p99_ratio": c["latency_p99_s"] / b["latency_p99_s"]}
-    if "distance_m" in c and b["distance_m"] != 0:
+    if "distance_m" in c and b["distance_m"] != 0 and not c["fell"] and not b["fell"]:  # a fall's distance means nothing
         out["distance_ratio"] = c["distance_m"] / b["distance_m"]
     return out

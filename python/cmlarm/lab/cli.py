@@ -154,9 +154,11 @@ def _cmd_experiment(args: argparse.Namespace) -> int:
         from ..simulation import require_pybullet
         from .experiments import walk
 
-        if args.d != D or args.tolerance != TOLERANCE or args.methods != list(METHODS):
-            raise ValueError("d: the walk experiment runs the legs with their own settings (cmlarm.robot's a1 legs); "
-                             "--d, --tolerance and --methods are not among its options")
+        for option, off in (("d", args.d != D), ("tolerance", args.tolerance != TOLERANCE),
+                             ("methods", args.methods != list(METHODS))):
+            if off:
+                raise ValueError(f"{option}: the walk experiment runs the legs with their own settings (cmlarm.robot's "
+                                 "a1 legs); --d, --tolerance and --methods are not among its options")
         if not (np.isfinite(args.seconds) and args.seconds > 0):
             raise ValueError(f"seconds: is {args.seconds!r}; must be finite and > 0")
         require_pybullet()

@@ -8,8 +8,10 @@ from __future__ import annotations
 import dataclasses
 from typing import Dict, List, Optional, Sequence
 
+import numpy as np
+
 from ..._progress import progress
-from ...cpg import CpgConfig
+from ...cpg import LEGS, CpgConfig
 from ...walk import Block, compare, summary, walk
 
 #: The cases: a gait and its CPG settings (the defaults: the trot the A1 walks at some 0.5 m/s), and a block.
@@ -55,7 +57,7 @@ def walk_cases(cases: Sequence[str], seed: int, seconds: float, show: bool = Fal
         block = Block(*spec["block"], at=seconds / 2) if "block" in spec else None
         walks = []
         for controller in ("cml", "closed-form"):
-            recs = list(progress(walk(controller, cfg, seconds=seconds, sim="pybullet", seed=seed, block=block),
+            recs = list(progress(walk(controller, cfg, seconds=seconds, sim="pybullet", seed=seed, block=block, gc_off=True),
                                  f"{name} {controller}", enabled=show, total=int(round(seconds * 500))))
             s = summary(recs)
             if block is not None:  # the walk after the block, and the blocked leg's feet
@@ -63,8 +65,8 @@ def walk_cases(cases: Sequence[str], seed: int, seconds: float, show: bool = Fal
                 a = summary(after)
                 s["after_block"] = {k: a[k] for k in ("distance_m", "fell", "max_roll_deg", "max_pitch_deg",
                                                       "foot_error_p95_m", "latency_p99_s")}
-                s["after_block"]["blocked_leg_foot_error_p95_m"] = float(sorted(
-                    r["foot_error"][0] for r in after)[int(0.95 * (len(after) - 1))])
+                leg = LEGS.index(block.leg)
+                s["after_block"]["blocked_leg_foot_error_p95_m"] = float(np.percentile([r["foot_error"][leg] for r in after], 95))
                 s["after_block"]["blocked_states"] = next((r["blocked_states"] for r in recs if "blocked_states" in r), 0)
             walks.append(s)
         out.append(WalkCase(name, seed, seconds, dataclasses.asdict(cfg),
