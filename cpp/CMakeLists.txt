@@ -25,6 +25,7 @@ add_library(cmlarm
   src/local_search.cpp
   src/arm.cpp
   src/rotating_base.cpp
+  src/scene.cpp
   src/reach_config.cpp
   src/track_config.cpp
   src/reach_result.cpp

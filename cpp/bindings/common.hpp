@@ -117,5 +117,6 @@ void init_cml(py::module_& m);
 void init_factorize(py::module_& m);
 void init_arm(py::module_& m);
 void init_rotating_base(py::module_& m);
+void init_scene(py::module_& m);
 
 }  // namespace cmlarm::py_bind

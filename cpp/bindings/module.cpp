@@ -38,4 +38,5 @@ PYBIND11_MODULE(_core, m) {
   cmlarm::py_bind::init_factorize(m);
   cmlarm::py_bind::init_arm(m);
   cmlarm::py_bind::init_rotating_base(m);
+  cmlarm::py_bind::init_scene(m);
 }

@@ -16,6 +16,7 @@ set(CMLARM_TESTS
   test_controller
   test_track
   test_rotating_base
+  test_scene
 )
 foreach(t IN LISTS CMLARM_TESTS)
   add_executable(${t} ${t}.cpp)

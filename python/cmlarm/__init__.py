@@ -43,6 +43,8 @@ from ._core import (
     BaseAim,
     BaseSplit,
     Segment,
+    Scene,
+    Shape,
     bfs_hops,
     bind,
     bundle,
@@ -167,6 +169,9 @@ __all__ = [
     "RotatingBase",
     "BaseAim",
     "BaseSplit",
+    # obstacles in a planar arm's plane: the capsule test of a pose (cmlarm.scene reads and writes the JSON)
+    "Scene",
+    "Shape",
     # arms read from URDF (the robots extra), and the named models (UR5, Panda, the A1's legs)
     "from_urdf",
     "robot",

@@ -1,0 +1,72 @@
+// Binding section for scene.hpp: shapes, scenes, and the capsule test of a pose.
+#include <pybind11/eigen.h>
+#include <pybind11/stl.h>
+
+#include "common.hpp"
+
+#include "cmlarm/scene.hpp"
+
+namespace cmlarm::py_bind {
+
+namespace {
+
+Eigen::Matrix2Xd joints_arg(const py::object& obj) {
+  const auto a = CArray<double>::ensure(py::array::ensure(obj));
+  if (!a || a.ndim() != 2 || a.shape(1) != 2 || a.shape(0) < 1)
+    fail("joints", "must be (n + 1, 2) points: the base, each joint, the end effector (Arm.joints)");
+  Eigen::Matrix2Xd j = Eigen::Map<const Eigen::Matrix2Xd>(a.data(), 2, static_cast<Index>(a.shape(0)));
+  if (!j.allFinite()) fail("joints", "must be finite");
+  return j;
+}
+
+Eigen::Vector2d point_arg(const py::object& obj, const char* name) {
+  const auto a = CArray<double>::ensure(py::array::ensure(obj));
+  if (!a || a.ndim() != 1 || a.shape(0) != 2) fail(name, "must be a point (x, y)");
+  return {a.at(0), a.at(1)};
+}
+
+}  // namespace
+
+void init_scene(py::module_& m) {
+  py::class_<Shape>(m, "Shape", "An obstacle in the arm's plane: a circle (center, radius) or a box (center, size = "
+                                 "(width, height), angle: its rotation in radians about the centre).")
+      .def(py::init([](const std::string& kind, const py::object& center, double radius, const py::object& size,
+                       double angle) {
+             Shape s;
+             if (kind == "circle") s.kind = ShapeKind::Circle;
+             else if (kind == "box") s.kind = ShapeKind::Box;
+             else fail("type", "is '" + kind + "'; use circle or box");
+             s.center = point_arg(center, "center");
+             s.radius = radius;
+             if (!size.is_none()) s.size = point_arg(size, "size");
+             s.angle = angle;
+             check_shape(s, "shape");
+             return s;
+           }),
+           py::arg("type"), py::arg("center"), py::arg("radius") = 1.0, py::arg("size") = py::none(), py::arg("angle") = 0.0)
+      .def_property_readonly("type", [](const Shape& s) { return std::string(s.kind == ShapeKind::Circle ? "circle" : "box"); })
+      .def_property_readonly("center", [](const Shape& s) { return to_numpy(Eigen::VectorXd(s.center)); })
+      .def_readonly("radius", &Shape::radius)
+      .def_property_readonly("size", [](const Shape& s) { return to_numpy(Eigen::VectorXd(s.size)); })
+      .def_readonly("angle", &Shape::angle)
+      .def("distance", [](const Shape& s, const py::object& p) { return point_distance(s, point_arg(p, "point")); },
+           py::arg("point"), "The distance from a point to the shape (0 inside).")
+      .def("segment_distance", [](const Shape& s, const py::object& a, const py::object& b) {
+        return segment_distance(s, point_arg(a, "a"), point_arg(b, "b"));
+      }, py::arg("a"), py::arg("b"), "The distance from the segment ab to the shape (0 when they touch).");
+
+  py::class_<Scene>(m, "Scene", "Obstacles in a planar arm's plane and the thickness of its links (a capsule of "
+                                 "link_radius about each segment between joints).")
+      .def(py::init<double, std::vector<Shape>>(), py::arg("link_radius"), py::arg("obstacles"))
+      .def_property_readonly("link_radius", &Scene::link_radius)
+      .def_property_readonly("obstacles", &Scene::shapes)
+      .def("clearance", [](const Scene& s, const py::object& j) { return s.clearance(joints_arg(j)); }, py::arg("joints"),
+           "The least distance from a link of the pose (joints (n + 1, 2), Arm.joints) to an obstacle, less the link "
+           "radius: <= 0 when the pose touches one; inf with none.")
+      .def("first_contact", [](const Scene& s, const py::object& j) { return s.first_contact(joints_arg(j)); },
+           py::arg("joints"), "The index of the first obstacle the pose touches, or -1.")
+      .def("free", [](const Scene& s, const py::object& j) { return s.free(joints_arg(j)); }, py::arg("joints"),
+           "Does the pose keep every link off every obstacle?");
+}
+
+}  // namespace cmlarm::py_bind

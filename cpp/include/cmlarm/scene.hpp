@@ -1,0 +1,59 @@
+// Obstacles in a planar arm's plane and the capsule test of a pose against them (the first part of obstacle
+// avoidance: the geometry; the controller does not use a scene yet).
+//
+// A scene is a link radius r and shapes: circles (a centre, a radius) and boxes (a centre, a width and a
+// height, a rotation in radians about the centre). A link is the segment between two consecutive joints
+// thickened by r (a capsule); a pose touches a shape when some link's segment comes within r of it, so its
+// clearance, the least of (segment-to-shape distance - r) over links and shapes, is <= 0. Distances are exact:
+// a segment's to a circle is its distance to the centre less the radius; to a box, 0 when it crosses the box,
+// else the least of its end points' distances to the box and the box's corners' to it (two disjoint convex
+// shapes are nearest at a vertex of one). A shape's bounding circle rejects far links first.
+#pragma once
+
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+#include "cmlarm/hypervector.hpp"
+
+namespace cmlarm {
+
+enum class ShapeKind { Circle, Box };
+
+struct Shape {
+  ShapeKind kind = ShapeKind::Circle;
+  Eigen::Vector2d center{0.0, 0.0};
+  double radius = 1.0;                   ///< a circle's
+  Eigen::Vector2d size{1.0, 1.0};        ///< a box's width (along its x before the rotation) and height
+  double angle = 0.0;                    ///< a box's rotation, radians, counter-clockwise about its centre
+};
+
+/// Throws std::invalid_argument naming `name` and the field unless the centre and angle are finite and the
+/// radius or sizes finite and > 0.
+void check_shape(const Shape& s, const std::string& name);
+/// The distance from the point p to the shape (0 inside it).
+double point_distance(const Shape& s, const Eigen::Vector2d& p);
+/// The distance from the segment ab to the shape (0 when they touch or overlap).
+double segment_distance(const Shape& s, const Eigen::Vector2d& a, const Eigen::Vector2d& b);
+
+class Scene {
+ public:
+  Scene() = default;
+  /// Throws unless link_radius is finite and >= 0 and every shape passes check_shape ("obstacles[i]").
+  Scene(double link_radius, std::vector<Shape> shapes);
+  double link_radius() const { return link_radius_; }
+  const std::vector<Shape>& shapes() const { return shapes_; }
+  bool empty() const { return shapes_.empty(); }
+  /// The least clearance of a pose's links (joints: 2 x (n + 1), the base first): +inf with no shapes.
+  double clearance(const Eigen::Matrix2Xd& joints) const;
+  /// The first shape (index) some link of the pose touches, or -1: clearance > 0 exactly when it is -1.
+  Index first_contact(const Eigen::Matrix2Xd& joints) const;
+  bool free(const Eigen::Matrix2Xd& joints) const { return first_contact(joints) < 0; }
+
+ private:
+  double link_radius_ = 0.0;
+  std::vector<Shape> shapes_;
+  std::vector<double> bound_;  ///< each shape's bounding circle's radius about its centre
+};
+
+}  // namespace cmlarm

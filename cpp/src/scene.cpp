@@ -1,0 +1,107 @@
+// Scene: shapes, their distances to points and segments, the capsule test of a pose (scene.hpp).
+#include "cmlarm/scene.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "cmlarm/check.hpp"
+
+namespace cmlarm {
+
+namespace {
+
+/// The point p in the box's own frame (its centre at the origin, its sides along the axes).
+Eigen::Vector2d to_box(const Shape& s, const Eigen::Vector2d& p) {
+  const double c = std::cos(s.angle), sn = std::sin(s.angle);
+  const Eigen::Vector2d q = p - s.center;
+  return {c * q.x() + sn * q.y(), -sn * q.x() + c * q.y()};
+}
+
+double point_segment(const Eigen::Vector2d& p, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+  const Eigen::Vector2d ab = b - a;
+  const double len2 = ab.squaredNorm();
+  const double t = len2 > 0 ? std::clamp((p - a).dot(ab) / len2, 0.0, 1.0) : 0.0;
+  return (a + t * ab - p).norm();
+}
+
+double point_box(const Eigen::Vector2d& q, const Eigen::Vector2d& half) {
+  return (q.cwiseAbs() - half).cwiseMax(0.0).norm();
+}
+
+/// Does the segment ab (box frame) cross the box [-half, half]? (Liang-Barsky clipping.)
+bool segment_crosses_box(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eigen::Vector2d& half) {
+  double t0 = 0.0, t1 = 1.0;
+  const Eigen::Vector2d d = b - a;
+  for (int k = 0; k < 2; ++k) {
+    if (d(k) == 0.0) {
+      if (a(k) < -half(k) || a(k) > half(k)) return false;
+      continue;
+    }
+    double lo = (-half(k) - a(k)) / d(k), hi = (half(k) - a(k)) / d(k);
+    if (lo > hi) std::swap(lo, hi);
+    t0 = std::max(t0, lo), t1 = std::min(t1, hi);
+    if (t0 > t1) return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+void check_shape(const Shape& s, const std::string& name) {
+  if (!s.center.allFinite()) fail(name + ".center", "is (" + show(s.center.x()) + ", " + show(s.center.y()) + "); must be finite");
+  if (s.kind == ShapeKind::Circle) {
+    if (!(std::isfinite(s.radius) && s.radius > 0)) fail(name + ".radius", "is " + show(s.radius) + "; must be finite and > 0");
+  } else {
+    if (!(s.size.allFinite() && s.size.minCoeff() > 0))
+      fail(name + ".size", "is (" + show(s.size.x()) + ", " + show(s.size.y()) + "); both must be finite and > 0");
+    if (!std::isfinite(s.angle)) fail(name + ".angle", "is " + show(s.angle) + "; must be finite");
+  }
+}
+
+double point_distance(const Shape& s, const Eigen::Vector2d& p) {
+  if (s.kind == ShapeKind::Circle) return std::max(0.0, (p - s.center).norm() - s.radius);
+  return point_box(to_box(s, p), 0.5 * s.size);
+}
+
+double segment_distance(const Shape& s, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+  if (s.kind == ShapeKind::Circle) return std::max(0.0, point_segment(s.center, a, b) - s.radius);
+  const Eigen::Vector2d half = 0.5 * s.size, qa = to_box(s, a), qb = to_box(s, b);
+  if (segment_crosses_box(qa, qb, half)) return 0.0;
+  double d = std::min(point_box(qa, half), point_box(qb, half));
+  for (double sx : {-1.0, 1.0})
+    for (double sy : {-1.0, 1.0}) d = std::min(d, point_segment(Eigen::Vector2d(sx * half.x(), sy * half.y()), qa, qb));
+  return d;
+}
+
+Scene::Scene(double link_radius, std::vector<Shape> shapes) : link_radius_(link_radius), shapes_(std::move(shapes)) {
+  if (!(std::isfinite(link_radius_) && link_radius_ >= 0))
+    fail("link_radius", "is " + show(link_radius_) + "; must be finite and >= 0");
+  for (std::size_t i = 0; i < shapes_.size(); ++i) {
+    check_shape(shapes_[i], "obstacles[" + show(i) + "]");
+    bound_.push_back(shapes_[i].kind == ShapeKind::Circle ? shapes_[i].radius : 0.5 * shapes_[i].size.norm());
+  }
+}
+
+double Scene::clearance(const Eigen::Matrix2Xd& joints) const {
+  double least = std::numeric_limits<double>::infinity();
+  for (Index k = 0; k + 1 < joints.cols(); ++k)
+    for (std::size_t i = 0; i < shapes_.size(); ++i) {
+      const Eigen::Vector2d a = joints.col(k), b = joints.col(k + 1);
+      const double far = point_segment(shapes_[i].center, a, b) - bound_[i];  // the bounding circle's distance
+      least = std::min(least, (far > least + link_radius_ ? far : segment_distance(shapes_[i], a, b)) - link_radius_);
+    }
+  return least;
+}
+
+Index Scene::first_contact(const Eigen::Matrix2Xd& joints) const {
+  for (std::size_t i = 0; i < shapes_.size(); ++i)
+    for (Index k = 0; k + 1 < joints.cols(); ++k) {
+      const Eigen::Vector2d a = joints.col(k), b = joints.col(k + 1);
+      if (point_segment(shapes_[i].center, a, b) - bound_[i] > link_radius_) continue;  // too far to touch
+      if (segment_distance(shapes_[i], a, b) <= link_radius_) return static_cast<Index>(i);
+    }
+  return -1;
+}
+
+}  // namespace cmlarm

@@ -1,0 +1,74 @@
+// Scene: distances of points and segments to circles and rotated boxes, the capsule test of a pose, errors.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "cmlarm/scene.hpp"
+
+using namespace cmlarm;
+
+namespace {
+Shape circle(double x, double y, double r) {
+  Shape s;
+  s.center = {x, y};
+  s.radius = r;
+  return s;
+}
+Shape box(double x, double y, double w, double h, double angle) {
+  Shape s;
+  s.kind = ShapeKind::Box;
+  s.center = {x, y};
+  s.size = {w, h};
+  s.angle = angle;
+  return s;
+}
+}  // namespace
+
+TEST(Scene, SegmentToCircle) {
+  const Shape c = circle(1.0, 1.0, 0.5);
+  EXPECT_NEAR(segment_distance(c, {0, 0}, {2, 0}), 0.5, 1e-15);            // the nearest point mid-segment
+  EXPECT_NEAR(segment_distance(c, {3, 1}, {4, 1}), 1.5, 1e-15);            // an end point nearest
+  EXPECT_EQ(segment_distance(c, {0, 1}, {2, 1}), 0.0);                     // through it
+  EXPECT_NEAR(point_distance(c, {1, 3}), 1.5, 1e-15);
+  EXPECT_EQ(point_distance(c, {1.1, 1.1}), 0.0);
+}
+
+TEST(Scene, SegmentToRotatedBox) {
+  const Shape b = box(0.0, 0.0, 2.0, 2.0, M_PI / 4);  // a diamond: corners at (+-sqrt 2, 0), (0, +-sqrt 2)
+  EXPECT_NEAR(point_distance(b, {2.0, 0.0}), 2.0 - std::sqrt(2.0), 1e-12);   // to the corner
+  EXPECT_NEAR(segment_distance(b, {2.0, -1.0}, {2.0, 1.0}), 2.0 - std::sqrt(2.0), 1e-12);  // a corner nearest the segment
+  EXPECT_NEAR(segment_distance(b, {1.0, 1.0}, {2.0, 2.0}), std::sqrt(2.0) - 1.0, 1e-12);  // to a face, end point nearest
+  EXPECT_EQ(segment_distance(b, {-3.0, 0.1}, {3.0, 0.1}), 0.0);            // crossing, no end point inside
+  EXPECT_EQ(segment_distance(b, {0.1, 0.1}, {0.2, 0.1}), 0.0);             // inside
+  const Shape a = box(5.0, 0.0, 1.0, 4.0, 0.0);                            // axis-aligned: x 4.5..5.5, y -2..2
+  EXPECT_NEAR(segment_distance(a, {0.0, 3.0}, {10.0, 3.0}), 1.0, 1e-15);
+  EXPECT_NEAR(segment_distance(a, {3.0, -1.0}, {3.0, 1.0}), 1.5, 1e-15);
+}
+
+TEST(Scene, APoseTouchesWithinTheLinkRadius) {
+  const Scene s(0.1, {circle(1.0, 0.35, 0.2), box(0.0, 2.0, 0.5, 0.5, 0.3)});
+  Eigen::Matrix2Xd straight(2, 3);
+  straight << 0.0, 1.0, 2.0, 0.0, 0.0, 0.0;  // two links along x: 0.15 from the circle's rim
+  EXPECT_NEAR(s.clearance(straight), 0.05, 1e-12);
+  EXPECT_TRUE(s.free(straight));
+  EXPECT_EQ(s.first_contact(straight), -1);
+  Eigen::Matrix2Xd bent(2, 3);
+  bent << 0.0, 1.0, 1.0, 0.0, 0.0, 1.0;      // the second link up through the circle
+  EXPECT_LT(s.clearance(bent), 0.0);
+  EXPECT_EQ(s.first_contact(bent), 0);
+  EXPECT_FALSE(s.free(bent));
+  EXPECT_EQ(Scene(0.1, {}).clearance(straight), std::numeric_limits<double>::infinity());
+}
+
+TEST(Scene, BadShapesAreNamed) {
+  try {
+    Scene(0.1, {circle(0, 0, 1), circle(0, 0, -1)});
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("obstacles[1].radius"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(Scene(0.1, {box(0, 0, 1, 0, 0)}), std::invalid_argument);
+  EXPECT_THROW(Scene(0.1, {box(0, 0, 1, 1, NAN)}), std::invalid_argument);
+  EXPECT_THROW(Scene(0.1, {circle(NAN, 0, 1)}), std::invalid_argument);
+  EXPECT_THROW(Scene(-0.1, {}), std::invalid_argument);
+}

@@ -1,0 +1,111 @@
+"""Scenes (cmlarm.Scene, cmlarm.scene): the C++ distances against shapely's (an independent geometry), the capsule
+test of a pose, the JSON file's shape and its refusals."""
+
+import json
+import math
+
+import numpy as np
+import pytest
+from shapely import affinity
+from shapely.geometry import LineString, Point, box as shapely_box
+
+import cmlarm
+from cmlarm.scene import load_scene, scene_from_dict, scene_to_dict
+
+
+def shapely_shape(s):
+    if s.type == "circle":
+        return Point(*s.center).buffer(s.radius, quad_segs=4096)  # a polygon: within 1e-7 of the circle
+    w, h = s.size
+    b = shapely_box(s.center[0] - w / 2, s.center[1] - h / 2, s.center[0] + w / 2, s.center[1] + h / 2)
+    return affinity.rotate(b, s.angle, origin=tuple(s.center), use_radians=True)
+
+
+def random_shape(rng):
+    c = rng.uniform(-2, 2, 2)
+    if rng.random() < 0.5:
+        return cmlarm.Shape("circle", c, radius=rng.uniform(0.05, 1.0))
+    return cmlarm.Shape("box", c, size=rng.uniform(0.05, 1.5, 2), angle=rng.uniform(-math.pi, math.pi))
+
+
+def test_segment_distances_agree_with_shapely():
+    rng = np.random.default_rng(7)
+    touching = 0
+    for _ in range(3000):
+        s = random_shape(rng)
+        a, b = rng.uniform(-3, 3, 2), rng.uniform(-3, 3, 2)
+        ours, theirs = s.segment_distance(a, b), LineString([a, b]).distance(shapely_shape(s))
+        assert ours == pytest.approx(theirs, abs=2e-6 if s.type == "circle" else 1e-9), (s.type, a, b)
+        touching += ours == 0
+        p = rng.uniform(-3, 3, 2)
+        assert s.distance(p) == pytest.approx(Point(p).distance(shapely_shape(s)), abs=2e-6 if s.type == "circle" else 1e-9)
+    assert 300 < touching < 2700  # both cases drawn often
+
+
+def test_a_pose_is_free_exactly_when_shapely_finds_its_capsules_off_every_obstacle():
+    rng = np.random.default_rng(3)
+    arm = cmlarm.Arm(cmlarm.preset("paper"))
+    seen = {True: 0, False: 0}
+    for _ in range(400):
+        scene = cmlarm.Scene(0.05, [random_shape(rng) for _ in range(rng.integers(1, 6))])
+        joints = arm.joints([int(rng.integers(0, m)) for m in arm.sizes])
+        links = LineString(joints)
+        gaps = [links.distance(shapely_shape(s)) - 0.05 for s in scene.obstacles]
+        free = scene.free(joints)
+        if abs(min(gaps)) > 1e-5:  # away from the boundary, where shapely's polygonal circles decide
+            assert free == (min(gaps) > 0)
+            assert scene.clearance(joints) == pytest.approx(min(gaps), abs=2e-6)
+            seen[free] += 1
+        assert (scene.first_contact(joints) < 0) == free
+    assert seen[True] > 50 and seen[False] > 50
+
+
+def test_json_round_trip_and_file(tmp_path):
+    d = {"link_radius": 0.05, "obstacles": [{"type": "circle", "center": [1.0, 0.5], "radius": 0.2},
+                                            {"type": "box", "center": [0, 1.5], "size": [0.4, 0.2], "angle": 0.3}]}
+    path = tmp_path / "scene.json"
+    path.write_text(json.dumps(d))
+    scene = load_scene(str(path))
+    assert [s.type for s in scene.obstacles] == ["circle", "box"] and scene.link_radius == 0.05
+    back = scene_to_dict(scene)
+    assert back["obstacles"][1] == {"type": "box", "center": [0.0, 1.5], "size": [0.4, 0.2], "angle": 0.3}
+    assert scene_to_dict(scene_from_dict(back)) == back
+    assert scene_from_dict({"link_radius": 0.1, "obstacles": [{"type": "box", "center": [0, 0], "size": [1, 1]}]}
+                           ).obstacles[0].angle == 0.0
+
+
+@pytest.mark.parametrize("d, message", [
+    ([], "scene: is list"), ({"obstacles": []}, "link_radius is missing"), ({"link_radius": -1}, "link_radius: is -1"),
+    ({"link_radius": float("nan")}, "link_radius: is nan"), ({"link_radius": 0.1, "walls": []}, "unknown keys \\['walls'\\]"),
+    ({"link_radius": 0.1, "obstacles": {}}, "obstacles: is"),
+    ({"link_radius": 0.1, "obstacles": [{"type": "sphere"}]}, "obstacles\\[0\\].type: is 'sphere'"),
+    ({"link_radius": 0.1, "obstacles": [{"type": "circle", "center": [0, 0]}]}, "obstacles\\[0\\]: a circle needs radius"),
+    ({"link_radius": 0.1, "obstacles": [{"type": "circle", "center": [0, 0], "radius": 0}]}, "obstacles\\[0\\].radius: is 0"),
+    ({"link_radius": 0.1, "obstacles": [{"type": "circle", "center": [0, 0], "radius": 1, "size": 2}]}, "unknown keys"),
+    ({"link_radius": 0.1, "obstacles": [{"type": "box", "center": [0, 0], "size": [1, -1]}]}, "obstacles\\[0\\].size"),
+    ({"link_radius": 0.1, "obstacles": [{"type": "box", "center": [0, "a"], "size": [1, 1]}]}, "obstacles\\[0\\].center\\[1\\]"),
+    ({"link_radius": 0.1, "obstacles": [{"type": "box", "center": [0, 0], "size": [1, 1], "angle": float("inf")}]}, "angle: is inf"),
+    ({"link_radius": 0.1, "obstacles": [{"type": "circle", "center": [0, 0, 0], "radius": 1}]}, "center: is"),
+    ({"link_radius": 0.1, "obstacles": [7]}, "obstacles\\[0\\]: is 7"),
+])
+def test_bad_scenes_are_named(d, message):
+    with pytest.raises(ValueError, match=message):
+        scene_from_dict(d)
+
+
+def test_bad_files_and_shapes(tmp_path):
+    bad = tmp_path / "bad.json"
+    bad.write_text("{")
+    with pytest.raises(ValueError, match="is not JSON"):
+        load_scene(str(bad))
+    with pytest.raises(ValueError, match="cannot read"):
+        load_scene(str(tmp_path / "missing.json"))
+    bad.write_text(json.dumps({"link_radius": 0.1, "obstacles": [{"type": "box"}]}))
+    with pytest.raises(ValueError, match=f"scene {bad}: obstacles\\[0\\]: a box needs center, size"):
+        load_scene(str(bad))
+    with pytest.raises(ValueError, match="type: is 'cone'"):
+        cmlarm.Shape("cone", [0, 0])
+    with pytest.raises(ValueError, match="radius"):
+        cmlarm.Shape("circle", [0, 0], radius=-1)
+    with pytest.raises(ValueError, match="joints"):
+        cmlarm.Scene(0.1, []).free(np.zeros((3, 3)))
