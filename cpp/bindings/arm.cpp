@@ -194,6 +194,10 @@ void bind_reach(py::module_& m) {
       .def_property_readonly("factorize_config", [](const Controller& c) { return c.factorize_config(); },
                              "A copy of the factorizer settings every reach starts from (thresholds from the tolerance).")
       .def_property_readonly("current", &Controller::current)
+      .def_property("scene", &Controller::scene, &Controller::set_scene,
+                    "The obstacles (a Scene; none by default): poses that touch one are inadmissible, and every "
+                    "pose of a motion, sampled so that no point moves more than the link radius between checks, "
+                    "must be clear of them (docs/guide/obstacles.md)")
       .def("set_current", &Controller::set_current, py::arg("indices"))
       .def("reach", [](Controller& c, const py::object& target, const py::object& tolerance) {
         const Eigen::Vector2d t = point_arg(target, "target");

@@ -3,9 +3,14 @@
 #include "target.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <numeric>
+#include <queue>
+#include <tuple>
+#include <unordered_map>
 
 namespace cmlarm {
 
@@ -82,10 +87,47 @@ std::vector<std::vector<Index>> play_plans(const std::vector<std::vector<Index>>
 
 }  // namespace
 
+void Controller::set_scene(Scene scene) {
+  const WriteLock lock(this, mutex_);
+  if (!scene.empty() && !(scene.link_radius() > 0))
+    fail("scene", "has obstacles and a link radius of " + show(scene.link_radius()) +
+                      "; a controller needs links of some thickness (> 0) to check the motion between poses");
+  scene_ = std::move(scene);
+}
+
+Scene Controller::scene() const {
+  const ReadLock lock(this, mutex_);
+  return scene_;
+}
+
+bool Controller::motion_free(const std::vector<Index>& a, const std::vector<Index>& b) const {
+  const Eigen::VectorXd qa = arm_->angles(a), qb = arm_->angles(b);
+  const auto& segs = arm_->spec().segments;
+  Eigen::VectorXd turn = qb - qa;
+  double sweep = 0;  // the farthest any point of the arm moves: each link's vector turns by |turn_k|
+  for (Index k = 0; k < turn.size(); ++k) {
+    if (segs[static_cast<std::size_t>(k)].ring) turn(k) = std::remainder(turn(k), 2 * M_PI);  // the way a ring steps
+    sweep += segs[static_cast<std::size_t>(k)].length * std::abs(turn(k));
+  }
+  const Index samples = std::max<Index>(1, static_cast<Index>(std::ceil(sweep / scene_.link_radius())));
+  Eigen::Matrix2Xd joints = Eigen::Matrix2Xd::Zero(2, turn.size() + 1);
+  for (Index s = 1; s <= samples; ++s) {
+    const Eigen::VectorXd q = qa + turn * (static_cast<double>(s) / static_cast<double>(samples));
+    for (Index k = 0; k < q.size(); ++k)
+      joints.col(k + 1) = joints.col(k) + segs[static_cast<std::size_t>(k)].length * Eigen::Vector2d(std::cos(q(k)), std::sin(q(k)));
+    if (!scene_.free(joints)) return false;
+  }
+  return true;
+}
+
 Controller::Schedule Controller::schedule(const std::vector<std::vector<Index>>& paths) const {
   const std::size_t n = paths.size();
   auto all_valid = [&](const std::vector<std::vector<Index>>& traj) {
-    return std::all_of(traj.begin(), traj.end(), [&](const auto& c) { return arm_->valid(c); });
+    if (!std::all_of(traj.begin(), traj.end(), [&](const auto& c) { return arm_->valid(c); })) return false;
+    if (scene_.empty()) return true;
+    for (std::size_t t = 1; t < traj.size(); ++t)
+      if (!motion_free(traj[t - 1], traj[t])) return false;
+    return true;
   };
   auto traj = play_plans(paths, nullptr);
   if (all_valid(traj)) return {std::move(traj), "parallel"};
@@ -137,17 +179,18 @@ Controller::Aim Controller::classify(const Eigen::Vector2d& t) const {
 }
 
 Admissible Controller::admissible() const {
-  const bool limits = limited(arm_->spec()), blocks = arm_->any_blocked();
-  if (!limits && !blocks) return {};
+  const bool limits = limited(arm_->spec()), blocks = arm_->any_blocked(), obstacles = !scene_.empty();
+  if (!limits && !blocks && !obstacles) return {};
   // Per segment, the states its CML can get to from where it stands now (O(n + e) each); a blocked state is
   // never admissible, not even the one a segment stands on.
   std::vector<std::vector<Index>> hops;
   if (blocks)
     for (Index k = 0; k < arm_->num_segments(); ++k) hops.push_back(arm_->cml(k).hops_from(current_[static_cast<std::size_t>(k)]));
-  return [this, limits, hops = std::move(hops)](const std::vector<Index>& idx) {
+  return [this, limits, obstacles, hops = std::move(hops)](const std::vector<Index>& idx) {
     for (std::size_t k = 0; k < hops.size(); ++k)
       if (hops[k][static_cast<std::size_t>(idx[k])] < 0 || arm_->cml(static_cast<Index>(k)).node_blocked(idx[k])) return false;
-    return !limits || arm_->valid(idx);
+    if (limits && !arm_->valid(idx)) return false;
+    return !obstacles || scene_.free(arm_->joints(idx));  // the pose clear of every obstacle
   };
 }
 
@@ -284,7 +327,119 @@ void Controller::explain_factorization(ReachResult& r, double distance) const {
   }
 }
 
-Controller::Motion Controller::move_to(const std::vector<Index>& goal) const {
+Controller::Motion Controller::detour(const std::vector<Index>& goal) const {
+  using Clock = std::chrono::steady_clock;
+  const auto began = Clock::now();
+  const Index n = arm_->num_segments();
+  const bool limits = limited(arm_->spec());
+  Motion m;
+  std::vector<Index> sizes(static_cast<std::size_t>(n));
+  std::vector<std::vector<std::vector<Index>>> next(static_cast<std::size_t>(n));
+  std::vector<std::vector<Index>> to_goal(static_cast<std::size_t>(n));
+  for (Index k = 0; k < n; ++k) {
+    const auto& c = arm_->cml(k);
+    const auto uk = static_cast<std::size_t>(k);
+    sizes[uk] = c.num_nodes();
+    next[uk].assign(static_cast<std::size_t>(sizes[uk]), {});
+    std::vector<Edge> back;
+    for (Index e = 0; e < c.num_edges(); ++e) {
+      const Edge& ed = c.edges()[static_cast<std::size_t>(e)];
+      if (!c.edge_available(e) || c.node_blocked(ed.from)) continue;
+      next[uk][static_cast<std::size_t>(ed.from)].push_back(ed.to);
+      back.push_back(Edge{ed.to, ed.from});
+    }
+    to_goal[uk] = bfs_hops(sizes[uk], back, goal[uk]);
+    if (to_goal[uk][static_cast<std::size_t>(current_[uk])] < 0) {
+      m.failure = "segment " + show(k) + " cannot get to state " + show(goal[uk]) + " along its CML's graph";
+      return m;
+    }
+  }
+  // configurations as mixed-radix keys (the product of 12 segments of 4,096 states would overflow: such arms
+  // are refused below, which no preset is)
+  double product = 1;
+  for (Index s : sizes) product *= static_cast<double>(s);
+  if (product > 9e18) {
+    m.failure = "the product of the segments' graphs is too large to search (" + show(product) + " configurations)";
+    return m;
+  }
+  const auto key = [&](const std::vector<Index>& c) {
+    std::uint64_t h = 0;
+    for (std::size_t k = 0; k < c.size(); ++k) h = h * static_cast<std::uint64_t>(sizes[k]) + static_cast<std::uint64_t>(c[k]);
+    return h;
+  };
+  const auto decode = [&](std::uint64_t h) {
+    std::vector<Index> c(static_cast<std::size_t>(n));
+    for (Index k = n - 1; k >= 0; --k) {
+      const auto size = static_cast<std::uint64_t>(sizes[static_cast<std::size_t>(k)]);
+      c[static_cast<std::size_t>(k)] = static_cast<Index>(h % size);
+      h /= size;
+    }
+    return c;
+  };
+  const auto heuristic = [&](const std::vector<Index>& c) {
+    Index total = 0;
+    for (std::size_t k = 0; k < c.size(); ++k) total += to_goal[k][static_cast<std::size_t>(c[k])];
+    return total;
+  };
+  struct Visit {
+    Index g;
+    std::uint64_t parent;
+  };
+  std::unordered_map<std::uint64_t, Visit> seen;
+  using Entry = std::tuple<Index, Index, std::uint64_t>;  // f, g, key: the smallest f first
+  std::priority_queue<Entry, std::vector<Entry>, std::greater<Entry>> open;
+  const std::uint64_t start = key(current_), target = key(goal);
+  seen[start] = {0, start};
+  open.emplace(heuristic(current_), 0, start);
+  Index expanded = 0;
+  while (!open.empty()) {
+    const auto [f, g, at] = open.top();
+    open.pop();
+    if (g > seen[at].g) continue;  // a stale entry
+    if (at == target) {
+      std::vector<std::vector<Index>> path;
+      for (std::uint64_t h = at;; h = seen[h].parent) {
+        path.push_back(decode(h));
+        if (h == start) break;
+      }
+      std::reverse(path.begin(), path.end());
+      m.segment_paths.assign(static_cast<std::size_t>(n), {});
+      for (Index k = 0; k < n; ++k)
+        for (const auto& c : path)
+          if (m.segment_paths[static_cast<std::size_t>(k)].empty() || m.segment_paths[static_cast<std::size_t>(k)].back() != c[static_cast<std::size_t>(k)])
+            m.segment_paths[static_cast<std::size_t>(k)].push_back(c[static_cast<std::size_t>(k)]);
+      m.schedule = "detour (" + show(static_cast<Index>(path.size()) - 1) + " single-state steps through the product graph, " +
+                   show(expanded) + " configurations expanded)";
+      m.trajectory = std::move(path);
+      return m;
+    }
+    if (++expanded > config_.detour_nodes || ((expanded & 63) == 0 &&
+        std::chrono::duration<double>(Clock::now() - began).count() > config_.detour_seconds)) {
+      m.failure = "no path clear of the obstacles found within the search's budget (" + show(expanded - 1) +
+                  " configurations expanded; detour_nodes " + show(config_.detour_nodes) + ", detour_seconds " +
+                  show(config_.detour_seconds) + ")";
+      return m;
+    }
+    const std::vector<Index> c = decode(at);
+    for (Index k = 0; k < n; ++k)
+      for (Index to : next[static_cast<std::size_t>(k)][static_cast<std::size_t>(c[static_cast<std::size_t>(k)])]) {
+        if (to_goal[static_cast<std::size_t>(k)][static_cast<std::size_t>(to)] < 0) continue;
+        std::vector<Index> d = c;
+        d[static_cast<std::size_t>(k)] = to;
+        const std::uint64_t h = key(d);
+        const auto it = seen.find(h);
+        if (it != seen.end() && it->second.g <= g + 1) continue;
+        if ((limits && !arm_->valid(d)) || !scene_.free(arm_->joints(d)) || !motion_free(c, d)) continue;
+        seen[h] = {g + 1, at};
+        open.emplace(g + 1 + heuristic(d), g + 1, h);
+      }
+  }
+  m.failure = "no path clear of the obstacles: the search through the product of the segments' graphs ran out of "
+              "configurations (" + show(expanded) + " expanded)";
+  return m;
+}
+
+Controller::Motion Controller::move_to(const std::vector<Index>& goal, bool detour_allowed) const {
   Motion m;
   // Each segment's CML plans from its current state to the desired one; all of them in parallel.
   for (Index k = 0; k < arm_->num_segments(); ++k) {
@@ -299,7 +454,14 @@ Controller::Motion Controller::move_to(const std::vector<Index>& goal) const {
   Schedule s = schedule(m.segment_paths);
   m.trajectory = std::move(s.trajectory);
   m.schedule = std::move(s.name);
-  if (m.trajectory.empty())
+  if (m.trajectory.empty() && !scene_.empty() && detour_allowed) {
+    Motion d = detour(goal);
+    if (d.failure.empty()) return d;
+    m.failure = "no schedule of the segment plans keeps the arm clear of the obstacles, and " + d.failure;
+  } else if (m.trajectory.empty() && !scene_.empty())
+    m.failure = "no schedule of the segment plans (in parallel, or one segment after another) keeps every pose of the "
+                "motion clear of the obstacles" + std::string(limited(arm_->spec()) ? " and within the arm's limits" : "");
+  else if (m.trajectory.empty())
     m.failure = arm_->spec().constrained
                     ? "no schedule of the segment plans keeps the arm off the floor and uncrossed"
                     : "no schedule of the segment plans keeps every joint within its range (the states are the links' "
@@ -336,7 +498,7 @@ ReachResult Controller::reach(const Eigen::Vector2d& target, std::optional<doubl
   factorize_with_retries(r);
   ++reaches_;
   if (r.status != ReachStatus::Blocked) {
-    Motion m = move_to(r.indices);
+    Motion m = move_to(r.indices, /*detour=*/true);
     r.segment_paths = std::move(m.segment_paths);
     r.trajectory = std::move(m.trajectory);
     r.schedule = std::move(m.schedule);

@@ -103,7 +103,7 @@ Controller::Tick Controller::begin_tick(const Eigen::Vector2d& target, const Eig
   if (arm_->any_blocked())
     for (Index k = 0; k < arm_->num_segments(); ++k) tick.hops.push_back(arm_->cml(k).hops_from(current_[static_cast<std::size_t>(k)]));
   const Admissible base = admissible();
-  const bool constrained = limited(arm_->spec());
+  const bool constrained = limited(arm_->spec()) || !scene_.empty();  // the motion must keep the limits, miss the obstacles
   tick.admissible = [this, base, constrained](const std::vector<Index>& idx) {
     if (base && !base(idx)) return false;
     return !constrained || move_to(idx).failure.empty();  // a motion that keeps the limits all the way

@@ -3,6 +3,7 @@
 
 #include <cmath>
 
+#include "cmlarm/controller.hpp"
 #include "cmlarm/scene.hpp"
 
 using namespace cmlarm;
@@ -71,4 +72,27 @@ TEST(Scene, BadShapesAreNamed) {
   EXPECT_THROW(Scene(0.1, {box(0, 0, 1, 1, NAN)}), std::invalid_argument);
   EXPECT_THROW(Scene(0.1, {circle(NAN, 0, 1)}), std::invalid_argument);
   EXPECT_THROW(Scene(-0.1, {}), std::invalid_argument);
+}
+
+TEST(Scene, TheControllerReachesAroundAnObstacleAndPlaysOnlyFreeMotions) {
+  Controller c(Arm(preset("paper")));
+  c.set_scene(Scene(0.05, {circle(0.0, 1.5, 0.3)}));  // above the base, in the way of a swing from +x to -x
+  for (const Eigen::Vector2d& t : {Eigen::Vector2d(-1.5, 1.0), Eigen::Vector2d(1.0, -2.0), Eigen::Vector2d(-2.2, -0.5)}) {
+    const ReachResult r = c.reach(t);
+    for (const auto& pose : r.trajectory) EXPECT_TRUE(c.scene().free(c.arm().joints(pose)));
+    if (r.status == ReachStatus::Reached) EXPECT_LE(r.displacement, c.config().tolerance);
+    else EXPECT_EQ(r.status, ReachStatus::Blocked) << r.reason;
+  }
+}
+
+TEST(Scene, AnArmTouchingAnObstacleWhereItStandsIsBlockedAndSaysWhy) {
+  Controller c(Arm(preset("paper")));  // stretched along +x from the start
+  c.set_scene(Scene(0.05, {circle(2.0, 0.0, 0.2)}));
+  const ReachResult r = c.reach(Eigen::Vector2d(0.0, 2.0));
+  EXPECT_EQ(r.status, ReachStatus::Blocked);
+  EXPECT_NE(r.reason.find("obstacles"), std::string::npos) << r.reason;
+  EXPECT_EQ(r.trajectory.size(), 1u);  // it stays
+  EXPECT_THROW(c.set_scene(Scene(0.0, {circle(5.0, 5.0, 1.0)})), std::invalid_argument);  // lines cannot be checked
+  c.set_scene(Scene(0.0, {}));  // no obstacles: the arm moves again
+  EXPECT_EQ(c.reach(Eigen::Vector2d(0.0, 2.0)).status, ReachStatus::Reached);
 }

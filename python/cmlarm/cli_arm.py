@@ -71,6 +71,10 @@ def arm_options(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--base-states", type=positive_int,
                         help=f"3D only (a target X Y Z): states of the rotating base (default {CLI_BASE_STATES}; a "
                              "robot's: its model's; --urdf: 64)")
+    parser.add_argument("--scene", metavar="FILE.json",
+                        help="obstacles in a planar arm's plane: {\"link_radius\": r, \"obstacles\": [{\"type\": "
+                             "\"circle\", \"center\": [x, y], \"radius\": r}, {\"type\": \"box\", \"center\": "
+                             "[x, y], \"size\": [w, h], \"angle\": a}]} (docs/guide/obstacles.md)")
     robots = parser.add_argument_group("robots from URDF (pip install 'cmlarm[robots]'; targets X Y Z in metres, in "
                                        "the URDF's root link's frame)")
     robots.add_argument("--robot", metavar="NAME", help="a named model: " + ", ".join(ROBOT_NAMES) + " (`cmlarm "
@@ -194,6 +198,8 @@ def make_arm(args: argparse.Namespace, dims: int):
     if args.tolerance is not None and not (np.isfinite(args.tolerance) and args.tolerance > 0):
         raise ValueError(f"tolerance: is {args.tolerance}; must be finite and > 0")
     robot = _robot_arm(args, dims)
+    if robot is not None and getattr(args, "scene", None):
+        raise ValueError("scene: obstacles are for planar arms (a target X Y) so far; not with --robot or --urdf")
     if robot is not None:
         args.tolerance = robot.tolerance
         return robot, ArmChoice(robot.urdf.spec, robot.preset, robot.controller.arm.spec.d, robot.seed)
@@ -201,9 +207,19 @@ def make_arm(args: argparse.Namespace, dims: int):
     choice = arm_choice(args)
     settings = dict(method=args.method, seed=choice.seed, d=choice.d, tolerance=args.tolerance)
     if dims == 3:
+        if getattr(args, "scene", None):
+            raise ValueError("scene: obstacles are for planar arms (a target X Y) so far; the 3D arm has none yet")
         base = CLI_BASE_STATES if args.base_states is None else args.base_states
         return Arm3D(choice.arm, base_states=base, **settings), choice
-    return make_controller(choice.arm, **settings), choice
+    controller = make_controller(choice.arm, **settings)
+    if getattr(args, "scene", None):
+        from .scene import load_scene
+
+        controller.scene = load_scene(args.scene)
+        why = controller.scene.first_contact(controller.arm.joints(controller.current))
+        if why >= 0:
+            raise ValueError(f"scene: obstacles[{why}] of {args.scene} touches the arm where it starts")
+    return controller, choice
 
 
 def reacher(args: argparse.Namespace, dims: int):
@@ -389,9 +405,14 @@ def cmd_track(args: argparse.Namespace) -> int:
         _print_track(figures, args.tolerance)
     dicts = [r.to_dict() for r in records]
     meta = plots.metadata(command_line(args.argv))
+    scene = None
+    if args.scene:
+        from .scene import load_scene, scene_to_dict
+
+        scene = scene_to_dict(load_scene(args.scene))
     for option, draw in (("plot", plots.plot_track), ("animate", plots.animate_track)):
         if getattr(args, option):
-            draw(dicts, lengths, getattr(args, option), metadata=meta)
+            draw(dicts, lengths, getattr(args, option), metadata=meta, scene=scene)
             print(f"wrote {getattr(args, option)}", file=sys.stderr)
     if args.out:
         print(f"wrote {args.out}", file=sys.stderr)

@@ -88,10 +88,29 @@ def _draw_plane(ax, record: dict, frames: np.ndarray, reach: float, target) -> N
     ax.plot(*frames[-1][-1], "o", color="k", ms=4, label="end effector", zorder=5)
     if record.get("preset") == "constrained":
         ax.axhline(0, color="k", lw=1)
+    draw_scene(ax, record.get("settings", {}).get("scene"))
     ax.set_aspect("equal")
     pad = 0.2 if reach >= 1 else 0.1 * reach
     ax.set_xlim(-reach - pad, reach + pad)
     ax.set_ylim(-reach - pad, reach + pad)
+
+
+def draw_scene(ax, scene: Optional[dict]) -> None:
+    """A scene's obstacles (cmlarm.scene's file shape) as grey shapes; nothing for None."""
+    if not scene:
+        return
+    import matplotlib.patches as patches
+    from matplotlib.transforms import Affine2D
+
+    for k, o in enumerate(scene["obstacles"]):
+        label = "obstacle" if k == 0 else None
+        if o["type"] == "circle":
+            ax.add_patch(patches.Circle(o["center"], o["radius"], color="0.55", alpha=0.6, label=label, zorder=1))
+        else:
+            (x, y), (w, h) = o["center"], o["size"]
+            box = patches.Rectangle((x - w / 2, y - h / 2), w, h, color="0.55", alpha=0.6, label=label, zorder=1)
+            box.set_transform(Affine2D().rotate_around(x, y, o.get("angle", 0.0)) + ax.transData)
+            ax.add_patch(box)
 
 
 def _draw_top(ax, record: dict, reach: float) -> None:
@@ -193,6 +212,7 @@ def animate_reach(record: dict, lengths: Sequence[float], path: str, fps: int = 
     reach = float(np.sum(lengths))
     fig, ax = plt.subplots(figsize=(4.8, 4.8))
     ax.set_aspect("equal")
+    draw_scene(ax, record.get("settings", {}).get("scene"))
     pad = 0.2 if reach >= 1 else 0.1 * reach  # an arm in metres (a URDF's) is smaller than the paper's
     ax.set_xlim(-reach - pad, reach + pad)
     ax.set_ylim(-reach - pad, reach + pad)
@@ -221,7 +241,7 @@ def animate_reach(record: dict, lengths: Sequence[float], path: str, fps: int = 
 
 
 def plot_track(records: Sequence[dict], lengths: Sequence[float], path: str, title: str = "",
-               metadata: Optional[Dict[str, str]] = None) -> None:
+               metadata: Optional[Dict[str, str]] = None, scene: Optional[dict] = None) -> None:
     """A followed path: the target's path against the end effector's (left; 3D records in the horizontal
     plane, seen from above), and per tick the state steps taken and the displacement (right)."""
     plt = pyplot()
@@ -235,6 +255,7 @@ def plot_track(records: Sequence[dict], lengths: Sequence[float], path: str, tit
         axes = tuple(sorted(np.argsort(np.ptp(np.vstack([targets, ends]), axis=0))[-2:]))
     else:
         ax.add_patch(plt.Circle((0, 0), reach, fill=False, ls=":", color="0.6"))
+        draw_scene(ax, scene)
     a, b = axes
     ax.plot(targets[:, a], targets[:, b], "-", color="tab:red", lw=2.5, alpha=0.5, label="target")
     ax.plot(ends[:, a], ends[:, b], ".-", color="tab:blue", lw=1, ms=3, label="end effector")
@@ -266,7 +287,7 @@ def plot_track(records: Sequence[dict], lengths: Sequence[float], path: str, tit
 
 
 def animate_track(records: Sequence[dict], lengths: Sequence[float], path: str, fps: int = 15,
-                  metadata: Optional[Dict[str, str]] = None) -> None:
+                  metadata: Optional[Dict[str, str]] = None, scene: Optional[dict] = None) -> None:
     """An animated GIF of the arm following its target, one frame per tick (the arm's plane for 3D records)."""
     plt = pyplot()
     from matplotlib.animation import FuncAnimation, PillowWriter
@@ -277,6 +298,7 @@ def animate_track(records: Sequence[dict], lengths: Sequence[float], path: str, 
     reach = float(np.sum(lengths))
     fig, ax = plt.subplots(figsize=(4.8, 4.8))
     ax.set_aspect("equal")
+    draw_scene(ax, scene if dims == 2 else None)
     pad = 0.2 if reach >= 1 else 0.1 * reach  # an arm in metres (a URDF's) is smaller than the paper's
     ax.set_xlim(-reach - pad, reach + pad)
     ax.set_ylim(-reach - pad, reach + pad)

@@ -26,6 +26,7 @@
 #include "cmlarm/lock.hpp"
 #include "cmlarm/reach_config.hpp"
 #include "cmlarm/reach_result.hpp"
+#include "cmlarm/scene.hpp"
 #include "cmlarm/track_result.hpp"
 
 namespace cmlarm {
@@ -52,6 +53,16 @@ class Controller {
   const FactorizeConfig& factorize_config() const { return factorize_config_; }
   /// A copy: another thread's reach may change it.
   std::vector<Index> current() const;
+  /// The obstacles in the arm's plane (none by default; scene.hpp). With obstacles, a configuration whose pose
+  /// touches one is inadmissible to the factorizer and the tick, and a motion is played only when every pose of
+  /// it is free: between two consecutive configurations of a schedule the angles are sampled so that no point
+  /// of the arm moves more than the link radius from one check to the next (a link's point that crossed an
+  /// obstacle between two checks would be within the link radius of it at one of them). Throws unless the
+  /// scene's link radius is > 0 when it has obstacles. It may change between reaches and ticks (moving
+  /// obstacles); a reach or tick sees the scene set before it began.
+  void set_scene(Scene scene);
+  /// A copy.
+  Scene scene() const;
   void set_current(const std::vector<Index>& indices);
   /// Reach a target: classify it against the bounds, factorize (seeded with the current
   /// configuration, retried when it lands beyond the tolerance), plan every segment, schedule the
@@ -113,10 +124,21 @@ class Controller {
                                   const Eigen::Vector2d& goal, const std::vector<Index>& otherwise) const;
   /// Says why a factorization gave no configuration, or whether it reached the tolerance.
   void explain_factorization(ReachResult& r, double distance) const;
-  /// Plans every segment to goal and schedules the plans (failure set when a plan or a schedule fails).
-  Motion move_to(const std::vector<Index>& goal) const;
-  /// A schedule of the plans whose every configuration is valid; an empty trajectory when none is found.
+  /// Plans every segment to goal and schedules the plans (failure set when a plan or a schedule fails); with
+  /// obstacles and `detour`, a schedule that collides is replaced by detour()'s path when it finds one.
+  Motion move_to(const std::vector<Index>& goal, bool detour = false) const;
+  /// With obstacles, when no schedule of the plans is free: the fewest single-state steps (one segment along
+  /// one available edge of its CML's graph at a time) from the current configuration to goal through free
+  /// poses and free motions, by A* over the product of the segments' graphs (the heuristic: the sum of each
+  /// segment's hops to its goal state, so the path found is a shortest), within config().detour_seconds and
+  /// config().detour_nodes expansions; failure says why when there is none within them.
+  Motion detour(const std::vector<Index>& goal) const;
+  /// A schedule of the plans whose every configuration is valid (and, with obstacles, every motion between
+  /// two of them free); an empty trajectory when none is found.
   Schedule schedule(const std::vector<std::vector<Index>>& paths) const;
+  /// With obstacles: are the poses from configuration a (not included) to b (included) free, sampled as
+  /// set_scene says?
+  bool motion_free(const std::vector<Index>& a, const std::vector<Index>& b) const;
   void play(ReachResult& r);
   // The tracking tick's steps (track.cpp).
   Tick begin_tick(const Eigen::Vector2d& target, const Eigen::Vector2d& aim, double tolerance);
@@ -139,6 +161,7 @@ class Controller {
   FactorizeConfig factorize_config_;  // from the tolerance, computed once
   FactorizeConfig coarse_config_;     // from config.coarse when it is set
   std::vector<Index> current_;
+  Scene scene_;
   Index reaches_ = 0;  // reaches and ticks: each seeds its factorizations with config.factorize.seed + this count
   Index ticks_ = 0;
   double track_threshold_ = 0;  // Arm::similarity_within(config.tolerance), computed by the constructor

@@ -30,6 +30,12 @@ struct ReachConfig {
   /// the nearest configuration within the tolerance; only when that finds none does the reach factorize at
   /// the tolerance itself, as without it.
   double coarse = 0.0;
+  /// Obstacles (Controller::set_scene): when neither the plans in parallel nor one segment after another keep
+  /// the arm clear, a reach searches the product of the segments' graphs for a free path (Controller::detour)
+  /// for at most this many seconds (> 0) ...
+  double detour_seconds = 1.0;
+  /// ... and this many expanded configurations (>= 1); past either it is blocked, saying which.
+  Index detour_nodes = 200000;
 };
 
 /// Throws unless the settings are usable: tolerance finite and > 0, aim in (0, 1], retries >= 0, coarse 0 or

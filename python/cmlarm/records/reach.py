@@ -98,7 +98,7 @@ class Reach(Record):
             threshold_start=float(result.threshold_start), threshold_floor=float(result.threshold_floor),
             inits=int(f.inits), iterations=int(f.iterations), attempts=int(result.attempts), steps=len(poses) - 1,
             schedule=result.schedule, trajectory_rad=poses, lengths=floats(result.lengths),
-            tolerance=float(cfg.tolerance if base is None or base.tolerance is None else base.tolerance), settings={**cfg.to_dict(), "arm": spec_record(arm.spec)},
+            tolerance=float(cfg.tolerance if base is None or base.tolerance is None else base.tolerance), settings={**cfg.to_dict(), "arm": spec_record(arm.spec), **_scene(controller)},
             **outcome, **extra)
 
     @classmethod
@@ -106,3 +106,11 @@ class Reach(Record):
                method: Optional[str] = None, seed: Optional[int] = None) -> "Reach":
         """The record of a 2D ``Controller.reach``."""
         return cls.build(controller, result, preset, method, seed)
+
+
+def _scene(controller) -> Dict[str, Any]:
+    """{"scene": the controller's obstacles (cmlarm.scene's file shape)} when it has any, else {}."""
+    from ..scene import scene_to_dict
+
+    scene = controller.scene
+    return {"scene": scene_to_dict(scene)} if scene.obstacles else {}

@@ -1,0 +1,200 @@
+"""Obstacles in the controller (Controller.scene): reaches and ticks among random scenes, every executed pose and
+every motion checked by a collision test written apart from the controller's (shapely, and forward kinematics
+here): each pose's capsules clear of every obstacle, and between two poses, sampled finely, no link's centre line
+touching one."""
+
+import json
+import math
+
+import numpy as np
+import pytest
+from shapely import affinity
+from shapely.geometry import LineString, Point, box as shapely_box
+
+import cmlarm
+from cmlarm import paths
+from cmlarm.arm import reach_record
+
+RADIUS = 0.05
+
+
+def polygon(d):
+    if d["type"] == "circle":
+        return Point(*d["center"]).buffer(d["radius"], quad_segs=256)
+    (x, y), (w, h) = d["center"], d["size"]
+    return affinity.rotate(shapely_box(x - w / 2, y - h / 2, x + w / 2, y + h / 2), d["angle"], origin=(x, y),
+                           use_radians=True)
+
+
+def random_scene(rng, reach, n):
+    """n obstacles away from the base (a circle of 0.4 about it is kept free) within the arm's reach."""
+    out = []
+    while len(out) < n:
+        c = rng.uniform(-reach, reach, 2)
+        if rng.random() < 0.5:
+            d = {"type": "circle", "center": c.tolist(), "radius": float(rng.uniform(0.1, 0.35))}
+        else:
+            d = {"type": "box", "center": c.tolist(), "size": rng.uniform(0.1, 0.6, 2).tolist(),
+                 "angle": float(rng.uniform(-math.pi, math.pi))}
+        if polygon(d).distance(Point(0, 0)) > 0.4:
+            out.append(d)
+    return {"link_radius": RADIUS, "obstacles": out}
+
+
+def joints(lengths, angles):
+    pts = np.concatenate([[[0.0, 0.0]], np.cumsum(np.array(lengths)[:, None] * np.stack([np.cos(angles), np.sin(angles)], 1), 0)])
+    return pts
+
+
+def check_motion(poses, lengths, ring, shapes):
+    """Every pose's capsules clear; between poses (the shortest turn of a ring), 40 samples' centre lines clear."""
+    for k, q in enumerate(poses):
+        line = LineString(joints(lengths, np.array(q)))
+        assert all(line.distance(s) > RADIUS - 1e-9 for s in shapes), f"pose {k} touches an obstacle"
+        if k:
+            a, b = np.array(poses[k - 1]), np.array(q)
+            turn = np.where(ring, np.remainder(b - a + math.pi, 2 * math.pi) - math.pi, b - a)
+            for t in np.linspace(0, 1, 41)[1:-1]:
+                mid = LineString(joints(lengths, a + t * turn))
+                assert all(not mid.intersects(s) for s in shapes), f"the motion into pose {k} crosses an obstacle"
+
+
+@pytest.mark.parametrize("preset", ["paper", "constrained", "ring6"])
+def test_reaches_among_random_scenes_never_touch_an_obstacle(preset):
+    from cmlarm.scene import scene_from_dict
+
+    rng = np.random.default_rng({"paper": 1, "constrained": 2, "ring6": 3}[preset])
+    ctl = cmlarm.make_controller(preset, seed=5)
+    arm = ctl.arm
+    ring = np.array([s.ring for s in arm.spec.segments])
+    statuses = {}
+    for n in (1, 3, 5, 8):
+        d = random_scene(rng, arm.reach, n)
+        shapes = [polygon(o) for o in d["obstacles"]]
+        if not all(LineString(arm.joints(ctl.current)).distance(s) > RADIUS for s in shapes):
+            continue  # the arm stands in it: a scene for another test
+        ctl.scene = scene_from_dict(d)
+        for _ in range(6):
+            t = rng.uniform(-arm.reach, arm.reach, 2) * np.array([1.0, 1.0 if preset != "constrained" else 0.5]) + \
+                np.array([0.0, 0.0 if preset != "constrained" else 0.5 * arm.reach])
+            rec = reach_record(ctl, ctl.reach(t))
+            statuses[rec["status"]] = statuses.get(rec["status"], 0) + 1
+            check_motion(rec["trajectory_rad"], rec["lengths"], ring, shapes)
+            if rec["status"] == "reached":
+                assert rec["displacement"] <= rec["tolerance"]
+            assert rec["settings"]["scene"] == cmlarm.scene.scene_to_dict(ctl.scene)
+    assert statuses.get("reached", 0) >= 5, statuses  # the obstacles leave most targets reachable
+    print(preset, statuses)
+
+
+def test_ticks_follow_a_path_past_a_moving_obstacle():
+    ctl = cmlarm.make_controller("paper", seed=2)
+    ring = np.array([True] * 3)
+    lengths = ctl.arm.lengths
+    path = paths.circle((0.0, 0.0), 2.0, 0.04, 120)
+    ctl.reach(path[0])
+    reached = 0
+    for k, t in enumerate(path):
+        d = {"type": "circle", "center": [-2.0 + 0.02 * k, -1.0], "radius": 0.2}  # drifting right, below the path
+        shapes = [polygon(d)]
+        ctl.scene = cmlarm.Scene(RADIUS, [cmlarm.Shape("circle", d["center"], radius=0.2)])
+        if not all(LineString(ctl.arm.joints(ctl.current)).distance(s) > RADIUS for s in shapes):
+            continue  # it moved into the arm: this tick cannot start free
+        r = ctl.track(t)
+        poses = [list(ctl.arm.angles(c)) for c in r.trajectory]
+        check_motion(poses, lengths, ring, shapes)
+        reached += bool(r.success)
+    assert reached > 60
+
+
+def test_a_scene_the_controller_cannot_check_is_refused_and_an_empty_one_is_none():
+    ctl = cmlarm.make_controller("paper")
+    with pytest.raises(ValueError, match="link radius of 0"):
+        ctl.scene = cmlarm.Scene(0.0, [cmlarm.Shape("circle", [2, 2], radius=0.3)])
+    ctl.scene = cmlarm.Scene(0.0, [])
+    assert ctl.reach([1.5, 1.2]).status == cmlarm.ReachStatus.reached
+    assert "scene" not in reach_record(ctl, ctl.reach([1.0, 1.0]))["settings"]
+
+
+def test_a_target_inside_an_obstacle_is_not_reached():
+    ctl = cmlarm.make_controller("paper")
+    ctl.scene = cmlarm.Scene(RADIUS, [cmlarm.Shape("circle", [-1.5, 1.0], radius=0.4)])
+    r = ctl.reach([-1.5, 1.0])
+    assert str(r.status) != "reached"
+    assert cmlarm.Scene(RADIUS, [cmlarm.Shape("circle", [-1.5, 1.0], radius=0.4)]).free(ctl.arm.joints(r.indices))
+
+
+#: A scene (drawn at random once) in which neither the paper arm's plans in parallel nor one segment after another
+#: get from its start to the configuration of TARGET without touching an obstacle, and a detour does.
+DETOUR_SCENE = {"link_radius": 0.05, "obstacles": [
+    {"type": "circle", "center": [1.392, 0.686], "radius": 0.280},
+    {"type": "box", "center": [-2.904, 1.548], "size": [0.565, 0.133], "angle": 2.145},
+    {"type": "circle", "center": [-2.600, -0.934], "radius": 0.342},
+    {"type": "circle", "center": [0.373, -1.447], "radius": 0.322},
+    {"type": "circle", "center": [-1.645, -2.253], "radius": 0.247},
+    {"type": "box", "center": [0.325, 1.858], "size": [0.244, 0.306], "angle": 1.999}]}
+TARGET = [0.759, 2.754]
+
+
+def detour_controller(**config):
+    from cmlarm.scene import scene_from_dict
+
+    ctl = cmlarm.make_controller("paper", seed=1, **config)
+    ctl.scene = scene_from_dict(DETOUR_SCENE)
+    return ctl
+
+
+def test_a_detour_through_the_product_graph_when_no_schedule_is_free():
+    ctl = detour_controller()
+    rec = reach_record(ctl, ctl.reach(TARGET))
+    assert rec["status"] == "reached" and rec["schedule"].startswith("detour"), (rec["status"], rec["schedule"])
+    shapes = [polygon(o) for o in DETOUR_SCENE["obstacles"]]
+    check_motion(rec["trajectory_rad"], rec["lengths"], np.array([True] * 3), shapes)
+    # one segment, one state, per step: a path along the CMLs' graphs (rings)
+    steps = np.abs(np.diff(np.array([[round(a / (2 * math.pi / m)) % m for a, m in zip(q, ctl.arm.sizes)]
+                                     for q in rec["trajectory_rad"]]), axis=0))
+    steps = np.minimum(steps, np.array(ctl.arm.sizes) - steps)
+    assert np.all(steps.sum(axis=1) == 1)
+    # the shortest such path: no fewer steps than the states' ring distances from start to goal
+    dist = np.minimum(np.abs(np.array(rec["indices"]) - rec["start"]), np.array(ctl.arm.sizes) - np.abs(np.array(rec["indices"]) - rec["start"]))
+    assert rec["steps"] >= dist.sum()
+
+
+def test_the_detours_budget_is_enforced_and_said():
+    for config, words in (({"detour_nodes": 5}, "detour_nodes 5"),
+                          ({"detour_seconds": 1e-9, "detour_nodes": 10 ** 9}, "detour_seconds 1")):
+        ctl = cmlarm.Controller(cmlarm.Arm(cmlarm.arm_spec("paper", seed=1)),
+                                cmlarm.ReachConfig(factorize=cmlarm.FactorizeConfig(seed=1), **config))
+        from cmlarm.scene import scene_from_dict
+
+        ctl.scene = scene_from_dict(DETOUR_SCENE)
+        r = ctl.reach(TARGET)
+        assert str(r.status) == "blocked" and "budget" in r.reason and words in r.reason, r.reason
+        assert list(r.indices) == list(r.start)  # it stays
+    with pytest.raises(ValueError, match="detour_nodes"):
+        cmlarm.ReachConfig(detour_nodes=0)
+    with pytest.raises(ValueError, match="detour_seconds"):
+        cmlarm.ReachConfig(detour_seconds=0)
+
+
+def test_cli_reach_and_track_with_a_scene(tmp_path, capsys):
+    from cmlarm.cli import main
+
+    scene = tmp_path / "scene.json"
+    scene.write_text(json.dumps(DETOUR_SCENE))
+    assert main(["reach", *map(str, TARGET), "--seed", "1", "--scene", str(scene), "--json", "--plot",
+                 str(tmp_path / "r.png")]) == 0
+    rec = json.loads(capsys.readouterr().out)
+    assert rec["settings"]["scene"]["obstacles"][0]["radius"] == 0.28 and rec["schedule"].startswith("detour")
+    assert main(["track", "--circle", "0,0,2.2", "--ticks", "20", "--scene", str(scene), "--quiet", "--plot",
+                 str(tmp_path / "t.png")]) in (0, 1)
+    assert (tmp_path / "t.png").stat().st_size > 10_000
+    for argv, message in ((["reach", "1", "1", "1", "--scene", str(scene)], "planar arms"),
+                          (["reach", "1", "1", "--scene", str(tmp_path / "none.json")], "cannot read"),
+                          (["reach", "0.18", "-0.13", "-0.27", "--robot", "a1-fr", "--scene", str(scene)], "planar arms")):
+        assert main(argv) == 2
+        assert message in capsys.readouterr().err
+    touching = tmp_path / "touch.json"
+    touching.write_text(json.dumps({"link_radius": 0.05, "obstacles": [{"type": "circle", "center": [2.0, 0.0], "radius": 0.2}]}))
+    assert main(["reach", "1", "1", "--scene", str(touching)]) == 2
+    assert "obstacles[0]" in capsys.readouterr().err
