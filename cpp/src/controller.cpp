@@ -100,6 +100,13 @@ Scene Controller::scene() const {
   return scene_;
 }
 
+bool Controller::free_motion(const std::vector<Index>& a, const std::vector<Index>& b) const {
+  const ReadLock lock(this, mutex_);
+  arm_->check_indices(a, "a");
+  arm_->check_indices(b, "b");
+  return scene_.empty() || motion_free(a, b);
+}
+
 bool Controller::motion_free(const std::vector<Index>& a, const std::vector<Index>& b) const {
   const Eigen::VectorXd qa = arm_->angles(a), qb = arm_->angles(b);
   const auto& segs = arm_->spec().segments;
@@ -327,7 +334,7 @@ void Controller::explain_factorization(ReachResult& r, double distance) const {
   }
 }
 
-Controller::Motion Controller::detour(const std::vector<Index>& goal) const {
+Controller::Motion Controller::detour(const std::vector<Index>& goal, const Admissible& alternative) const {
   using Clock = std::chrono::steady_clock;
   const auto began = Clock::now();
   const Index n = arm_->num_segments();
@@ -349,7 +356,7 @@ Controller::Motion Controller::detour(const std::vector<Index>& goal) const {
       back.push_back(Edge{ed.to, ed.from});
     }
     to_goal[uk] = bfs_hops(sizes[uk], back, goal[uk]);
-    if (to_goal[uk][static_cast<std::size_t>(current_[uk])] < 0) {
+    if (to_goal[uk][static_cast<std::size_t>(current_[uk])] < 0 && !alternative) {
       m.failure = "segment " + show(k) + " cannot get to state " + show(goal[uk]) + " along its CML's graph";
       return m;
     }
@@ -376,9 +383,13 @@ Controller::Motion Controller::detour(const std::vector<Index>& goal) const {
     }
     return c;
   };
+  const Index far = 4 * kMaxNodes;  // a state that cannot get to its goal: searched last (for an alternative)
   const auto heuristic = [&](const std::vector<Index>& c) {
     Index total = 0;
-    for (std::size_t k = 0; k < c.size(); ++k) total += to_goal[k][static_cast<std::size_t>(c[k])];
+    for (std::size_t k = 0; k < c.size(); ++k) {
+      const Index h = to_goal[k][static_cast<std::size_t>(c[k])];
+      total += h < 0 ? far : h;
+    }
     return total;
   };
   struct Visit {
@@ -396,7 +407,7 @@ Controller::Motion Controller::detour(const std::vector<Index>& goal) const {
     const auto [f, g, at] = open.top();
     open.pop();
     if (g > seen[at].g) continue;  // a stale entry
-    if (at == target) {
+    if (at == target || (alternative && at != start && alternative(decode(at)))) {
       std::vector<std::vector<Index>> path;
       for (std::uint64_t h = at;; h = seen[h].parent) {
         path.push_back(decode(h));
@@ -423,7 +434,7 @@ Controller::Motion Controller::detour(const std::vector<Index>& goal) const {
     const std::vector<Index> c = decode(at);
     for (Index k = 0; k < n; ++k)
       for (Index to : next[static_cast<std::size_t>(k)][static_cast<std::size_t>(c[static_cast<std::size_t>(k)])]) {
-        if (to_goal[static_cast<std::size_t>(k)][static_cast<std::size_t>(to)] < 0) continue;
+        if (to_goal[static_cast<std::size_t>(k)][static_cast<std::size_t>(to)] < 0 && !alternative) continue;
         std::vector<Index> d = c;
         d[static_cast<std::size_t>(k)] = to;
         const std::uint64_t h = key(d);
@@ -439,7 +450,7 @@ Controller::Motion Controller::detour(const std::vector<Index>& goal) const {
   return m;
 }
 
-Controller::Motion Controller::move_to(const std::vector<Index>& goal, bool detour_allowed) const {
+Controller::Motion Controller::move_to(const std::vector<Index>& goal, bool detour_allowed, const Admissible& alternative) const {
   Motion m;
   // Each segment's CML plans from its current state to the desired one; all of them in parallel.
   for (Index k = 0; k < arm_->num_segments(); ++k) {
@@ -455,7 +466,7 @@ Controller::Motion Controller::move_to(const std::vector<Index>& goal, bool deto
   m.trajectory = std::move(s.trajectory);
   m.schedule = std::move(s.name);
   if (m.trajectory.empty() && !scene_.empty() && detour_allowed) {
-    Motion d = detour(goal);
+    Motion d = detour(goal, alternative);
     if (d.failure.empty()) return d;
     m.failure = "no schedule of the segment plans keeps the arm clear of the obstacles, and " + d.failure;
   } else if (m.trajectory.empty() && !scene_.empty())
@@ -498,13 +509,23 @@ ReachResult Controller::reach(const Eigen::Vector2d& target, std::optional<doubl
   factorize_with_retries(r);
   ++reaches_;
   if (r.status != ReachStatus::Blocked) {
-    Motion m = move_to(r.indices, /*detour=*/true);
+    // with obstacles, a detour may end at another configuration within the tolerance of the aim, free where
+    // the factorizer's is walled off
+    const Eigen::Vector2d aim_point = r.aim;
+    const Admissible within = scene_.empty() ? Admissible{} : Admissible([this, aim_point, tol](const std::vector<Index>& c) {
+      return (arm_->end_effector(c) - aim_point).norm() <= tol;
+    });
+    Motion m = move_to(r.indices, /*detour=*/true, r.status == ReachStatus::Reached ? within : Admissible{});
     r.segment_paths = std::move(m.segment_paths);
     r.trajectory = std::move(m.trajectory);
     r.schedule = std::move(m.schedule);
     if (!m.failure.empty()) {
       r.status = ReachStatus::Blocked;
       r.reason = std::move(m.failure);
+    } else if (r.trajectory.back() != r.indices) {
+      r.indices = r.trajectory.back();
+      r.reason += "; the factorizer's configuration is walled off by the obstacles: a detour ended at another within "
+                  "the tolerance";
     }
   }
   play(r);

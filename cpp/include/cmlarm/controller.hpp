@@ -63,6 +63,9 @@ class Controller {
   void set_scene(Scene scene);
   /// A copy.
   Scene scene() const;
+  /// Is the motion from configuration a to b (any two, typically one state apart) clear of the scene's obstacles,
+  /// sampled as set_scene says (b's pose included, a's not)? True with no obstacles.
+  bool free_motion(const std::vector<Index>& a, const std::vector<Index>& b) const;
   void set_current(const std::vector<Index>& indices);
   /// Reach a target: classify it against the bounds, factorize (seeded with the current
   /// configuration, retried when it lands beyond the tolerance), plan every segment, schedule the
@@ -126,13 +129,14 @@ class Controller {
   void explain_factorization(ReachResult& r, double distance) const;
   /// Plans every segment to goal and schedules the plans (failure set when a plan or a schedule fails); with
   /// obstacles and `detour`, a schedule that collides is replaced by detour()'s path when it finds one.
-  Motion move_to(const std::vector<Index>& goal, bool detour = false) const;
+  Motion move_to(const std::vector<Index>& goal, bool detour = false, const Admissible& alternative = {}) const;
   /// With obstacles, when no schedule of the plans is free: the fewest single-state steps (one segment along
   /// one available edge of its CML's graph at a time) from the current configuration to goal through free
   /// poses and free motions, by A* over the product of the segments' graphs (the heuristic: the sum of each
   /// segment's hops to its goal state, so the path found is a shortest), within config().detour_seconds and
-  /// config().detour_nodes expansions; failure says why when there is none within them.
-  Motion detour(const std::vector<Index>& goal) const;
+  /// config().detour_nodes expansions; failure says why when there is none within them. A configuration that
+  /// `alternative` accepts (another within the tolerance) ends the search too, where the goal cannot be got to.
+  Motion detour(const std::vector<Index>& goal, const Admissible& alternative = {}) const;
   /// A schedule of the plans whose every configuration is valid (and, with obstacles, every motion between
   /// two of them free); an empty trajectory when none is found.
   Schedule schedule(const std::vector<std::vector<Index>>& paths) const;

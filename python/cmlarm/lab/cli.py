@@ -27,7 +27,7 @@ def add_command(sub, name: str, text: str) -> None:
 
 def _add_experiment(sub, text: str) -> None:
     exp = sub.add_parser("experiment", help=text)
-    exp.add_argument("name", choices=["cml", "factorize", "arm", "segments", "engine", "track", "robots", "walk"],
+    exp.add_argument("name", choices=["cml", "factorize", "arm", "segments", "engine", "track", "robots", "walk", "obstacles"],
                      help="cml: ring optimality, linear ranges, learned CMLs; "
                           "factorize: random codebooks and the arm's codebooks, beside the paper; "
                           "arm: coverage (Fig. 6) and reaching with every preset; "
@@ -36,7 +36,8 @@ def _add_experiment(sub, text: str) -> None:
                           "track: arms following paths, tick by tick, against a reach per tick, ik_LM and the optimum; "
                           "robots: the URDF models reaching random targets, FK by PyBullet and Pinocchio, against "
                           "their continuous IK (pip install .[robots]); "
-                          "walk: the A1 in PyBullet, the CMLs against the closed-form leg IK, per gait (pip install .[sim])")
+                          "walk: the A1 in PyBullet, the CMLs against the closed-form leg IK, per gait (pip install .[sim]); "
+                          "obstacles: reaches among random scenes against the enumerated free configurations (3 segments)")
     exp.add_argument("--d", type=positive_int, default=D, help=f"hypervector dimension (default {D})")
     exp.add_argument("--seed", type=seed_arg, default=0, help="seeds the FPE bases and the restarts (default 0)")
     exp.add_argument("--m", type=positive_int, nargs="+", default=[19, 23, 29], help="ring sizes")
@@ -72,6 +73,7 @@ def _add_experiment(sub, text: str) -> None:
     exp.add_argument("--cases", nargs="+", metavar="CASE", help="walk: the cases (default: "
                      + " ".join(WALK_DEFAULT_CASES) + "; also " + " ".join(sorted(set(WALK_CASES) - set(WALK_DEFAULT_CASES))) + ")")
     exp.add_argument("--seconds", type=float, default=10.0, help="walk: each walk's duration (default 10)")
+    exp.add_argument("--scenes", type=positive_int, default=10, help="obstacles: random scenes per arm (default 10)")
     exp.add_argument("--quiet", action="store_true", help="no progress bar")
     exp.set_defaults(func=_cmd_experiment)
 
@@ -149,6 +151,19 @@ def _cmd_experiment(args: argparse.Namespace) -> int:
         if args.table:
             with open(args.table, "w") as fh:
                 fh.write(robots.table([r.to_dict() for r in records]))
+            print(f"wrote {args.table}", file=sys.stderr)
+    elif args.name == "obstacles":
+        from .experiments import obstacles
+
+        if args.d != D or args.tolerance != TOLERANCE:
+            raise ValueError("d: the obstacles experiment runs the presets as they are; --d and --tolerance are not "
+                             "among its options")
+        arms = list(obstacles.ARMS) if args.arms == list(TRACK_ARMS) else args.arms
+        records = obstacles.obstacle_reaches(arms, args.scenes, args.targets, args.seed, args.target_seed, show)
+        if args.table:
+            rows = obstacles.summary([r.to_dict() for r in records])
+            with open(args.table, "w") as fh:
+                fh.write(obstacles.table(rows))
             print(f"wrote {args.table}", file=sys.stderr)
     elif args.name == "walk":
         from ..simulation import require_pybullet

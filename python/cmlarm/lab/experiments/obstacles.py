@@ -1,0 +1,179 @@
+"""``cmlarm experiment obstacles``: reaches among random scenes against the enumerated answer (3-segment arms).
+
+For each scene (1-8 circles and boxes, none within 0.4 of the base, the arm's start clear), every configuration
+of the arm is enumerated, free or not (its pose clear of every obstacle, the arm's limits kept), and a
+breadth-first search from the start over free configurations and free single-state moves (one segment along
+its CML's graph, the motion checked as the controller checks it: ``Controller.free_motion``) gives, for every
+target, whether some configuration within the tolerance can be got to, and the fewest state steps to one. The
+controller then reaches each target from the same start. Targets: uniform in the arm's reach (the constrained
+arm's: above the floor), some reachable, some not.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import time
+from collections import deque
+from typing import Dict, List, Optional, Sequence
+
+import numpy as np
+
+from ... import _core
+from ..._progress import progress
+from ...arm import make_controller
+from ...scene import scene_from_dict, scene_to_dict
+
+ARMS = ("paper", "constrained")
+
+
+def random_scene(rng: np.random.Generator, reach: float, n: int, link_radius: float = 0.05) -> dict:
+    """n obstacles within the arm's reach, none within 0.4 of the base (the scene file's shape)."""
+    out = []
+    while len(out) < n:
+        c = rng.uniform(-reach, reach, 2)
+        if rng.random() < 0.5:
+            d = {"type": "circle", "center": c.tolist(), "radius": float(rng.uniform(0.1, 0.35))}
+        else:
+            d = {"type": "box", "center": c.tolist(), "size": rng.uniform(0.1, 0.6, 2).tolist(),
+                 "angle": float(rng.uniform(-math.pi, math.pi))}
+        if _core.Shape(d["type"], d["center"], **{k: v for k, v in d.items() if k in ("radius", "size", "angle")}
+                       ).distance([0.0, 0.0]) > 0.4:
+            out.append(d)
+    return {"link_radius": link_radius, "obstacles": out}
+
+
+def free_graph(ctl: _core.Controller) -> Dict[tuple, int]:
+    """The fewest single-state steps from the current configuration to every free configuration it can get to
+    (breadth-first over free poses and free moves along each segment's CML graph)."""
+    arm = ctl.arm
+    scene = ctl.scene
+    nxt = []
+    for k in range(arm.num_segments):
+        c = arm.cml(k)
+        out: Dict[int, List[int]] = {}
+        for a, b in c.edges:
+            out.setdefault(int(a), []).append(int(b))
+        nxt.append(out)
+    start = tuple(int(i) for i in ctl.current)
+    dist = {start: 0}
+    queue = deque([start])
+    free: Dict[tuple, bool] = {start: True}
+    while queue:
+        cfg = queue.popleft()
+        for k in range(len(cfg)):
+            for to in nxt[k].get(cfg[k], ()):
+                d = cfg[:k] + (to,) + cfg[k + 1:]
+                if d in dist:
+                    continue
+                if d not in free:
+                    free[d] = arm.valid(list(d)) and scene.free(arm.joints(list(d)))
+                if free[d] and ctl.free_motion(list(cfg), list(d)):
+                    dist[d] = dist[cfg] + 1
+                    queue.append(d)
+    return dist
+
+
+@dataclasses.dataclass
+class ObstacleReach:
+    """One target of one scene: the enumerated answer and the controller's (JSON-able)."""
+
+    arm: str
+    scene: int
+    obstacles: int
+    target: List[float]
+    reachable: bool  #: some configuration within the tolerance can be got to, by the enumeration
+    optimum_steps: Optional[int]  #: the fewest single-state steps to one
+    status: str
+    steps: int  #: the controller's state steps (each segment's steps summed)
+    schedule: str
+    displacement: float
+    seconds: float
+    free_configurations: int  #: of the arm's configurations, those the breadth-first search got to
+
+    def to_dict(self) -> dict:
+        return dataclasses.asdict(self)
+
+
+def obstacle_reaches(arms: Sequence[str], scenes: int, targets: int, seed: int, target_seed: int,
+                     show: bool = False) -> List[ObstacleReach]:
+    """`scenes` random scenes per arm, `targets` targets each; the FPE basis seeded `seed`, scenes and targets
+    `target_seed`."""
+    unknown = [a for a in arms if a not in ARMS]
+    if unknown:
+        raise ValueError(f"arms: {unknown} have no enumeration here; use {', '.join(ARMS)} (3 segments)")
+    rng = np.random.default_rng(target_seed)
+    out = []
+    for name in arms:
+        for s in progress(range(scenes), f"obstacles {name}", enabled=show, total=scenes):
+            ctl = make_controller(name, seed=seed)
+            arm, tol = ctl.arm, ctl.config.tolerance
+            start = list(ctl.current)
+            while True:
+                d = random_scene(rng, arm.reach, int(rng.integers(1, 9)))
+                if scene_from_dict(d).free(arm.joints(start)):
+                    break
+            ctl.scene = scene_from_dict(d)
+            dist = free_graph(ctl)
+            configs = list(dist)
+            ends = np.array([arm.end_effector(list(c)) for c in configs])
+            steps_to = np.array([dist[c] for c in configs])
+            for _ in range(targets):
+                t = rng.uniform(-arm.reach, arm.reach, 2)
+                if name == "constrained":
+                    t[1] = abs(t[1])
+                near = np.linalg.norm(ends - t, axis=1) <= tol
+                ctl.set_current(start)
+                began = time.perf_counter()
+                r = ctl.reach(t)
+                seconds = time.perf_counter() - began
+                sizes = arm.sizes
+                steps = 0
+                for a, b in zip(r.trajectory, r.trajectory[1:]):
+                    for k, (i, j) in enumerate(zip(a, b)):
+                        diff = abs(i - j)
+                        steps += min(diff, sizes[k] - diff) if arm.spec.segments[k].ring else diff
+                out.append(ObstacleReach(name, s, len(d["obstacles"]), [float(v) for v in t], bool(near.any()),
+                                         int(steps_to[near].min()) if near.any() else None, str(r.status), int(steps),
+                                         r.schedule, float(r.displacement), seconds, len(configs)))
+    return out
+
+
+def summary(records: Sequence[dict]) -> List[dict]:
+    """Per arm: the reachable targets reached, what became of the unreachable ones, steps against the optimum,
+    time."""
+    rows = []
+    for name in sorted({r["arm"] for r in records}):
+        rs = [r for r in records if r["arm"] == name]
+        yes = [r for r in rs if r["reachable"]]
+        no = [r for r in rs if not r["reachable"]]
+        reached = [r for r in yes if r["status"] == "reached"]
+        ratio = [r["steps"] / r["optimum_steps"] for r in reached if r["optimum_steps"]]
+        rows.append({
+            "arm": name, "targets": len(rs), "reachable": len(yes),
+            "reached_share": len(reached) / len(yes) if yes else None,
+            "unreachable_statuses": {s: sum(r["status"] == s for r in no) for s in sorted({r["status"] for r in no})},
+            "unreachable_reached": sum(r["status"] == "reached" for r in no),
+            "steps_ratio_median": float(np.median(ratio)) if ratio else None,
+            "steps_ratio_p90": float(np.percentile(ratio, 90)) if ratio else None,
+            "detours": sum(r["schedule"].startswith("detour") for r in rs),
+            "seconds_median": float(np.median([r["seconds"] for r in rs])),
+            "seconds_p90": float(np.percentile([r["seconds"] for r in rs], 90)),
+        })
+    return rows
+
+
+def table(rows: Sequence[dict]) -> str:
+    """The summary rows as a markdown table."""
+    lines = ["| arm | targets | reachable (enumerated) | reached of those | unreachable: statuses | steps / optimum "
+             "median, p90 | detours | time median, p90 (ms) |", "|---|---|---|---|---|---|---|---|"]
+    for r in rows:
+        share = "-" if r["reached_share"] is None else f"{100 * r['reached_share']:.1f} %"
+        ratio = "-" if r["steps_ratio_median"] is None else f"{r['steps_ratio_median']:.2f}, {r['steps_ratio_p90']:.2f}"
+        statuses = ", ".join(f"{k} {v}" for k, v in r["unreachable_statuses"].items()) or "-"
+        lines.append(f"| {r['arm']} | {r['targets']} | {r['reachable']} | {share} | {statuses} | {ratio} | "
+                     f"{r['detours']} | {1e3 * r['seconds_median']:.1f}, {1e3 * r['seconds_p90']:.1f} |")
+    return "\n".join(lines) + "\n"
+
+
+__all__ = ["table", "ObstacleReach", "free_graph", "obstacle_reaches", "random_scene", "scene_to_dict", "summary"]

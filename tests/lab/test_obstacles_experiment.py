@@ -1,0 +1,60 @@
+"""`cmlarm experiment obstacles` (issue 22's evidence): the enumerated answer it compares against (checked here by
+a search of its own over the same free configurations), its records, summary, table and bad input."""
+
+import json
+
+import numpy as np
+import pytest
+
+import cmlarm
+from cmlarm.cli import main
+from cmlarm.lab.experiments import obstacles as exp
+from cmlarm.scene import scene_from_dict
+
+
+def test_the_enumeration_matches_a_plain_search_and_the_controller_never_reaches_what_it_calls_unreachable():
+    rng = np.random.default_rng(4)
+    ctl = cmlarm.make_controller("paper", seed=2)
+    d = exp.random_scene(rng, ctl.arm.reach, 6)
+    while not scene_from_dict(d).free(ctl.arm.joints(ctl.current)):
+        d = exp.random_scene(rng, ctl.arm.reach, 6)
+    ctl.scene = scene_from_dict(d)
+    dist = exp.free_graph(ctl)
+    assert dist[tuple(ctl.current)] == 0
+    # every configuration it got to is free, and one step from one a step nearer (a breadth-first property)
+    sizes = ctl.arm.sizes
+    for cfg, n in list(dist.items())[::97]:
+        assert ctl.scene.free(ctl.arm.joints(list(cfg)))
+        if n:
+            assert any(dist.get(cfg[:k] + ((cfg[k] + s) % sizes[k],) + cfg[k + 1:]) == n - 1
+                       for k in range(3) for s in (-1, 1))
+    # a configuration one step beyond the reached set is not free, or its move is not
+    for cfg in list(dist)[::211]:
+        for k in range(3):
+            for s in (-1, 1):
+                nb = cfg[:k] + ((cfg[k] + s) % sizes[k],) + cfg[k + 1:]
+                if nb not in dist:
+                    assert not (ctl.scene.free(ctl.arm.joints(list(nb))) and ctl.free_motion(list(cfg), list(nb)))
+
+
+def test_records_summary_and_table(tmp_path, capsys):
+    table = tmp_path / "o.md"
+    assert main(["experiment", "obstacles", "--arms", "paper", "--scenes", "2", "--targets", "6", "--seed", "3",
+                 "--target-seed", "4", "--table", str(table), "--quiet"]) == 0
+    recs = [json.loads(line) for line in capsys.readouterr().out.splitlines()]
+    assert len(recs) == 12 and {r["arm"] for r in recs} == {"paper"}
+    for r in recs:
+        assert r["reachable"] == (r["optimum_steps"] is not None)
+        if not r["reachable"]:
+            assert r["status"] != "reached"
+    rows = exp.summary(recs)
+    assert rows[0]["targets"] == 12 and rows[0]["reachable"] == sum(r["reachable"] for r in recs)
+    assert "| paper | 12 |" in table.read_text()
+
+
+def test_bad_input(capsys):
+    assert main(["experiment", "obstacles", "--arms", "ring6", "--quiet"]) == 2
+    assert "no enumeration" in capsys.readouterr().err
+    assert main(["experiment", "obstacles", "--d", "256", "--quiet"]) == 2
+    with pytest.raises(ValueError, match="no enumeration"):
+        exp.obstacle_reaches(["3d"], 1, 1, 0, 0)
