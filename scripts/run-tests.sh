@@ -19,9 +19,9 @@ if ! ls /usr/lib/*/cmake/GTest/GTestConfig.cmake /usr/lib/cmake/GTest/GTestConfi
   fi
 fi
 
-echo "== pip install .[test,sweep,robots,sim] (builds the extension)"
+echo "== pip install .[test,sweep,robots,sim,planners] (builds the extension)"
 "$PY" -m pip install --quiet --upgrade pip
-"$PY" -m pip install --quiet ".[test,sweep,robots,sim]" cmeel-eigen
+"$PY" -m pip install --quiet ".[test,sweep,robots,sim,planners]" cmeel-eigen
 
 echo "== C++: configure, build, ctest"
 # Eigen: a system libeigen3-dev if present, otherwise the cmeel-eigen wheel in this Python's site-packages.

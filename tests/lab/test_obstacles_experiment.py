@@ -58,3 +58,21 @@ def test_bad_input(capsys):
     assert main(["experiment", "obstacles", "--d", "256", "--quiet"]) == 2
     with pytest.raises(ValueError, match="no enumeration"):
         exp.obstacle_reaches(["3d"], 1, 1, 0, 0)
+
+
+def test_ompl_plans_to_a_configuration_and_its_snapped_path_is_rechecked():
+    import ompl  # noqa: F401 - the planner baseline is a test dependency (the planners extra): missing fails here
+
+    rng = np.random.default_rng(9)
+    ctl = cmlarm.make_controller("paper", seed=2)
+    d = exp.random_scene(rng, ctl.arm.reach, 4)
+    while not scene_from_dict(d).free(ctl.arm.joints(ctl.current)):
+        d = exp.random_scene(rng, ctl.arm.reach, 4)
+    ctl.scene = scene_from_dict(d)
+    dist = exp.free_graph(ctl)
+    goal = max(dist, key=dist.get)  # the farthest free configuration the enumeration got to
+    out = exp.ompl_reach(ctl, list(goal))
+    assert out["solved"] and out["seconds"] > 0
+    assert out["steps"] >= dist[goal]  # no path in single-state steps is shorter than the breadth-first one
+    assert isinstance(out["snapped_free"], bool)
+    assert tuple(ctl.current) == next(c for c, n in dist.items() if n == 0)  # the controller did not move

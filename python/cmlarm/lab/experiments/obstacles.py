@@ -25,6 +25,75 @@ from ...arm import make_controller
 from ...scene import scene_from_dict, scene_to_dict
 
 ARMS = ("paper", "constrained")
+#: OMPL's RRTConnect's time per target (seconds), and the arms it runs on: rings, each segment an SO(2) (the
+#: constrained arm's joint ranges, floor and crossings are not given to it here).
+OMPL_SECONDS = 1.0
+OMPL_ARMS = ("paper",)
+
+
+def require_ompl():
+    """OMPL's Python modules, or MissingPackage naming the wheel."""
+    from ...plots import MissingPackage
+
+    try:
+        from ompl import base, geometric, util
+    except ImportError:
+        raise MissingPackage("ompl: the planner baseline needs OMPL's wheel, which is not installed: "
+                             "pip install 'cmlarm[planners]'") from None
+    util.setLogLevel(util.LOG_NONE)
+    return base, geometric
+
+
+def ompl_reach(ctl: _core.Controller, goal: Sequence[int], seconds: float = OMPL_SECONDS) -> dict:
+    """RRTConnect from the controller's configuration to `goal` in continuous joint space (each segment's absolute
+    angle an SO(2)), with the scene's check (Scene.free of the pose; motions checked at a resolution that moves
+    no point more than the link radius, as the controller's rule), its path snapped to the arm's states (one
+    segment one state at a time) and re-checked by Controller.free_motion. {solved, seconds, steps, snapped_free}."""
+    ob, og = require_ompl()
+    arm, scene = ctl.arm, ctl.scene
+    lengths = np.array(arm.lengths)
+    n = arm.num_segments
+    space = ob.CompoundStateSpace()
+    for _ in range(n):
+        space.addSubspace(ob.SO2StateSpace(), 1.0)
+    setup = og.SimpleSetup(space)
+
+    def pose(state):
+        q = np.array([state[k].value for k in range(n)])
+        return np.concatenate([[[0.0, 0.0]], np.cumsum(lengths[:, None] * np.stack([np.cos(q), np.sin(q)], 1), 0)])
+
+    setup.setStateValidityChecker(lambda state: bool(scene.free(pose(state))))
+    start, end = space.allocState(), space.allocState()
+    for k, (a, b) in enumerate(zip(arm.angles(list(ctl.current)), arm.angles(list(goal)))):
+        start[k].value, end[k].value = float(math.remainder(a, 2 * math.pi)), float(math.remainder(b, 2 * math.pi))
+    setup.setStartAndGoalStates(start, end)
+    info = setup.getSpaceInformation()
+    # the space's extent is sqrt(n) pi: a check every link_radius / reach radians of the largest joint's turn
+    info.setStateValidityCheckingResolution(scene.link_radius / float(lengths.sum()) / (math.sqrt(n) * math.pi))
+    setup.setPlanner(og.RRTConnect(info))
+    began = time.perf_counter()
+    solved = bool(setup.solve(seconds)) and setup.haveExactSolutionPath()
+    took = time.perf_counter() - began
+    out = {"solved": solved, "seconds": took, "steps": None, "snapped_free": None}
+    if not solved:
+        return out
+    path = setup.getSolutionPath()
+    path.interpolate(max(2, int(path.length() / (2 * math.pi / max(arm.sizes))) * 2))
+    snapped = [[int(arm.cml(k).nearest_node(path.getState(i)[k].value)) for k in range(n)] for i in range(path.getStateCount())]
+    snapped[-1] = list(goal)
+    walk, free = [list(ctl.current)], True
+    for target in snapped[1:]:
+        while walk[-1] != target:  # one segment one state towards it, the shortest way round
+            cfg = list(walk[-1])
+            k = next(k for k in range(n) if cfg[k] != target[k])
+            m = arm.sizes[k]
+            up = (target[k] - cfg[k]) % m
+            cfg[k] = (cfg[k] + (1 if up <= m - up else -1)) % m
+            free = free and ctl.free_motion(walk[-1], cfg)
+            walk.append(cfg)
+    out.update(steps=len(walk) - 1, snapped_free=bool(free))
+    return out
+
 
 
 def random_scene(rng: np.random.Generator, reach: float, n: int, link_radius: float = 0.05) -> dict:
@@ -90,15 +159,18 @@ class ObstacleReach:
     displacement: float
     seconds: float
     free_configurations: int  #: of the arm's configurations, those the breadth-first search got to
+    ompl: Optional[dict] = None  #: RRTConnect to the optimum's configuration (ompl_reach), where it runs
 
     def to_dict(self) -> dict:
         return dataclasses.asdict(self)
 
 
 def obstacle_reaches(arms: Sequence[str], scenes: int, targets: int, seed: int, target_seed: int,
-                     show: bool = False) -> List[ObstacleReach]:
+                     show: bool = False, with_ompl: bool = True) -> List[ObstacleReach]:
     """`scenes` random scenes per arm, `targets` targets each; the FPE basis seeded `seed`, scenes and targets
-    `target_seed`."""
+    `target_seed`; with_ompl: RRTConnect beside it on the reachable targets of OMPL_ARMS."""
+    if with_ompl:
+        require_ompl()
     unknown = [a for a in arms if a not in ARMS]
     if unknown:
         raise ValueError(f"arms: {unknown} have no enumeration here; use {', '.join(ARMS)} (3 segments)")
@@ -133,9 +205,14 @@ def obstacle_reaches(arms: Sequence[str], scenes: int, targets: int, seed: int, 
                     for k, (i, j) in enumerate(zip(a, b)):
                         diff = abs(i - j)
                         steps += min(diff, sizes[k] - diff) if arm.spec.segments[k].ring else diff
+                planner = None
+                if with_ompl and name in OMPL_ARMS and near.any():  # to the configuration of the optimum
+                    best = configs[int(np.flatnonzero(near)[np.argmin(steps_to[near])])]
+                    ctl.set_current(start)
+                    planner = ompl_reach(ctl, list(best))
                 out.append(ObstacleReach(name, s, len(d["obstacles"]), [float(v) for v in t], bool(near.any()),
                                          int(steps_to[near].min()) if near.any() else None, str(r.status), int(steps),
-                                         r.schedule, float(r.displacement), seconds, len(configs)))
+                                         r.schedule, float(r.displacement), seconds, len(configs), planner))
     return out
 
 
@@ -160,6 +237,17 @@ def summary(records: Sequence[dict]) -> List[dict]:
             "seconds_median": float(np.median([r["seconds"] for r in rs])),
             "seconds_p90": float(np.percentile([r["seconds"] for r in rs], 90)),
         })
+        planned = [r for r in yes if r.get("ompl")]
+        if planned:
+            solved = [r for r in planned if r["ompl"]["solved"]]
+            rows[-1].update({
+                "ompl_targets": len(planned), "ompl_solved_share": len(solved) / len(planned),
+                "ompl_snapped_free_share": sum(bool(r["ompl"]["snapped_free"]) for r in solved) / max(1, len(solved)),
+                "ompl_seconds_median": float(np.median([r["ompl"]["seconds"] for r in planned])),
+                "cml_seconds_median_same_targets": float(np.median([r["seconds"] for r in planned])),
+                "ompl_steps_ratio_median": float(np.median([r["ompl"]["steps"] / r["optimum_steps"] for r in solved
+                                                            if r["optimum_steps"]])) if solved else None,
+            })
     return rows
 
 
@@ -173,6 +261,14 @@ def table(rows: Sequence[dict]) -> str:
         statuses = ", ".join(f"{k} {v}" for k, v in r["unreachable_statuses"].items()) or "-"
         lines.append(f"| {r['arm']} | {r['targets']} | {r['reachable']} | {share} | {statuses} | {ratio} | "
                      f"{r['detours']} | {1e3 * r['seconds_median']:.1f}, {1e3 * r['seconds_p90']:.1f} |")
+    for r in rows:
+        if "ompl_targets" in r:
+            lines.append("")
+            lines.append(f"{r['arm']}, OMPL RRTConnect on the same {r['ompl_targets']} reachable targets (to the optimum's "
+                         f"configuration, {OMPL_SECONDS:g} s each): solved {100 * r['ompl_solved_share']:.1f} %, its "
+                         f"snapped paths clear {100 * r['ompl_snapped_free_share']:.1f} %, steps / optimum median "
+                         f"{r['ompl_steps_ratio_median']:.2f}; time median {1e3 * r['ompl_seconds_median']:.1f} ms against "
+                         f"the controller's {1e3 * r['cml_seconds_median_same_targets']:.1f} ms on those targets.")
     return "\n".join(lines) + "\n"
 
 
