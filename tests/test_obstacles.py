@@ -20,7 +20,7 @@ RADIUS = 0.05
 
 def polygon(d):
     if d["type"] == "circle":
-        return Point(*d["center"]).buffer(d["radius"], quad_segs=256)
+        return Point(*d["center"]).buffer(d["radius"], quad_segs=4096)  # within 1e-7 of the circle
     (x, y), (w, h) = d["center"], d["size"]
     return affinity.rotate(shapely_box(x - w / 2, y - h / 2, x + w / 2, y + h / 2), d["angle"], origin=(x, y),
                            use_radians=True)
@@ -116,12 +116,53 @@ def test_a_scene_the_controller_cannot_check_is_refused_and_an_empty_one_is_none
     assert "scene" not in reach_record(ctl, ctl.reach([1.0, 1.0]))["settings"]
 
 
-def test_a_target_inside_an_obstacle_is_not_reached():
+def test_a_target_inside_an_obstacle_is_not_reached_and_says_so():
     ctl = cmlarm.make_controller("paper")
-    ctl.scene = cmlarm.Scene(RADIUS, [cmlarm.Shape("circle", [-1.5, 1.0], radius=0.4)])
+    ctl.scene = cmlarm.Scene(RADIUS, [cmlarm.Shape("circle", [2.0, 2.0], radius=0.2),
+                                      cmlarm.Shape("circle", [-1.5, 1.0], radius=0.4)])
     r = ctl.reach([-1.5, 1.0])
     assert str(r.status) != "reached"
-    assert cmlarm.Scene(RADIUS, [cmlarm.Shape("circle", [-1.5, 1.0], radius=0.4)]).free(ctl.arm.joints(r.indices))
+    assert r.reason.startswith("the target is inside obstacles[1]"), r.reason
+    assert ctl.scene.free(ctl.arm.joints(r.indices))
+
+
+def test_an_obstacle_on_the_base_is_refused_and_an_arm_in_contact_is_blocked_saying_where():
+    ctl = cmlarm.make_controller("paper")
+    with pytest.raises(ValueError, match="obstacles\\[1\\] contains the arm's base"):
+        ctl.scene = cmlarm.Scene(RADIUS, [cmlarm.Shape("circle", [2, 2], radius=0.2),
+                                          cmlarm.Shape("box", [0.1, 0.0], size=[0.1, 0.1])])
+    ctl.scene = cmlarm.Scene(RADIUS, [cmlarm.Shape("circle", [2.5, 0.0], radius=0.2)])  # moved into the arm
+    start = list(ctl.current)
+    r = ctl.reach([0.0, 2.0])
+    assert str(r.status) == "blocked" and r.reason.startswith("the arm touches obstacles[0] where it stands"), r.reason
+    assert list(r.indices) == start
+
+
+def test_a_walled_off_configuration_gives_way_to_another_and_the_record_says_so():
+    """Where the factorizer's configuration cannot be got to, a detour to another within the tolerance; the
+    reason names the distance the arm ended at, not the factorizer's."""
+    from cmlarm.lab.experiments.obstacles import free_graph, random_scene
+    from cmlarm.scene import scene_from_dict
+
+    rng = np.random.default_rng(12)
+    seen = 0
+    for _ in range(200):
+        ctl = cmlarm.make_controller("paper", seed=11)
+        d = random_scene(rng, 3.0, int(rng.integers(1, 9)))
+        ctl.scene = scene_from_dict(d)
+        if not ctl.scene.free(ctl.arm.joints(ctl.current)):
+            continue
+        reachable = free_graph(ctl)
+        r = ctl.reach(rng.uniform(-3, 3, 2))
+        if "walled off" in r.reason:
+            seen += 1
+            assert str(r.status) == "reached" and r.displacement <= ctl.config.tolerance
+            assert r.reason.startswith(f"reached within {r.displacement:.4g}"), r.reason
+            assert tuple(r.factorization.indices) not in reachable  # truly walled off
+            assert tuple(r.indices) in reachable
+        if seen >= 2:
+            break
+    assert seen >= 1
 
 
 #: A scene (drawn at random once) in which neither the paper arm's plans in parallel nor one segment after another
@@ -155,14 +196,16 @@ def test_a_detour_through_the_product_graph_when_no_schedule_is_free():
                                      for q in rec["trajectory_rad"]]), axis=0))
     steps = np.minimum(steps, np.array(ctl.arm.sizes) - steps)
     assert np.all(steps.sum(axis=1) == 1)
-    # the shortest such path: no fewer steps than the states' ring distances from start to goal
-    dist = np.minimum(np.abs(np.array(rec["indices"]) - rec["start"]), np.array(ctl.arm.sizes) - np.abs(np.array(rec["indices"]) - rec["start"]))
-    assert rec["steps"] >= dist.sum()
+    # a shortest such path: as many steps as the breadth-first search over free configurations and moves needs
+    from cmlarm.lab.experiments.obstacles import free_graph
+
+    again = detour_controller()
+    assert rec["steps"] == free_graph(again)[tuple(rec["indices"])]
 
 
 def test_the_detours_budget_is_enforced_and_said():
-    for config, words in (({"detour_nodes": 5}, "detour_nodes 5"),
-                          ({"detour_seconds": 1e-9, "detour_nodes": 10 ** 9}, "detour_seconds 1")):
+    for config, words in (({"detour_nodes": 5}, "it holds detour_nodes = 5 configurations"),
+                          ({"detour_seconds": 1e-9, "detour_nodes": 10 ** 9}, "it ran for detour_seconds = 1")):
         ctl = cmlarm.Controller(cmlarm.Arm(cmlarm.arm_spec("paper", seed=1)),
                                 cmlarm.ReachConfig(factorize=cmlarm.FactorizeConfig(seed=1), **config))
         from cmlarm.scene import scene_from_dict
@@ -173,6 +216,8 @@ def test_the_detours_budget_is_enforced_and_said():
         assert list(r.indices) == list(r.start)  # it stays
     with pytest.raises(ValueError, match="detour_nodes"):
         cmlarm.ReachConfig(detour_nodes=0)
+    rec = cmlarm.ReachConfig(detour_seconds=None).to_dict()  # no limit: JSON's null, not inf
+    assert rec["detour_seconds"] is None and json.dumps(rec, allow_nan=False)
     with pytest.raises(ValueError, match="detour_seconds"):
         cmlarm.ReachConfig(detour_seconds=0)
 

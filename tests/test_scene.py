@@ -107,5 +107,12 @@ def test_bad_files_and_shapes(tmp_path):
         cmlarm.Shape("cone", [0, 0])
     with pytest.raises(ValueError, match="radius"):
         cmlarm.Shape("circle", [0, 0], radius=-1)
+    for kwargs, message in ((dict(type="box", center=[0, 0]), "size: is needed for a box"),
+                            (dict(type="box", center=[0, 0], size=[1, 1], radius=2), "radius: is a circle's"),
+                            (dict(type="circle", center=[0, 0]), "radius: is needed for a circle"),
+                            (dict(type="circle", center=[0, 0], radius=1, size=[1, 1]), "size: is a box's"),
+                            (dict(type="circle", center=[0, 0], radius=1, angle=0.3), "angle: is a box's")):
+        with pytest.raises(ValueError, match=message):
+            cmlarm.Shape(**kwargs)
     with pytest.raises(ValueError, match="joints"):
         cmlarm.Scene(0.1, []).free(np.zeros((3, 3)))

@@ -194,10 +194,11 @@ void bind_reach(py::module_& m) {
       .def_property_readonly("factorize_config", [](const Controller& c) { return c.factorize_config(); },
                              "A copy of the factorizer settings every reach starts from (thresholds from the tolerance).")
       .def_property_readonly("current", &Controller::current)
-      .def("free_motion", &Controller::free_motion, py::arg("a"), py::arg("b"),
+      .def("free_motion", &Controller::free_motion, py::arg("a"), py::arg("b"), py::call_guard<py::gil_scoped_release>(),
            "Is the motion from configuration a to b clear of the scene's obstacles, sampled so that no point moves "
            "more than the link radius between checks (b's pose included)? True with no obstacles.")
-      .def_property("scene", &Controller::scene, &Controller::set_scene,
+      .def_property("scene", py::cpp_function(&Controller::scene, py::call_guard<py::gil_scoped_release>()),
+                    py::cpp_function(&Controller::set_scene, py::call_guard<py::gil_scoped_release>()),
                     "The obstacles (a Scene; none by default): poses that touch one are inadmissible, and every "
                     "pose of a motion, sampled so that no point moves more than the link radius between checks, "
                     "must be clear of them (docs/guide/obstacles.md)")

@@ -69,8 +69,8 @@ struct Settings<ReachConfig> {
       setting("track", &C::track, "The tracking tick's budget and search (Controller.track)"),
       setting("min_change", &C::min_change, "Reach the accepted configuration within the tolerance that changes the arm least"),
       setting("coarse", &C::coarse, "Coarse to fine (0: off; else > tolerance): factorize at this tolerance, then refine locally to the tolerance"),
-      setting("detour_seconds", &C::detour_seconds, "Obstacles: the most seconds a reach searches the segments' product graph for a free path when no schedule of the plans is free"),
-      setting("detour_nodes", &C::detour_nodes, "Obstacles: the most configurations that search expands"));
+      setting("detour_seconds", &C::detour_seconds, "Obstacles: the most seconds a reach searches the segments' product graph for a free path when no schedule of the plans is free (None: no limit)").none_means_infinity(),
+      setting("detour_nodes", &C::detour_nodes, "Obstacles: the most configurations that search holds (reached or queued)"));
 };
 
 }  // namespace cmlarm::py_bind

@@ -19,6 +19,8 @@ Eigen::Matrix2Xd joints_arg(const py::object& obj) {
   return j;
 }
 
+bool radius_none(const py::object& r) { return r.is_none(); }
+
 Eigen::Vector2d point_arg(const py::object& obj, const char* name) {
   const auto a = CArray<double>::ensure(py::array::ensure(obj));
   if (!a || a.ndim() != 1 || a.shape(0) != 2) fail(name, "must be a point (x, y)");
@@ -30,20 +32,28 @@ Eigen::Vector2d point_arg(const py::object& obj, const char* name) {
 void init_scene(py::module_& m) {
   py::class_<Shape>(m, "Shape", "An obstacle in the arm's plane: a circle (center, radius) or a box (center, size = "
                                  "(width, height), angle: its rotation in radians about the centre).")
-      .def(py::init([](const std::string& kind, const py::object& center, double radius, const py::object& size,
+      .def(py::init([](const std::string& kind, const py::object& center, const py::object& radius, const py::object& size,
                        double angle) {
              Shape s;
              if (kind == "circle") s.kind = ShapeKind::Circle;
              else if (kind == "box") s.kind = ShapeKind::Box;
              else fail("type", "is '" + kind + "'; use circle or box");
              s.center = point_arg(center, "center");
-             s.radius = radius;
-             if (!size.is_none()) s.size = point_arg(size, "size");
-             s.angle = angle;
+             if (s.kind == ShapeKind::Circle) {
+               if (!size.is_none()) fail("size", "is a box's; a circle has a radius");
+               if (angle != 0.0) fail("angle", "is a box's; a circle has none");
+               if (radius_none(radius)) fail("radius", "is needed for a circle");
+               s.radius = radius.cast<double>();
+             } else {
+               if (!radius_none(radius)) fail("radius", "is a circle's; a box has a size (width, height)");
+               if (size.is_none()) fail("size", "is needed for a box: (width, height)");
+               s.size = point_arg(size, "size");
+               s.angle = angle;
+             }
              check_shape(s, "shape");
              return s;
            }),
-           py::arg("type"), py::arg("center"), py::arg("radius") = 1.0, py::arg("size") = py::none(), py::arg("angle") = 0.0)
+           py::arg("type"), py::arg("center"), py::arg("radius") = py::none(), py::arg("size") = py::none(), py::arg("angle") = 0.0)
       .def_property_readonly("type", [](const Shape& s) { return std::string(s.kind == ShapeKind::Circle ? "circle" : "box"); })
       .def_property_readonly("center", [](const Shape& s) { return to_numpy(Eigen::VectorXd(s.center)); })
       .def_readonly("radius", &Shape::radius)

@@ -92,6 +92,9 @@ void Controller::set_scene(Scene scene) {
   if (!scene.empty() && !(scene.link_radius() > 0))
     fail("scene", "has obstacles and a link radius of " + show(scene.link_radius()) +
                       "; a controller needs links of some thickness (> 0) to check the motion between poses");
+  for (std::size_t i = 0; i < scene.shapes().size(); ++i)
+    if (point_distance(scene.shapes()[i], Eigen::Vector2d::Zero()) <= scene.link_radius())
+      fail("scene", "obstacles[" + show(i) + "] contains the arm's base (within the link radius of it): no pose is clear");
   scene_ = std::move(scene);
 }
 
@@ -407,7 +410,7 @@ Controller::Motion Controller::detour(const std::vector<Index>& goal, const Admi
     const auto [f, g, at] = open.top();
     open.pop();
     if (g > seen[at].g) continue;  // a stale entry
-    if (at == target || (alternative && at != start && alternative(decode(at)))) {
+    if (at == target || (alternative && alternative(decode(at)))) {
       std::vector<std::vector<Index>> path;
       for (std::uint64_t h = at;; h = seen[h].parent) {
         path.push_back(decode(h));
@@ -424,11 +427,13 @@ Controller::Motion Controller::detour(const std::vector<Index>& goal, const Admi
       m.trajectory = std::move(path);
       return m;
     }
-    if (++expanded > config_.detour_nodes || ((expanded & 63) == 0 &&
-        std::chrono::duration<double>(Clock::now() - began).count() > config_.detour_seconds)) {
-      m.failure = "no path clear of the obstacles found within the search's budget (" + show(expanded - 1) +
-                  " configurations expanded; detour_nodes " + show(config_.detour_nodes) + ", detour_seconds " +
-                  show(config_.detour_seconds) + ")";
+    ++expanded;
+    const bool full = static_cast<Index>(seen.size()) >= config_.detour_nodes;
+    if (full || ((expanded & 63) == 0 && std::chrono::duration<double>(Clock::now() - began).count() > config_.detour_seconds)) {
+      m.failure = "no path clear of the obstacles found within the search's budget: " +
+                  (full ? "it holds detour_nodes = " + show(config_.detour_nodes) + " configurations"
+                        : "it ran for detour_seconds = " + show(config_.detour_seconds) + " s") +
+                  " (" + show(expanded) + " expanded)";
       return m;
     }
     const std::vector<Index> c = decode(at);
@@ -466,8 +471,12 @@ Controller::Motion Controller::move_to(const std::vector<Index>& goal, bool deto
   m.trajectory = std::move(s.trajectory);
   m.schedule = std::move(s.name);
   if (m.trajectory.empty() && !scene_.empty() && detour_allowed) {
-    Motion d = detour(goal, alternative);
+    Motion d = detour(goal);  // to the factorizer's configuration first: the shortest path there
     if (d.failure.empty()) return d;
+    if (alternative && d.failure.find("ran out") != std::string::npos) {  // walled off: any other within the tolerance
+      d = detour(goal, alternative);
+      if (d.failure.empty()) return d;
+    }
     m.failure = "no schedule of the segment plans keeps the arm clear of the obstacles, and " + d.failure;
   } else if (m.trajectory.empty() && !scene_.empty())
     m.failure = "no schedule of the segment plans (in parallel, or one segment after another) keeps every pose of the "
@@ -506,8 +515,25 @@ ReachResult Controller::reach(const Eigen::Vector2d& target, std::optional<doubl
   r.config.tolerance = tol;
   const Aim aim = classify(target);
   take_aim(r, aim);
+  if (!scene_.empty()) {
+    const Index touching = scene_.first_contact(arm_->joints(current_));
+    if (touching >= 0) {  // an obstacle moved into the arm: no motion from here is clear
+      r.status = ReachStatus::Blocked;
+      r.reason = "the arm touches obstacles[" + show(touching) + "] where it stands: no motion from here is clear";
+      ++reaches_;
+      play(r);
+      return r;
+    }
+  }
   factorize_with_retries(r);
   ++reaches_;
+  if (!scene_.empty() && r.status != ReachStatus::Reached)
+    for (std::size_t i = 0; i < scene_.shapes().size(); ++i)
+      if (point_distance(scene_.shapes()[i], r.aim) <= scene_.link_radius()) {
+        r.reason = "the target is inside obstacles[" + show(i) + "] (within the link radius of it): no clear pose "
+                   "reaches it; " + r.reason;
+        break;
+      }
   if (r.status != ReachStatus::Blocked) {
     // with obstacles, a detour may end at another configuration within the tolerance of the aim, free where
     // the factorizer's is walled off
@@ -524,8 +550,10 @@ ReachResult Controller::reach(const Eigen::Vector2d& target, std::optional<doubl
       r.reason = std::move(m.failure);
     } else if (r.trajectory.back() != r.indices) {
       r.indices = r.trajectory.back();
-      r.reason += "; the factorizer's configuration is walled off by the obstacles: a detour ended at another within "
-                  "the tolerance";
+      play(r);
+      r.reason = "reached within " + show_short(r.displacement) + ": the factorizer's configuration is walled off by "
+                 "the obstacles, and a detour ended at another within the tolerance";
+      return r;
     }
   }
   play(r);

@@ -12,7 +12,7 @@ from cmlarm.lab.experiments import obstacles as exp
 from cmlarm.scene import scene_from_dict
 
 
-def test_the_enumeration_matches_a_plain_search_and_the_controller_never_reaches_what_it_calls_unreachable():
+def test_the_enumeration_is_a_breadth_first_search_over_free_configurations_and_moves():
     rng = np.random.default_rng(4)
     ctl = cmlarm.make_controller("paper", seed=2)
     d = exp.random_scene(rng, ctl.arm.reach, 6)

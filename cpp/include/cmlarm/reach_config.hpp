@@ -34,7 +34,8 @@ struct ReachConfig {
   /// the arm clear, a reach searches the product of the segments' graphs for a free path (Controller::detour)
   /// for at most this many seconds (> 0) ...
   double detour_seconds = 1.0;
-  /// ... and this many expanded configurations (>= 1); past either it is blocked, saying which.
+  /// ... and this many configurations held (reached or queued, >= 1: it bounds the search's memory); past
+  /// either it is blocked, saying which.
   Index detour_nodes = 200000;
 };
 

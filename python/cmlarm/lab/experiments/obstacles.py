@@ -68,11 +68,14 @@ def ompl_reach(ctl: _core.Controller, goal: Sequence[int], seconds: float = OMPL
         start[k].value, end[k].value = float(math.remainder(a, 2 * math.pi)), float(math.remainder(b, 2 * math.pi))
     setup.setStartAndGoalStates(start, end)
     info = setup.getSpaceInformation()
-    # the space's extent is sqrt(n) pi: a check every link_radius / reach radians of the largest joint's turn
-    info.setStateValidityCheckingResolution(scene.link_radius / float(lengths.sum()) / (math.sqrt(n) * math.pi))
+    # a point moves at most max(L) x the L1 distance of the angles, and the compound space's extent (in that
+    # distance) is n pi: a check every link_radius / max(L) of it moves no point more than the link radius
+    info.setStateValidityCheckingResolution(scene.link_radius / float(lengths.max()) / (n * math.pi))
     setup.setPlanner(og.RRTConnect(info))
     began = time.perf_counter()
     solved = bool(setup.solve(seconds)) and setup.haveExactSolutionPath()
+    if solved:
+        setup.simplifySolution()  # shortcuts, as a user would ask of it (its time counted)
     took = time.perf_counter() - began
     out = {"solved": solved, "seconds": took, "steps": None, "snapped_free": None}
     if not solved:
@@ -169,6 +172,7 @@ def obstacle_reaches(arms: Sequence[str], scenes: int, targets: int, seed: int, 
                      show: bool = False, with_ompl: bool = True) -> List[ObstacleReach]:
     """`scenes` random scenes per arm, `targets` targets each; the FPE basis seeded `seed`, scenes and targets
     `target_seed`; with_ompl: RRTConnect beside it on the reachable targets of OMPL_ARMS."""
+    with_ompl = with_ompl and any(a in OMPL_ARMS for a in arms)
     if with_ompl:
         require_ompl()
     unknown = [a for a in arms if a not in ARMS]
@@ -246,7 +250,8 @@ def summary(records: Sequence[dict]) -> List[dict]:
                 "ompl_seconds_median": float(np.median([r["ompl"]["seconds"] for r in planned])),
                 "cml_seconds_median_same_targets": float(np.median([r["seconds"] for r in planned])),
                 "ompl_steps_ratio_median": float(np.median([r["ompl"]["steps"] / r["optimum_steps"] for r in solved
-                                                            if r["optimum_steps"]])) if solved else None,
+                                                            if r["optimum_steps"] and r["ompl"]["snapped_free"]]))
+                if any(r["ompl"]["snapped_free"] and r["optimum_steps"] for r in solved) else None,
             })
     return rows
 
@@ -266,7 +271,7 @@ def table(rows: Sequence[dict]) -> str:
             lines.append("")
             lines.append(f"{r['arm']}, OMPL RRTConnect on the same {r['ompl_targets']} reachable targets (to the optimum's "
                          f"configuration, {OMPL_SECONDS:g} s each): solved {100 * r['ompl_solved_share']:.1f} %, its "
-                         f"snapped paths clear {100 * r['ompl_snapped_free_share']:.1f} %, steps / optimum median "
+                         f"snapped paths clear {100 * r['ompl_snapped_free_share']:.1f} %, steps / optimum median (clear ones) "
                          f"{r['ompl_steps_ratio_median']:.2f}; time median {1e3 * r['ompl_seconds_median']:.1f} ms against "
                          f"the controller's {1e3 * r['cml_seconds_median_same_targets']:.1f} ms on those targets.")
     return "\n".join(lines) + "\n"
