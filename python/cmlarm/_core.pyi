@@ -546,7 +546,7 @@ class ReachConfig:
         track: Union[TrackConfig, Dict[str, Any]] = ...,
         min_change: bool = ...,
         coarse: float = ...,
-        detour_seconds: float = ...,
+        detour_seconds: Optional[float] = ...,
         detour_nodes: int = ...,
     ) -> None: ...
     def to_dict(self) -> Dict[str, Any]: ...
