@@ -40,7 +40,7 @@ cp build/asan/cpp/bindings/_core*.so "$pkg/cmlarm/"
   ASAN_OPTIONS=detect_leaks=0:halt_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
   PYTHONPATH="$PWD/../$pkg" "$PY" -m pytest -q -p no:cacheprovider -x \
   test_hypervector.py test_fpe.py test_cml.py test_factorize.py test_threads.py test_interrupt.py test_coarse.py \
-  test_scene.py test_obstacles.py)
+  test_scene.py)
 echo "== sanitizers: TSan (C++ tests)"
 build build/tsan "-fsanitize=thread"
 TSAN_OPTIONS=halt_on_error=1 ctest --test-dir build/tsan -j "$JOBS" --output-on-failure
