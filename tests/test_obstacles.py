@@ -5,6 +5,7 @@ touching one."""
 
 import json
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -85,6 +86,25 @@ def test_reaches_among_random_scenes_never_touch_an_obstacle(preset):
             assert rec["settings"]["scene"] == cmlarm.scene.scene_to_dict(ctl.scene)
     assert statuses.get("reached", 0) >= 5, statuses  # the obstacles leave most targets reachable
     print(preset, statuses)
+
+
+BENCHMARK = Path(__file__).resolve().parents[1] / "docs" / "results" / "obstacles.jsonl"
+
+
+def test_every_pose_and_motion_of_the_committed_benchmark_is_clear():
+    """docs/results/obstacles.jsonl (`cmlarm experiment obstacles`): each record's scene and executed trajectory,
+    re-checked here; a reach reported reached ends within its tolerance of its target by this file's kinematics."""
+    records = [json.loads(line) for line in BENCHMARK.read_text().splitlines()]
+    assert {r["arm"] for r in records} == {"paper", "constrained", "ring6"}
+    for r in records:
+        shapes = [polygon(o) for o in r["scene_spec"]["obstacles"]]
+        ring = np.array([r["arm"] != "constrained"] * len(r["lengths"]))
+        check_motion(r["trajectory_rad"], r["lengths"], ring, shapes)
+        if r["status"] == "reached":
+            end = joints(r["lengths"], np.array(r["trajectory_rad"][-1]))[-1]
+            assert np.linalg.norm(end - r["target"]) <= r["tolerance"] + 1e-9
+        if r["reachable"] is False:
+            assert r["status"] != "reached"
 
 
 def test_ticks_follow_a_path_past_a_moving_obstacle():
@@ -234,9 +254,9 @@ def test_cli_reach_and_track_with_a_scene(tmp_path, capsys):
     assert main(["track", "--circle", "0,0,2.2", "--ticks", "20", "--scene", str(scene), "--quiet", "--plot",
                  str(tmp_path / "t.png")]) in (0, 1)
     assert (tmp_path / "t.png").stat().st_size > 10_000
-    for argv, message in ((["reach", "1", "1", "1", "--scene", str(scene)], "planar arms"),
+    for argv, message in ((["reach", "1", "1", "1", "--scene", str(scene)], "a 3D target (X Y Z) takes spheres"),
                           (["reach", "1", "1", "--scene", str(tmp_path / "none.json")], "cannot read"),
-                          (["reach", "0.18", "-0.13", "-0.27", "--robot", "a1-fr", "--scene", str(scene)], "planar arms")):
+                          (["reach", "0.18", "-0.13", "-0.27", "--robot", "a1-fr", "--scene", str(scene)], "not with --robot")):
         assert main(argv) == 2
         assert message in capsys.readouterr().err
     touching = tmp_path / "touch.json"

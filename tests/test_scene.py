@@ -78,7 +78,7 @@ def test_json_round_trip_and_file(tmp_path):
     ([], "scene: is list"), ({"obstacles": []}, "link_radius is missing"), ({"link_radius": -1}, "link_radius: is -1"),
     ({"link_radius": float("nan")}, "link_radius: is nan"), ({"link_radius": 0.1, "walls": []}, "unknown keys \\['walls'\\]"),
     ({"link_radius": 0.1, "obstacles": {}}, "obstacles: is"),
-    ({"link_radius": 0.1, "obstacles": [{"type": "sphere"}]}, "obstacles\\[0\\].type: is 'sphere'"),
+    ({"link_radius": 0.1, "obstacles": [{"type": "cone"}]}, "obstacles\\[0\\].type: is 'cone'; use one of circle, box, sphere"),
     ({"link_radius": 0.1, "obstacles": [{"type": "circle", "center": [0, 0]}]}, "obstacles\\[0\\]: a circle needs radius"),
     ({"link_radius": 0.1, "obstacles": [{"type": "circle", "center": [0, 0], "radius": 0}]}, "obstacles\\[0\\].radius: is 0"),
     ({"link_radius": 0.1, "obstacles": [{"type": "circle", "center": [0, 0], "radius": 1, "size": 2}]}, "unknown keys"),

@@ -45,15 +45,16 @@ BASE_STATES = 64
 def make_controller(arm: ArmLike = "paper", method: str = "resonator", seed: int = 0, d: int = SPEC_DEFAULTS.d,
                     tolerance: Optional[float] = None, start: Optional[Sequence[int]] = None,
                     retries: Optional[int] = None, aim: Optional[float] = None, coarse: Optional[float] = None,
-                    track=None, **factorize) -> _core.Controller:
+                    track=None, min_change: Optional[bool] = None, **factorize) -> _core.Controller:
     """A controller for a preset name, a spec record or an ArmSpec. `seed` seeds both the FPE basis (unless
     an ArmSpec brings its own) and the factorizer's restarts; settings left None keep the C++ defaults
     (`coarse`: ReachConfig.coarse, factorize to it and refine locally to the tolerance; `track`: the tracking
-    tick's TrackConfig, or a dict of its settings)."""
+    tick's TrackConfig, or a dict of its settings; `min_change`: ReachConfig.min_change, a reach takes the
+    accepted configuration that changes the arm least)."""
     if method not in METHODS:
         raise ValueError(f"method: is '{method}'; use one of {', '.join(METHODS)}")
     reach = {k: v for k, v in (("tolerance", tolerance), ("retries", retries), ("aim", aim), ("coarse", coarse),
-                               ("track", track)) if v is not None}
+                               ("track", track), ("min_change", min_change)) if v is not None}
     config = _core.ReachConfig(factorize=_core.FactorizeConfig(method=method, seed=seed, **factorize), **reach)
     return _core.Controller(_core.Arm(arm_spec(arm, d=d, seed=seed)), config, start=list(start or []))
 
@@ -85,6 +86,9 @@ class BaseTurn:
     steps: int
     states: int
     tolerance: Optional[float] = None  #: the 3D tolerance the outcome is judged by (the plane may be asked for less)
+    #: How the base's turn and the plane's motion were played: "parallel" (step by step together; no scene),
+    #: among obstacles (Arm3D.scene) "turn first" or "move first" (one after the other), "held" (neither: blocked)
+    order: str = "parallel"
 
 
 
@@ -156,6 +160,97 @@ class Arm3D:
         #: An arm read from URDF: its cmlarm.urdf.UrdfArm (from_urdf sets it).
         self.urdf = None
         self._start = list(self.controller.current)
+        self._scene = None
+
+    @property
+    def scene(self):
+        """The spheres about the arm (:class:`cmlarm.Scene3D`), or None. A reach then keeps every pose clear:
+        the plane arm's configurations and motions are checked in the plane the base turns to (each sphere a
+        circle of that plane's scene, :meth:`cmlarm.Scene3D.plane_scene`), and the base's turn with the arm as it
+        stands, sampled so that no point moves more than the link radius between checks; when that turn
+        touches a sphere, the arm moves first (in its plane as it stands) and turns after, if that is clear; else
+        the reach is blocked and nothing moves. Ticks (:meth:`tick`) do not take a scene yet."""
+        return self._scene
+
+    @scene.setter
+    def scene(self, scene) -> None:
+        from .scene3d import Scene3D
+
+        if scene is not None and not isinstance(scene, Scene3D):
+            extra = "; a cmlarm.Scene is a planar arm's (circles and boxes)" if isinstance(scene, _core.Scene) else ""
+            raise TypeError(f"scene: a 3D arm takes a cmlarm.Scene3D (spheres) or None, got {type(scene).__name__}{extra}")
+        self._scene = scene if scene is not None and scene.obstacles else None
+
+    def _plane_frame(self, phi: float):
+        """(origin, u axis, v axis) in 3D of the chain's plane at base angle `phi`."""
+        o, u, v = self.geometry.lift(np.array([[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]]), float(phi))
+        return o, u - o, v - o
+
+    def pose(self, indices, phi: float) -> np.ndarray:
+        """(segments + 1, 3): the joints in 3D of the plane arm at `indices` with the base at angle `phi`."""
+        return self.geometry.lift(np.asarray(self.controller.arm.joints(list(indices)), float), float(phi))
+
+    def _turn_contact(self, indices, path: Sequence[float]) -> Optional[tuple]:
+        """(sphere, angle) of the first contact of the base's turn along `path` (angles, neighbouring states)
+        with the arm standing at `indices`, sampled so that no point moves more than the link radius between
+        checks (a point at rho from the axis moves rho x the turn); None when clear."""
+        axis = np.asarray(self.geometry.axis, float)
+        axis = axis / np.linalg.norm(axis)
+        origin = np.asarray(self.geometry.origin, float)
+        r = self._scene.link_radius
+        for k, phi in enumerate(path):
+            p = self.pose(indices, phi)
+            hit = self._scene.first_contact(p)
+            if hit >= 0:
+                return hit, float(phi)
+            if k + 1 == len(path):
+                break
+            w = p - origin
+            rho = float(np.max(np.linalg.norm(w - np.outer(w @ axis, axis), axis=1)))
+            turn = math.remainder(path[k + 1] - phi, 2 * math.pi)
+            n = max(1, math.ceil(rho * abs(turn) / r))
+            for j in range(1, n):
+                a = phi + turn * j / n
+                hit = self._scene.first_contact(self.pose(indices, a))
+                if hit >= 0:
+                    return hit, float(a)
+        return None
+
+    def _plane_scene(self, phi: float) -> None:
+        """Sets the plane controller's scene to the spheres' circles at base angle `phi`. (A circle cannot hold
+        the plane's base while the arm stands clear: a sphere that near the base touches the first link in
+        every plane.)"""
+        self.controller.scene = self._scene.plane_scene(*self._plane_frame(phi))[0]
+
+    def _reach_among(self, aim: Aim3D, base_plan, plane_tol):
+        """A reach with a scene: (the plane's result or None, order, the reason of a hold or None)."""
+        phis = self.base.node_angles
+        path = [float(phis[n]) for n in base_plan.nodes]
+        start = list(self.controller.current)
+        hit = self._scene.first_contact(self.pose(start, path[0]))
+        if hit >= 0:
+            return None, "held", f"the arm touches obstacles[{hit}] where it stands"
+        try:
+            self._plane_scene(path[-1])
+            result = self.controller.reach(aim.point, tolerance=plane_tol)
+            turn = self._turn_contact(start, path)
+            if turn is None:
+                return result, "turn first", None
+            # the turn with the arm as it stands touches a sphere: the plane's motion first, in the old plane
+            goal, trajectory = list(result.indices), [list(c) for c in result.trajectory]
+            self._plane_scene(path[0])
+            moved = all(self.controller.scene.free(self.controller.arm.joints(c)) for c in trajectory) and \
+                all(self.controller.free_motion(a, b) for a, b in zip(trajectory, trajectory[1:]))
+            after = self._turn_contact(goal, path) if moved else None
+            if moved and after is None:
+                return result, "move first", None
+            self.controller.set_current(start)
+            why = (f"the base's turn touches obstacles[{turn[0]}] at {turn[1]:.4g} rad with the arm as it stands, "
+                   + (f"and obstacles[{after[0]}] at {after[1]:.4g} rad with the arm at its goal" if moved else
+                      "and the arm's motion to its goal is not clear in the plane it stands in"))
+            return result, "held", why
+        finally:
+            self.controller.scene = _core.Scene(0.0, [])
 
     @property
     def tolerance(self) -> float:
@@ -239,9 +334,28 @@ class Arm3D:
         # a general base (a URDF arm's) asks its plane for the tolerance less the base's chord, as a tick does;
         # the paper's base keeps the plane's own tolerance (its 3D figures are measured so)
         plane_tol = None if is_paper(self.geometry) else min(self._plane_tolerance(aim), self.controller.config.tolerance)
-        result = self.controller.reach(aim.point, tolerance=plane_tol)
+        if self._scene is None:
+            result, order, held = self.controller.reach(aim.point, tolerance=plane_tol), "parallel", None
+        else:
+            result, order, held = self._reach_among(aim, base_plan, plane_tol)
+            if result is None:  # the arm cannot move at all: a reach to where it stands records the hold
+                result = self.controller.reach(self.controller.arm.end_effector(list(self.controller.current)),
+                                               tolerance=plane_tol)
+                self.controller.set_current(list(result.start))
         base = self._base_turn(t, aim, base_start, base_plan, result)
+        base.order = order
+        if held is not None:
+            self.base_index = base_start
+            phi = float(self.base.node_angles[base_start])
+            ee = self.geometry.lift(self.controller.arm.end_effector(list(result.start)), phi)
+            base.status, base.success, base.index, base.azimuth, base.path, base.steps = \
+                "blocked", False, base_start, phi, [phi], 0
+            base.end_effector = [float(v) for v in ee]
+            base.displacement = float(np.linalg.norm(ee - t))
+            base.reason = f"{held}; nothing moved"
         rec = Reach.build(self.controller, result, self.preset, self.method, self.seed, base=base)
+        if self._scene is not None:
+            rec.settings["scene"] = self._scene.to_dict()
         if not is_paper(self.geometry):  # a general base: its geometry, to recompute the 3D end effector
             rec.settings["base"] = self.geometry.to_dict()
             rec.frame = self.frame
@@ -263,6 +377,9 @@ class Arm3D:
         """The tracking tick without its record (a controller of many arms, such as :class:`cmlarm.quadruped.CmlLegs`,
         ticks so): the base turns to the state nearest the target's azimuth, and the plane is tracked within
         what leaves the 3D end effector within the tolerance (:meth:`_plane_tolerance`)."""
+        if self._scene is not None:
+            raise ValueError("scene: a 3D arm's tracking tick does not take obstacles yet (its reach does); "
+                             "set Arm3D.scene = None to track")
         t = self._target(target)
         aim = self._aim(t)
         base_start, base_plan = self.base_index, self._turn(aim)

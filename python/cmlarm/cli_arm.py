@@ -74,7 +74,9 @@ def arm_options(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--scene", metavar="FILE.json",
                         help="obstacles in a planar arm's plane: {\"link_radius\": r, \"obstacles\": [{\"type\": "
                              "\"circle\", \"center\": [x, y], \"radius\": r}, {\"type\": \"box\", \"center\": "
-                             "[x, y], \"size\": [w, h], \"angle\": a}]} (docs/guide/obstacles.md)")
+                             "[x, y], \"size\": [w, h], \"angle\": a}]}; about a 3D arm (a target X Y Z, reach "
+                             "only): spheres, {\"type\": \"sphere\", \"center\": [x, y, z], \"radius\": r} "
+                             "(docs/guide/obstacles.md)")
     robots = parser.add_argument_group("robots from URDF (pip install 'cmlarm[robots]'; targets X Y Z in metres, in "
                                        "the URDF's root link's frame)")
     robots.add_argument("--robot", metavar="NAME", help="a named model: " + ", ".join(ROBOT_NAMES) + " (`cmlarm "
@@ -199,23 +201,40 @@ def make_arm(args: argparse.Namespace, dims: int):
         raise ValueError(f"tolerance: is {args.tolerance}; must be finite and > 0")
     robot = _robot_arm(args, dims)
     if robot is not None and getattr(args, "scene", None):
-        raise ValueError("scene: obstacles are for planar arms (a target X Y) so far; not with --robot or --urdf")
+        raise ValueError("scene: obstacles are for the paper's arms (a target X Y, or X Y Z for spheres) so far; not "
+                         "with --robot or --urdf")
     if robot is not None:
         args.tolerance = robot.tolerance
         return robot, ArmChoice(robot.urdf.spec, robot.preset, robot.controller.arm.spec.d, robot.seed)
     _check_arm_args(args, dims)
     choice = arm_choice(args)
     settings = dict(method=args.method, seed=choice.seed, d=choice.d, tolerance=args.tolerance)
-    if dims == 3:
-        if getattr(args, "scene", None):
-            raise ValueError("scene: obstacles are for planar arms (a target X Y) so far; the 3D arm has none yet")
-        base = CLI_BASE_STATES if args.base_states is None else args.base_states
-        return Arm3D(choice.arm, base_states=base, **settings), choice
-    controller = make_controller(choice.arm, **settings)
+    scene = None
     if getattr(args, "scene", None):
         from .scene import load_scene
+        from .scene3d import Scene3D
 
-        controller.scene = load_scene(args.scene)
+        scene = load_scene(args.scene)
+        if dims == 3 and not isinstance(scene, Scene3D):
+            raise ValueError(f"scene: {args.scene} holds circles or boxes, a planar arm's obstacles; a 3D target "
+                             "(X Y Z) takes spheres")
+        if dims == 2 and isinstance(scene, Scene3D):
+            raise ValueError(f"scene: {args.scene} holds spheres, a 3D arm's obstacles; a planar target (X Y) takes "
+                             "circles and boxes")
+        if dims == 3 and hasattr(args, "circle"):
+            raise ValueError("scene: the 3D arm's tracking tick does not take obstacles yet (its reach does)")
+    if dims == 3:
+        base = CLI_BASE_STATES if args.base_states is None else args.base_states
+        arm3d = Arm3D(choice.arm, base_states=base, **settings)
+        if scene is not None:
+            arm3d.scene = scene
+            why = scene.first_contact(arm3d.pose(arm3d.controller.current, arm3d.base.node_angles[arm3d.base_index]))
+            if why >= 0:
+                raise ValueError(f"scene: obstacles[{why}] of {args.scene} touches the arm where it starts")
+        return arm3d, choice
+    controller = make_controller(choice.arm, **settings)
+    if scene is not None:
+        controller.scene = scene
         why = controller.scene.first_contact(controller.arm.joints(controller.current))
         if why >= 0:
             raise ValueError(f"scene: obstacles[{why}] of {args.scene} touches the arm where it starts")

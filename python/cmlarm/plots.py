@@ -88,11 +88,35 @@ def _draw_plane(ax, record: dict, frames: np.ndarray, reach: float, target) -> N
     ax.plot(*frames[-1][-1], "o", color="k", ms=4, label="end effector", zorder=5)
     if record.get("preset") == "constrained":
         ax.axhline(0, color="k", lw=1)
-    draw_scene(ax, record.get("settings", {}).get("scene"))
+    draw_scene(ax, plane_scene(record))
     ax.set_aspect("equal")
     pad = 0.2 if reach >= 1 else 0.1 * reach
     ax.set_xlim(-reach - pad, reach + pad)
     ax.set_ylim(-reach - pad, reach + pad)
+
+
+def plane_scene(record: dict) -> Optional[dict]:
+    """The record's scene as drawn in its plane: a planar arm's as it is; a 3D arm's spheres as their sections
+    by the arm's plane at the record's final base angle (circles; a sphere the plane misses is not drawn)."""
+    scene = record.get("settings", {}).get("scene")
+    if not scene or len(record["target"]) != 3:
+        return scene
+    phi = float(record["angles_rad"][0])
+    if "base" in record["settings"]:  # a base about any axis
+        from . import _core
+
+        o, u, v = _core.RotatingBase(**record["settings"]["base"]).lift(np.array([[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]]), phi)
+        eu, ev = u - o, v - o
+    else:  # the paper's base: the vertical plane at the azimuth
+        o, eu, ev = np.zeros(3), np.array([np.cos(phi), np.sin(phi), 0.0]), np.array([0.0, 0.0, 1.0])
+    out = []
+    for s in scene["obstacles"]:
+        w = np.asarray(s["center"], float) - o
+        a, b = float(w @ eu), float(w @ ev)
+        dp = float(np.linalg.norm(w - a * eu - b * ev))
+        if dp < s["radius"]:
+            out.append({"type": "circle", "center": [a, b], "radius": float(np.sqrt(s["radius"] ** 2 - dp ** 2))})
+    return {"link_radius": scene["link_radius"], "obstacles": out}
 
 
 def draw_scene(ax, scene: Optional[dict]) -> None:
@@ -104,7 +128,9 @@ def draw_scene(ax, scene: Optional[dict]) -> None:
 
     for k, o in enumerate(scene["obstacles"]):
         label = "obstacle" if k == 0 else None
-        if o["type"] == "circle":
+        if o["type"] == "sphere":  # seen from above
+            ax.add_patch(patches.Circle(o["center"][:2], o["radius"], color="0.55", alpha=0.6, label=label, zorder=1))
+        elif o["type"] == "circle":
             ax.add_patch(patches.Circle(o["center"], o["radius"], color="0.55", alpha=0.6, label=label, zorder=1))
         else:
             (x, y), (w, h) = o["center"], o["size"]
@@ -123,6 +149,7 @@ def _draw_top(ax, record: dict, reach: float) -> None:
             label=f"the arm's plane (base state {record['indices'][0]} of {record['base_states']})")
     ax.plot(t[0], t[1], "o", mfc="none", mec="tab:red", ms=14, mew=2, label="target", zorder=4)
     ax.plot(e[0], e[1], "o", color="k", ms=4, label="end effector", zorder=5)
+    draw_scene(ax, record.get("settings", {}).get("scene"))  # spheres, from above
     ax.set_aspect("equal")
     ax.set_xlim(-reach - 0.2, reach + 0.2)
     ax.set_ylim(-reach - 0.2, reach + 0.2)
@@ -212,7 +239,7 @@ def animate_reach(record: dict, lengths: Sequence[float], path: str, fps: int = 
     reach = float(np.sum(lengths))
     fig, ax = plt.subplots(figsize=(4.8, 4.8))
     ax.set_aspect("equal")
-    draw_scene(ax, record.get("settings", {}).get("scene"))
+    draw_scene(ax, plane_scene(record))
     pad = 0.2 if reach >= 1 else 0.1 * reach  # an arm in metres (a URDF's) is smaller than the paper's
     ax.set_xlim(-reach - pad, reach + pad)
     ax.set_ylim(-reach - pad, reach + pad)

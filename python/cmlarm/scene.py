@@ -9,6 +9,9 @@ The file's shape, for others to write::
 ``link_radius`` is the links' thickness (a capsule of that radius about each segment between joints), a box's
 ``angle`` its rotation in radians about its centre (default 0). Unknown keys, unknown types, missing fields,
 non-numbers, non-positive sizes and NaN are refused with a message naming the element (``obstacles[2].radius``).
+
+A 3D arm's scene (:class:`cmlarm.Scene3D`) has the same shape with spheres,
+``{"type": "sphere", "center": [x, y, z], "radius": r}``; planar shapes and spheres do not mix in one scene.
 """
 
 from __future__ import annotations
@@ -20,7 +23,10 @@ from typing import Any, Dict, List
 from . import _core
 
 #: Each shape's fields: required, then optional with its default.
-FIELDS = {"circle": ({"center", "radius"}, {}), "box": ({"center", "size"}, {"angle": 0.0})}
+FIELDS = {"circle": ({"center", "radius"}, {}), "box": ({"center", "size"}, {"angle": 0.0}),
+          "sphere": ({"center", "radius"}, {})}
+#: The shapes of a 3D arm's scene (cmlarm.Scene3D); the others are a planar arm's.
+SHAPES_3D = ("sphere",)
 
 
 def _number(value: Any, name: str) -> float:
@@ -37,8 +43,9 @@ def _pair(value: Any, name: str) -> List[float]:
     return [_number(v, f"{name}[{k}]") for k, v in enumerate(value)]
 
 
-def shape_from_dict(d: Any, name: str = "obstacle") -> _core.Shape:
-    """One obstacle of the file's shape; ValueError naming `name` and the field when it is wrong."""
+def shape_from_dict(d: Any, name: str = "obstacle"):
+    """One obstacle of the file's shape (a cmlarm.Shape, or a cmlarm.Sphere for a 3D scene); ValueError naming
+    `name` and the field when it is wrong."""
     if not isinstance(d, dict):
         raise ValueError(f"{name}: is {d!r}; must be an object with a type")
     kind = d.get("type")
@@ -52,6 +59,17 @@ def shape_from_dict(d: Any, name: str = "obstacle") -> _core.Shape:
     missing = required - set(d)
     if missing:
         raise ValueError(f"{name}: a {kind} needs {', '.join(sorted(missing))}")
+    if kind == "sphere":
+        from .scene3d import Sphere
+
+        c = d["center"]
+        if not isinstance(c, (list, tuple)) or len(c) != 3:
+            raise ValueError(f"{name}.center: is {c!r}; a sphere's centre is three numbers [x, y, z]")
+        center3 = [_number(v, f"{name}.center[{k}]") for k, v in enumerate(c)]
+        radius = _number(d["radius"], f"{name}.radius")
+        if radius <= 0:
+            raise ValueError(f"{name}.radius: is {radius:g}; must be > 0")
+        return Sphere(center3, radius)
     center = _pair(d["center"], f"{name}.center")
     if kind == "circle":
         radius = _number(d["radius"], f"{name}.radius")
@@ -64,8 +82,9 @@ def shape_from_dict(d: Any, name: str = "obstacle") -> _core.Shape:
     return _core.Shape("box", center, size=size, angle=_number(d.get("angle", 0.0), f"{name}.angle"))
 
 
-def scene_from_dict(d: Any) -> _core.Scene:
-    """A scene from the file's shape (module docstring); ValueError naming what is wrong."""
+def scene_from_dict(d: Any):
+    """A scene from the file's shape (module docstring): a cmlarm.Scene, or a cmlarm.Scene3D when its obstacles
+    are spheres; ValueError naming what is wrong."""
     if not isinstance(d, dict):
         raise ValueError(f"scene: is {type(d).__name__}; must be an object with link_radius and obstacles")
     unknown = set(d) - {"link_radius", "obstacles"}
@@ -79,10 +98,22 @@ def scene_from_dict(d: Any) -> _core.Scene:
     obstacles = d.get("obstacles", [])
     if not isinstance(obstacles, list):
         raise ValueError(f"obstacles: is {obstacles!r}; must be a list")
-    return _core.Scene(radius, [shape_from_dict(o, f"obstacles[{k}]") for k, o in enumerate(obstacles)])
+    shapes = [shape_from_dict(o, f"obstacles[{k}]") for k, o in enumerate(obstacles)]
+    solid = [o.get("type") in SHAPES_3D for o in obstacles]
+    if any(solid) and not all(solid):
+        first = solid.index(not solid[0])
+        raise ValueError(f"obstacles[{first}]: a {obstacles[first]['type']} beside a {obstacles[0]['type']}: a scene "
+                         f"is a planar arm's (circle, box) or a 3D arm's ({', '.join(SHAPES_3D)}), not both")
+    if any(solid):
+        from .scene3d import Scene3D
+
+        if radius <= 0:
+            raise ValueError("link_radius: is 0 with obstacles; must be > 0 (the motion check samples by it)")
+        return Scene3D(radius, shapes)
+    return _core.Scene(radius, shapes)
 
 
-def load_scene(path: str) -> _core.Scene:
+def load_scene(path: str):
     """A scene from a JSON file; ValueError naming the file and what is wrong in it."""
     try:
         with open(path, encoding="utf-8") as fh:
@@ -97,8 +128,10 @@ def load_scene(path: str) -> _core.Scene:
         raise ValueError(f"scene {path}: {err}") from None
 
 
-def scene_to_dict(scene: _core.Scene) -> Dict[str, Any]:
-    """The file's shape of a scene (scene_from_dict(scene_to_dict(s)) is s)."""
+def scene_to_dict(scene) -> Dict[str, Any]:
+    """The file's shape of a scene, planar or 3D (scene_from_dict(scene_to_dict(s)) is s)."""
+    if hasattr(scene, "to_dict"):  # a cmlarm.Scene3D
+        return scene.to_dict()
     out = []
     for s in scene.obstacles:
         if s.type == "circle":

@@ -47,16 +47,35 @@ def test_records_summary_and_table(tmp_path, capsys):
         assert r["reachable"] == (r["optimum_steps"] is not None)
         if not r["reachable"]:
             assert r["status"] != "reached"
+        assert r["scene_spec"]["obstacles"] and r["trajectory_rad"][0] == pytest.approx(
+            cmlarm.make_controller("paper", seed=3).arm.angles(cmlarm.make_controller("paper", seed=3).current))
     rows = exp.summary(recs)
     assert rows[0]["targets"] == 12 and rows[0]["reachable"] == sum(r["reachable"] for r in recs)
     assert "| paper | 12 |" in table.read_text()
 
 
+def test_the_ring6_arm_is_not_enumerated_and_ompl_plans_to_the_controllers_configuration(capsys):
+    assert main(["experiment", "obstacles", "--arms", "ring6", "--scenes", "1", "--targets", "4", "--seed", "3",
+                 "--target-seed", "4", "--quiet"]) == 0
+    recs = [json.loads(line) for line in capsys.readouterr().out.splitlines()]
+    assert len(recs) == 4
+    for r in recs:
+        assert r["reachable"] is None and r["optimum_steps"] is None and r["free_configurations"] is None
+        assert len(r["lengths"]) == 6 and all(len(q) == 6 for q in r["trajectory_rad"])
+        assert (r["ompl"] is not None) == (r["status"] == "reached")  # to the configuration the controller reached
+        if r["ompl"] and r["ompl"]["solved"] and r["ompl"]["snapped_free"]:
+            assert r["ompl"]["steps"] >= 1
+    rows = exp.summary(recs)
+    assert rows[0]["enumerated"] is False and rows[0]["reachable"] is None
+    assert rows[0]["reached_share"] == sum(r["status"] == "reached" for r in recs) / 4
+    assert "| ring6 | 4 | not enumerated |" in exp.table(rows)
+
+
 def test_bad_input(capsys):
-    assert main(["experiment", "obstacles", "--arms", "ring6", "--quiet"]) == 2
-    assert "no enumeration" in capsys.readouterr().err
+    assert main(["experiment", "obstacles", "--arms", "ring8", "--quiet"]) == 2
+    assert "not among this experiment's: paper, constrained" in capsys.readouterr().err
     assert main(["experiment", "obstacles", "--d", "256", "--quiet"]) == 2
-    with pytest.raises(ValueError, match="no enumeration"):
+    with pytest.raises(ValueError, match="not among this experiment's"):
         exp.obstacle_reaches(["3d"], 1, 1, 0, 0)
 
 

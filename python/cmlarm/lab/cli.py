@@ -74,6 +74,9 @@ def _add_experiment(sub, text: str) -> None:
                      + " ".join(WALK_DEFAULT_CASES) + "; also " + " ".join(sorted(set(WALK_CASES) - set(WALK_DEFAULT_CASES))) + ")")
     exp.add_argument("--seconds", type=float, default=10.0, help="walk: each walk's duration (default 10)")
     exp.add_argument("--scenes", type=positive_int, default=10, help="obstacles: random scenes per arm (default 10)")
+    exp.add_argument("--min-change", action="store_true",
+                     help="obstacles: the reaches take the accepted configuration that changes the arm least "
+                          "(ReachConfig.min_change)")
     exp.add_argument("--quiet", action="store_true", help="no progress bar")
     exp.set_defaults(func=_cmd_experiment)
 
@@ -159,7 +162,8 @@ def _cmd_experiment(args: argparse.Namespace) -> int:
             raise ValueError("d: the obstacles experiment runs the presets as they are; --d and --tolerance are not "
                              "among its options")
         arms = list(obstacles.ARMS) if args.arms == list(TRACK_ARMS) else args.arms
-        records = obstacles.obstacle_reaches(arms, args.scenes, args.targets, args.seed, args.target_seed, show)
+        records = obstacles.obstacle_reaches(arms, args.scenes, args.targets, args.seed, args.target_seed, show,
+                                             min_change=args.min_change)
         if args.table:
             rows = obstacles.summary([r.to_dict() for r in records])
             with open(args.table, "w") as fh:

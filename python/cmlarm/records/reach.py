@@ -57,6 +57,7 @@ class Reach(Record):
     plane_displacement: Optional[float] = ABSENT
     base_steps: Optional[int] = ABSENT
     base_states: Optional[int] = ABSENT
+    base_order: Optional[str] = ABSENT  #: among obstacles: BaseTurn.order ("turn first", "move first", "held")
     # 3D on a general base only: the frame targets and end effectors are in; an arm from URDF adds its joints'
     # names and positions (radians, the URDF's convention: set in any URDF tool, they put the tip at end_effector)
     frame: Optional[str] = ABSENT
@@ -69,8 +70,10 @@ class Reach(Record):
         """The record of a ``Controller.reach``: the 2D arm's, or with `base` (:class:`cmlarm.arm.BaseTurn`) the
         3D arm's, the base first."""
         arm, f, cfg = controller.arm, result.factorization, result.config
-        angles = floats(arm.angles(result.indices))
-        poses = [floats(arm.angles(c)) for c in result.trajectory]
+        held = base is not None and base.order == "held"  # a 3D reach among obstacles that did not move
+        indices = list(result.start if held else result.indices)
+        angles = floats(arm.angles(indices))
+        poses = [floats(arm.angles(c)) for c in ([result.start] if held else result.trajectory)]
         extra: Dict[str, Any] = {}
         if base is None:
             outcome = {"target": floats(result.target), "success": bool(result.success), "status": str(result.status),
@@ -80,10 +83,17 @@ class Reach(Record):
             outcome = {k: getattr(base, k) for k in ("target", "success", "status", "reason", "end_effector",
                                                      "displacement")}
             pad = lambda seq, i: seq[min(i, len(seq) - 1)]  # noqa: E731
-            poses = [[pad(base.path, i)] + pad(poses, i) for i in range(max(len(base.path), len(poses)))]
+            if base.order == "turn first":
+                poses = [[phi] + poses[0] for phi in base.path] + [[base.path[-1]] + q for q in poses[1:]]
+            elif base.order == "move first":
+                poses = [[base.path[0]] + q for q in poses] + [[phi] + poses[-1] for phi in base.path[1:]]
+            else:  # parallel (held: one pose)
+                poses = [[pad(base.path, i)] + pad(poses, i) for i in range(max(len(base.path), len(poses)))]
             extra = {"plane_target": base.plane_target, "azimuth_target": base.azimuth_target,
                      "plane_displacement": float(result.displacement), "base_steps": base.steps,
                      "base_states": base.states}
+            if base.order != "parallel":
+                extra["base_order"] = base.order
 
         def first(values: list, attr: str) -> list:
             return values if base is None else [getattr(base, attr)] + values
@@ -91,13 +101,13 @@ class Reach(Record):
         return cls(
             preset=preset, method=method or cfg.factorize.method, seed=int(cfg.factorize.seed if seed is None else seed),
             aim=floats(result.aim), used_nearest=bool(result.used_nearest),
-            start=first(list(result.start), "start"), indices=first(list(result.indices), "index"),
+            start=first(list(result.start), "start"), indices=first(indices, "index"),
             angles_rad=first(angles, "azimuth"),
             joint_rad=first(floats(relative_joint_angles(np.subtract(angles, bends(arm.spec)))), "azimuth"),
             similarity=float(f.similarity), threshold=float(f.threshold),
             threshold_start=float(result.threshold_start), threshold_floor=float(result.threshold_floor),
             inits=int(f.inits), iterations=int(f.iterations), attempts=int(result.attempts), steps=len(poses) - 1,
-            schedule=result.schedule, trajectory_rad=poses, lengths=floats(result.lengths),
+            schedule="held" if held else result.schedule, trajectory_rad=poses, lengths=floats(result.lengths),
             tolerance=float(cfg.tolerance if base is None or base.tolerance is None else base.tolerance), settings={**cfg.to_dict(), "arm": spec_record(arm.spec), **_scene(controller)},
             **outcome, **extra)
 

@@ -1,4 +1,5 @@
-"""``cmlarm experiment obstacles``: reaches among random scenes against the enumerated answer (3-segment arms).
+"""``cmlarm experiment obstacles``: reaches among random scenes against the enumerated answer (3-segment arms),
+and on the six-segment ring arm (too many configurations to enumerate) against OMPL alone.
 
 For each scene (1-8 circles and boxes, none within 0.4 of the base, the arm's start clear), every configuration
 of the arm is enumerated, free or not (its pose clear of every obstacle, the arm's limits kept), and a
@@ -6,7 +7,8 @@ breadth-first search from the start over free configurations and free single-sta
 its CML's graph, the motion checked as the controller checks it: ``Controller.free_motion``) gives, for every
 target, whether some configuration within the tolerance can be got to, and the fewest state steps to one. The
 controller then reaches each target from the same start. Targets: uniform in the arm's reach (the constrained
-arm's: above the floor), some reachable, some not.
+arm's: above the floor), some reachable, some not. Every record carries its scene and the executed trajectory
+(absolute angles), so that a collision check of one's own can go over every pose and motion of the benchmark.
 """
 
 from __future__ import annotations
@@ -21,14 +23,16 @@ import numpy as np
 
 from ... import _core
 from ..._progress import progress
-from ...arm import make_controller
+from ...arm import make_controller, reach_record
 from ...scene import scene_from_dict, scene_to_dict
 
-ARMS = ("paper", "constrained")
+#: the arms this experiment runs, and those whose every configuration it enumerates (3 segments)
+ARMS = ("paper", "constrained", "ring6")
+ENUMERATED = ("paper", "constrained")
 #: OMPL's RRTConnect's time per target (seconds), and the arms it runs on: rings, each segment an SO(2) (the
 #: constrained arm's joint ranges, floor and crossings are not given to it here).
 OMPL_SECONDS = 1.0
-OMPL_ARMS = ("paper",)
+OMPL_ARMS = ("paper", "ring6")
 
 
 def require_ompl():
@@ -154,35 +158,43 @@ class ObstacleReach:
     scene: int
     obstacles: int
     target: List[float]
-    reachable: bool  #: some configuration within the tolerance can be got to, by the enumeration
+    reachable: Optional[bool]  #: some configuration within the tolerance can be got to, by the enumeration (None: not enumerated)
     optimum_steps: Optional[int]  #: the fewest single-state steps to one
     status: str
     steps: int  #: the controller's state steps (each segment's steps summed)
     schedule: str
     displacement: float
     seconds: float
-    free_configurations: int  #: of the arm's configurations, those the breadth-first search got to
-    ompl: Optional[dict] = None  #: RRTConnect to the optimum's configuration (ompl_reach), where it runs
+    free_configurations: Optional[int]  #: of the arm's configurations, those the breadth-first search got to
+    ompl: Optional[dict] = None  #: RRTConnect (ompl_reach) to the optimum's configuration, or where not enumerated
+    #: to the controller's, where it runs
+    scene_spec: Optional[dict] = None  #: the scene (the file's shape)
+    lengths: Optional[List[float]] = None
+    tolerance: Optional[float] = None
+    trajectory_rad: Optional[List[List[float]]] = None  #: the executed poses, each link's absolute angle
+    min_change: bool = False  #: the controller's ReachConfig.min_change
 
     def to_dict(self) -> dict:
         return dataclasses.asdict(self)
 
 
 def obstacle_reaches(arms: Sequence[str], scenes: int, targets: int, seed: int, target_seed: int,
-                     show: bool = False, with_ompl: bool = True) -> List[ObstacleReach]:
+                     show: bool = False, with_ompl: bool = True, min_change: bool = False) -> List[ObstacleReach]:
     """`scenes` random scenes per arm, `targets` targets each; the FPE basis seeded `seed`, scenes and targets
-    `target_seed`; with_ompl: RRTConnect beside it on the reachable targets of OMPL_ARMS."""
+    `target_seed`; with_ompl: RRTConnect beside it on the reachable targets of OMPL_ARMS; min_change: the
+    controllers' ReachConfig.min_change (the accepted configuration that changes the arm least)."""
     with_ompl = with_ompl and any(a in OMPL_ARMS for a in arms)
     if with_ompl:
         require_ompl()
     unknown = [a for a in arms if a not in ARMS]
     if unknown:
-        raise ValueError(f"arms: {unknown} have no enumeration here; use {', '.join(ARMS)} (3 segments)")
+        raise ValueError(f"arms: {unknown} are not among this experiment's: {', '.join(ENUMERATED)} (3 segments, "
+                         f"enumerated) and {', '.join(a for a in ARMS if a not in ENUMERATED)} (not enumerated)")
     rng = np.random.default_rng(target_seed)
     out = []
     for name in arms:
         for s in progress(range(scenes), f"obstacles {name}", enabled=show, total=scenes):
-            ctl = make_controller(name, seed=seed)
+            ctl = make_controller(name, seed=seed, min_change=min_change)
             arm, tol = ctl.arm, ctl.config.tolerance
             start = list(ctl.current)
             while True:
@@ -190,7 +202,8 @@ def obstacle_reaches(arms: Sequence[str], scenes: int, targets: int, seed: int, 
                 if scene_from_dict(d).free(arm.joints(start)):
                     break
             ctl.scene = scene_from_dict(d)
-            dist = free_graph(ctl)
+            enumerated = name in ENUMERATED
+            dist = free_graph(ctl) if enumerated else {tuple(start): 0}
             configs = list(dist)
             ends = np.array([arm.end_effector(list(c)) for c in configs])
             steps_to = np.array([dist[c] for c in configs])
@@ -209,49 +222,62 @@ def obstacle_reaches(arms: Sequence[str], scenes: int, targets: int, seed: int, 
                     for k, (i, j) in enumerate(zip(a, b)):
                         diff = abs(i - j)
                         steps += min(diff, sizes[k] - diff) if arm.spec.segments[k].ring else diff
-                planner = None
-                if with_ompl and name in OMPL_ARMS and near.any():  # to the configuration of the optimum
-                    best = configs[int(np.flatnonzero(near)[np.argmin(steps_to[near])])]
+                rec = reach_record(ctl, r)
+                planner, goal = None, None
+                if enumerated and near.any():  # to the configuration of the optimum
+                    goal = configs[int(np.flatnonzero(near)[np.argmin(steps_to[near])])]
+                elif not enumerated and r.status == _core.ReachStatus.reached:  # to the controller's
+                    goal = r.trajectory[-1]
+                if with_ompl and name in OMPL_ARMS and goal is not None:
                     ctl.set_current(start)
-                    planner = ompl_reach(ctl, list(best))
-                out.append(ObstacleReach(name, s, len(d["obstacles"]), [float(v) for v in t], bool(near.any()),
-                                         int(steps_to[near].min()) if near.any() else None, str(r.status), int(steps),
-                                         r.schedule, float(r.displacement), seconds, len(configs), planner))
+                    planner = ompl_reach(ctl, list(goal))
+                reachable = bool(near.any()) if enumerated else None
+                out.append(ObstacleReach(name, s, len(d["obstacles"]), [float(v) for v in t], reachable,
+                                         int(steps_to[near].min()) if enumerated and near.any() else None,
+                                         str(r.status), int(steps), r.schedule, float(r.displacement), seconds,
+                                         len(configs) if enumerated else None, planner, d, list(rec["lengths"]),
+                                         float(rec["tolerance"]), rec["trajectory_rad"],
+                                         bool(min_change)))
     return out
 
 
 def summary(records: Sequence[dict]) -> List[dict]:
-    """Per arm: the reachable targets reached, what became of the unreachable ones, steps against the optimum,
-    time."""
+    """Per arm: the reachable targets reached (every target, where not enumerated), what became of the others,
+    steps against the optimum, time; OMPL's beside it where it ran."""
     rows = []
-    for name in sorted({r["arm"] for r in records}):
-        rs = [r for r in records if r["arm"] == name]
-        yes = [r for r in rs if r["reachable"]]
-        no = [r for r in rs if not r["reachable"]]
+    for name, change in sorted({(r["arm"], bool(r.get("min_change"))) for r in records}):
+        rs = [r for r in records if r["arm"] == name and bool(r.get("min_change")) == change]
+        enumerated = all(r["reachable"] is not None for r in rs)
+        yes = [r for r in rs if r["reachable"]] if enumerated else rs
+        no = [r for r in rs if not r["reachable"]] if enumerated else [r for r in rs if r["status"] != "reached"]
         reached = [r for r in yes if r["status"] == "reached"]
         ratio = [r["steps"] / r["optimum_steps"] for r in reached if r["optimum_steps"]]
         rows.append({
-            "arm": name, "targets": len(rs), "reachable": len(yes),
+            "arm": name, "min_change": change, "targets": len(rs), "enumerated": enumerated,
+            "reachable": len(yes) if enumerated else None,
             "reached_share": len(reached) / len(yes) if yes else None,
             "unreachable_statuses": {s: sum(r["status"] == s for r in no) for s in sorted({r["status"] for r in no})},
-            "unreachable_reached": sum(r["status"] == "reached" for r in no),
+            "unreachable_reached": sum(r["status"] == "reached" for r in no) if enumerated else None,
             "steps_ratio_median": float(np.median(ratio)) if ratio else None,
             "steps_ratio_p90": float(np.percentile(ratio, 90)) if ratio else None,
             "detours": sum(r["schedule"].startswith("detour") for r in rs),
             "seconds_median": float(np.median([r["seconds"] for r in rs])),
             "seconds_p90": float(np.percentile([r["seconds"] for r in rs], 90)),
         })
-        planned = [r for r in yes if r.get("ompl")]
+        planned = [r for r in rs if r.get("ompl")]
         if planned:
             solved = [r for r in planned if r["ompl"]["solved"]]
+            clear = [r for r in solved if r["ompl"]["snapped_free"]]
+            to = [r["optimum_steps"] if enumerated else r["steps"] for r in clear]
             rows[-1].update({
-                "ompl_targets": len(planned), "ompl_solved_share": len(solved) / len(planned),
-                "ompl_snapped_free_share": sum(bool(r["ompl"]["snapped_free"]) for r in solved) / max(1, len(solved)),
+                "ompl_targets": len(planned), "ompl_goal": "optimum" if enumerated else "controller",
+                "ompl_solved_share": len(solved) / len(planned),
+                "ompl_snapped_free_share": len(clear) / max(1, len(solved)),
                 "ompl_seconds_median": float(np.median([r["ompl"]["seconds"] for r in planned])),
                 "cml_seconds_median_same_targets": float(np.median([r["seconds"] for r in planned])),
-                "ompl_steps_ratio_median": float(np.median([r["ompl"]["steps"] / r["optimum_steps"] for r in solved
-                                                            if r["optimum_steps"] and r["ompl"]["snapped_free"]]))
-                if any(r["ompl"]["snapped_free"] and r["optimum_steps"] for r in solved) else None,
+                # its clear snapped paths' steps over the optimum's (enumerated) or the controller's
+                "ompl_steps_ratio_median": float(np.median([r["ompl"]["steps"] / n for r, n in zip(clear, to) if n]))
+                if any(to) else None,
             })
     return rows
 
@@ -262,18 +288,27 @@ def table(rows: Sequence[dict]) -> str:
              "median, p90 | detours | time median, p90 (ms) |", "|---|---|---|---|---|---|---|---|"]
     for r in rows:
         share = "-" if r["reached_share"] is None else f"{100 * r['reached_share']:.1f} %"
+        if not r["enumerated"]:
+            share += " of all"
         ratio = "-" if r["steps_ratio_median"] is None else f"{r['steps_ratio_median']:.2f}, {r['steps_ratio_p90']:.2f}"
         statuses = ", ".join(f"{k} {v}" for k, v in r["unreachable_statuses"].items()) or "-"
-        lines.append(f"| {r['arm']} | {r['targets']} | {r['reachable']} | {share} | {statuses} | {ratio} | "
+        reachable = r["reachable"] if r["enumerated"] else "not enumerated"
+        arm = r["arm"] + (" (min_change)" if r.get("min_change") else "")
+        lines.append(f"| {arm} | {r['targets']} | {reachable} | {share} | {statuses} | {ratio} | "
                      f"{r['detours']} | {1e3 * r['seconds_median']:.1f}, {1e3 * r['seconds_p90']:.1f} |")
     for r in rows:
         if "ompl_targets" in r:
+            goal, kind = (("the optimum's", "reachable targets") if r["ompl_goal"] == "optimum"
+                          else ("the controller's", "targets the controller reached"))
+            ratio = "-" if r["ompl_steps_ratio_median"] is None else f"{r['ompl_steps_ratio_median']:.2f}"
             lines.append("")
-            lines.append(f"{r['arm']}, OMPL RRTConnect on the same {r['ompl_targets']} reachable targets (to the optimum's "
+            arm = r["arm"] + (" (min_change)" if r.get("min_change") else "")
+            lines.append(f"{arm}, OMPL RRTConnect on the same {r['ompl_targets']} {kind} (to {goal} "
                          f"configuration, {OMPL_SECONDS:g} s each): solved {100 * r['ompl_solved_share']:.1f} %, its "
-                         f"snapped paths clear {100 * r['ompl_snapped_free_share']:.1f} %, steps / optimum median (clear ones) "
-                         f"{r['ompl_steps_ratio_median']:.2f}; time median {1e3 * r['ompl_seconds_median']:.1f} ms against "
-                         f"the controller's {1e3 * r['cml_seconds_median_same_targets']:.1f} ms on those targets.")
+                         f"snapped paths clear {100 * r['ompl_snapped_free_share']:.1f} %, their steps over "
+                         f"{goal.replace(' configuration', '')} median {ratio}; time median "
+                         f"{1e3 * r['ompl_seconds_median']:.1f} ms against the controller's "
+                         f"{1e3 * r['cml_seconds_median_same_targets']:.1f} ms on those targets.")
     return "\n".join(lines) + "\n"
 
 

@@ -1,0 +1,195 @@
+"""Spheres about the 3D arm (cmlarm.Scene3D, Arm3D.scene): every pose and motion of its reaches checked by a test
+of this file's own (forward kinematics of the paper's base written here, points sampled along each link), the
+sphere's circle in a plane against the 3D distance, the scene file's spheres, refusals."""
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+import cmlarm
+from cmlarm.scene import load_scene, scene_from_dict, scene_to_dict
+
+RADIUS = 0.05
+
+
+def chain(lengths, poses):
+    """(..., n + 1, 3): the joints of paper-base poses (..., [azimuth, absolute plane angles...])."""
+    poses = np.asarray(poses, float)
+    phi, q = poses[..., :1], poses[..., 1:]
+    zero = np.zeros(q.shape[:-1] + (1,))
+    u = np.concatenate([zero, np.cumsum(np.asarray(lengths) * np.cos(q), axis=-1)], axis=-1)
+    v = np.concatenate([zero, np.cumsum(np.asarray(lengths) * np.sin(q), axis=-1)], axis=-1)
+    return np.stack([u * np.cos(phi), u * np.sin(phi), v], axis=-1)
+
+
+def gap(points, spheres):
+    """(...,): the least distance of the chains through `points` (..., k, 3) to a sphere's surface (each link's
+    nearest point to a centre by projection, clipped to the link)."""
+    p = np.asarray(points, float)
+    a, b = p[..., :-1, :], p[..., 1:, :]
+    out = np.inf
+    for s in spheres:
+        c = np.asarray(s["center"], float)
+        ab = b - a
+        t = np.clip(np.sum((c - a) * ab, -1) / np.maximum(np.sum(ab * ab, -1), 1e-300), 0, 1)
+        d = np.linalg.norm(a + t[..., None] * ab - c, axis=-1).min(axis=-1) - s["radius"]
+        out = np.minimum(out, d)
+    return out
+
+
+def check_record(rec):
+    """Every pose's capsules clear, every motion's centre lines clear at 40 samples (the azimuth the shortest
+    way, the plane angles straight)."""
+    spheres = rec["settings"]["scene"]["obstacles"]
+    poses = np.asarray(rec["trajectory_rad"], float)
+    at = gap(chain(rec["lengths"], poses), spheres)
+    assert np.all(at > RADIUS - 1e-9), f"pose {int(np.argmin(at))} touches a sphere"
+    if len(poses) > 1:
+        turn = poses[1:] - poses[:-1]
+        turn[:, 0] = np.remainder(turn[:, 0] + math.pi, 2 * math.pi) - math.pi
+        t = np.linspace(0, 1, 41)[1:-1]
+        between = poses[:-1, None, :] + t[None, :, None] * turn[:, None, :]
+        mid = gap(chain(rec["lengths"], between), spheres)
+        assert np.all(mid > 0), f"the motion into pose {int(np.argmin(mid.min(axis=1))) + 1} crosses a sphere"
+
+
+def random_spheres(rng, n):
+    """n spheres about the arm, none within 0.6 of the base."""
+    out = []
+    while len(out) < n:
+        c = rng.uniform([-2.5, -2.5, 0.2], [2.5, 2.5, 2.5])
+        r = float(rng.uniform(0.1, 0.4))
+        if np.linalg.norm(c) - r > 0.6:
+            out.append({"type": "sphere", "center": c.tolist(), "radius": r})
+    return {"link_radius": RADIUS, "obstacles": out}
+
+
+def test_reaches_among_random_spheres_never_touch_one():
+    rng = np.random.default_rng(7)
+    arm = cmlarm.Arm3D(base_states=360, seed=3)
+    orders, statuses = {}, {}
+    for n in (1, 3, 6):
+        d = random_spheres(rng, n)
+        scene = scene_from_dict(d)
+        arm.reset()
+        start = arm.pose(arm.controller.current, arm.base.node_angles[arm.base_index])
+        if not scene.free(start):
+            continue
+        arm.scene = scene
+        for _ in range(8):
+            t = rng.uniform([-2.5, -2.5, 0.1], [2.5, 2.5, 2.5])
+            rec = arm.reach(t).to_dict()
+            orders[rec["base_order"]] = orders.get(rec["base_order"], 0) + 1
+            statuses[rec["status"]] = statuses.get(rec["status"], 0) + 1
+            assert rec["settings"]["scene"] == d
+            check_record(rec)
+            if rec["status"] == "reached":
+                end = chain(rec["lengths"], rec["trajectory_rad"][-1])[-1]
+                assert np.linalg.norm(end - t) <= rec["tolerance"] + 1e-9
+            if rec["base_order"] == "held":
+                assert rec["status"] == "blocked" and rec["steps"] == 0 and rec["indices"] == rec["start"]
+    assert statuses.get("reached", 0) >= 8, statuses
+    assert orders.get("turn first", 0) >= 4, orders
+    print(orders, statuses)
+
+
+def test_a_turn_that_would_sweep_the_arm_through_a_sphere_moves_the_arm_first_or_holds():
+    arm = cmlarm.Arm3D(base_states=360, seed=3)
+    start = arm.pose(arm.controller.current, 0.0)
+    # a sphere about the hand's circle, half a radian round: a turn past it with the arm as it stands sweeps
+    # the hand through it
+    hand = start[-1]
+    c = np.array([hand[0] * math.cos(0.5), hand[0] * math.sin(0.5), hand[2]])
+    arm.scene = cmlarm.Scene3D(RADIUS, [cmlarm.Sphere(c, 0.2)])
+    rec = arm.reach([0.0, 1.2, 0.6]).to_dict()
+    check_record(rec)
+    assert rec["base_order"] in ("move first", "held"), rec["base_order"]
+    if rec["base_order"] == "held":
+        assert rec["reason"].startswith("the base's turn touches obstacles[0]") and rec["reason"].endswith("nothing moved")
+
+
+def test_the_sphere_circle_of_a_plane_touches_exactly_where_the_sphere_does():
+    rng = np.random.default_rng(2)
+    for _ in range(200):
+        c, r = rng.uniform(-1, 1, 3), float(rng.uniform(0.05, 0.5))
+        scene = cmlarm.Scene3D(RADIUS, [cmlarm.Sphere(c, r)])
+        phi = float(rng.uniform(-math.pi, math.pi))
+        origin = np.zeros(3)
+        eu, ev = np.array([math.cos(phi), math.sin(phi), 0.0]), np.array([0.0, 0.0, 1.0])
+        plane, which = scene.plane_scene(origin, eu, ev)
+        seg = rng.uniform(-1.5, 1.5, (2, 2))
+        lifted = seg[:, :1] * eu + seg[:, 1:] * ev
+        exact = gap(lifted, [{"center": c, "radius": r}]) > RADIUS
+        if abs(gap(lifted, [{"center": c, "radius": r}]) - RADIUS) < 1e-9:
+            continue  # on the surface: either answer is right to rounding
+        assert plane.free(seg) == exact == scene.free(lifted)
+        assert which in ([], [0])
+
+
+def test_the_scene_file_reads_spheres_and_refuses_what_is_wrong(tmp_path):
+    d = {"link_radius": 0.05, "obstacles": [{"type": "sphere", "center": [1, 1, 1], "radius": 0.3}]}
+    path = tmp_path / "s.json"
+    path.write_text(json.dumps(d))
+    scene = load_scene(str(path))
+    assert isinstance(scene, cmlarm.Scene3D) and scene_to_dict(scene) == {
+        "link_radius": 0.05, "obstacles": [{"type": "sphere", "center": [1.0, 1.0, 1.0], "radius": 0.3}]}
+    bad = [
+        ({"type": "sphere", "center": [1, 1], "radius": 0.3}, r"obstacles\[0\]\.center: .* three numbers"),
+        ({"type": "sphere", "center": [1, 1, float("nan")], "radius": 0.3}, r"obstacles\[0\]\.center\[2\]: .* finite"),
+        ({"type": "sphere", "center": [1, 1, 1], "radius": 0}, r"obstacles\[0\]\.radius: is 0; must be > 0"),
+        ({"type": "sphere", "center": [1, 1, 1], "radius": 0.2, "size": [1, 1]}, r"unknown keys \['size'\]"),
+    ]
+    for shape, message in bad:
+        with pytest.raises(ValueError, match=message):
+            scene_from_dict({"link_radius": 0.05, "obstacles": [shape]})
+    with pytest.raises(ValueError, match=r"obstacles\[1\]: a circle beside a sphere"):
+        scene_from_dict({"link_radius": 0.05, "obstacles": [d["obstacles"][0],
+                                                            {"type": "circle", "center": [1, 1], "radius": 0.2}]})
+    with pytest.raises(ValueError, match="link_radius: is 0 with obstacles"):
+        scene_from_dict({"link_radius": 0, "obstacles": d["obstacles"]})
+    with pytest.raises(ValueError, match="center: is"):
+        cmlarm.Sphere([0, 0], 1.0)
+    with pytest.raises(ValueError, match="radius: is -1"):
+        cmlarm.Sphere([0, 0, 0], -1)
+    with pytest.raises(TypeError, match="cmlarm.Sphere obstacles"):
+        cmlarm.Scene3D(0.05, [cmlarm.Shape("circle", [1, 1], radius=0.2)])
+
+
+def test_a_3d_arm_refuses_a_planar_scene_and_its_tick_refuses_any():
+    arm = cmlarm.Arm3D()
+    with pytest.raises(TypeError, match="a cmlarm.Scene is a planar arm's"):
+        arm.scene = cmlarm.Scene(RADIUS, [cmlarm.Shape("circle", [1, 1], radius=0.2)])
+    arm.scene = cmlarm.Scene3D(RADIUS, [cmlarm.Sphere([2, 2, 2], 0.2)])
+    with pytest.raises(ValueError, match="tracking tick does not take obstacles yet"):
+        arm.tick([1.0, 1.0, 1.0])
+    arm.scene = cmlarm.Scene3D(RADIUS, [])
+    assert arm.scene is None
+
+
+def test_an_arm_standing_in_a_sphere_is_held_saying_which():
+    arm = cmlarm.Arm3D(base_states=360)
+    p = arm.pose(arm.controller.current, 0.0)
+    arm.scene = cmlarm.Scene3D(RADIUS, [cmlarm.Sphere([5, 5, 5], 0.1), cmlarm.Sphere(p[2], 0.1)])
+    rec = arm.reach([1.0, 1.0, 1.0]).to_dict()
+    assert rec["status"] == "blocked" and rec["base_order"] == "held" and rec["steps"] == 0
+    assert rec["reason"] == "the arm touches obstacles[1] where it stands; nothing moved"
+    assert rec["indices"] == rec["start"] and len(rec["trajectory_rad"]) == 1
+
+
+def test_cli_reach_among_spheres(tmp_path, capsys):
+    from cmlarm.cli import main
+
+    path = tmp_path / "spheres.json"
+    path.write_text(json.dumps({"link_radius": 0.05, "obstacles": [{"type": "sphere", "center": [1.0, 1.0, 1.0],
+                                                                     "radius": 0.3}]}))
+    plot = tmp_path / "r.png"
+    assert main(["reach", "1.5", "0.5", "1.0", "--scene", str(path), "--json", "--plot", str(plot)]) == 0
+    rec = json.loads(capsys.readouterr().out)
+    assert rec["settings"]["scene"]["obstacles"][0]["type"] == "sphere" and plot.stat().st_size > 0
+    check_record(rec)
+    assert main(["reach", "1.5", "0.5", "--scene", str(path)]) == 2
+    assert "holds spheres, a 3D arm's obstacles" in capsys.readouterr().err
+    assert main(["track", "--circle", "1,1,0.3,1", "--scene", str(path)]) == 2
+    assert "tracking tick does not take obstacles yet" in capsys.readouterr().err
