@@ -4,6 +4,7 @@ sphere's circle in a plane against the 3D distance, the scene file's spheres, re
 
 import json
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -39,10 +40,10 @@ def gap(points, spheres):
     return out
 
 
-def check_record(rec):
+def check_record(rec, spheres=None):
     """Every pose's capsules clear, every motion's centre lines clear at 40 samples (the azimuth the shortest
     way, the plane angles straight)."""
-    spheres = rec["settings"]["scene"]["obstacles"]
+    spheres = rec["settings"]["scene"]["obstacles"] if spheres is None else spheres
     poses = np.asarray(rec["trajectory_rad"], float)
     at = gap(chain(rec["lengths"], poses), spheres)
     assert np.all(at > RADIUS - 1e-9), f"pose {int(np.argmin(at))} touches a sphere"
@@ -193,3 +194,16 @@ def test_cli_reach_among_spheres(tmp_path, capsys):
     assert "holds spheres, a 3D arm's obstacles" in capsys.readouterr().err
     assert main(["track", "--circle", "1,1,0.3,1", "--scene", str(path)]) == 2
     assert "tracking tick does not take obstacles yet" in capsys.readouterr().err
+
+
+def test_every_pose_and_motion_of_the_committed_3d_benchmark_is_clear():
+    """docs/results/obstacles.jsonl's 3D arm (`cmlarm experiment obstacles`): each record's spheres and
+    trajectory re-checked here; a reach reported reached ends within its tolerance by this file's kinematics."""
+    path = Path(__file__).resolve().parents[1] / "docs" / "results" / "obstacles.jsonl"
+    records = [r for r in map(json.loads, path.read_text().splitlines()) if r["arm"] == "3d"]
+    assert len(records) >= 100
+    for r in records:
+        check_record(r, r["scene_spec"]["obstacles"])
+        if r["status"] == "reached":
+            end = chain(r["lengths"], r["trajectory_rad"][-1])[-1]
+            assert np.linalg.norm(end - r["target"]) <= r["tolerance"] + 1e-9

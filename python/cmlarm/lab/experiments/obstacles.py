@@ -1,5 +1,5 @@
 """``cmlarm experiment obstacles``: reaches among random scenes against the enumerated answer (3-segment arms),
-and on the six-segment ring arm (too many configurations to enumerate) against OMPL alone.
+on the six-segment ring arm (too many configurations to enumerate) beside OMPL, and the 3D arm among spheres.
 
 For each scene (1-8 circles and boxes, none within 0.4 of the base, the arm's start clear), every configuration
 of the arm is enumerated, free or not (its pose clear of every obstacle, the arm's limits kept), and a
@@ -27,7 +27,7 @@ from ...arm import make_controller, reach_record
 from ...scene import scene_from_dict, scene_to_dict
 
 #: the arms this experiment runs, and those whose every configuration it enumerates (3 segments)
-ARMS = ("paper", "constrained", "ring6")
+ARMS = ("paper", "constrained", "ring6", "3d")
 ENUMERATED = ("paper", "constrained")
 #: OMPL's RRTConnect's time per target (seconds), and the arms it runs on: rings, each segment an SO(2) (the
 #: constrained arm's joint ranges, floor and crossings are not given to it here).
@@ -161,7 +161,7 @@ class ObstacleReach:
     reachable: Optional[bool]  #: some configuration within the tolerance can be got to, by the enumeration (None: not enumerated)
     optimum_steps: Optional[int]  #: the fewest single-state steps to one
     status: str
-    steps: int  #: the controller's state steps (each segment's steps summed)
+    steps: int  #: the controller's state steps (each segment's steps summed; the 3D arm: its record's poses less one)
     schedule: str
     displacement: float
     seconds: float
@@ -173,6 +173,7 @@ class ObstacleReach:
     tolerance: Optional[float] = None
     trajectory_rad: Optional[List[List[float]]] = None  #: the executed poses, each link's absolute angle
     min_change: bool = False  #: the controller's ReachConfig.min_change
+    base_order: Optional[str] = None  #: the 3D arm: how its turn and its plane's motion were played (BaseTurn.order)
 
     def to_dict(self) -> dict:
         return dataclasses.asdict(self)
@@ -194,6 +195,9 @@ def obstacle_reaches(arms: Sequence[str], scenes: int, targets: int, seed: int, 
     out = []
     for name in arms:
         for s in progress(range(scenes), f"obstacles {name}", enabled=show, total=scenes):
+            if name == "3d":
+                out.extend(_reaches_3d(rng, s, targets, seed, min_change))
+                continue
             ctl = make_controller(name, seed=seed, min_change=min_change)
             arm, tol = ctl.arm, ctl.config.tolerance
             start = list(ctl.current)
@@ -241,6 +245,46 @@ def obstacle_reaches(arms: Sequence[str], scenes: int, targets: int, seed: int, 
     return out
 
 
+def random_spheres(rng: np.random.Generator, reach: float, n: int, link_radius: float = 0.05) -> dict:
+    """n spheres (radius 0.1-0.4) above the floor within a 3D arm's reach, none within 0.6 of the base (the scene
+    file's shape)."""
+    out = []
+    while len(out) < n:
+        c = rng.uniform([-reach, -reach, 0.1], [reach, reach, reach])
+        r = float(rng.uniform(0.1, 0.4))
+        if np.linalg.norm(c) - r > 0.6:
+            out.append({"type": "sphere", "center": c.tolist(), "radius": r})
+    return {"link_radius": link_radius, "obstacles": out}
+
+
+def _reaches_3d(rng: np.random.Generator, scene: int, targets: int, seed: int, min_change: bool) -> List[ObstacleReach]:
+    """One scene of 1-8 spheres about the 3D arm (the constrained arm on a 360-state base, as ``cmlarm reach X Y
+    Z``), `targets` targets uniform in its reach above the floor, each from the arm's start."""
+    from ...arm import Arm3D
+    from ...cli_arm import CLI_BASE_STATES
+
+    arm = Arm3D(base_states=CLI_BASE_STATES, seed=seed, min_change=min_change)
+    reach = arm.controller.arm.reach
+    standing = arm.pose(arm.controller.current, arm.base.node_angles[arm.base_index])
+    while True:
+        d = random_spheres(rng, reach, int(rng.integers(1, 9)))
+        if scene_from_dict(d).free(standing):
+            break
+    arm.scene = scene_from_dict(d)
+    out = []
+    for _ in range(targets):
+        t = rng.uniform([-reach, -reach, 0.0], [reach, reach, reach])
+        arm.reset()
+        began = time.perf_counter()
+        rec = arm.reach(t).to_dict()
+        seconds = time.perf_counter() - began
+        out.append(ObstacleReach("3d", scene, len(d["obstacles"]), [float(v) for v in t], None, None, rec["status"],
+                                 int(rec["steps"]), rec["schedule"], float(rec["displacement"]), seconds, None, None, d,
+                                 list(rec["lengths"]), float(rec["tolerance"]), rec["trajectory_rad"], bool(min_change),
+                                 rec["base_order"]))
+    return out
+
+
 def summary(records: Sequence[dict]) -> List[dict]:
     """Per arm: the reachable targets reached (every target, where not enumerated), what became of the others,
     steps against the optimum, time; OMPL's beside it where it ran."""
@@ -264,6 +308,9 @@ def summary(records: Sequence[dict]) -> List[dict]:
             "seconds_median": float(np.median([r["seconds"] for r in rs])),
             "seconds_p90": float(np.percentile([r["seconds"] for r in rs], 90)),
         })
+        orders = [r.get("base_order") for r in rs if r.get("base_order")]
+        if orders:
+            rows[-1]["base_orders"] = {o: orders.count(o) for o in sorted(set(orders))}
         planned = [r for r in rs if r.get("ompl")]
         if planned:
             solved = [r for r in planned if r["ompl"]["solved"]]
@@ -297,6 +344,10 @@ def table(rows: Sequence[dict]) -> str:
         lines.append(f"| {arm} | {r['targets']} | {reachable} | {share} | {statuses} | {ratio} | "
                      f"{r['detours']} | {1e3 * r['seconds_median']:.1f}, {1e3 * r['seconds_p90']:.1f} |")
     for r in rows:
+        if "base_orders" in r:
+            lines.append("")
+            lines.append(f"{r['arm']}: the base's turn and the plane's motion played "
+                         + ", ".join(f"{o} {n}" for o, n in r["base_orders"].items()) + " times.")
         if "ompl_targets" in r:
             goal, kind = (("the optimum's", "reachable targets") if r["ompl_goal"] == "optimum"
                           else ("the controller's", "targets the controller reached"))
@@ -312,4 +363,5 @@ def table(rows: Sequence[dict]) -> str:
     return "\n".join(lines) + "\n"
 
 
-__all__ = ["table", "ObstacleReach", "free_graph", "obstacle_reaches", "random_scene", "scene_to_dict", "summary"]
+__all__ = ["table", "ObstacleReach", "free_graph", "obstacle_reaches", "random_scene", "random_spheres", "scene_to_dict",
+           "summary"]
