@@ -67,7 +67,7 @@ struct Settings<ReachConfig> {
       setting("aim", &C::aim, "The first acceptance threshold is the similarity at aim * tolerance"),
       setting("retries", &C::retries, "Fresh factorizations when one lands beyond the tolerance; the closest wins"),
       setting("track", &C::track, "The tracking tick's budget and search (Controller.track)"),
-      setting("min_change", &C::min_change, "Reach the accepted configuration within the tolerance that changes the arm least"),
+      setting("min_change", &C::min_change, "Reach the accepted configuration within the tolerance that changes the arm least, then descend on the change"),
       setting("coarse", &C::coarse, "Coarse to fine (0: off; else > tolerance): factorize at this tolerance, then refine locally to the tolerance"),
       setting("detour_seconds", &C::detour_seconds, "Obstacles: the most seconds a reach searches the segments' product graph for a free path when no schedule of the plans is free (None: no limit)").none_means_infinity(),
       setting("detour_nodes", &C::detour_nodes, "Obstacles: the most configurations that search holds (reached or queued)"));

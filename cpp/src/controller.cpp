@@ -292,12 +292,41 @@ void Controller::factorize_with_retries(ReachResult& r) {
     const Eigen::Vector2d aim = r.aim;
     const Admissible within = [&](const std::vector<Index>& c) { return (arm_->end_effector(c) - aim).norm() <= r.config.tolerance; };
     r.factorization.indices = least_change(r.factorization.accepted, within, aim, r.factorization.indices);
+    if (!r.factorization.indices.empty() && within(r.factorization.indices)) descend_change(r, p, ok, within);
     set_similarity(r.factorization, product_similarity<c64>(arm_->codebooks(), p, static_cast<double>(p.norm()), r.factorization.indices),
                    factorize_config_.acceptance);
     best = (arm_->end_effector(r.factorization.indices) - aim).norm();
   }
   r.indices = r.factorization.indices;
   explain_factorization(r, best);
+}
+
+void Controller::descend_change(ReachResult& r, const Vector<c64>& p, const Admissible& ok, const Admissible& within) const {
+  LocalSearchConfig lc;
+  lc.screen_first = true;  // the geometry first: few neighbours are within a tight tolerance
+  lc.threshold = r.config.tolerance <= config_.tolerance ? track_threshold_
+                                                         : arm_->similarity_within(r.config.tolerance, factorize_config_.acceptance);
+  lc.acceptance = factorize_config_.acceptance;
+  lc.max_candidates = config_.track.max_candidates;
+  lc.max_radius = 2;
+  std::vector<bool> ring;
+  for (const auto& s : arm_->spec().segments) ring.push_back(s.ring);
+  const auto sizes = arm_->sizes();
+  std::vector<Index>& at = r.factorization.indices;
+  Index cost = state_steps(at, current_, sizes, ring);
+  for (Index rounds = 0;; ++rounds) {
+    const Index bound = cost;
+    const Admissible less = [&](const std::vector<Index>& c) { return state_steps(c, current_, sizes, ring) < bound && within(c); };
+    const LocalSearchResult found = local_search<c64>(arm_->codebooks(), p, at, ring, lc, ok, less);
+    if (found.accepted.empty()) {
+      if (rounds) r.factorization.reason += "; then " + show(rounds) + " descent steps on the change (" + show(cost) + " state steps)";
+      return;
+    }
+    for (const Candidate& c : found.accepted) {
+      const Index k = state_steps(c.indices, current_, sizes, ring);
+      if (k < cost) cost = k, at = c.indices;
+    }
+  }
 }
 
 std::vector<Index> Controller::least_change(const std::vector<std::vector<Index>>& candidates, const Admissible& within,

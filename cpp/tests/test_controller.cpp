@@ -122,7 +122,7 @@ TEST(Controller, ExposesTheFactorizerSettingsItDerivesFromTheTolerance) {
   EXPECT_THROW(reach_factorize_config(arm, config), std::invalid_argument);
 }
 
-TEST(Controller, MinChangeTakesTheAcceptedConfigurationThatMovesLeast) {
+TEST(Controller, MinChangeTakesTheAcceptedConfigurationThatMovesLeastThenDescends) {
   const std::vector<bool> ring{true, true, true};
   ReachConfig least;
   least.min_change = true;
@@ -131,10 +131,26 @@ TEST(Controller, MinChangeTakesTheAcceptedConfigurationThatMovesLeast) {
     const auto a = plain.reach(t), b = fewest.reach(t);
     ASSERT_TRUE(b.success) << b.reason;
     const auto sizes = plain.arm().sizes();
-    // the same factorization, so the same accepted set: the least-change pick moves no more than the most similar
-    EXPECT_LE(state_steps(b.start, b.indices, sizes, ring), state_steps(a.start, a.indices, sizes, ring));
-    const auto& acc = b.factorization.accepted;
-    EXPECT_NE(std::find(acc.begin(), acc.end(), b.indices), acc.end());
+    // the same factorization, so the same accepted set: the least-change pick, then the descent, moves no
+    // more than the most similar
+    const Index steps = state_steps(b.start, b.indices, sizes, ring);
+    EXPECT_LE(steps, state_steps(a.start, a.indices, sizes, ring));
+    EXPECT_LE((b.end_effector - t).norm(), least.tolerance);
+    // the descent's end: no configuration within two single-state moves of it is within the tolerance and
+    // changes the arm less
+    const Arm& arm = fewest.arm();
+    for (Index k = 0; k < 3; ++k)
+      for (Index j = k; j < 3; ++j)
+        for (Index dk : {-2, -1, 1, 2})
+          for (Index dj : {-1, 0, 1}) {
+            if ((j == k) != (dj == 0) || (j != k && std::abs(dk) > 1)) continue;
+            std::vector<Index> c = b.indices;
+            c[k] = (c[k] + dk + sizes[k]) % sizes[k];
+            if (j != k) c[j] = (c[j] + dj + sizes[j]) % sizes[j];
+            if ((arm.end_effector(c) - t).norm() <= least.tolerance) {
+              EXPECT_GE(state_steps(b.start, c, sizes, ring), steps) << "a neighbour within the tolerance moves less";
+            }
+          }
   }
 }
 

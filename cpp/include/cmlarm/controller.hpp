@@ -125,6 +125,10 @@ class Controller {
   /// the nearest to `goal`); `otherwise` when there is none.
   std::vector<Index> least_change(const std::vector<std::vector<Index>>& candidates, const Admissible& within,
                                   const Eigen::Vector2d& goal, const std::vector<Index>& otherwise) const;
+  /// min_change: from r's configuration (within the tolerance), a descent on the state steps from the current
+  /// configuration: the neighbourhood of radius 2 searched for an admissible configuration `within` the
+  /// tolerance that changes the arm less, repeated until none does.
+  void descend_change(ReachResult& r, const Vector<c64>& p, const Admissible& ok, const Admissible& within) const;
   /// Says why a factorization gave no configuration, or whether it reached the tolerance.
   void explain_factorization(ReachResult& r, double distance) const;
   /// Plans every segment to goal and schedules the plans (failure set when a plan or a schedule fails); with

@@ -22,7 +22,9 @@ struct ReachConfig {
   /// The tracking tick's budget and search (Controller::track).
   TrackConfig track;
   /// A reach takes, among the configurations its factorizer accepted that end within the tolerance, the
-  /// one that changes the arm least (fewest state steps; ties to the nearest), instead of the most similar.
+  /// one that changes the arm least (fewest state steps; ties to the nearest), instead of the most similar,
+  /// then descends on the change: neighbourhoods of radius 2 searched for one within the tolerance that
+  /// changes the arm less, until none does.
   bool min_change = false;
   /// Coarse to fine (0: off; else > tolerance): the factorizer's thresholds follow from this looser
   /// tolerance (far fewer iterations at a tight tolerance), and a configuration it finds beyond the tolerance
