@@ -207,3 +207,15 @@ def test_every_pose_and_motion_of_the_committed_3d_benchmark_is_clear():
         if r["status"] == "reached":
             end = chain(r["lengths"], r["trajectory_rad"][-1])[-1]
             assert np.linalg.norm(end - r["target"]) <= r["tolerance"] + 1e-9
+
+
+def test_the_guides_example_scene_and_command(capsys):
+    """docs/guide/obstacles.md and the README: `cmlarm reach 1.5 0.5 1.0 --scene docs/examples/spheres-small.json`."""
+    from cmlarm.cli import main
+
+    path = Path(__file__).resolve().parents[1] / "docs" / "examples" / "spheres-small.json"
+    assert isinstance(load_scene(str(path)), cmlarm.Scene3D)
+    assert main(["reach", "1.5", "0.5", "1.0", "--scene", str(path), "--json"]) == 0
+    rec = json.loads(capsys.readouterr().out)
+    assert rec["status"] == "reached" and rec["base_order"] == "turn first"
+    check_record(rec)

@@ -123,35 +123,49 @@ TEST(Controller, ExposesTheFactorizerSettingsItDerivesFromTheTolerance) {
 }
 
 TEST(Controller, MinChangeTakesTheAcceptedConfigurationThatMovesLeastThenDescends) {
-  const std::vector<bool> ring{true, true, true};
   ReachConfig least;
   least.min_change = true;
-  for (const Eigen::Vector2d& t : {Eigen::Vector2d(1.5, 1.2), Eigen::Vector2d(-0.8, 1.9), Eigen::Vector2d(0.3, -2.2)}) {
-    Controller plain(Arm(preset("paper"))), fewest(Arm(preset("paper")), least);
-    const auto a = plain.reach(t), b = fewest.reach(t);
-    ASSERT_TRUE(b.success) << b.reason;
-    const auto sizes = plain.arm().sizes();
-    // the same factorization, so the same accepted set: the least-change pick, then the descent, moves no
-    // more than the most similar
-    const Index steps = state_steps(b.start, b.indices, sizes, ring);
-    EXPECT_LE(steps, state_steps(a.start, a.indices, sizes, ring));
-    EXPECT_LE((b.end_effector - t).norm(), least.tolerance);
-    // the descent's end: no configuration within two single-state moves of it is within the tolerance and
-    // changes the arm less
-    const Arm& arm = fewest.arm();
+  {
+    const std::vector<bool> ring{true, true, true};
+    for (const Eigen::Vector2d& t : {Eigen::Vector2d(1.5, 1.2), Eigen::Vector2d(-0.8, 1.9), Eigen::Vector2d(0.3, -2.2)}) {
+      Controller plain(Arm(preset("paper"))), fewest(Arm(preset("paper")), least);
+      const auto a = plain.reach(t), b = fewest.reach(t);
+      ASSERT_TRUE(b.success) << b.reason;
+      const auto sizes = plain.arm().sizes();
+      // the same factorization, so the same accepted set: the least-change pick, then the descent, moves no
+      // more than the most similar
+      EXPECT_LE(state_steps(b.start, b.indices, sizes, ring), state_steps(a.start, a.indices, sizes, ring));
+    }
+  }
+  // Chained reaches of the constrained arm: each ends where no configuration within two single-state moves is
+  // within the tolerance, keeps the limits and changes the arm less.
+  const std::vector<bool> line{false, false, false};
+  Controller c(Arm(preset("constrained")), least);
+  const Arm& arm = c.arm();
+  const auto sizes = arm.sizes();
+  Index reached = 0;
+  for (Index i = 0; i < 24; ++i) {
+    const double a = 0.3 + 2.5 * static_cast<double>(i % 8) / 8.0, r = 0.9 + 1.4 * static_cast<double>(i % 5) / 5.0;
+    const Eigen::Vector2d t(r * std::cos(a), r * std::sin(a));
+    const auto b = c.reach(t);
+    if (!b.success) continue;
+    ++reached;
+    const Index steps = state_steps(b.start, b.indices, sizes, line);
     for (Index k = 0; k < 3; ++k)
       for (Index j = k; j < 3; ++j)
         for (Index dk : {-2, -1, 1, 2})
           for (Index dj : {-1, 0, 1}) {
             if ((j == k) != (dj == 0) || (j != k && std::abs(dk) > 1)) continue;
-            std::vector<Index> c = b.indices;
-            c[k] = (c[k] + dk + sizes[k]) % sizes[k];
-            if (j != k) c[j] = (c[j] + dj + sizes[j]) % sizes[j];
-            if ((arm.end_effector(c) - t).norm() <= least.tolerance) {
-              EXPECT_GE(state_steps(b.start, c, sizes, ring), steps) << "a neighbour within the tolerance moves less";
+            std::vector<Index> n = b.indices;
+            n[k] += dk;
+            if (j != k) n[j] += dj;
+            if (n[k] < 0 || n[k] >= sizes[k] || n[j] < 0 || n[j] >= sizes[j] || !arm.valid(n)) continue;
+            if ((arm.end_effector(n) - t).norm() <= least.tolerance) {
+              EXPECT_GE(state_steps(b.start, n, sizes, line), steps) << "target " << i << ": a neighbour moves less";
             }
           }
   }
+  EXPECT_GE(reached, 12);
 }
 
 TEST(Factorize, AcceptedListsTheReturnedConfigurationFirstAndEachOnce) {

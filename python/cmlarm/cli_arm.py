@@ -277,7 +277,8 @@ def print_reach(rec: dict) -> None:
         print(f"  in the arm's plane {rec['plane_displacement']:.4f} from the plane point "
               f"{tuple(round(v, 4) for v in rec['plane_target'])} "
               f"{'(across, along the base axis)' if 'frame' in rec else '(horizontal distance, height)'}")
-    print(f"steps        {rec['steps']} ({rec['schedule'] or 'parallel'})")
+    order = f"; the base's turn and the plane's motion: {rec['base_order']}" if rec.get("base_order") else ""
+    print(f"steps        {rec['steps']} ({rec['schedule'] or 'parallel'}{order})")
     print(f"factorizer   similarity {rec['similarity']:.4f} at threshold {rec['threshold']:.4f}, "
           f"{rec['inits']} initializations, {rec['iterations']} iterations")
 

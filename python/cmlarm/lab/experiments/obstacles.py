@@ -171,7 +171,8 @@ class ObstacleReach:
     scene_spec: Optional[dict] = None  #: the scene (the file's shape)
     lengths: Optional[List[float]] = None
     tolerance: Optional[float] = None
-    trajectory_rad: Optional[List[List[float]]] = None  #: the executed poses, each link's absolute angle
+    #: the executed poses, each link's absolute angle (the 3D arm: the base's angle first), to 1e-10 rad
+    trajectory_rad: Optional[List[List[float]]] = None
     min_change: bool = False  #: the controller's ReachConfig.min_change
     base_order: Optional[str] = None  #: the 3D arm: how its turn and its plane's motion were played (BaseTurn.order)
 
@@ -240,9 +241,14 @@ def obstacle_reaches(arms: Sequence[str], scenes: int, targets: int, seed: int, 
                                          int(steps_to[near].min()) if enumerated and near.any() else None,
                                          str(r.status), int(steps), r.schedule, float(r.displacement), seconds,
                                          len(configs) if enumerated else None, planner, d, list(rec["lengths"]),
-                                         float(rec["tolerance"]), rec["trajectory_rad"],
+                                         float(rec["tolerance"]), _rounded(rec["trajectory_rad"]),
                                          bool(min_change)))
     return out
+
+
+def _rounded(poses) -> List[List[float]]:
+    """Angles to 1e-10 rad (some 1e-10 of a unit at the hand: far below any check's tolerance), for smaller records."""
+    return [[round(float(v), 10) for v in q] for q in poses]
 
 
 def random_spheres(rng: np.random.Generator, reach: float, n: int, link_radius: float = 0.05) -> dict:
@@ -258,8 +264,8 @@ def random_spheres(rng: np.random.Generator, reach: float, n: int, link_radius: 
 
 
 def _reaches_3d(rng: np.random.Generator, scene: int, targets: int, seed: int, min_change: bool) -> List[ObstacleReach]:
-    """One scene of 1-8 spheres about the 3D arm (the constrained arm on a 360-state base, as ``cmlarm reach X Y
-    Z``), `targets` targets uniform in its reach above the floor, each from the arm's start."""
+    """One scene of 1-8 spheres about the 3D arm (the constrained arm on a 360-state base), `targets` targets
+    uniform in the half ball of its reach above the floor, each from the arm's start."""
     from ...arm import Arm3D
     from ...cli_arm import CLI_BASE_STATES
 
@@ -274,14 +280,16 @@ def _reaches_3d(rng: np.random.Generator, scene: int, targets: int, seed: int, m
     out = []
     for _ in range(targets):
         t = rng.uniform([-reach, -reach, 0.0], [reach, reach, reach])
+        while np.linalg.norm(t) > reach:
+            t = rng.uniform([-reach, -reach, 0.0], [reach, reach, reach])
         arm.reset()
         began = time.perf_counter()
         rec = arm.reach(t).to_dict()
         seconds = time.perf_counter() - began
         out.append(ObstacleReach("3d", scene, len(d["obstacles"]), [float(v) for v in t], None, None, rec["status"],
                                  int(rec["steps"]), rec["schedule"], float(rec["displacement"]), seconds, None, None, d,
-                                 list(rec["lengths"]), float(rec["tolerance"]), rec["trajectory_rad"], bool(min_change),
-                                 rec["base_order"]))
+                                 list(rec["lengths"]), float(rec["tolerance"]), _rounded(rec["trajectory_rad"]),
+                                 bool(min_change), rec["base_order"]))
     return out
 
 
