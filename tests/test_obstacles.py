@@ -9,6 +9,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+import shapely
 from shapely import affinity
 from shapely.geometry import LineString, Point, box as shapely_box
 
@@ -47,17 +48,29 @@ def joints(lengths, angles):
     return pts
 
 
-def check_motion(poses, lengths, ring, shapes):
+def gaps(lines, obstacle):
+    """Each line's distance to an obstacle of the scene file's shape (a circle's: to its centre less its radius)."""
+    if obstacle["type"] == "circle":
+        return shapely.distance(lines, Point(*obstacle["center"])) - obstacle["radius"]
+    return shapely.distance(lines, polygon(obstacle))
+
+
+def check_motion(poses, lengths, ring, obstacles):
     """Every pose's capsules clear; between poses (the shortest turn of a ring), 40 samples' centre lines clear."""
-    for k, q in enumerate(poses):
-        line = LineString(joints(lengths, np.array(q)))
-        assert all(line.distance(s) > RADIUS - 1e-9 for s in shapes), f"pose {k} touches an obstacle"
-        if k:
-            a, b = np.array(poses[k - 1]), np.array(q)
-            turn = np.where(ring, np.remainder(b - a + math.pi, 2 * math.pi) - math.pi, b - a)
-            for t in np.linspace(0, 1, 41)[1:-1]:
-                mid = LineString(joints(lengths, a + t * turn))
-                assert all(not mid.intersects(s) for s in shapes), f"the motion into pose {k} crosses an obstacle"
+    poses = np.asarray(poses, float)
+    lines = shapely.linestrings([joints(lengths, q) for q in poses])
+    for o in obstacles:
+        d = gaps(lines, o)
+        assert np.all(d > RADIUS - 1e-9), f"pose {int(np.argmin(d))} touches an obstacle"
+    if len(poses) > 1:
+        a, b = poses[:-1], poses[1:]
+        turn = np.where(ring, np.remainder(b - a + math.pi, 2 * math.pi) - math.pi, b - a)
+        t = np.linspace(0, 1, 41)[1:-1]
+        mids = (a[:, None, :] + t[None, :, None] * turn[:, None, :]).reshape(-1, poses.shape[1])
+        between = shapely.linestrings([joints(lengths, q) for q in mids])
+        for o in obstacles:
+            d = gaps(between, o)
+            assert np.all(d > 0), f"the motion into pose {int(np.argmin(d)) // len(t) + 1} crosses an obstacle"
 
 
 @pytest.mark.parametrize("preset", ["paper", "constrained", "ring6"])
@@ -80,7 +93,7 @@ def test_reaches_among_random_scenes_never_touch_an_obstacle(preset):
                 np.array([0.0, 0.0 if preset != "constrained" else 0.5 * arm.reach])
             rec = reach_record(ctl, ctl.reach(t))
             statuses[rec["status"]] = statuses.get(rec["status"], 0) + 1
-            check_motion(rec["trajectory_rad"], rec["lengths"], ring, shapes)
+            check_motion(rec["trajectory_rad"], rec["lengths"], ring, d["obstacles"])
             if rec["status"] == "reached":
                 assert rec["displacement"] <= rec["tolerance"]
             assert rec["settings"]["scene"] == cmlarm.scene.scene_to_dict(ctl.scene)
@@ -99,9 +112,8 @@ def test_every_pose_and_motion_of_the_committed_benchmark_is_clear():
     for r in records:
         if r["arm"] == "3d":
             continue  # spheres: tests/test_scene3d.py
-        shapes = [polygon(o) for o in r["scene_spec"]["obstacles"]]
         ring = np.array([r["arm"] != "constrained"] * len(r["lengths"]))
-        check_motion(r["trajectory_rad"], r["lengths"], ring, shapes)
+        check_motion(r["trajectory_rad"], r["lengths"], ring, r["scene_spec"]["obstacles"])
         if r["status"] == "reached":
             end = joints(r["lengths"], np.array(r["trajectory_rad"][-1]))[-1]
             assert np.linalg.norm(end - r["target"]) <= r["tolerance"] + 1e-9
@@ -124,7 +136,7 @@ def test_ticks_follow_a_path_past_a_moving_obstacle():
             continue  # it moved into the arm: this tick cannot start free
         r = ctl.track(t)
         poses = [list(ctl.arm.angles(c)) for c in r.trajectory]
-        check_motion(poses, lengths, ring, shapes)
+        check_motion(poses, lengths, ring, [d])
         reached += bool(r.success)
     assert reached > 60
 
@@ -211,8 +223,7 @@ def test_a_detour_through_the_product_graph_when_no_schedule_is_free():
     ctl = detour_controller()
     rec = reach_record(ctl, ctl.reach(TARGET))
     assert rec["status"] == "reached" and rec["schedule"].startswith("detour"), (rec["status"], rec["schedule"])
-    shapes = [polygon(o) for o in DETOUR_SCENE["obstacles"]]
-    check_motion(rec["trajectory_rad"], rec["lengths"], np.array([True] * 3), shapes)
+    check_motion(rec["trajectory_rad"], rec["lengths"], np.array([True] * 3), DETOUR_SCENE["obstacles"])
     # one segment, one state, per step: a path along the CMLs' graphs (rings)
     steps = np.abs(np.diff(np.array([[round(a / (2 * math.pi / m)) % m for a, m in zip(q, ctl.arm.sizes)]
                                      for q in rec["trajectory_rad"]]), axis=0))
