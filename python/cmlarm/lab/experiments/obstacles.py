@@ -312,6 +312,7 @@ def summary(records: Sequence[dict]) -> List[dict]:
             "unreachable_reached": sum(r["status"] == "reached" for r in no) if enumerated else None,
             "steps_ratio_median": float(np.median(ratio)) if ratio else None,
             "steps_ratio_p90": float(np.percentile(ratio, 90)) if ratio else None,
+            "steps_ratio_within_1_2": float(np.mean(np.array(ratio) <= 1.2)) if ratio else None,
             "detours": sum(r["schedule"].startswith("detour") for r in rs),
             "seconds_median": float(np.median([r["seconds"] for r in rs])),
             "seconds_p90": float(np.percentile([r["seconds"] for r in rs], 90)),
@@ -340,12 +341,13 @@ def summary(records: Sequence[dict]) -> List[dict]:
 def table(rows: Sequence[dict]) -> str:
     """The summary rows as a markdown table."""
     lines = ["| arm | targets | reachable (enumerated) | reached of those | unreachable: statuses | steps / optimum "
-             "median, p90 | detours | time median, p90 (ms) |", "|---|---|---|---|---|---|---|---|"]
+             "median, p90; share within 1.2x | detours | time median, p90 (ms) |", "|---|---|---|---|---|---|---|---|"]
     for r in rows:
         share = "-" if r["reached_share"] is None else f"{100 * r['reached_share']:.1f} %"
         if not r["enumerated"]:
             share += " of all"
-        ratio = "-" if r["steps_ratio_median"] is None else f"{r['steps_ratio_median']:.2f}, {r['steps_ratio_p90']:.2f}"
+        ratio = "-" if r["steps_ratio_median"] is None else (f"{r['steps_ratio_median']:.2f}, {r['steps_ratio_p90']:.2f}; "
+                                                             f"{100 * r['steps_ratio_within_1_2']:.1f} %")
         statuses = ", ".join(f"{k} {v}" for k, v in r["unreachable_statuses"].items()) or "-"
         reachable = r["reachable"] if r["enumerated"] else "not enumerated"
         arm = r["arm"] + (" (min_change)" if r.get("min_change") else "")
