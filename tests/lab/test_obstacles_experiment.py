@@ -47,6 +47,7 @@ def test_records_summary_and_table(tmp_path, capsys):
         assert r["reachable"] == (r["optimum_steps"] is not None)
         if not r["reachable"]:
             assert r["status"] != "reached"
+        assert isinstance(r["reason"], str) and r["reason"]
         assert r["scene_spec"]["obstacles"] and r["trajectory_rad"][0] == pytest.approx(
             cmlarm.make_controller("paper", seed=3).arm.angles(cmlarm.make_controller("paper", seed=3).current))
     rows = exp.summary(recs)

@@ -175,6 +175,7 @@ class ObstacleReach:
     trajectory_rad: Optional[List[List[float]]] = None
     min_change: bool = False  #: the controller's ReachConfig.min_change
     base_order: Optional[str] = None  #: the 3D arm: how its turn and its plane's motion were played (BaseTurn.order)
+    reason: Optional[str] = None  #: the controller's reason (why a reach was blocked, say)
 
     def to_dict(self) -> dict:
         return dataclasses.asdict(self)
@@ -242,7 +243,7 @@ def obstacle_reaches(arms: Sequence[str], scenes: int, targets: int, seed: int, 
                                          str(r.status), int(steps), r.schedule, float(r.displacement), seconds,
                                          len(configs) if enumerated else None, planner, d, list(rec["lengths"]),
                                          float(rec["tolerance"]), _rounded(rec["trajectory_rad"]),
-                                         bool(min_change)))
+                                         bool(min_change), None, r.reason))
     return out
 
 
@@ -289,7 +290,7 @@ def _reaches_3d(rng: np.random.Generator, scene: int, targets: int, seed: int, m
         out.append(ObstacleReach("3d", scene, len(d["obstacles"]), [float(v) for v in t], None, None, rec["status"],
                                  int(rec["steps"]), rec["schedule"], float(rec["displacement"]), seconds, None, None, d,
                                  list(rec["lengths"]), float(rec["tolerance"]), _rounded(rec["trajectory_rad"]),
-                                 bool(min_change), rec["base_order"]))
+                                 bool(min_change), rec["base_order"], rec["reason"]))
     return out
 
 
