@@ -96,19 +96,72 @@ def test_reaches_among_random_spheres_never_touch_one():
     print(orders, statuses)
 
 
-def test_a_turn_that_would_sweep_the_arm_through_a_sphere_moves_the_arm_first_or_holds():
+def test_a_turn_that_would_sweep_the_hand_through_a_sphere_moves_the_arm_first():
     arm = cmlarm.Arm3D(base_states=360, seed=3)
     start = arm.pose(arm.controller.current, 0.0)
-    # a sphere about the hand's circle, half a radian round: a turn past it with the arm as it stands sweeps
-    # the hand through it
+    # a sphere on the hand's circle, half a radian round: a turn past it with the arm as it stands sweeps the hand
+    # through it; the target, low and near the axis at a quarter turn, folds the arm clear of it
     hand = start[-1]
     c = np.array([hand[0] * math.cos(0.5), hand[0] * math.sin(0.5), hand[2]])
     arm.scene = cmlarm.Scene3D(RADIUS, [cmlarm.Sphere(c, 0.2)])
-    rec = arm.reach([0.0, 1.2, 0.6]).to_dict()
+    rec = arm.reach([0.0, 0.8, 0.3]).to_dict()
+    check_record(rec)
+    assert rec["base_order"] == "move first" and rec["status"] == "reached", (rec["base_order"], rec["reason"])
+    poses = np.asarray(rec["trajectory_rad"])
+    turning = np.flatnonzero(np.abs(np.diff(poses[:, 0])) > 0)
+    moving = np.flatnonzero(np.any(np.abs(np.diff(poses[:, 1:], axis=0)) > 0, axis=1))
+    assert poses[0, 0] == 0.0 and moving.size and turning.size and moving.max() < turning.min()  # the arm, then the base
+
+
+def test_the_turn_is_checked_between_the_base_states():
+    """A coarse base (16 states): a small sphere on the hand's circle halfway between two states touches no pose
+    at a state, only the motion between them."""
+    arm = cmlarm.Arm3D(base_states=16, seed=3)
+    start = arm.pose(arm.controller.current, 0.0)
+    hand, half = start[-1], math.pi / 16
+    c = np.array([hand[0] * math.cos(half), hand[0] * math.sin(half), hand[2]])
+    assert gap(chain(arm.controller.arm.lengths, [2 * half] + list(arm.controller.arm.angles(arm.controller.current))),
+               [{"center": c, "radius": 0.08}]) > RADIUS  # clear at the next state
+    arm.scene = cmlarm.Scene3D(RADIUS, [cmlarm.Sphere(c, 0.08)])
+    start_cfg = list(arm.controller.current)
+    rec = arm.reach([0.0, 2.0, 1.0]).to_dict()
     check_record(rec)
     assert rec["base_order"] in ("move first", "held"), rec["base_order"]
     if rec["base_order"] == "held":
-        assert rec["reason"].startswith("the base's turn touches obstacles[0]") and rec["reason"].endswith("nothing moved")
+        assert list(arm.controller.current) == start_cfg and arm.base_index == 0
+
+
+def test_reasons_name_the_scenes_spheres_not_the_planes_circles():
+    arm = cmlarm.Arm3D(base_states=360)
+    # obstacles[0] misses the plane at 45 degrees; the target lies inside obstacles[1]
+    arm.scene = cmlarm.Scene3D(RADIUS, [cmlarm.Sphere([-2.0, 1.0, 1.0], 0.3), cmlarm.Sphere([1.2, 1.2, 0.4], 0.3)])
+    rec = arm.reach([1.2, 1.2, 0.45]).to_dict()
+    assert rec["status"] != "reached"
+    assert "the target is inside obstacles[1]" in rec["reason"] and "obstacles[0]" not in rec["reason"], rec["reason"]
+
+
+def test_a_sphere_grazing_the_plane_by_the_shoulder_holds_the_reach_naming_it():
+    arm = cmlarm.Arm3D(base_states=360)
+    start_cfg = list(arm.controller.current)
+    # 0.145 off the x-z plane, 0.0518 clear of the vertical first link: its circle in that plane (cautious, radius
+    # 1e-9) lies 0.045 from the base, within the link radius
+    arm.scene = cmlarm.Scene3D(RADIUS, [cmlarm.Sphere([2.0, -2.0, 2.0], 0.1), cmlarm.Sphere([0.045, 0.145, 0.0], 0.1)])
+    assert arm.scene.free(arm.pose(start_cfg, 0.0))
+    rec = arm.reach([1.5, 0.0, 1.0]).to_dict()
+    assert rec["status"] == "blocked" and rec["base_order"] == "held" and rec["steps"] == 0
+    assert rec["reason"].startswith("obstacles[1]'s circle in the plane at 0 rad comes within the link radius"), rec["reason"]
+    assert list(arm.controller.current) == start_cfg and arm.base_index == 0
+
+
+def test_a_scene_on_the_plane_controller_is_put_back_after_a_reach():
+    arm = cmlarm.Arm3D(base_states=360)
+    mine = cmlarm.Scene(RADIUS, [cmlarm.Shape("circle", [2.4, 2.4], radius=0.05)])
+    arm.controller.scene = mine
+    arm.scene = cmlarm.Scene3D(RADIUS, [cmlarm.Sphere([1.0, 1.0, 1.0], 0.3)])
+    arm.reach([1.5, 0.5, 1.0])
+    assert cmlarm.scene.scene_to_dict(arm.controller.scene) == cmlarm.scene.scene_to_dict(mine)
+    with pytest.raises(AttributeError):
+        arm.scene.obstacles.append(cmlarm.Sphere([0, 0, 3], 0.1))  # a scene is fixed: build another
 
 
 def test_the_sphere_circle_of_a_plane_touches_exactly_where_the_sphere_does():
@@ -177,6 +230,7 @@ def test_an_arm_standing_in_a_sphere_is_held_saying_which():
     assert rec["status"] == "blocked" and rec["base_order"] == "held" and rec["steps"] == 0
     assert rec["reason"] == "the arm touches obstacles[1] where it stands; nothing moved"
     assert rec["indices"] == rec["start"] and len(rec["trajectory_rad"]) == 1
+    assert list(arm.controller.current) == rec["start"][1:] and arm.base_index == rec["start"][0]
 
 
 def test_cli_reach_among_spheres(tmp_path, capsys):
@@ -194,6 +248,10 @@ def test_cli_reach_among_spheres(tmp_path, capsys):
     assert "holds spheres, a 3D arm's obstacles" in capsys.readouterr().err
     assert main(["track", "--circle", "1,1,0.3,1", "--scene", str(path)]) == 2
     assert "tracking tick does not take obstacles yet" in capsys.readouterr().err
+    empty = tmp_path / "empty.json"
+    empty.write_text(json.dumps({"link_radius": 0.05, "obstacles": []}))
+    assert main(["reach", "1.5", "0.5", "1.0", "--scene", str(empty), "--json"]) == 0  # an empty scene is either arm's
+    assert main(["reach", "1.5", "0.5", "--scene", str(empty), "--json"]) == 0
 
 
 def test_every_pose_and_motion_of_the_committed_3d_benchmark_is_clear():

@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import re
 import time
 from typing import Iterable, Iterator, List, NamedTuple, Optional, Sequence
 
@@ -207,7 +208,9 @@ class Arm3D:
                 break
             w = p - origin
             rho = float(np.max(np.linalg.norm(w - np.outer(w @ axis, axis), axis=1)))
-            turn = math.remainder(path[k + 1] - phi, 2 * math.pi)
+            turn = path[k + 1] - phi
+            if self.geometry.full_circle:  # a ring of states turns the short way; a range the way it can
+                turn = math.remainder(turn, 2 * math.pi)
             n = max(1, math.ceil(rho * abs(turn) / r))
             for j in range(1, n):
                 a = phi + turn * j / n
@@ -216,41 +219,63 @@ class Arm3D:
                     return hit, float(a)
         return None
 
-    def _plane_scene(self, phi: float) -> None:
-        """Sets the plane controller's scene to the spheres' circles at base angle `phi`. (A circle cannot hold
-        the plane's base while the arm stands clear: a sphere that near the base touches the first link in
-        every plane.)"""
-        self.controller.scene = self._scene.plane_scene(*self._plane_frame(phi))[0]
+    def _plane_scene(self, phi: float) -> List[int]:
+        """Sets the plane controller's scene to the spheres' circles at base angle `phi`; returns the sphere of each
+        circle, or raises ValueError naming the sphere whose circle the planar controller refuses (a circle within
+        the link radius of the plane's base: a sphere grazing the plane near the shoulder, whose circle is more
+        cautious than the sphere)."""
+        scene, which = self._scene.plane_scene(*self._plane_frame(phi))
+        try:
+            self.controller.scene = scene
+        except ValueError as err:
+            m = re.search(r"obstacles\[(\d+)\]", str(err))
+            k = which[int(m.group(1))] if m else "?"
+            raise ValueError(f"obstacles[{k}]'s circle in the plane at {phi:.4g} rad comes within the link radius "
+                             "of the arm's base there (the plane's check of a sphere near the shoulder is cautious)") from None
+        return which
+
+    @staticmethod
+    def _spheres(reason: str, which: List[int]) -> str:
+        """A plane controller's reason with its circles' indices turned into the spheres' (obstacles[k])."""
+        return re.sub(r"obstacles\[(\d+)\]", lambda m: f"obstacles[{which[int(m.group(1))]}]", reason)
 
     def _reach_among(self, aim: Aim3D, base_plan, plane_tol):
-        """A reach with a scene: (the plane's result or None, order, the reason of a hold or None)."""
+        """A reach with a scene: (the plane's result or None, order, the reason of a hold or None, the sphere of
+        each circle of the final plane)."""
         phis = self.base.node_angles
         path = [float(phis[n]) for n in base_plan.nodes]
         start = list(self.controller.current)
+        before = self.controller.scene  # a scene of the user's on the plane controller, put back after
         hit = self._scene.first_contact(self.pose(start, path[0]))
         if hit >= 0:
-            return None, "held", f"the arm touches obstacles[{hit}] where it stands"
+            return None, "held", f"the arm touches obstacles[{hit}] where it stands", []
         try:
-            self._plane_scene(path[-1])
+            which = self._plane_scene(path[-1])
             result = self.controller.reach(aim.point, tolerance=plane_tol)
             turn = self._turn_contact(start, path)
             if turn is None:
-                return result, "turn first", None
+                return result, "turn first", None, which
             # the turn with the arm as it stands touches a sphere: the plane's motion first, in the old plane
+            why = f"the base's turn touches obstacles[{turn[0]}] at {turn[1]:.4g} rad with the arm as it stands, and "
+            if str(result.status) == "blocked":
+                self.controller.set_current(start)
+                return result, "held", why + "in the plane it turns to: " + self._spheres(result.reason, which), which
             goal, trajectory = list(result.indices), [list(c) for c in result.trajectory]
             self._plane_scene(path[0])
             moved = all(self.controller.scene.free(self.controller.arm.joints(c)) for c in trajectory) and \
                 all(self.controller.free_motion(a, b) for a, b in zip(trajectory, trajectory[1:]))
             after = self._turn_contact(goal, path) if moved else None
             if moved and after is None:
-                return result, "move first", None
+                return result, "move first", None, which
             self.controller.set_current(start)
-            why = (f"the base's turn touches obstacles[{turn[0]}] at {turn[1]:.4g} rad with the arm as it stands, "
-                   + (f"and obstacles[{after[0]}] at {after[1]:.4g} rad with the arm at its goal" if moved else
-                      "and the arm's motion to its goal is not clear in the plane it stands in"))
-            return result, "held", why
+            why += (f"obstacles[{after[0]}] at {after[1]:.4g} rad with the arm at its goal" if moved else
+                    "the arm's motion to its goal is not clear in the plane it stands in")
+            return result, "held", why, which
+        except ValueError as err:  # a circle the planar controller refuses (see _plane_scene)
+            self.controller.set_current(start)
+            return None, "held", str(err), []
         finally:
-            self.controller.scene = _core.Scene(0.0, [])
+            self.controller.scene = before
 
     @property
     def tolerance(self) -> float:
@@ -334,16 +359,22 @@ class Arm3D:
         # a general base (a URDF arm's) asks its plane for the tolerance less the base's chord, as a tick does;
         # the paper's base keeps the plane's own tolerance (its 3D figures are measured so)
         plane_tol = None if is_paper(self.geometry) else min(self._plane_tolerance(aim), self.controller.config.tolerance)
+        which: List[int] = []
         if self._scene is None:
             result, order, held = self.controller.reach(aim.point, tolerance=plane_tol), "parallel", None
         else:
-            result, order, held = self._reach_among(aim, base_plan, plane_tol)
-            if result is None:  # the arm cannot move at all: a reach to where it stands records the hold
+            result, order, held, which = self._reach_among(aim, base_plan, plane_tol)
+            if result is None:  # nothing could be tried: a reach to where the arm stands carries the hold's record
+                before = self.controller.scene
+                self.controller.scene = _core.Scene(0.0, [])
                 result = self.controller.reach(self.controller.arm.end_effector(list(self.controller.current)),
                                                tolerance=plane_tol)
                 self.controller.set_current(list(result.start))
+                self.controller.scene = before
         base = self._base_turn(t, aim, base_start, base_plan, result)
         base.order = order
+        if which:  # the plane's reason names circles: name the spheres
+            base.reason = self._spheres(base.reason, which)
         if held is not None:
             self.base_index = base_start
             phi = float(self.base.node_angles[base_start])

@@ -215,6 +215,10 @@ def make_arm(args: argparse.Namespace, dims: int):
         from .scene3d import Scene3D
 
         scene = load_scene(args.scene)
+        if not scene.obstacles:  # an empty scene is either arm's
+            from . import _core
+
+            scene = Scene3D(scene.link_radius) if dims == 3 else _core.Scene(scene.link_radius, [])
         if dims == 3 and not isinstance(scene, Scene3D):
             raise ValueError(f"scene: {args.scene} holds circles or boxes, a planar arm's obstacles; a 3D target "
                              "(X Y Z) takes spheres")

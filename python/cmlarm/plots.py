@@ -97,11 +97,13 @@ def _draw_plane(ax, record: dict, frames: np.ndarray, reach: float, target) -> N
 
 def plane_scene(record: dict) -> Optional[dict]:
     """The record's scene as drawn in its plane: a planar arm's as it is; a 3D arm's spheres as their sections
-    by the arm's plane at the record's final base angle (circles; a sphere the plane misses is not drawn)."""
+    by the plane the arm moved in (the final one; the start's when it moved before turning), as circles (a sphere
+    the plane misses is not drawn)."""
     scene = record.get("settings", {}).get("scene")
     if not scene or len(record["target"]) != 3:
         return scene
-    phi = float(record["angles_rad"][0])
+    # the plane the arm moved in: the final one, or where it stood when it moved before turning
+    phi = float(record["trajectory_rad"][0][0] if record.get("base_order") == "move first" else record["angles_rad"][0])
     if "base" in record["settings"]:  # a base about any axis
         from . import _core
 

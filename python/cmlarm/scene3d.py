@@ -59,7 +59,7 @@ class Scene3D:
             raise ValueError("link_radius: is 0 with obstacles; the motion check samples poses so that no point "
                              "moves more than the link radius between checks, which needs a radius > 0")
         self.link_radius = float(link_radius)
-        self.obstacles = obstacles
+        self.obstacles = tuple(obstacles)  # fixed: a changed scene is a new Scene3D (the checks cache the centres)
         self._c = np.array([s.center for s in obstacles], float).reshape(-1, 3)
         self._r = np.array([s.radius for s in obstacles], float)
 

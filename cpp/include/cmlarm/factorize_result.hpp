@@ -28,7 +28,8 @@ struct FactorizeResult {
   std::string reason;
   /// Every distinct admissible configuration decoded whose similarity reached the final threshold, the
   /// returned one first, the others by similarity (a caller may choose among them, e.g. the one that
-  /// changes the arm least: ReachConfig::min_change).
+  /// changes the arm least: ReachConfig::min_change, whose descent may then end at a configuration not
+  /// among them).
   std::vector<std::vector<Index>> accepted;
   /// |similarity| of each factor's final estimate with its decoded entry (the paper's Fig. 8a/d).
   std::vector<double> factor_similarities;

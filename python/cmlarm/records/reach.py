@@ -89,9 +89,11 @@ class Reach(Record):
                 poses = [[base.path[0]] + q for q in poses] + [[phi] + poses[-1] for phi in base.path[1:]]
             else:  # parallel (held: one pose)
                 poses = [[pad(base.path, i)] + pad(poses, i) for i in range(max(len(base.path), len(poses)))]
+            # a held reach's plane displacement is the standing arm's from the plane point (its plan was not played)
+            plane_gap = (float(np.linalg.norm(arm.end_effector(list(result.start)) - np.asarray(base.plane_target)))
+                         if held else float(result.displacement))
             extra = {"plane_target": base.plane_target, "azimuth_target": base.azimuth_target,
-                     "plane_displacement": float(result.displacement), "base_steps": base.steps,
-                     "base_states": base.states}
+                     "plane_displacement": plane_gap, "base_steps": base.steps, "base_states": base.states}
             if base.order != "parallel":
                 extra["base_order"] = base.order
 
