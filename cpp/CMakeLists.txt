@@ -26,6 +26,7 @@ add_library(cmlarm
   src/arm.cpp
   src/rotating_base.cpp
   src/scene.cpp
+  src/scene3d.cpp
   src/reach_config.cpp
   src/track_config.cpp
   src/reach_result.cpp

@@ -1,6 +1,7 @@
-"""Spheres about the 3D arm (cmlarm.Scene3D, Arm3D.scene): every pose and motion of its reaches checked by a test
-of this file's own (forward kinematics of the paper's base written here, points sampled along each link), the
-sphere's circle in a plane against the 3D distance, the scene file's spheres, refusals."""
+"""Spheres and boxes about the 3D arm (cmlarm.Scene3D, Arm3D.scene): every pose and motion of its reaches checked
+by a test of this file's own (forward kinematics of the paper's base written here, each link's distance to a
+sphere by projection and to a box by a golden-section search along the link), an obstacle's trace in a plane
+against the 3D distance, the scene file's spheres and boxes, refusals."""
 
 import json
 import math
@@ -25,13 +26,43 @@ def chain(lengths, poses):
     return np.stack([u * np.cos(phi), u * np.sin(phi), v], axis=-1)
 
 
-def gap(points, spheres):
-    """(...,): the least distance of the chains through `points` (..., k, 3) to a sphere's surface (each link's
-    nearest point to a centre by projection, clipped to the link)."""
+def rotation(rpy):
+    """Roll, pitch, yaw about the fixed x, y, z axes: the product Rz Ry Rx of the three turns."""
+    r, p, y = rpy
+    rx = np.array([[1, 0, 0], [0, math.cos(r), -math.sin(r)], [0, math.sin(r), math.cos(r)]])
+    ry = np.array([[math.cos(p), 0, math.sin(p)], [0, 1, 0], [-math.sin(p), 0, math.cos(p)]])
+    rz = np.array([[math.cos(y), -math.sin(y), 0], [math.sin(y), math.cos(y), 0], [0, 0, 1]])
+    return rz @ ry @ rx
+
+
+def box_gap(a, b, box):
+    """(...,): the distance of the links a -> b (..., 3) to a box: the distance of a point to the box (clamped in
+    the box's frame) is convex along a link, so a golden-section search of 100 steps finds its least."""
+    c, half, turn = np.asarray(box["center"], float), 0.5 * np.asarray(box["size"], float), rotation(box.get("rotation", (0, 0, 0)))
+    a, b = (np.asarray(a, float) - c) @ turn, (np.asarray(b, float) - c) @ turn  # into the box's frame
+
+    def dist(t):
+        return np.linalg.norm(np.maximum(np.abs(a + t[..., None] * (b - a)) - half, 0.0), axis=-1)
+
+    lo, hi = np.zeros(a.shape[:-1]), np.ones(a.shape[:-1])
+    g = (math.sqrt(5) - 1) / 2
+    for _ in range(100):
+        m1, m2 = hi - g * (hi - lo), lo + g * (hi - lo)
+        left = dist(m1) <= dist(m2)
+        hi, lo = np.where(left, m2, hi), np.where(left, lo, m1)
+    return np.minimum.reduce([dist(lo), dist(np.zeros_like(lo)), dist(np.ones_like(lo))])
+
+
+def gap(points, obstacles):
+    """(...,): the least distance of the chains through `points` (..., k, 3) to an obstacle's surface (a sphere:
+    each link's nearest point to its centre by projection, clipped to the link; a box: box_gap)."""
     p = np.asarray(points, float)
     a, b = p[..., :-1, :], p[..., 1:, :]
     out = np.inf
-    for s in spheres:
+    for s in obstacles:
+        if s.get("type") == "box":
+            out = np.minimum(out, box_gap(a, b, s).min(axis=-1))
+            continue
         c = np.asarray(s["center"], float)
         ab = b - a
         t = np.clip(np.sum((c - a) * ab, -1) / np.maximum(np.sum(ab * ab, -1), 1e-300), 0, 1)
@@ -67,12 +98,24 @@ def random_spheres(rng, n):
     return {"link_radius": RADIUS, "obstacles": out}
 
 
-def test_reaches_among_random_spheres_never_touch_one():
+def random_boxes(rng, n):
+    """n boxes about the arm, turned at random, none within 0.6 of the base."""
+    out = []
+    while len(out) < n:
+        box = {"type": "box", "center": rng.uniform([-2.5, -2.5, 0.2], [2.5, 2.5, 2.5]).tolist(),
+               "size": rng.uniform(0.1, 0.7, 3).tolist(), "rotation": rng.uniform(-math.pi, math.pi, 3).tolist()}
+        if box_gap(np.zeros(3), np.zeros(3), box) > 0.6:
+            out.append(box)
+    return {"link_radius": RADIUS, "obstacles": out}
+
+
+@pytest.mark.parametrize("kind", ["spheres", "boxes"])
+def test_reaches_among_random_obstacles_never_touch_one(kind):
     rng = np.random.default_rng(7)
     arm = cmlarm.Arm3D(base_states=360, seed=3)
     orders, statuses = {}, {}
     for n in (1, 3, 6):
-        d = random_spheres(rng, n)
+        d = (random_spheres if kind == "spheres" else random_boxes)(rng, n)
         scene = scene_from_dict(d)
         arm.reset()
         start = arm.pose(arm.controller.current, arm.base.node_angles[arm.base_index])
@@ -149,7 +192,7 @@ def test_a_sphere_grazing_the_plane_by_the_shoulder_holds_the_reach_naming_it():
     assert arm.scene.free(arm.pose(start_cfg, 0.0))
     rec = arm.reach([1.5, 0.0, 1.0]).to_dict()
     assert rec["status"] == "blocked" and rec["base_order"] == "held" and rec["steps"] == 0
-    assert rec["reason"].startswith("obstacles[1]'s circle in the plane at 0 rad comes within the link radius"), rec["reason"]
+    assert rec["reason"].startswith("obstacles[1]'s trace in the plane at 0 rad comes within the link radius"), rec["reason"]
     assert list(arm.controller.current) == start_cfg and arm.base_index == 0
 
 
@@ -198,7 +241,7 @@ def test_the_scene_file_reads_spheres_and_refuses_what_is_wrong(tmp_path):
     for shape, message in bad:
         with pytest.raises(ValueError, match=message):
             scene_from_dict({"link_radius": 0.05, "obstacles": [shape]})
-    with pytest.raises(ValueError, match=r"obstacles\[1\]: a circle beside a sphere"):
+    with pytest.raises(ValueError, match=r"obstacles\[1\]: a planar circle beside a 3D sphere"):
         scene_from_dict({"link_radius": 0.05, "obstacles": [d["obstacles"][0],
                                                             {"type": "circle", "center": [1, 1], "radius": 0.2}]})
     with pytest.raises(ValueError, match="link_radius: is 0 with obstacles"):
@@ -207,7 +250,7 @@ def test_the_scene_file_reads_spheres_and_refuses_what_is_wrong(tmp_path):
         cmlarm.Sphere([0, 0], 1.0)
     with pytest.raises(ValueError, match="radius: is -1"):
         cmlarm.Sphere([0, 0, 0], -1)
-    with pytest.raises(TypeError, match="cmlarm.Sphere obstacles"):
+    with pytest.raises(TypeError, match="cmlarm.Sphere and cmlarm.Box3D obstacles"):
         cmlarm.Scene3D(0.05, [cmlarm.Shape("circle", [1, 1], radius=0.2)])
 
 
@@ -245,7 +288,7 @@ def test_cli_reach_among_spheres(tmp_path, capsys):
     assert rec["settings"]["scene"]["obstacles"][0]["type"] == "sphere" and plot.stat().st_size > 0
     check_record(rec)
     assert main(["reach", "1.5", "0.5", "--scene", str(path)]) == 2
-    assert "holds spheres, a 3D arm's obstacles" in capsys.readouterr().err
+    assert "holds spheres or boxes of three coordinates, a 3D arm's obstacles" in capsys.readouterr().err
     assert main(["track", "--circle", "1,1,0.3,1", "--scene", str(path)]) == 2
     assert "tracking tick does not take obstacles yet" in capsys.readouterr().err
     empty = tmp_path / "empty.json"
@@ -255,11 +298,11 @@ def test_cli_reach_among_spheres(tmp_path, capsys):
 
 
 def test_every_pose_and_motion_of_the_committed_3d_benchmark_is_clear():
-    """docs/results/obstacles.jsonl's 3D arm (`cmlarm experiment obstacles`): each record's spheres and
+    """docs/results/obstacles.jsonl's 3D arm (`cmlarm experiment obstacles`): each record's spheres or boxes and
     trajectory re-checked here; a reach reported reached ends within its tolerance by this file's kinematics."""
     path = Path(__file__).resolve().parents[1] / "docs" / "results" / "obstacles.jsonl"
-    records = [r for r in map(json.loads, path.read_text().splitlines()) if r["arm"] == "3d"]
-    assert len(records) >= 100
+    records = [r for r in map(json.loads, path.read_text().splitlines()) if r["arm"] in ("3d", "3d-boxes")]
+    assert sum(r["arm"] == "3d" for r in records) >= 100 and sum(r["arm"] == "3d-boxes" for r in records) >= 100
     for r in records:
         check_record(r, r["scene_spec"]["obstacles"])
         if r["status"] == "reached":
@@ -277,3 +320,118 @@ def test_the_guides_example_scene_and_command(capsys):
     rec = json.loads(capsys.readouterr().out)
     assert rec["status"] == "reached" and rec["base_order"] == "turn first"
     check_record(rec)
+
+
+def test_the_box_trace_of_a_plane_touches_exactly_where_the_box_does():
+    """A box's cuboid in a plane's scene against this file's 3D distance, for random boxes, planes and links; and
+    the 3D scene's own test of the lifted link."""
+    rng = np.random.default_rng(5)
+    checked = 0
+    for _ in range(400):
+        box = {"type": "box", "center": rng.uniform(-1, 1, 3).tolist(), "size": rng.uniform(0.05, 0.8, 3).tolist(),
+               "rotation": rng.uniform(-math.pi, math.pi, 3).tolist()}
+        scene = scene_from_dict({"link_radius": RADIUS, "obstacles": [box]})
+        phi = float(rng.uniform(-math.pi, math.pi))
+        origin = rng.uniform(-0.3, 0.3, 3)
+        eu, ev = np.array([math.cos(phi), math.sin(phi), 0.0]), np.array([0.0, 0.0, 1.0])
+        plane, which = scene.plane_scene(origin, eu, ev)
+        seg = rng.uniform(-1.5, 1.5, (2, 2))
+        lifted = origin + seg[:, :1] * eu + seg[:, 1:] * ev
+        g = float(box_gap(lifted[0], lifted[1], box))
+        if abs(g - RADIUS) < 1e-9:
+            continue
+        assert plane.free(seg) == (g > RADIUS) == scene.free(lifted), (box, phi, seg, g)
+        assert abs(scene.distances(lifted)[0] - (g - RADIUS)) < 1e-9
+        if which:
+            assert which == [0] and plane.obstacles[0].type == "cuboid"
+            assert abs(plane.obstacles[0].segment_distance(seg[0], seg[1]) - g) < 1e-9
+        checked += 1 if which else 0
+    assert checked > 100  # most boxes cut or come near the plane: the trace is tested, not just its absence
+
+
+def test_the_scene_file_reads_boxes_and_refuses_what_is_wrong(tmp_path):
+    d = {"link_radius": 0.05, "obstacles": [{"type": "box", "center": [1, 1, 1], "size": [0.2, 0.3, 0.4],
+                                             "rotation": [0.1, 0.2, 0.3]},
+                                            {"type": "box", "center": [-1, 1, 1], "size": [0.2, 0.3, 0.4]},
+                                            {"type": "sphere", "center": [1, -1, 1], "radius": 0.2}]}
+    path = tmp_path / "b.json"
+    path.write_text(json.dumps(d))
+    scene = load_scene(str(path))
+    assert isinstance(scene, cmlarm.Scene3D) and [type(o).__name__ for o in scene.obstacles] == ["Box3D", "Box3D", "Sphere"]
+    back = scene_to_dict(scene)
+    assert back["obstacles"][1]["rotation"] == [0.0, 0.0, 0.0] and scene_to_dict(scene_from_dict(back)) == back
+    assert np.allclose(scene.obstacles[0].matrix(), rotation([0.1, 0.2, 0.3]))
+    box = {"type": "box", "center": [1, 1, 1], "size": [0.2, 0.3, 0.4]}
+    bad = [
+        (dict(box, size=[0.2, 0.3]), r"obstacles\[0\]\.size: .* three numbers"),
+        (dict(box, size=[0.2, 0, 0.3]), r"obstacles\[0\]\.size: .* all three must be > 0"),
+        (dict(box, center=[1, 1, float("inf")]), r"obstacles\[0\]\.center\[2\]: .* finite"),
+        (dict(box, rotation=[0, 0]), r"obstacles\[0\]\.rotation: .* three numbers"),
+        (dict(box, rotation=[0, "a", 0]), r"obstacles\[0\]\.rotation\[1\]: .* must be a number"),
+        (dict(box, angle=0.3), r"unknown keys \['angle'\] for a box"),
+    ]
+    for shape, message in bad:
+        with pytest.raises(ValueError, match=message):
+            scene_from_dict({"link_radius": 0.05, "obstacles": [shape]})
+    with pytest.raises(ValueError, match=r"obstacles\[1\]: a planar box beside a 3D box"):
+        scene_from_dict({"link_radius": 0.05, "obstacles": [box, {"type": "box", "center": [1, 1], "size": [1, 1]}]})
+    with pytest.raises(ValueError, match=r"size: .* three finite numbers > 0"):
+        cmlarm.Box3D([0, 0, 0], [1, -1, 1])
+    with pytest.raises(ValueError, match=r"rotation: .* three finite angles"):
+        cmlarm.Box3D([0, 0, 0], [1, 1, 1], [0, math.nan, 0])
+    with pytest.raises(ValueError, match=r"center: .* three finite numbers"):
+        cmlarm.Box3D([0, 0], [1, 1, 1])
+    plane, _ = scene.plane_scene(np.array([0, 1.0, 0]), np.array([1.0, 0, 0]), np.array([0, 0, 1.0]))  # through two boxes
+    with pytest.raises(ValueError, match="a 3D box's trace in a plane"):
+        scene_to_dict(plane)
+    with pytest.raises(ValueError, match="two orthogonal unit vectors"):
+        scene.plane_scene(np.zeros(3), np.array([1.0, 0, 0]), np.array([1.0, 0, 0]))
+    import pickle
+
+    assert scene_to_dict(pickle.loads(pickle.dumps(scene))) == back
+
+
+def test_a_box_across_the_hands_turn_moves_the_arm_first_and_one_at_the_shoulder_holds():
+    arm = cmlarm.Arm3D(base_states=360, seed=3)
+    start_cfg = list(arm.controller.current)
+    hand = arm.pose(start_cfg, 0.0)[-1]
+    # a thin upright slab across the hand's circle, half a radian round: the turn with the arm as it stands
+    # sweeps the hand through it; the low target near the axis at a quarter turn folds the arm under it
+    c = [hand[0] * math.cos(0.5), hand[0] * math.sin(0.5), hand[2]]
+    slab = {"type": "box", "center": c, "size": [0.6, 0.05, 0.4], "rotation": [0.0, 0.0, 0.5]}
+    arm.scene = scene_from_dict({"link_radius": RADIUS, "obstacles": [slab]})
+    rec = arm.reach([0.0, 0.8, 0.3]).to_dict()
+    check_record(rec)
+    assert rec["base_order"] == "move first" and rec["status"] == "reached", (rec["base_order"], rec["reason"])
+    # a box touching the arm where it stands holds the reach, naming it
+    arm.reset()
+    p = arm.pose(start_cfg, 0.0)
+    arm.scene = cmlarm.Scene3D(RADIUS, [cmlarm.Box3D([5, 5, 5], [0.1, 0.1, 0.1]), cmlarm.Box3D(p[2], [0.1, 0.2, 0.3])])
+    rec = arm.reach([1.0, 1.0, 1.0]).to_dict()
+    assert rec["status"] == "blocked" and rec["reason"] == "the arm touches obstacles[1] where it stands; nothing moved"
+    assert list(arm.controller.current) == start_cfg and arm.base_index == 0
+
+
+def test_cli_reach_among_boxes_and_its_plot(tmp_path, capsys):
+    from cmlarm.cli import main
+
+    path = tmp_path / "boxes.json"
+    path.write_text(json.dumps({"link_radius": 0.05, "obstacles": [
+        {"type": "box", "center": [1.0, 1.0, 1.0], "size": [0.4, 0.3, 0.5], "rotation": [0.3, 0.0, 0.7]}]}))
+    plot = tmp_path / "r.png"
+    assert main(["reach", "1.5", "0.5", "1.0", "--scene", str(path), "--json", "--plot", str(plot)]) == 0
+    rec = json.loads(capsys.readouterr().out)
+    assert rec["settings"]["scene"]["obstacles"][0]["type"] == "box" and plot.stat().st_size > 0
+    check_record(rec)
+    from cmlarm.plots import plane_scene
+
+    # the section the picture draws: the box cut by the plane at 45 degrees through its centre, a polygon whose
+    # corners lie on the box's surface
+    fake = {"target": [0, 0, 0], "angles_rad": [math.pi / 4], "trajectory_rad": [[math.pi / 4]],
+            "settings": {"scene": rec["settings"]["scene"]}}
+    section = plane_scene(fake)["obstacles"]
+    assert len(section) == 1 and section[0]["type"] == "polygon" and len(section[0]["points"]) >= 3
+    eu, ev = np.array([math.cos(math.pi / 4), math.sin(math.pi / 4), 0]), np.array([0, 0, 1.0])
+    for x, y in section[0]["points"]:
+        q = (x * eu + y * ev - np.array([1.0, 1.0, 1.0])) @ rotation([0.3, 0.0, 0.7])
+        assert np.max(np.abs(q) / np.array([0.2, 0.15, 0.25])) == pytest.approx(1.0)

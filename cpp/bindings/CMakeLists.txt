@@ -18,6 +18,7 @@ pybind11_add_module(_core MODULE
   fpe.cpp
   rotating_base.cpp
   scene.cpp
+  scene3d.cpp
 )
 target_link_libraries(_core PRIVATE cmlarm::cmlarm)
 # With -DCMAKE_UNITY_BUILD=ON (the wheel's build): two batches of four files, which build side by side.

@@ -61,4 +61,10 @@ std::uint64_t to_seed(const IntArg& a, const std::string& name) {
   return static_cast<std::uint64_t>(v);
 }
 
+Eigen::Vector3d point3_arg(const py::object& obj, const char* name) {
+  const auto a = CArray<double>::ensure(py::array::ensure(obj));
+  if (!a || a.ndim() != 1 || a.shape(0) != 3) fail(name, "must be a point (x, y, z)");
+  return {a.at(0), a.at(1), a.at(2)};
+}
+
 }  // namespace cmlarm::py_bind

@@ -73,6 +73,9 @@ py::array_t<typename Derived::Scalar> to_numpy(const Eigen::DenseBase<Derived>& 
 /// A real vector to a 1-D numpy array.
 py::array_t<double> to_numpy(const Eigen::VectorXd& v);
 
+/// A point argument (x, y, z); ValueError naming it otherwise.
+Eigen::Vector3d point3_arg(const py::object& obj, const char* name);
+
 /// Converts an array argument to the C-contiguous array of the given complex type; ValueError naming the
 /// argument when numpy cannot convert it (strings, objects), instead of a null array used later.
 template <class T>
@@ -118,5 +121,6 @@ void init_factorize(py::module_& m);
 void init_arm(py::module_& m);
 void init_rotating_base(py::module_& m);
 void init_scene(py::module_& m);
+void init_scene3d(py::module_& m);
 
 }  // namespace cmlarm::py_bind

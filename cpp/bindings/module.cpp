@@ -39,4 +39,5 @@ PYBIND11_MODULE(_core, m) {
   cmlarm::py_bind::init_arm(m);
   cmlarm::py_bind::init_rotating_base(m);
   cmlarm::py_bind::init_scene(m);
+  cmlarm::py_bind::init_scene3d(m);
 }

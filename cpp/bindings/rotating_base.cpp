@@ -32,12 +32,6 @@ struct Settings<RotatingBase> {
 
 namespace {
 
-Eigen::Vector3d point3_arg(const py::object& obj, const char* name) {
-  const auto a = CArray<double>::ensure(py::array::ensure(obj));
-  if (!a || a.ndim() != 1 || a.shape(0) != 3) fail(name, "must be a point (x, y, z)");
-  return {a.at(0), a.at(1), a.at(2)};
-}
-
 py::array_t<double> lift_points(const RotatingBase& base, const py::object& points, double angle) {
   const auto a = CArray<double>::ensure(py::array::ensure(points));
   if (!a || !((a.ndim() == 1 && a.shape(0) == 2) || (a.ndim() == 2 && a.shape(1) == 2)))

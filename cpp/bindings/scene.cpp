@@ -31,7 +31,8 @@ Eigen::Vector2d point_arg(const py::object& obj, const char* name) {
 
 void init_scene(py::module_& m) {
   py::class_<Shape>(m, "Shape", "An obstacle in the arm's plane: a circle (center, radius) or a box (center, size = "
-                                 "(width, height), angle: its rotation in radians about the centre).")
+                                 "(width, height), angle: its rotation in radians about the centre); a 3D arm's "
+                                 "planar scenes also hold cuboids, a 3D box seen from the plane (Scene3D.plane_scene).")
       .def(py::init([](const std::string& kind, const py::object& center, const py::object& radius, const py::object& size,
                        double angle) {
              Shape s;
@@ -54,11 +55,18 @@ void init_scene(py::module_& m) {
              return s;
            }),
            py::arg("type"), py::arg("center"), py::arg("radius") = py::none(), py::arg("size") = py::none(), py::arg("angle") = 0.0)
-      .def_property_readonly("type", [](const Shape& s) { return std::string(s.kind == ShapeKind::Circle ? "circle" : "box"); })
+      .def_property_readonly("type", [](const Shape& s) {
+        return std::string(s.kind == ShapeKind::Circle ? "circle" : s.kind == ShapeKind::Box ? "box" : "cuboid");
+      })
       .def_property_readonly("center", [](const Shape& s) { return to_numpy(Eigen::VectorXd(s.center)); })
       .def_readonly("radius", &Shape::radius)
       .def_property_readonly("size", [](const Shape& s) { return to_numpy(Eigen::VectorXd(s.size)); })
       .def_readonly("angle", &Shape::angle)
+      .def_readonly("offset", &Shape::offset, "A cuboid's centre's distance along the plane's normal.")
+      .def_property_readonly("frame", [](const Shape& s) { return Eigen::MatrixXd(s.frame); },
+                             "A cuboid's axes (columns) in the plane's coordinates (u, v, normal).")
+      .def_property_readonly("half", [](const Shape& s) { return to_numpy(Eigen::VectorXd(s.half)); },
+                             "A cuboid's half sizes along its axes.")
       .def("distance", [](const Shape& s, const py::object& p) { return point_distance(s, point_arg(p, "point")); },
            py::arg("point"), "The distance from a point to the shape (0 inside).")
       .def("segment_distance", [](const Shape& s, const py::object& a, const py::object& b) {

@@ -11,8 +11,6 @@ namespace cmlarm {
 
 namespace {
 
-std::string show3(const Eigen::Vector3d& v) { return "(" + show(v(0)) + ", " + show(v(1)) + ", " + show(v(2)) + ")"; }
-
 bool finite3(const Eigen::Vector3d& v) { return std::isfinite(v(0)) && std::isfinite(v(1)) && std::isfinite(v(2)); }
 
 /// `angle` if the base's range holds it, else the range's end nearer to it (modulo 2 pi).
@@ -26,18 +24,18 @@ double nearest_in_range(const RotatingBase& base, double angle) {
 }  // namespace
 
 void check_base(const RotatingBase& base) {
-  if (!finite3(base.axis)) fail("base.axis", "is " + show3(base.axis) + "; must be three finite numbers");
+  if (!finite3(base.axis)) fail("base.axis", "is " + show_entries(base.axis) + "; must be three finite numbers");
   if (!(std::abs(base.axis.norm() - 1.0) <= 1e-9))
-    fail("base.axis", "is " + show3(base.axis) + " of length " + show(base.axis.norm()) + "; must be a unit vector");
-  if (!finite3(base.origin)) fail("base.origin", "is " + show3(base.origin) + "; must be three finite numbers");
-  if (!finite3(base.reference)) fail("base.reference", "is " + show3(base.reference) + "; must be three finite numbers");
+    fail("base.axis", "is " + show_entries(base.axis) + " of length " + show(base.axis.norm()) + "; must be a unit vector");
+  if (!finite3(base.origin)) fail("base.origin", "is " + show_entries(base.origin) + "; must be three finite numbers");
+  if (!finite3(base.reference)) fail("base.reference", "is " + show_entries(base.reference) + "; must be three finite numbers");
   if (base.reference != Eigen::Vector3d::Zero()) {
     if (!(std::abs(base.reference.norm() - 1.0) <= 1e-9))
-      fail("base.reference", "is " + show3(base.reference) + " of length " + show(base.reference.norm()) +
+      fail("base.reference", "is " + show_entries(base.reference) + " of length " + show(base.reference.norm()) +
                                  "; must be a unit vector (or (0, 0, 0): picked from the axis)");
     if (!(std::abs(base.reference.dot(base.axis)) <= 1e-9))
-      fail("base.reference", "is " + show3(base.reference) + ", at cosine " + show(base.reference.dot(base.axis)) +
-                                 " to the axis " + show3(base.axis) + "; must be perpendicular to it");
+      fail("base.reference", "is " + show_entries(base.reference) + ", at cosine " + show(base.reference.dot(base.axis)) +
+                                 " to the axis " + show_entries(base.axis) + "; must be perpendicular to it");
   }
   if (!std::isfinite(base.offset)) fail("base.offset", "is " + show(base.offset) + "; must be finite");
   if (!(std::isfinite(base.shoulder(0)) && std::isfinite(base.shoulder(1))))
@@ -107,7 +105,7 @@ Eigen::Vector3d base_lift(const RotatingBase& base, const Eigen::Vector2d& point
 }
 
 BaseSplit base_split(const RotatingBase& base, const Eigen::Vector3d& target) {
-  if (!finite3(target)) fail("target", "is " + show3(target) + "; must be three finite coordinates");
+  if (!finite3(target)) fail("target", "is " + show_entries(target) + "; must be three finite coordinates");
   const BaseFrame f = base_frame(base);
   const Eigen::Vector3d r = target - base.origin;
   const double x = r.dot(f.e), y = r.dot(f.n), d = base.offset;
@@ -142,7 +140,7 @@ BaseSplit base_split(const RotatingBase& base, const Eigen::Vector3d& target) {
 }
 
 BaseAim base_place(const RotatingBase& base, const Eigen::Vector3d& target, double angle) {
-  if (!finite3(target)) fail("target", "is " + show3(target) + "; must be three finite coordinates");
+  if (!finite3(target)) fail("target", "is " + show_entries(target) + "; must be three finite coordinates");
   if (!std::isfinite(angle)) fail("angle", "is " + show(angle) + "; must be finite");
   const BaseFrame f = base_frame(base);
   const Eigen::Vector3d r = target - base.origin;
@@ -151,7 +149,7 @@ BaseAim base_place(const RotatingBase& base, const Eigen::Vector3d& target, doub
 }
 
 double base_out_of_plane(const RotatingBase& base, const Eigen::Vector3d& target, double angle) {
-  if (!finite3(target)) fail("target", "is " + show3(target) + "; must be three finite coordinates");
+  if (!finite3(target)) fail("target", "is " + show_entries(target) + "; must be three finite coordinates");
   if (!std::isfinite(angle)) fail("angle", "is " + show(angle) + "; must be finite");
   const BaseFrame f = base_frame(base);
   const Eigen::Vector3d r = target - base.origin;

@@ -17,6 +17,7 @@ set(CMLARM_TESTS
   test_track
   test_rotating_base
   test_scene
+  test_scene3d
 )
 foreach(t IN LISTS CMLARM_TESTS)
   add_executable(${t} ${t}.cpp)

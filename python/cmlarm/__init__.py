@@ -80,7 +80,7 @@ from ._core import (
 )
 from .arm import FACTORIZE_METHODS, METHODS, Arm3D, make_controller, reach_factorize_config
 from .records import Reach
-from .scene3d import Scene3D, Sphere
+from .scene3d import Box3D, Scene3D, Sphere
 from .spec import arm_spec, preset_record, spec_from_record, spec_record
 from .robots import robot
 from .urdf import from_urdf
@@ -173,8 +173,9 @@ __all__ = [
     # obstacles in a planar arm's plane: the capsule test of a pose (cmlarm.scene reads and writes the JSON)
     "Scene",
     "Shape",
-    # obstacles about a 3D arm: spheres (Arm3D.scene)
+    # obstacles about a 3D arm: spheres and boxes (Arm3D.scene)
     "Scene3D",
+    "Box3D",
     "Sphere",
     # arms read from URDF (the robots extra), and the named models (UR5, Panda, the A1's legs)
     "from_urdf",

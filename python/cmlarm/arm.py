@@ -165,11 +165,11 @@ class Arm3D:
 
     @property
     def scene(self):
-        """The spheres about the arm (:class:`cmlarm.Scene3D`), or None. A reach then keeps every pose clear:
-        the plane arm's configurations and motions are checked in the plane the base turns to (each sphere a
-        circle of that plane's scene, :meth:`cmlarm.Scene3D.plane_scene`), and the base's turn with the arm as it
-        stands, sampled so that no point moves more than the link radius between checks; when that turn
-        touches a sphere, the arm moves first (in its plane as it stands) and turns after, if that is clear; else
+        """The spheres and boxes about the arm (:class:`cmlarm.Scene3D`), or None. A reach then keeps every pose
+        clear: the plane arm's configurations and motions are checked in the plane the base turns to (each
+        obstacle a shape of that plane's scene, :meth:`cmlarm.Scene3D.plane_scene`), and the base's turn with the
+        arm as it stands, sampled so that no point moves more than the link radius between checks; when that turn
+        touches an obstacle, the arm moves first (in its plane as it stands) and turns after, if that is clear; else
         the reach is blocked and nothing moves. Ticks (:meth:`tick`) do not take a scene yet."""
         return self._scene
 
@@ -179,7 +179,7 @@ class Arm3D:
 
         if scene is not None and not isinstance(scene, Scene3D):
             extra = "; a cmlarm.Scene is a planar arm's (circles and boxes)" if isinstance(scene, _core.Scene) else ""
-            raise TypeError(f"scene: a 3D arm takes a cmlarm.Scene3D (spheres) or None, got {type(scene).__name__}{extra}")
+            raise TypeError(f"scene: a 3D arm takes a cmlarm.Scene3D (spheres, boxes) or None, got {type(scene).__name__}{extra}")
         self._scene = scene if scene is not None and scene.obstacles else None
 
     def _plane_frame(self, phi: float):
@@ -192,7 +192,7 @@ class Arm3D:
         return self.geometry.lift(np.asarray(self.controller.arm.joints(list(indices)), float), float(phi))
 
     def _turn_contact(self, indices, path: Sequence[float]) -> Optional[tuple]:
-        """(sphere, angle) of the first contact of the base's turn along `path` (angles, neighbouring states)
+        """(obstacle, angle) of the first contact of the base's turn along `path` (angles, neighbouring states)
         with the arm standing at `indices`, sampled so that no point moves more than the link radius between
         checks (a point at rho from the axis moves rho x the turn); None when clear."""
         axis = np.asarray(self.geometry.axis, float)
@@ -220,28 +220,28 @@ class Arm3D:
         return None
 
     def _plane_scene(self, phi: float) -> List[int]:
-        """Sets the plane controller's scene to the spheres' circles at base angle `phi`; returns the sphere of each
-        circle, or raises ValueError naming the sphere whose circle the planar controller refuses (a circle within
-        the link radius of the plane's base: a sphere grazing the plane near the shoulder, whose circle is more
-        cautious than the sphere)."""
+        """Sets the plane controller's scene to the obstacles' traces at base angle `phi`; returns the obstacle of
+        each shape, or raises ValueError naming the obstacle whose trace the planar controller refuses (within the
+        link radius of the plane's base: a sphere grazing the plane near the shoulder, whose circle is more
+        cautious than the sphere, or a box by the shoulder out of the plane)."""
         scene, which = self._scene.plane_scene(*self._plane_frame(phi))
         try:
             self.controller.scene = scene
         except ValueError as err:
             m = re.search(r"obstacles\[(\d+)\]", str(err))
             k = which[int(m.group(1))] if m else "?"
-            raise ValueError(f"obstacles[{k}]'s circle in the plane at {phi:.4g} rad comes within the link radius "
+            raise ValueError(f"obstacles[{k}]'s trace in the plane at {phi:.4g} rad comes within the link radius "
                              "of the arm's base there (the plane's check of a sphere near the shoulder is cautious)") from None
         return which
 
     @staticmethod
     def _spheres(reason: str, which: List[int]) -> str:
-        """A plane controller's reason with its circles' indices turned into the spheres' (obstacles[k])."""
+        """A plane controller's reason with its shapes' indices turned into the scene's (obstacles[k])."""
         return re.sub(r"obstacles\[(\d+)\]", lambda m: f"obstacles[{which[int(m.group(1))]}]", reason)
 
     def _reach_among(self, aim: Aim3D, base_plan, plane_tol):
-        """A reach with a scene: (the plane's result or None, order, the reason of a hold or None, the sphere of
-        each circle of the final plane)."""
+        """A reach with a scene: (the plane's result or None, order, the reason of a hold or None, the obstacle of
+        each shape of the final plane)."""
         phis = self.base.node_angles
         path = [float(phis[n]) for n in base_plan.nodes]
         start = list(self.controller.current)
@@ -255,7 +255,7 @@ class Arm3D:
             turn = self._turn_contact(start, path)
             if turn is None:
                 return result, "turn first", None, which
-            # the turn with the arm as it stands touches a sphere: the plane's motion first, in the old plane
+            # the turn with the arm as it stands touches an obstacle: the plane's motion first, in the old plane
             why = f"the base's turn touches obstacles[{turn[0]}] at {turn[1]:.4g} rad with the arm as it stands, and "
             if str(result.status) == "blocked":
                 self.controller.set_current(start)
@@ -271,7 +271,7 @@ class Arm3D:
             why += (f"obstacles[{after[0]}] at {after[1]:.4g} rad with the arm at its goal" if moved else
                     "the arm's motion to its goal is not clear in the plane it stands in")
             return result, "held", why, which
-        except ValueError as err:  # a circle the planar controller refuses (see _plane_scene)
+        except ValueError as err:  # a trace the planar controller refuses (see _plane_scene)
             self.controller.set_current(start)
             return None, "held", str(err), []
         finally:
@@ -373,7 +373,7 @@ class Arm3D:
                 self.controller.scene = before
         base = self._base_turn(t, aim, base_start, base_plan, result)
         base.order = order
-        if which:  # the plane's reason names circles: name the spheres
+        if which:  # the plane's reason names the plane's shapes: name the scene's
             base.reason = self._spheres(base.reason, which)
         if held is not None:
             self.base_index = base_start

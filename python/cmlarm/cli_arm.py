@@ -220,11 +220,11 @@ def make_arm(args: argparse.Namespace, dims: int):
 
             scene = Scene3D(scene.link_radius) if dims == 3 else _core.Scene(scene.link_radius, [])
         if dims == 3 and not isinstance(scene, Scene3D):
-            raise ValueError(f"scene: {args.scene} holds circles or boxes, a planar arm's obstacles; a 3D target "
-                             "(X Y Z) takes spheres")
+            raise ValueError(f"scene: {args.scene} holds circles or boxes of two coordinates, a planar arm's "
+                             "obstacles; a 3D target (X Y Z) takes spheres and boxes of three")
         if dims == 2 and isinstance(scene, Scene3D):
-            raise ValueError(f"scene: {args.scene} holds spheres, a 3D arm's obstacles; a planar target (X Y) takes "
-                             "circles and boxes")
+            raise ValueError(f"scene: {args.scene} holds spheres or boxes of three coordinates, a 3D arm's "
+                             "obstacles; a planar target (X Y) takes circles and boxes of two")
         if dims == 3 and hasattr(args, "circle"):
             raise ValueError("scene: the 3D arm's tracking tick does not take obstacles yet (its reach does)")
     if dims == 3:

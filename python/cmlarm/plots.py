@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import importlib.util
 import json
-from typing import Dict, Optional, Sequence
+from typing import Dict, List, Optional, Sequence
 
 import numpy as np
 
@@ -96,9 +96,9 @@ def _draw_plane(ax, record: dict, frames: np.ndarray, reach: float, target) -> N
 
 
 def plane_scene(record: dict) -> Optional[dict]:
-    """The record's scene as drawn in its plane: a planar arm's as it is; a 3D arm's spheres as their sections
-    by the plane the arm moved in (the final one; the start's when it moved before turning), as circles (a sphere
-    the plane misses is not drawn)."""
+    """The record's scene as drawn in its plane: a planar arm's as it is; a 3D arm's spheres and boxes as their
+    sections by the plane the arm moved in (the final one; the start's when it moved before turning), as circles
+    and polygons (an obstacle the plane misses is not drawn)."""
     scene = record.get("settings", {}).get("scene")
     if not scene or len(record["target"]) != 3:
         return scene
@@ -113,12 +113,46 @@ def plane_scene(record: dict) -> Optional[dict]:
         o, eu, ev = np.zeros(3), np.array([np.cos(phi), np.sin(phi), 0.0]), np.array([0.0, 0.0, 1.0])
     out = []
     for s in scene["obstacles"]:
+        if s["type"] == "box":
+            section = _box_section(s, o, eu, ev)
+            if section is not None:
+                out.append({"type": "polygon", "points": section.tolist()})
+            continue
         w = np.asarray(s["center"], float) - o
         a, b = float(w @ eu), float(w @ ev)
         dp = float(np.linalg.norm(w - a * eu - b * ev))
         if dp < s["radius"]:
             out.append({"type": "circle", "center": [a, b], "radius": float(np.sqrt(s["radius"] ** 2 - dp ** 2))})
     return {"link_radius": scene["link_radius"], "obstacles": out}
+
+
+def _box_corners(o: dict) -> np.ndarray:
+    """(8, 3): the corners of a 3D box of the file's shape."""
+    from .scene3d import Box3D
+
+    return Box3D(o["center"], o["size"], o.get("rotation", (0.0, 0.0, 0.0))).corners()
+
+
+def _convex(points: np.ndarray) -> np.ndarray:
+    """The points (k, 2) of a convex polygon in order round it (by angle about their mean)."""
+    c = points.mean(axis=0)
+    return points[np.argsort(np.arctan2(points[:, 1] - c[1], points[:, 0] - c[0]))]
+
+
+def _box_section(o: dict, origin, eu, ev) -> Optional[np.ndarray]:
+    """The polygon (k, 2) in which the plane origin + x eu + y ev cuts a 3D box, or None where it misses it: the
+    points where the box's twelve edges cross the plane."""
+    corners = _box_corners(o) - origin
+    n = np.cross(eu, ev)
+    h = corners @ n  # each corner's height above the plane
+    cut = []
+    for i in range(8):
+        for j in range(i + 1, 8):
+            if bin(i ^ j).count("1") != 1 or (h[i] > 0) == (h[j] > 0):  # an edge (one axis apart) crossing the plane
+                continue
+            p = corners[i] + (corners[j] - corners[i]) * (h[i] / (h[i] - h[j]))
+            cut.append([p @ eu, p @ ev])
+    return _convex(np.array(cut)) if len(cut) >= 3 else None
 
 
 def draw_scene(ax, scene: Optional[dict]) -> None:
@@ -132,6 +166,12 @@ def draw_scene(ax, scene: Optional[dict]) -> None:
         label = "obstacle" if k == 0 else None
         if o["type"] == "sphere":  # seen from above
             ax.add_patch(patches.Circle(o["center"][:2], o["radius"], color="0.55", alpha=0.6, label=label, zorder=1))
+        elif o["type"] == "box" and len(o["center"]) == 3:  # seen from above: the outline of its corners
+            corners = _box_corners(o)[:, :2]
+            outline = corners[_hull(corners)]
+            ax.add_patch(patches.Polygon(outline, closed=True, color="0.55", alpha=0.6, label=label, zorder=1))
+        elif o["type"] == "polygon":  # a 3D box's section by the arm's plane
+            ax.add_patch(patches.Polygon(o["points"], closed=True, color="0.55", alpha=0.6, label=label, zorder=1))
         elif o["type"] == "circle":
             ax.add_patch(patches.Circle(o["center"], o["radius"], color="0.55", alpha=0.6, label=label, zorder=1))
         else:
@@ -139,6 +179,25 @@ def draw_scene(ax, scene: Optional[dict]) -> None:
             box = patches.Rectangle((x - w / 2, y - h / 2), w, h, color="0.55", alpha=0.6, label=label, zorder=1)
             box.set_transform(Affine2D().rotate_around(x, y, o.get("angle", 0.0)) + ax.transData)
             ax.add_patch(box)
+
+
+def _hull(points: np.ndarray) -> List[int]:
+    """The indices of the convex hull of points (k, 2), in order round it (Andrew's monotone chain)."""
+    order = sorted(range(len(points)), key=lambda i: (points[i, 0], points[i, 1]))
+
+    def half(idx):
+        out: List[int] = []
+        for i in idx:
+            while len(out) >= 2:
+                (ax, ay), (bx, by) = points[out[-1]] - points[out[-2]], points[i] - points[out[-2]]
+                if ax * by - ay * bx > 0:
+                    break
+                out.pop()
+            out.append(i)
+        return out
+
+    lower, upper = half(order), half(order[::-1])
+    return lower[:-1] + upper[:-1]
 
 
 def _draw_top(ax, record: dict, reach: float) -> None:
@@ -151,7 +210,7 @@ def _draw_top(ax, record: dict, reach: float) -> None:
             label=f"the arm's plane (base state {record['indices'][0]} of {record['base_states']})")
     ax.plot(t[0], t[1], "o", mfc="none", mec="tab:red", ms=14, mew=2, label="target", zorder=4)
     ax.plot(e[0], e[1], "o", color="k", ms=4, label="end effector", zorder=5)
-    draw_scene(ax, record.get("settings", {}).get("scene"))  # spheres, from above
+    draw_scene(ax, record.get("settings", {}).get("scene"))  # spheres and boxes, from above
     ax.set_aspect("equal")
     ax.set_xlim(-reach - 0.2, reach + 0.2)
     ax.set_ylim(-reach - 0.2, reach + 0.2)

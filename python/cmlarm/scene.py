@@ -10,8 +10,10 @@ The file's shape, for others to write::
 ``angle`` its rotation in radians about its centre (default 0). Unknown keys, unknown types, missing fields,
 non-numbers, non-positive sizes and NaN are refused with a message naming the element (``obstacles[2].radius``).
 
-A 3D arm's scene (:class:`cmlarm.Scene3D`) has the same shape with spheres,
-``{"type": "sphere", "center": [x, y, z], "radius": r}``; planar shapes and spheres do not mix in one scene.
+A 3D arm's scene (:class:`cmlarm.Scene3D`) has the same shape with spheres, ``{"type": "sphere", "center":
+[x, y, z], "radius": r}``, and boxes of three coordinates, ``{"type": "box", "center": [x, y, z], "size": [a, b,
+c], "rotation": [roll, pitch, yaw]}`` (radians about the fixed x, y, z axes, a URDF's ``rpy``; default none). A
+box is a 3D arm's when its centre has three coordinates; planar and 3D shapes do not mix in one scene.
 """
 
 from __future__ import annotations
@@ -25,8 +27,24 @@ from . import _core
 #: Each shape's fields: required, then optional with its default.
 FIELDS = {"circle": ({"center", "radius"}, {}), "box": ({"center", "size"}, {"angle": 0.0}),
           "sphere": ({"center", "radius"}, {})}
+#: A 3D box's (a box whose centre has three coordinates).
+BOX_3D = ({"center", "size"}, {"rotation": [0.0, 0.0, 0.0]})
 #: The shapes of a 3D arm's scene (cmlarm.Scene3D); the others are a planar arm's.
-SHAPES_3D = ("sphere",)
+SHAPES_3D = ("sphere", "box")
+
+
+def _is_3d(d: Any) -> bool:
+    """Is this obstacle of the file a 3D arm's (a sphere, or a box whose centre has three coordinates)?"""
+    if not isinstance(d, dict):
+        return False
+    c = d.get("center")
+    return d.get("type") == "sphere" or (d.get("type") == "box" and isinstance(c, (list, tuple)) and len(c) == 3)
+
+
+def _triple(value: Any, name: str, what: str) -> List[float]:
+    if not isinstance(value, (list, tuple)) or len(value) != 3:
+        raise ValueError(f"{name}: is {value!r}; {what} is three numbers")
+    return [_number(v, f"{name}[{k}]") for k, v in enumerate(value)]
 
 
 def _number(value: Any, name: str) -> float:
@@ -51,7 +69,7 @@ def shape_from_dict(d: Any, name: str = "obstacle"):
     kind = d.get("type")
     if kind not in FIELDS:
         raise ValueError(f"{name}.type: is {kind!r}; use one of {', '.join(FIELDS)}")
-    required, optional = FIELDS[kind]
+    required, optional = BOX_3D if _is_3d(d) and kind == "box" else FIELDS[kind]
     unknown = set(d) - required - set(optional) - {"type"}
     if unknown:
         raise ValueError(f"{name}: unknown keys {sorted(unknown)} for a {kind} (its keys: "
@@ -59,13 +77,19 @@ def shape_from_dict(d: Any, name: str = "obstacle"):
     missing = required - set(d)
     if missing:
         raise ValueError(f"{name}: a {kind} needs {', '.join(sorted(missing))}")
+    if kind == "box" and _is_3d(d):
+        from .scene3d import Box3D
+
+        center3 = _triple(d["center"], f"{name}.center", "a 3D box's centre")
+        size = _triple(d["size"], f"{name}.size", "a 3D box's size (along its axes)")
+        if min(size) <= 0:
+            raise ValueError(f"{name}.size: is {size}; all three must be > 0")
+        rotation = _triple(d.get("rotation", [0.0, 0.0, 0.0]), f"{name}.rotation", "a box's rotation [roll, pitch, yaw]")
+        return Box3D(center3, size, rotation)
     if kind == "sphere":
         from .scene3d import Sphere
 
-        c = d["center"]
-        if not isinstance(c, (list, tuple)) or len(c) != 3:
-            raise ValueError(f"{name}.center: is {c!r}; a sphere's centre is three numbers [x, y, z]")
-        center3 = [_number(v, f"{name}.center[{k}]") for k, v in enumerate(c)]
+        center3 = _triple(d["center"], f"{name}.center", "a sphere's centre [x, y, z]")
         radius = _number(d["radius"], f"{name}.radius")
         if radius <= 0:
             raise ValueError(f"{name}.radius: is {radius:g}; must be > 0")
@@ -99,11 +123,13 @@ def scene_from_dict(d: Any):
     if not isinstance(obstacles, list):
         raise ValueError(f"obstacles: is {obstacles!r}; must be a list")
     shapes = [shape_from_dict(o, f"obstacles[{k}]") for k, o in enumerate(obstacles)]
-    solid = [o.get("type") in SHAPES_3D for o in obstacles]
+    solid = [_is_3d(o) for o in obstacles]
     if any(solid) and not all(solid):
         first = solid.index(not solid[0])
-        raise ValueError(f"obstacles[{first}]: a {obstacles[first]['type']} beside a {obstacles[0]['type']}: a scene "
-                         f"is a planar arm's (circle, box) or a 3D arm's ({', '.join(SHAPES_3D)}), not both")
+        what = ["a planar " + o["type"] if not s3 else "a 3D " + o["type"] for o, s3 in ((obstacles[first], solid[first]),
+                                                                                        (obstacles[0], solid[0]))]
+        raise ValueError(f"obstacles[{first}]: {what[0]} beside {what[1]}: a scene is a planar arm's (circles, boxes "
+                         f"of two coordinates) or a 3D arm's (spheres, boxes of three), not both")
     if any(solid):
         from .scene3d import Scene3D
 
@@ -134,6 +160,9 @@ def scene_to_dict(scene) -> Dict[str, Any]:
         return scene.to_dict()
     out = []
     for s in scene.obstacles:
+        if s.type == "cuboid":
+            raise ValueError("scene: a 3D box's trace in a plane (a cuboid, Scene3D.plane_scene) is not written to a "
+                             "file; write the Scene3D it came from")
         if s.type == "circle":
             out.append({"type": "circle", "center": [float(v) for v in s.center], "radius": float(s.radius)})
         else:

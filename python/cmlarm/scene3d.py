@@ -1,16 +1,19 @@
-"""Scenes in 3D: spheres about a 3D arm (:class:`cmlarm.Arm3D`), its links capsules of ``link_radius``.
+"""Scenes in 3D: spheres and boxes about a 3D arm (:class:`cmlarm.Arm3D`), its links capsules of ``link_radius``.
 
-A 3D arm's plane arm moves in the plane its base turns it to, so each sphere is, for that plane, a circle of the
-planar scene (:meth:`Scene3D.plane_scene`): a sphere of radius R whose centre is dp from the plane touches a link
-of radius r lying in the plane exactly when the link's centre line comes within sqrt((R + r)^2 - dp^2) of the
-centre's foot in the plane, so the circle's radius is that less r (a sphere further than R + r from the plane is
-no circle; one whose circle would have no radius left is a circle of radius 1e-9, which refuses a little more
-than the sphere does). Every check of the plane arm's configurations and motions then runs in the planar
-controller, in C++. What only the 3D arm does, the base's turn with the arm standing in its plane, is checked
-here (:meth:`Scene3D.first_contact` of sampled poses).
+A 3D arm's plane arm moves in the plane its base turns it to, so each obstacle is, for that plane, a shape of the
+planar scene (:meth:`Scene3D.plane_scene`, C++): a sphere of radius R whose centre is dp from the plane touches a
+link of radius r lying in the plane exactly when the link's centre line comes within sqrt((R + r)^2 - dp^2) of the
+centre's foot in the plane, so it is the circle of that radius less r (a sphere further than R + r from the plane
+is no circle; one whose circle would have no radius left is a circle of radius :data:`GRAZE`, which refuses a
+little more than the sphere does); a box within r of the plane is a ``cuboid`` of the planar scene, tested by the
+exact 3D distance from each link's segment to the box. Every check of the plane arm's configurations and motions
+then runs in the planar controller. What only the 3D arm does, the base's turn with the arm standing in its plane,
+is checked by :meth:`Scene3D.first_contact` of sampled poses (also C++).
 
-The file's shape: ``{"link_radius": r, "obstacles": [{"type": "sphere", "center": [x, y, z], "radius": R}]}``
-(:func:`cmlarm.scene.load_scene` reads it; planar and 3D shapes do not mix).
+The file's shape: ``{"link_radius": r, "obstacles": [{"type": "sphere", "center": [x, y, z], "radius": R},
+{"type": "box", "center": [x, y, z], "size": [a, b, c], "rotation": [roll, pitch, yaw]}]}`` (a box's sizes along
+its own axes, its rotation in radians about the fixed x, y, z axes in that order, as a URDF's ``rpy``: default no
+rotation; :func:`cmlarm.scene.load_scene` reads it; planar and 3D shapes do not mix).
 """
 
 from __future__ import annotations
@@ -23,7 +26,16 @@ import numpy as np
 from . import _core
 
 #: The radius of a sphere's circle in a plane it only grazes (see the module's text).
-GRAZE = 1e-9
+GRAZE = _core.GRAZE
+
+
+def rpy_matrix(rpy: Sequence[float]) -> np.ndarray:
+    """The rotation of roll, pitch, yaw about the fixed x, y, z axes in that order (Rz(yaw) Ry(pitch) Rx(roll))."""
+    r, p, y = (float(v) for v in rpy)
+    cr, sr, cp, sp, cy, sy = math.cos(r), math.sin(r), math.cos(p), math.sin(p), math.cos(y), math.sin(y)
+    return np.array([[cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
+                     [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
+                     [-sp, cp * sr, cp * cr]])
 
 
 class Sphere:
@@ -40,80 +52,108 @@ class Sphere:
             raise ValueError(f"radius: is {radius!r}; a sphere's radius must be a finite number > 0")
         self.center, self.radius = c, float(radius)
 
+    def solid(self):
+        """The C++ obstacle (cmlarm._core.Solid)."""
+        return _core.Solid("sphere", self.center, radius=self.radius)
+
+    def to_dict(self) -> Dict:
+        return {"type": "sphere", "center": self.center.tolist(), "radius": self.radius}
+
     def __repr__(self) -> str:
         return f"Sphere({self.center.tolist()}, {self.radius:g})"
 
 
-class Scene3D:
-    """Spheres about a 3D arm whose links are capsules of `link_radius` (> 0 when there are spheres)."""
+class Box3D:
+    """A box: centre (3 finite numbers), sizes along its own axes (3 numbers > 0), rotation (roll, pitch, yaw in
+    radians about the fixed x, y, z axes, :func:`rpy_matrix`; default none)."""
 
-    def __init__(self, link_radius: float, obstacles: Sequence[Sphere] = ()):
+    __slots__ = ("center", "size", "rotation")
+
+    def __init__(self, center: Sequence[float], size: Sequence[float], rotation: Sequence[float] = (0.0, 0.0, 0.0)):
+        named = {"center": "a box's centre is three finite numbers [x, y, z]",
+                 "size": "a box's size is three finite numbers > 0 [a, b, c]",
+                 "rotation": "a box's rotation is three finite angles [roll, pitch, yaw] in radians"}
+        values = {}
+        for key, value in (("center", center), ("size", size), ("rotation", rotation)):
+            try:
+                v = np.asarray(value, float)
+            except (TypeError, ValueError):
+                raise ValueError(f"{key}: is {value!r}; {named[key]}") from None
+            if v.shape != (3,) or not np.all(np.isfinite(v)) or (key == "size" and v.min() <= 0):
+                raise ValueError(f"{key}: is {value!r}; {named[key]}")
+            values[key] = v
+        self.center, self.size, self.rotation = values["center"], values["size"], values["rotation"]
+
+    def matrix(self) -> np.ndarray:
+        """Its axes as the columns of a rotation."""
+        return rpy_matrix(self.rotation)
+
+    def corners(self) -> np.ndarray:
+        """(8, 3): its corners."""
+        signs = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)], float)
+        return self.center + (signs * (0.5 * self.size)) @ self.matrix().T
+
+    def solid(self):
+        """The C++ obstacle (cmlarm._core.Solid)."""
+        return _core.Solid("box", self.center, size=self.size, rotation=self.matrix())
+
+    def to_dict(self) -> Dict:
+        return {"type": "box", "center": self.center.tolist(), "size": self.size.tolist(),
+                "rotation": self.rotation.tolist()}
+
+    def __repr__(self) -> str:
+        return f"Box3D({self.center.tolist()}, {self.size.tolist()}, {self.rotation.tolist()})"
+
+
+class Scene3D:
+    """Spheres and boxes about a 3D arm whose links are capsules of `link_radius` (> 0 when there are obstacles).
+    Its checks run in C++ (cmlarm._core.Scene3DCore)."""
+
+    def __init__(self, link_radius: float, obstacles: Sequence = ()):
         if isinstance(link_radius, bool) or not isinstance(link_radius, (int, float)) or not math.isfinite(link_radius) \
                 or link_radius < 0:
             raise ValueError(f"link_radius: is {link_radius!r}; must be a finite number >= 0")
         obstacles = list(obstacles)
         for k, s in enumerate(obstacles):
-            if not isinstance(s, Sphere):
-                raise TypeError(f"obstacles[{k}]: is {s!r}; a 3D scene holds cmlarm.Sphere obstacles")
+            if not isinstance(s, (Sphere, Box3D)):
+                raise TypeError(f"obstacles[{k}]: is {s!r}; a 3D scene holds cmlarm.Sphere and cmlarm.Box3D obstacles")
         if obstacles and link_radius <= 0:
             raise ValueError("link_radius: is 0 with obstacles; the motion check samples poses so that no point "
                              "moves more than the link radius between checks, which needs a radius > 0")
         self.link_radius = float(link_radius)
-        self.obstacles = tuple(obstacles)  # fixed: a changed scene is a new Scene3D (the checks cache the centres)
-        self._c = np.array([s.center for s in obstacles], float).reshape(-1, 3)
-        self._r = np.array([s.radius for s in obstacles], float)
+        self.obstacles = tuple(obstacles)  # fixed: a changed scene is a new Scene3D (the C++ scene is built once)
+        self._core = _core.Scene3DCore(self.link_radius, [s.solid() for s in obstacles])
+
+    def __reduce__(self):
+        return Scene3D, (self.link_radius, self.obstacles)
 
     def distances(self, points) -> np.ndarray:
-        """(obstacles,): each sphere's least distance to the chain of segments through `points` (k x 3), less its
-        radius and the link radius (<= 0: touching)."""
-        p = np.asarray(points, float).reshape(-1, 3)
-        if not len(self.obstacles):
-            return np.zeros(0)
-        a, b = p[:-1], p[1:]
-        ab = b - a
-        ac = self._c[:, None, :] - a[None]
-        den = np.maximum(np.einsum("ij,ij->i", ab, ab), 1e-300)
-        t = np.clip(np.einsum("sij,ij->si", ac, ab) / den, 0.0, 1.0)
-        near = a[None] + t[..., None] * ab[None]
-        d = np.linalg.norm(near - self._c[:, None, :], axis=2).min(axis=1)
-        return d - self._r - self.link_radius
+        """(obstacles,): each obstacle's least distance to the chain of segments through `points` (k x 3), less the
+        link radius (<= 0: touching; a sphere's goes below 0 inside it)."""
+        return np.asarray(self._core.distances(np.asarray(points, float).reshape(-1, 3)), float)
 
     def first_contact(self, points) -> int:
-        """The index of the first sphere the capsules through `points` touch, or -1."""
-        d = self.distances(points)
-        hit = np.flatnonzero(d <= 0)
-        return int(hit[0]) if hit.size else -1
+        """The index of the first obstacle the capsules through `points` touch, or -1."""
+        return int(self._core.first_contact(np.asarray(points, float).reshape(-1, 3)))
 
     def free(self, points) -> bool:
-        """Whether the capsules through `points` (k x 3) touch no sphere."""
+        """Whether the capsules through `points` (k x 3) touch no obstacle."""
         return self.first_contact(points) < 0
 
     def plane_scene(self, origin, u_axis, v_axis):
-        """(the planar scene, the sphere of each of its circles) of the plane through `origin` spanned by the unit
-        vectors `u_axis` and `v_axis` (its points origin + u u_axis + v v_axis): each sphere that comes within the
-        link radius of the plane as the circle that touches the plane's links exactly when it does (module text)."""
-        o, eu, ev = (np.asarray(v, float) for v in (origin, u_axis, v_axis))
-        shapes, which = [], []
-        for k, s in enumerate(self.obstacles):
-            w = s.center - o
-            u, v = float(w @ eu), float(w @ ev)
-            dp = float(np.linalg.norm(w - u * eu - v * ev))
-            reach = s.radius + self.link_radius
-            if dp >= reach:
-                continue
-            radius = math.sqrt(reach * reach - dp * dp) - self.link_radius
-            shapes.append(_core.Shape("circle", [u, v], radius=max(radius, GRAZE)))
-            which.append(k)
-        return _core.Scene(self.link_radius, shapes), which
+        """(the planar scene, the obstacle of each of its shapes) of the plane through `origin` spanned by the
+        unit vectors `u_axis` and `v_axis` (its points origin + u u_axis + v v_axis): each obstacle that comes
+        within the link radius of the plane as the shape that touches the plane's links exactly when it does
+        (module text)."""
+        scene, which = self._core.plane_scene(*(np.asarray(v, float) for v in (origin, u_axis, v_axis)))
+        return scene, [int(k) for k in which]
 
     def to_dict(self) -> Dict:
         """The file's shape."""
-        return {"link_radius": self.link_radius,
-                "obstacles": [{"type": "sphere", "center": s.center.tolist(), "radius": s.radius}
-                              for s in self.obstacles]}
+        return {"link_radius": self.link_radius, "obstacles": [s.to_dict() for s in self.obstacles]}
 
     def __repr__(self) -> str:
         return f"Scene3D({self.link_radius:g}, {self.obstacles!r})"
 
 
-__all__ = ["GRAZE", "Scene3D", "Sphere"]
+__all__ = ["GRAZE", "Box3D", "Scene3D", "Sphere", "rpy_matrix"]

@@ -26,6 +26,14 @@ std::string show(const V& v) {
   return os.str();
 }
 
+/// Formats a vector's entries for an error message: "(x, y, z)".
+template <class V>
+std::string show_entries(const V& v) {
+  std::string out = "(";
+  for (decltype(v.size()) i = 0; i < v.size(); ++i) out += (i ? ", " : "") + show(v(i));
+  return out + ")";
+}
+
 /// A number for a human-readable reason: 4 significant digits.
 inline std::string show_short(double v) {
   std::ostringstream os;

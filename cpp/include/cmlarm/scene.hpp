@@ -1,13 +1,16 @@
-// Obstacles in a planar arm's plane and the capsule test of a pose against them (the first part of obstacle
-// avoidance: the geometry; the controller does not use a scene yet).
+// Obstacles in a planar arm's plane and the capsule test of a pose against them.
 //
-// A scene is a link radius r and shapes: circles (a centre, a radius) and boxes (a centre, a width and a
-// height, a rotation in radians about the centre). A link is the segment between two consecutive joints
+// A scene is a link radius r and shapes: circles (a centre, a radius), boxes (a centre, a width and a
+// height, a rotation in radians about the centre), and cuboids: a box in 3D seen from the plane (the plane
+// arm of a 3D arm among boxes, scene3d.hpp), its centre at `center` in the plane and `offset` along the
+// plane's normal, its axes the columns of `frame` in the plane's coordinates (u, v, normal), its half sizes
+// `half`. A link is the segment between two consecutive joints
 // thickened by r (a capsule); a pose touches a shape when some link's segment comes within r of it, so its
 // clearance, the least of (segment-to-shape distance - r) over links and shapes, is <= 0. Distances are exact:
 // a segment's to a circle is its distance to the centre less the radius; to a box, 0 when it crosses the box,
 // else the least of its end points' distances to the box and the box's corners' to it (two disjoint convex
-// shapes are nearest at a vertex of one). A shape's bounding circle rejects far links first.
+// shapes are nearest at a vertex of one); to a cuboid, the exact 3D distance (segment_box_distance). A shape's
+// bounding circle rejects far links first.
 #pragma once
 
 #include <Eigen/Core>
@@ -18,7 +21,7 @@
 
 namespace cmlarm {
 
-enum class ShapeKind { Circle, Box };
+enum class ShapeKind { Circle, Box, Cuboid };
 
 struct Shape {
   ShapeKind kind = ShapeKind::Circle;
@@ -26,10 +29,20 @@ struct Shape {
   double radius = 1.0;                   ///< a circle's
   Eigen::Vector2d size{1.0, 1.0};        ///< a box's width (along its x before the rotation) and height
   double angle = 0.0;                    ///< a box's rotation, radians, counter-clockwise about its centre
+  double offset = 0.0;                   ///< a cuboid's centre's distance along the plane's normal
+  Eigen::Matrix3d frame = Eigen::Matrix3d::Identity();  ///< a cuboid's axes (columns) in (u, v, normal)
+  Eigen::Vector3d half{0.5, 0.5, 0.5};   ///< a cuboid's half sizes along its axes
 };
 
-/// Throws std::invalid_argument naming `name` and the field unless the centre and angle are finite and the
-/// radius or sizes finite and > 0.
+/// The exact distance from the segment ab to the box [-half, half] (a, b in the box's frame): the squared
+/// distance is convex and, between the parameters where a coordinate crosses a face, a quadratic in the
+/// segment's parameter, minimized on each piece in closed form.
+double segment_box_distance(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& half);
+/// True when `m` is a rotation: finite, orthonormal columns within 1e-9, determinant +1.
+bool is_rotation(const Eigen::Matrix3d& m);
+
+/// Throws std::invalid_argument naming `name` and the field unless the centre, angle and offset are finite,
+/// the radius or sizes finite and > 0, and a cuboid's frame a rotation (is_rotation).
 void check_shape(const Shape& s, const std::string& name);
 /// The distance from the point p to the shape (0 inside it).
 double point_distance(const Shape& s, const Eigen::Vector2d& p);

@@ -1,5 +1,6 @@
 """``cmlarm experiment obstacles``: reaches among random scenes against the enumerated answer (3-segment arms),
-on the six-segment ring arm (too many configurations to enumerate) beside OMPL, and the 3D arm among spheres.
+on the six-segment ring arm (too many configurations to enumerate) beside OMPL, and the 3D arm among spheres
+(``3d``) and among boxes (``3d-boxes``).
 
 For each scene (1-8 circles and boxes, none within 0.4 of the base, the arm's start clear), every configuration
 of the arm is enumerated, free or not (its pose clear of every obstacle, the arm's limits kept), and a
@@ -27,7 +28,7 @@ from ...arm import make_controller, reach_record
 from ...scene import scene_from_dict, scene_to_dict
 
 #: the arms this experiment runs, and those whose every configuration it enumerates (3 segments)
-ARMS = ("paper", "constrained", "ring6", "3d")
+ARMS = ("paper", "constrained", "ring6", "3d", "3d-boxes")
 ENUMERATED = ("paper", "constrained")
 #: OMPL's RRTConnect's time per target (seconds), and the arms it runs on: rings, each segment an SO(2) (the
 #: constrained arm's joint ranges, floor and crossings are not given to it here).
@@ -197,8 +198,8 @@ def obstacle_reaches(arms: Sequence[str], scenes: int, targets: int, seed: int, 
     out = []
     for name in arms:
         for s in progress(range(scenes), f"obstacles {name}", enabled=show, total=scenes):
-            if name == "3d":
-                out.extend(_reaches_3d(rng, s, targets, seed, min_change))
+            if name in ("3d", "3d-boxes"):
+                out.extend(_reaches_3d(rng, s, targets, seed, min_change, boxes=name == "3d-boxes"))
                 continue
             ctl = make_controller(name, seed=seed, min_change=min_change)
             arm, tol = ctl.arm, ctl.config.tolerance
@@ -264,9 +265,24 @@ def random_spheres(rng: np.random.Generator, reach: float, n: int, link_radius: 
     return {"link_radius": link_radius, "obstacles": out}
 
 
-def _reaches_3d(rng: np.random.Generator, scene: int, targets: int, seed: int, min_change: bool) -> List[ObstacleReach]:
-    """One scene of 1-8 spheres about the 3D arm (the constrained arm on a 360-state base), `targets` targets
-    uniform in the half ball of its reach above the floor, each from the arm's start."""
+def random_boxes(rng: np.random.Generator, reach: float, n: int, link_radius: float = 0.05) -> dict:
+    """n boxes (sizes 0.1-0.6 along their axes, turned at random) with their centres above the floor within a 3D
+    arm's reach, none within 0.6 of the base (the scene file's shape)."""
+    from ...scene3d import Box3D
+
+    out = []
+    while len(out) < n:
+        box = Box3D(rng.uniform([-reach, -reach, 0.1], [reach, reach, reach]), rng.uniform(0.1, 0.6, 3),
+                    rng.uniform(-math.pi, math.pi, 3))
+        if box.solid().segment_distance(np.zeros(3), np.zeros(3)) > 0.6:
+            out.append(box.to_dict())
+    return {"link_radius": link_radius, "obstacles": out}
+
+
+def _reaches_3d(rng: np.random.Generator, scene: int, targets: int, seed: int, min_change: bool,
+                boxes: bool = False) -> List[ObstacleReach]:
+    """One scene of 1-8 spheres (boxes: boxes) about the 3D arm (the constrained arm on a 360-state base),
+    `targets` targets uniform in the half ball of its reach above the floor, each from the arm's start."""
     from ...arm import Arm3D
     from ...cli_arm import CLI_BASE_STATES
 
@@ -274,7 +290,7 @@ def _reaches_3d(rng: np.random.Generator, scene: int, targets: int, seed: int, m
     reach = arm.controller.arm.reach
     standing = arm.pose(arm.controller.current, arm.base.node_angles[arm.base_index])
     while True:
-        d = random_spheres(rng, reach, int(rng.integers(1, 9)))
+        d = (random_boxes if boxes else random_spheres)(rng, reach, int(rng.integers(1, 9)))
         if scene_from_dict(d).free(standing):
             break
     arm.scene = scene_from_dict(d)
@@ -287,7 +303,7 @@ def _reaches_3d(rng: np.random.Generator, scene: int, targets: int, seed: int, m
         began = time.perf_counter()
         rec = arm.reach(t).to_dict()
         seconds = time.perf_counter() - began
-        out.append(ObstacleReach("3d", scene, len(d["obstacles"]), [float(v) for v in t], None, None, rec["status"],
+        out.append(ObstacleReach("3d-boxes" if boxes else "3d", scene, len(d["obstacles"]), [float(v) for v in t], None, None, rec["status"],
                                  int(rec["steps"]), rec["schedule"], float(rec["displacement"]), seconds, None, None, d,
                                  list(rec["lengths"]), float(rec["tolerance"]), _rounded(rec["trajectory_rad"]),
                                  bool(min_change), rec["base_order"], rec["reason"]))
