@@ -71,19 +71,20 @@ def gap(points, obstacles):
     return out
 
 
-def check_record(rec, spheres=None):
+def check_record(rec, spheres=None, lengths=None):
     """Every pose's capsules clear, every motion's centre lines clear at 40 samples (the azimuth the shortest
-    way, the plane angles straight)."""
+    way, the plane angles straight). A tick's record has no lengths: give them."""
     spheres = rec["settings"]["scene"]["obstacles"] if spheres is None else spheres
+    lengths = rec["lengths"] if lengths is None else lengths
     poses = np.asarray(rec["trajectory_rad"], float)
-    at = gap(chain(rec["lengths"], poses), spheres)
+    at = gap(chain(lengths, poses), spheres)
     assert np.all(at > RADIUS - 1e-9), f"pose {int(np.argmin(at))} touches a sphere"
     if len(poses) > 1:
         turn = poses[1:] - poses[:-1]
         turn[:, 0] = np.remainder(turn[:, 0] + math.pi, 2 * math.pi) - math.pi
         t = np.linspace(0, 1, 41)[1:-1]
         between = poses[:-1, None, :] + t[None, :, None] * turn[:, None, :]
-        mid = gap(chain(rec["lengths"], between), spheres)
+        mid = gap(chain(lengths, between), spheres)
         assert np.all(mid > 0), f"the motion into pose {int(np.argmin(mid.min(axis=1))) + 1} crosses a sphere"
 
 
@@ -254,15 +255,64 @@ def test_the_scene_file_reads_spheres_and_refuses_what_is_wrong(tmp_path):
         cmlarm.Scene3D(0.05, [cmlarm.Shape("circle", [1, 1], radius=0.2)])
 
 
-def test_a_3d_arm_refuses_a_planar_scene_and_its_tick_refuses_any():
+def test_a_3d_arm_refuses_a_planar_scene_and_an_empty_scene_is_none():
     arm = cmlarm.Arm3D()
     with pytest.raises(TypeError, match="a cmlarm.Scene is a planar arm's"):
         arm.scene = cmlarm.Scene(RADIUS, [cmlarm.Shape("circle", [1, 1], radius=0.2)])
-    arm.scene = cmlarm.Scene3D(RADIUS, [cmlarm.Sphere([2, 2, 2], 0.2)])
-    with pytest.raises(ValueError, match="tracking tick does not take obstacles yet"):
-        arm.tick([1.0, 1.0, 1.0])
     arm.scene = cmlarm.Scene3D(RADIUS, [])
     assert arm.scene is None
+
+
+@pytest.mark.parametrize("kind", ["spheres", "boxes"])
+def test_ticks_among_random_obstacles_never_touch_one_and_chain(kind):
+    """A 3D arm tracking a circle among random obstacles: every tick's poses and motions clear by this file's
+    check, each tick starting where the last ended; held ticks move nothing and say so."""
+    rng = np.random.default_rng(11)
+    arm = cmlarm.Arm3D(base_states=360, seed=3)
+    lengths = arm.controller.arm.lengths
+    statuses = {}
+    for n in (2, 5):
+        arm.reset()
+        standing = arm.pose(arm.controller.current, arm.base.node_angles[arm.base_index])
+        d = (random_spheres if kind == "spheres" else random_boxes)(rng, n)
+        while not scene_from_dict(d).free(standing):
+            d = (random_spheres if kind == "spheres" else random_boxes)(rng, n)
+        arm.scene = scene_from_dict(d)
+        last = None
+        for k in range(40):
+            a = 2 * math.pi * k / 40
+            rec = arm.track([1.6 * math.cos(a), 1.6 * math.sin(a), 1.0 + 0.4 * math.sin(2 * a)]).to_dict()
+            statuses[rec["status"]] = statuses.get(rec["status"], 0) + 1
+            assert rec["settings"]["scene"] == d
+            check_record(rec, lengths=lengths)
+            if last is not None:
+                assert rec["trajectory_rad"][0] == last  # from where the last tick left the arm
+            last = rec["trajectory_rad"][-1]
+            if rec.get("base_order") == "held":
+                assert rec["status"] == "blocked" and rec["state_steps"] == 0 and rec["indices"] == rec["start"]
+                assert rec["reason"].endswith("; nothing moved")
+            if rec["status"] == "reached":
+                end = chain(lengths, rec["trajectory_rad"][-1])[-1]
+                assert np.linalg.norm(end - rec["target"]) <= rec["tolerance"] + 1e-9
+    assert statuses.get("reached", 0) >= 40, statuses
+
+
+def test_a_moving_sphere_is_honoured_tick_by_tick():
+    """The scene changes between ticks (a sphere coming down onto the arm's path): each tick's poses are clear of
+    the sphere where it is at that tick."""
+    arm = cmlarm.Arm3D(base_states=360, seed=3)
+    lengths = arm.controller.arm.lengths
+    held = 0
+    for k in range(30):
+        sphere = cmlarm.Sphere([1.2, 0.6, 2.6 - 0.05 * k], 0.3)
+        arm.scene = cmlarm.Scene3D(RADIUS, [sphere])
+        if not arm.scene.free(arm.pose(arm.controller.current, arm.base.node_angles[arm.base_index])):
+            break  # it came down onto the arm: a tick now is held, tested elsewhere
+        a = 0.5 + 0.02 * k
+        rec = arm.track([1.6 * math.cos(a), 1.6 * math.sin(a), 1.2]).to_dict()
+        check_record(rec, [sphere.to_dict()], lengths=lengths)
+        held += rec.get("base_order") == "held"
+    assert k >= 10
 
 
 def test_an_arm_standing_in_a_sphere_is_held_saying_which():
@@ -289,8 +339,14 @@ def test_cli_reach_among_spheres(tmp_path, capsys):
     check_record(rec)
     assert main(["reach", "1.5", "0.5", "--scene", str(path)]) == 2
     assert "holds spheres or boxes of three coordinates, a 3D arm's obstacles" in capsys.readouterr().err
-    assert main(["track", "--circle", "1,1,0.3,1", "--scene", str(path)]) == 2
-    assert "tracking tick does not take obstacles yet" in capsys.readouterr().err
+    track = tmp_path / "t.jsonl"
+    # a circle passing 0.3 below the sphere: every tick reached, none touching it
+    assert main(["track", "--circle", "0,0,1.5,0.4", "--ticks", "20", "--scene", str(path), "--out", str(track)]) == 0
+    capsys.readouterr()
+    ticks = [json.loads(line) for line in track.read_text().splitlines()]
+    assert len(ticks) == 20 and all(t["settings"]["scene"]["obstacles"][0]["type"] == "sphere" for t in ticks)
+    for t in ticks:
+        check_record(t, lengths=cmlarm.Arm3D().controller.arm.lengths)  # the CLI's 3D arm: the constrained arm
     empty = tmp_path / "empty.json"
     empty.write_text(json.dumps({"link_radius": 0.05, "obstacles": []}))
     assert main(["reach", "1.5", "0.5", "1.0", "--scene", str(empty), "--json"]) == 0  # an empty scene is either arm's

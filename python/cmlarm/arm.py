@@ -20,7 +20,7 @@ import dataclasses
 import math
 import re
 import time
-from typing import Iterable, Iterator, List, NamedTuple, Optional, Sequence
+from typing import Callable, Iterable, Iterator, List, NamedTuple, Optional, Sequence
 
 import numpy as np
 
@@ -95,13 +95,18 @@ class BaseTurn:
 
 class Tick3D(NamedTuple):
     """What one tick of :meth:`Arm3D.tick` did: the target, the base's aim, its start and plan, and the
-    plane's TrackResult (the base then stands at ``plan.nodes[-1]``)."""
+    plane's TrackResult (the base then stands at ``plan.nodes[-1]``, unless the tick was held); among obstacles,
+    how the turn and the plane's motion were played (``order``: BaseTurn.order), why a held tick was held, and
+    the obstacle of each shape of the plane's scene (``which``)."""
 
     target: np.ndarray
     aim: Aim3D
     base_start: int
     plan: object  # _core.Plan
     result: object  # _core.TrackResult
+    order: str = "parallel"
+    held: Optional[str] = None
+    which: tuple = ()
 
 
 class Arm3D:
@@ -239,9 +244,10 @@ class Arm3D:
         """A plane controller's reason with its shapes' indices turned into the scene's (obstacles[k])."""
         return re.sub(r"obstacles\[(\d+)\]", lambda m: f"obstacles[{which[int(m.group(1))]}]", reason)
 
-    def _reach_among(self, aim: Aim3D, base_plan, plane_tol):
-        """A reach with a scene: (the plane's result or None, order, the reason of a hold or None, the obstacle of
-        each shape of the final plane)."""
+    def _among(self, base_plan, plane: Callable[[], object]):
+        """A reach or tick with a scene, the plane's motion planned by `plane()` (its ReachResult or TrackResult)
+        in the plane the base turns to: (the plane's result or None, order, the reason of a hold or None, the
+        obstacle of each shape of the final plane)."""
         phis = self.base.node_angles
         path = [float(phis[n]) for n in base_plan.nodes]
         start = list(self.controller.current)
@@ -251,7 +257,7 @@ class Arm3D:
             return None, "held", f"the arm touches obstacles[{hit}] where it stands", []
         try:
             which = self._plane_scene(path[-1])
-            result = self.controller.reach(aim.point, tolerance=plane_tol)
+            result = plane()
             turn = self._turn_contact(start, path)
             if turn is None:
                 return result, "turn first", None, which
@@ -363,27 +369,10 @@ class Arm3D:
         if self._scene is None:
             result, order, held = self.controller.reach(aim.point, tolerance=plane_tol), "parallel", None
         else:
-            result, order, held, which = self._reach_among(aim, base_plan, plane_tol)
+            result, order, held, which = self._among(base_plan, lambda: self.controller.reach(aim.point, tolerance=plane_tol))
             if result is None:  # nothing could be tried: a reach to where the arm stands carries the hold's record
-                before = self.controller.scene
-                self.controller.scene = _core.Scene(0.0, [])
-                result = self.controller.reach(self.controller.arm.end_effector(list(self.controller.current)),
-                                               tolerance=plane_tol)
-                self.controller.set_current(list(result.start))
-                self.controller.scene = before
-        base = self._base_turn(t, aim, base_start, base_plan, result)
-        base.order = order
-        if which:  # the plane's reason names the plane's shapes: name the scene's
-            base.reason = self._spheres(base.reason, which)
-        if held is not None:
-            self.base_index = base_start
-            phi = float(self.base.node_angles[base_start])
-            ee = self.geometry.lift(self.controller.arm.end_effector(list(result.start)), phi)
-            base.status, base.success, base.index, base.azimuth, base.path, base.steps = \
-                "blocked", False, base_start, phi, [phi], 0
-            base.end_effector = [float(v) for v in ee]
-            base.displacement = float(np.linalg.norm(ee - t))
-            base.reason = f"{held}; nothing moved"
+                result = self._stand_in(lambda p: self.controller.reach(p, tolerance=plane_tol))
+        base = self._judged(t, aim, base_start, base_plan, result, order, held, which)
         rec = Reach.build(self.controller, result, self.preset, self.method, self.seed, base=base)
         if self._scene is not None:
             rec.settings["scene"] = self._scene.to_dict()
@@ -394,6 +383,37 @@ class Arm3D:
             rec.joint_names = list(self.urdf.joint_names)
             rec.joint_positions = self.urdf.joint_positions(rec.angles_rad)
         return rec
+
+    def _stand_in(self, plane: Callable[[np.ndarray], object]):
+        """The plane's result of a motion to where the arm stands (`plane(point)`, no obstacles): the record of a
+        reach or tick held before anything could be tried. The arm does not move."""
+        before = self.controller.scene
+        self.controller.scene = _core.Scene(0.0, [])
+        try:
+            result = plane(self.controller.arm.end_effector(list(self.controller.current)))
+            self.controller.set_current(list(result.start))
+        finally:
+            self.controller.scene = before
+        return result
+
+    def _judged(self, t: np.ndarray, aim: Aim3D, base_start: int, base_plan, result, order: str,
+                held: Optional[str], which) -> BaseTurn:
+        """The BaseTurn of a reach or tick (:meth:`_base_turn`), its order, its reasons naming the scene's
+        obstacles; a held one stands where it started (the base too), blocked, saying why."""
+        base = self._base_turn(t, aim, base_start, base_plan, result)
+        base.order = order
+        if which:  # the plane's reason names the plane's shapes: name the scene's
+            base.reason = self._spheres(base.reason, list(which))
+        if held is not None:
+            self.base_index = base_start
+            phi = float(self.base.node_angles[base_start])
+            ee = self.geometry.lift(self.controller.arm.end_effector(list(result.start)), phi)
+            base.status, base.success, base.index, base.azimuth, base.path, base.steps = \
+                "blocked", False, base_start, phi, [phi], 0
+            base.end_effector = [float(v) for v in ee]
+            base.displacement = float(np.linalg.norm(ee - t))
+            base.reason = f"{held}; nothing moved"
+        return base
 
     def _plane_tolerance(self, aim: Aim3D) -> float:
         """What a tick asks of the plane so that the 3D end effector is within the tolerance whenever the plane
@@ -407,23 +427,34 @@ class Arm3D:
     def tick(self, target, deadline: Optional[float] = None) -> Tick3D:
         """The tracking tick without its record (a controller of many arms, such as :class:`cmlarm.quadruped.CmlLegs`,
         ticks so): the base turns to the state nearest the target's azimuth, and the plane is tracked within
-        what leaves the 3D end effector within the tolerance (:meth:`_plane_tolerance`)."""
-        if self._scene is not None:
-            raise ValueError("scene: a 3D arm's tracking tick does not take obstacles yet (its reach does); "
-                             "set Arm3D.scene = None to track")
+        what leaves the 3D end effector within the tolerance (:meth:`_plane_tolerance`). Among obstacles
+        (:attr:`scene`) the tick keeps every pose clear as a reach does: the plane tracked in the plane the base
+        turns to, the turn checked with the arm as it stands, played after the plane's motion when only that
+        order is clear, else held (nothing moves)."""
         t = self._target(target)
         aim = self._aim(t)
         base_start, base_plan = self.base_index, self._turn(aim)
-        result = self.controller.track(aim.point, deadline=deadline, tolerance=self._plane_tolerance(aim))
-        self.base_index = base_plan.nodes[-1]
-        return Tick3D(t, aim, base_start, base_plan, result)
+        tol = self._plane_tolerance(aim)
+        if self._scene is None:
+            result = self.controller.track(aim.point, deadline=deadline, tolerance=tol)
+            self.base_index = base_plan.nodes[-1]
+            return Tick3D(t, aim, base_start, base_plan, result)
+        result, order, held, which = self._among(
+            base_plan, lambda: self.controller.track(aim.point, deadline=deadline, tolerance=tol))
+        if result is None:  # held before anything could be tried: a tick to where the arm stands is its record
+            result = self._stand_in(lambda p: self.controller.track(p, tolerance=tol))
+        self.base_index = base_start if held is not None else base_plan.nodes[-1]
+        return Tick3D(t, aim, base_start, base_plan, result, order, held, tuple(which))
 
     def track(self, target, deadline: Optional[float] = None) -> Track:
         """One control tick (:meth:`tick`) and its record; the record's latency is the whole tick's."""
         started = time.perf_counter()
-        t, aim, base_start, base_plan, result = self.tick(target, deadline)
-        base = self._base_turn(t, aim, base_start, base_plan, result)
-        rec = Track.build(self.controller, result, base=base, latency_s=time.perf_counter() - started)
+        tick = self.tick(target, deadline)
+        base = self._judged(tick.target, tick.aim, tick.base_start, tick.plan, tick.result, tick.order, tick.held,
+                            tick.which)
+        rec = Track.build(self.controller, tick.result, base=base, latency_s=time.perf_counter() - started)
+        if self._scene is not None:
+            rec.settings = {"scene": self._scene.to_dict()}
         if not is_paper(self.geometry):
             rec.frame = self.frame
         if self.urdf is not None:

@@ -74,9 +74,10 @@ def arm_options(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--scene", metavar="FILE.json",
                         help="obstacles in a planar arm's plane: {\"link_radius\": r, \"obstacles\": [{\"type\": "
                              "\"circle\", \"center\": [x, y], \"radius\": r}, {\"type\": \"box\", \"center\": "
-                             "[x, y], \"size\": [w, h], \"angle\": a}]}; about a 3D arm (a target X Y Z, reach "
-                             "only): spheres, {\"type\": \"sphere\", \"center\": [x, y, z], \"radius\": r} "
-                             "(docs/guide/obstacles.md)")
+                             "[x, y], \"size\": [w, h], \"angle\": a}]}; about a 3D arm (a target X Y Z): spheres, "
+                             "{\"type\": \"sphere\", \"center\": [x, y, z], \"radius\": r}, and boxes, "
+                             "{\"type\": \"box\", \"center\": [x, y, z], \"size\": [a, b, c], \"rotation\": "
+                             "[roll, pitch, yaw]} (docs/guide/obstacles.md)")
     robots = parser.add_argument_group("robots from URDF (pip install 'cmlarm[robots]'; targets X Y Z in metres, in "
                                        "the URDF's root link's frame)")
     robots.add_argument("--robot", metavar="NAME", help="a named model: " + ", ".join(ROBOT_NAMES) + " (`cmlarm "
@@ -225,8 +226,6 @@ def make_arm(args: argparse.Namespace, dims: int):
         if dims == 2 and isinstance(scene, Scene3D):
             raise ValueError(f"scene: {args.scene} holds spheres or boxes of three coordinates, a 3D arm's "
                              "obstacles; a planar target (X Y) takes circles and boxes of two")
-        if dims == 3 and hasattr(args, "circle"):
-            raise ValueError("scene: the 3D arm's tracking tick does not take obstacles yet (its reach does)")
     if dims == 3:
         base = CLI_BASE_STATES if args.base_states is None else args.base_states
         arm3d = Arm3D(choice.arm, base_states=base, **settings)

@@ -111,3 +111,22 @@ def test_ompl_plans_to_a_configuration_and_its_snapped_path_is_rechecked():
     assert out["steps"] >= dist[goal]  # no path in single-state steps is shorter than the breadth-first one
     assert isinstance(out["snapped_free"], bool)
     assert tuple(ctl.current) == next(c for c, n in dist.items() if n == 0)  # the controller did not move
+
+
+def test_ompl_is_seeded_by_the_target_seed_so_two_runs_plan_alike():
+    """Two processes running the same small benchmark: OMPL seeded alike, the same snapped paths (the records'
+    `ompl.seed` is the target seed); a third with another seed runs too."""
+    import subprocess
+    import sys
+
+    code = ("import json, sys; from cmlarm.lab.experiments import obstacles as exp; "
+            "rs = exp.obstacle_reaches(['paper'], 1, 8, 0, int(sys.argv[1])); "
+            "print(json.dumps([[r.ompl['seed'], r.ompl['steps'], r.ompl['snapped_free']] for r in rs if r.ompl]))")
+
+    def run(seed):
+        out = subprocess.run([sys.executable, "-c", code, str(seed)], capture_output=True, text=True, check=True)
+        return json.loads(out.stdout.strip().splitlines()[-1])
+
+    first, second = run(3), run(3)
+    assert first and first == second and all(seed == 3 for seed, _, _ in first)
+    assert all(seed == 4 for seed, _, _ in run(4))

@@ -82,13 +82,7 @@ class Reach(Record):
         else:  # the base's state first, and each pose padded with the last of the shorter plan
             outcome = {k: getattr(base, k) for k in ("target", "success", "status", "reason", "end_effector",
                                                      "displacement")}
-            pad = lambda seq, i: seq[min(i, len(seq) - 1)]  # noqa: E731
-            if base.order == "turn first":
-                poses = [[phi] + poses[0] for phi in base.path] + [[base.path[-1]] + q for q in poses[1:]]
-            elif base.order == "move first":
-                poses = [[base.path[0]] + q for q in poses] + [[phi] + poses[-1] for phi in base.path[1:]]
-            else:  # parallel (held: one pose)
-                poses = [[pad(base.path, i)] + pad(poses, i) for i in range(max(len(base.path), len(poses)))]
+            poses = played_poses(base, poses)
             # a held reach's plane displacement is the standing arm's from the plane point (its plan was not played)
             plane_gap = (float(np.linalg.norm(arm.end_effector(list(result.start)) - np.asarray(base.plane_target)))
                          if held else float(result.displacement))
@@ -118,6 +112,17 @@ class Reach(Record):
                method: Optional[str] = None, seed: Optional[int] = None) -> "Reach":
         """The record of a 2D ``Controller.reach``."""
         return cls.build(controller, result, preset, method, seed)
+
+
+def played_poses(base: "BaseTurn", poses: List[List[float]]) -> List[List[float]]:
+    """A 3D motion's poses, the base's angle first, in the order it was played (``base.order``): the turn then
+    the plane's poses, the plane's then the turn, or both at once, the shorter plan padded with its last."""
+    if base.order == "turn first":
+        return [[phi] + poses[0] for phi in base.path] + [[base.path[-1]] + q for q in poses[1:]]
+    if base.order == "move first":
+        return [[base.path[0]] + q for q in poses] + [[phi] + poses[-1] for phi in base.path[1:]]
+    pad = lambda seq, i: seq[min(i, len(seq) - 1)]  # noqa: E731
+    return [[pad(base.path, i)] + pad(poses, i) for i in range(max(len(base.path), len(poses)))]  # parallel, held
 
 
 def _scene(controller) -> Dict[str, Any]:

@@ -4,12 +4,13 @@ per tick of ``cmlarm track`` (docs/guide/tracking.md)."""
 from __future__ import annotations
 
 import dataclasses
-from typing import TYPE_CHECKING, List, Optional, Sequence
+from typing import TYPE_CHECKING, Any, Dict, List, Optional, Sequence
 
 import numpy as np
 
 from .. import _core
 from .base import ABSENT, Record, floats
+from .reach import _scene, played_poses
 
 if TYPE_CHECKING:
     from ..arm import BaseTurn
@@ -52,6 +53,9 @@ class Track(Record):
     plane_displacement: Optional[float] = ABSENT
     base_steps: Optional[int] = ABSENT
     base_states: Optional[int] = ABSENT
+    base_order: Optional[str] = ABSENT  #: among obstacles: BaseTurn.order ("turn first", "move first", "held")
+    #: among obstacles: {"scene": the obstacles, cmlarm.scene's file shape}
+    settings: Optional[Dict[str, Any]] = ABSENT
     # 3D on a general base only, as in a Reach record: the frame; an arm from URDF its joints' names and positions
     frame: Optional[str] = ABSENT
     joint_names: Optional[List[str]] = ABSENT
@@ -67,17 +71,23 @@ class Track(Record):
         outcome = {"target": floats(result.target), "success": bool(result.success), "status": str(result.status),
                    "reason": result.reason, "end_effector": floats(result.end_effector),
                    "displacement": float(result.displacement)}
-        steps, jump, extra = int(result.state_steps), int(result.max_jump), {}
+        steps, jump, extra = int(result.state_steps), int(result.max_jump), dict(_scene(controller))
+        extra = {"settings": extra} if extra else {}
         start, indices, angles = list(result.start), list(result.indices), floats(arm.angles(result.indices))
+        plane_gap = float(result.displacement)
         if base is not None:
+            held = base.order == "held"  # a 3D tick among obstacles that did not move
+            if held:
+                poses, indices, angles, steps, jump = poses[:1], list(start), floats(arm.angles(start)), 0, 0
+                plane_gap = float(np.linalg.norm(arm.end_effector(start) - np.asarray(base.plane_target)))
             outcome = {k: getattr(base, k) for k in outcome}
-            pad = lambda seq, i: seq[min(i, len(seq) - 1)]  # noqa: E731
-            poses = [[pad(base.path, i)] + pad(poses, i) for i in range(max(len(base.path), len(poses)))]
+            poses = played_poses(base, poses)
             start, indices, angles = [base.start] + start, [base.index] + indices, [base.azimuth] + angles
             steps, jump = steps + base.steps, max(jump, base.steps)
             extra = {"plane_target": base.plane_target, "azimuth_target": base.azimuth_target,
-                     "plane_displacement": float(result.displacement), "base_steps": base.steps,
-                     "base_states": base.states}
+                     "plane_displacement": plane_gap, "base_steps": base.steps, "base_states": base.states}
+            if base.order != "parallel":
+                extra["base_order"] = base.order
         return cls(tick=int(result.tick), aim=floats(result.aim), used_nearest=bool(result.used_nearest),
                    search=result.search, radius=int(result.radius), candidates=int(result.candidates),
                    inits=int(result.inits), budget_exhausted=bool(result.budget_exhausted), start=start,

@@ -49,6 +49,17 @@ def require_ompl():
     return base, geometric
 
 
+def seed_ompl(seed: int) -> int:
+    """Seeds OMPL's random numbers (every planner's generator draws its seed from this one), and returns the seed
+    in effect: OMPL takes a seed only before its first sample in a process, so a process that planned before
+    keeps its first seed (the records say which: ``ompl["seed"]``)."""
+    require_ompl()
+    from ompl import util
+
+    util.RNG.setSeed(max(1, int(seed)))  # OMPL refuses 0
+    return int(util.RNG.getSeed())
+
+
 def ompl_reach(ctl: _core.Controller, goal: Sequence[int], seconds: float = OMPL_SECONDS) -> dict:
     """RRTConnect from the controller's configuration to `goal` in continuous joint space (each segment's absolute
     angle an SO(2)), with the scene's check (Scene.free of the pose; motions checked at a resolution that moves
@@ -82,7 +93,9 @@ def ompl_reach(ctl: _core.Controller, goal: Sequence[int], seconds: float = OMPL
     if solved:
         setup.simplifySolution()  # shortcuts, as a user would ask of it (its time counted)
     took = time.perf_counter() - began
-    out = {"solved": solved, "seconds": took, "steps": None, "snapped_free": None}
+    from ompl import util
+
+    out = {"solved": solved, "seconds": took, "steps": None, "snapped_free": None, "seed": int(util.RNG.getSeed())}
     if not solved:
         return out
     path = setup.getSolutionPath()
@@ -185,11 +198,12 @@ class ObstacleReach:
 def obstacle_reaches(arms: Sequence[str], scenes: int, targets: int, seed: int, target_seed: int,
                      show: bool = False, with_ompl: bool = True, min_change: bool = False) -> List[ObstacleReach]:
     """`scenes` random scenes per arm, `targets` targets each; the FPE basis seeded `seed`, scenes and targets
-    `target_seed`; with_ompl: RRTConnect beside it on the reachable targets of OMPL_ARMS; min_change: the
+    `target_seed`; with_ompl: RRTConnect beside it on the reachable targets of OMPL_ARMS (OMPL seeded
+    `target_seed`, seed_ompl); min_change: the
     controllers' ReachConfig.min_change (the accepted configuration that changes the arm least)."""
     with_ompl = with_ompl and any(a in OMPL_ARMS for a in arms)
     if with_ompl:
-        require_ompl()
+        seed_ompl(target_seed)
     unknown = [a for a in arms if a not in ARMS]
     if unknown:
         raise ValueError(f"arms: {unknown} are not among this experiment's: {', '.join(ENUMERATED)} (3 segments, "
