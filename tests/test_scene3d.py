@@ -491,3 +491,39 @@ def test_cli_reach_among_boxes_and_its_plot(tmp_path, capsys):
     for x, y in section[0]["points"]:
         q = (x * eu + y * ev - np.array([1.0, 1.0, 1.0])) @ rotation([0.3, 0.0, 0.7])
         assert np.max(np.abs(q) / np.array([0.2, 0.15, 0.25])) == pytest.approx(1.0)
+
+
+def test_a_turn_blocked_both_ways_folds_the_arm_toward_the_axis(monkeypatch):
+    """A sphere on the hand's circle and a target a quarter turn round at the hand's own distance: the turn
+    touches with the arm as it stands and at its goal, so the arm folds over the axis, turns, and unfolds; the
+    reach and the tick's records play it in that order, and count its steps. Without a fold to try it is held."""
+    arm = cmlarm.Arm3D(base_states=360, seed=3)
+    lengths = arm.controller.arm.lengths
+    hand = arm.pose(arm.controller.current, 0.0)[-1]
+    c = np.array([hand[0] * math.cos(0.5), hand[0] * math.sin(0.5), hand[2]])
+    arm.scene = cmlarm.Scene3D(RADIUS, [cmlarm.Sphere(c, 0.2)])
+    target = [0.0, hand[0], hand[2]]
+    rec = arm.reach(target).to_dict()
+    check_record(rec)
+    assert rec["base_order"] == "fold first" and rec["status"] == "reached", (rec["base_order"], rec["reason"])
+    poses = np.asarray(rec["trajectory_rad"])
+    turning = np.flatnonzero(np.abs(np.diff(poses[:, 0])) > 0)
+    moving = np.flatnonzero(np.any(np.abs(np.diff(poses[:, 1:], axis=0)) > 0, axis=1))
+    assert moving.min() < turning.min() and turning.max() < moving.max()  # fold, turn, unfold
+    assert not np.any(np.isin(turning, moving))  # never both at once
+    assert rec["start"] == [0] + list(arm._start)
+    # the tick does the same, and its state steps are the trajectory's
+    arm.reset()
+    tick = arm.track(target).to_dict()
+    check_record(tick, lengths=lengths)
+    assert tick["base_order"] == "fold first" and tick["trajectory_rad"][0] == rec["trajectory_rad"][0]
+    t = np.asarray(tick["trajectory_rad"])
+    assert tick["state_steps"] == int(np.sum(np.abs(np.diff(t[:, 1:], axis=0)) > 1e-12)) + tick["base_steps"]
+    # nothing to fold to: held, saying so
+    import cmlarm.arm as arm_module
+
+    monkeypatch.setattr(arm_module, "FOLD_HEIGHTS", ())
+    arm.reset()
+    held = arm.reach(target).to_dict()
+    assert held["base_order"] == "held" and "no fold toward the axis (0 tried) cleared the turn" in held["reason"]
+    assert held["indices"] == held["start"]

@@ -66,6 +66,11 @@ def reach_record(controller: _core.Controller, result: _core.ReachResult, preset
     return Reach.planar(controller, result, preset, method, seed).to_dict()
 
 
+#: Where a fold puts the hand (:meth:`Arm3D._fold`): over the base's axis at these shares of the arm's reach,
+#: tried in turn (higher first: the straighter the arm, the nearer the axis its joints).
+FOLD_HEIGHTS = (0.9, 0.6, 0.3)
+
+
 @dataclasses.dataclass
 class BaseTurn:
     """What the 3D arm adds to a plane reach: its 3D target and outcome, judged on the 3D end effector
@@ -88,8 +93,11 @@ class BaseTurn:
     states: int
     tolerance: Optional[float] = None  #: the 3D tolerance the outcome is judged by (the plane may be asked for less)
     #: How the base's turn and the plane's motion were played: "parallel" (step by step together; no scene),
-    #: among obstacles (Arm3D.scene) "turn first" or "move first" (one after the other), "held" (neither: blocked)
+    #: among obstacles (Arm3D.scene) "turn first" or "move first" (one after the other), "fold first" (the arm
+    #: folded toward the axis in the plane it stood in, the turn, then the plane's motion), "held" (none: blocked)
     order: str = "parallel"
+    #: "fold first": the configurations of the fold, from the start to the folded one, played before the turn
+    fold: Optional[List[List[int]]] = None
 
 
 
@@ -107,6 +115,7 @@ class Tick3D(NamedTuple):
     order: str = "parallel"
     held: Optional[str] = None
     which: tuple = ()
+    fold: Optional[List[List[int]]] = None  #: "fold first": the fold's configurations, played before the turn
 
 
 class Arm3D:
@@ -247,39 +256,44 @@ class Arm3D:
     def _among(self, base_plan, plane: Callable[[], object]):
         """A reach or tick with a scene, the plane's motion planned by `plane()` (its ReachResult or TrackResult)
         in the plane the base turns to: (the plane's result or None, order, the reason of a hold or None, the
-        obstacle of each shape of the final plane)."""
+        obstacle of each shape of the final plane, the fold's configurations or None)."""
         phis = self.base.node_angles
         path = [float(phis[n]) for n in base_plan.nodes]
         start = list(self.controller.current)
         before = self.controller.scene  # a scene of the user's on the plane controller, put back after
         hit = self._scene.first_contact(self.pose(start, path[0]))
         if hit >= 0:
-            return None, "held", f"the arm touches obstacles[{hit}] where it stands", []
+            return None, "held", f"the arm touches obstacles[{hit}] where it stands", [], None
         try:
             which = self._plane_scene(path[-1])
             result = plane()
             turn = self._turn_contact(start, path)
             if turn is None:
-                return result, "turn first", None, which
+                return result, "turn first", None, which, None
             # the turn with the arm as it stands touches an obstacle: the plane's motion first, in the old plane
             why = f"the base's turn touches obstacles[{turn[0]}] at {turn[1]:.4g} rad with the arm as it stands, and "
             if str(result.status) == "blocked":
                 self.controller.set_current(start)
-                return result, "held", why + "in the plane it turns to: " + self._spheres(result.reason, which), which
-            goal, trajectory = list(result.indices), [list(c) for c in result.trajectory]
-            self._plane_scene(path[0])
-            moved = all(self.controller.scene.free(self.controller.arm.joints(c)) for c in trajectory) and \
-                all(self.controller.free_motion(a, b) for a, b in zip(trajectory, trajectory[1:]))
-            after = self._turn_contact(goal, path) if moved else None
-            if moved and after is None:
-                return result, "move first", None, which
-            self.controller.set_current(start)
-            why += (f"obstacles[{after[0]}] at {after[1]:.4g} rad with the arm at its goal" if moved else
-                    "the arm's motion to its goal is not clear in the plane it stands in")
-            return result, "held", why, which
+                why += "in the plane it turns to: " + self._spheres(result.reason, which)
+            else:
+                goal, trajectory = list(result.indices), [list(c) for c in result.trajectory]
+                self._plane_scene(path[0])
+                moved = all(self.controller.scene.free(self.controller.arm.joints(c)) for c in trajectory) and \
+                    all(self.controller.free_motion(a, b) for a, b in zip(trajectory, trajectory[1:]))
+                after = self._turn_contact(goal, path) if moved else None
+                if moved and after is None:
+                    return result, "move first", None, which, None
+                self.controller.set_current(start)
+                why += (f"obstacles[{after[0]}] at {after[1]:.4g} rad with the arm at its goal" if moved else
+                        "the arm's motion to its goal is not clear in the plane it stands in")
+            folded = self._fold(start, path, plane)
+            if folded is not None:
+                return folded[0], "fold first", None, folded[1], folded[2]
+            return result, "held", why + f"; no fold toward the axis ({len(FOLD_HEIGHTS)} tried) cleared the turn", \
+                which, None
         except ValueError as err:  # a trace the planar controller refuses (see _plane_scene)
             self.controller.set_current(start)
-            return None, "held", str(err), []
+            return None, "held", str(err), [], None
         finally:
             self.controller.scene = before
 
@@ -367,12 +381,13 @@ class Arm3D:
         plane_tol = None if is_paper(self.geometry) else min(self._plane_tolerance(aim), self.controller.config.tolerance)
         which: List[int] = []
         if self._scene is None:
-            result, order, held = self.controller.reach(aim.point, tolerance=plane_tol), "parallel", None
+            result, order, held, fold = self.controller.reach(aim.point, tolerance=plane_tol), "parallel", None, None
         else:
-            result, order, held, which = self._among(base_plan, lambda: self.controller.reach(aim.point, tolerance=plane_tol))
+            result, order, held, which, fold = self._among(
+                base_plan, lambda: self.controller.reach(aim.point, tolerance=plane_tol))
             if result is None:  # nothing could be tried: a reach to where the arm stands carries the hold's record
                 result = self._stand_in(lambda p: self.controller.reach(p, tolerance=plane_tol))
-        base = self._judged(t, aim, base_start, base_plan, result, order, held, which)
+        base = self._judged(t, aim, base_start, base_plan, result, order, held, which, fold)
         rec = Reach.build(self.controller, result, self.preset, self.method, self.seed, base=base)
         if self._scene is not None:
             rec.settings["scene"] = self._scene.to_dict()
@@ -383,6 +398,28 @@ class Arm3D:
             rec.joint_names = list(self.urdf.joint_names)
             rec.joint_positions = self.urdf.joint_positions(rec.angles_rad)
         return rec
+
+    def _fold(self, start: List[int], path: List[float], plane: Callable[[], object]) -> Optional[tuple]:
+        """The last resort of a turn that touches an obstacle in either order: the arm folds toward the base's axis
+        in the plane it stands in (a reach to the chain's point over the axis at each of FOLD_HEIGHTS of its reach,
+        in turn), the turn is checked with the arm folded, and the plane's motion planned from there in the plane
+        the base turns to. (the plane's result, the obstacle of each shape of the final plane, the fold's
+        configurations) of the first that clears all three, or None (the arm back where it stood)."""
+        arm = self.controller.arm
+        x = -float(self.geometry.shoulder[0])  # the chain's x of the axis (its plane point u = 0)
+        for h in FOLD_HEIGHTS:
+            self.controller.set_current(start)
+            self._plane_scene(path[0])
+            folding = self.controller.reach([x, h * arm.reach])
+            tucked = list(folding.indices)
+            if str(folding.status) == "blocked" or tucked == start or self._turn_contact(tucked, path) is not None:
+                continue
+            which = self._plane_scene(path[-1])
+            result = plane()
+            if str(result.status) != "blocked":
+                return result, which, [list(c) for c in folding.trajectory]
+        self.controller.set_current(start)
+        return None
 
     def _stand_in(self, plane: Callable[[np.ndarray], object]):
         """The plane's result of a motion to where the arm stands (`plane(point)`, no obstacles): the record of a
@@ -397,11 +434,11 @@ class Arm3D:
         return result
 
     def _judged(self, t: np.ndarray, aim: Aim3D, base_start: int, base_plan, result, order: str,
-                held: Optional[str], which) -> BaseTurn:
-        """The BaseTurn of a reach or tick (:meth:`_base_turn`), its order, its reasons naming the scene's
-        obstacles; a held one stands where it started (the base too), blocked, saying why."""
+                held: Optional[str], which, fold=None) -> BaseTurn:
+        """The BaseTurn of a reach or tick (:meth:`_base_turn`), its order (and fold), its reasons naming the
+        scene's obstacles; a held one stands where it started (the base too), blocked, saying why."""
         base = self._base_turn(t, aim, base_start, base_plan, result)
-        base.order = order
+        base.order, base.fold = order, fold
         if which:  # the plane's reason names the plane's shapes: name the scene's
             base.reason = self._spheres(base.reason, list(which))
         if held is not None:
@@ -439,19 +476,19 @@ class Arm3D:
             result = self.controller.track(aim.point, deadline=deadline, tolerance=tol)
             self.base_index = base_plan.nodes[-1]
             return Tick3D(t, aim, base_start, base_plan, result)
-        result, order, held, which = self._among(
+        result, order, held, which, fold = self._among(
             base_plan, lambda: self.controller.track(aim.point, deadline=deadline, tolerance=tol))
         if result is None:  # held before anything could be tried: a tick to where the arm stands is its record
             result = self._stand_in(lambda p: self.controller.track(p, tolerance=tol))
         self.base_index = base_start if held is not None else base_plan.nodes[-1]
-        return Tick3D(t, aim, base_start, base_plan, result, order, held, tuple(which))
+        return Tick3D(t, aim, base_start, base_plan, result, order, held, tuple(which), fold)
 
     def track(self, target, deadline: Optional[float] = None) -> Track:
         """One control tick (:meth:`tick`) and its record; the record's latency is the whole tick's."""
         started = time.perf_counter()
         tick = self.tick(target, deadline)
         base = self._judged(tick.target, tick.aim, tick.base_start, tick.plan, tick.result, tick.order, tick.held,
-                            tick.which)
+                            tick.which, tick.fold)
         rec = Track.build(self.controller, tick.result, base=base, latency_s=time.perf_counter() - started)
         if self._scene is not None:
             rec.settings = {"scene": self._scene.to_dict()}

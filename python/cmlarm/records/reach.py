@@ -71,6 +71,7 @@ class Reach(Record):
         3D arm's, the base first."""
         arm, f, cfg = controller.arm, result.factorization, result.config
         held = base is not None and base.order == "held"  # a 3D reach among obstacles that did not move
+        fold = base.fold if base is not None and base.fold else None  # "fold first": the plane's motion began there
         indices = list(result.start if held else result.indices)
         angles = floats(arm.angles(indices))
         poses = [floats(arm.angles(c)) for c in ([result.start] if held else result.trajectory)]
@@ -82,7 +83,7 @@ class Reach(Record):
         else:  # the base's state first, and each pose padded with the last of the shorter plan
             outcome = {k: getattr(base, k) for k in ("target", "success", "status", "reason", "end_effector",
                                                      "displacement")}
-            poses = played_poses(base, poses)
+            poses = played_poses(base, poses, [floats(arm.angles(c)) for c in fold] if fold else None)
             # a held reach's plane displacement is the standing arm's from the plane point (its plan was not played)
             plane_gap = (float(np.linalg.norm(arm.end_effector(list(result.start)) - np.asarray(base.plane_target)))
                          if held else float(result.displacement))
@@ -97,7 +98,7 @@ class Reach(Record):
         return cls(
             preset=preset, method=method or cfg.factorize.method, seed=int(cfg.factorize.seed if seed is None else seed),
             aim=floats(result.aim), used_nearest=bool(result.used_nearest),
-            start=first(list(result.start), "start"), indices=first(indices, "index"),
+            start=first(list(fold[0] if fold else result.start), "start"), indices=first(indices, "index"),
             angles_rad=first(angles, "azimuth"),
             joint_rad=first(floats(relative_joint_angles(np.subtract(angles, bends(arm.spec)))), "azimuth"),
             similarity=float(f.similarity), threshold=float(f.threshold),
@@ -114,9 +115,13 @@ class Reach(Record):
         return cls.build(controller, result, preset, method, seed)
 
 
-def played_poses(base: "BaseTurn", poses: List[List[float]]) -> List[List[float]]:
+def played_poses(base: "BaseTurn", poses: List[List[float]], fold: Optional[List[List[float]]] = None) -> List[List[float]]:
     """A 3D motion's poses, the base's angle first, in the order it was played (``base.order``): the turn then
-    the plane's poses, the plane's then the turn, or both at once, the shorter plan padded with its last."""
+    the plane's poses, the plane's then the turn, the fold's poses (`fold`, from the start), the turn and the
+    plane's (from the folded pose), or both at once, the shorter plan padded with its last."""
+    if base.order == "fold first":
+        return [[base.path[0]] + q for q in fold] + [[phi] + fold[-1] for phi in base.path[1:]] + \
+            [[base.path[-1]] + q for q in poses[1:]]
     if base.order == "turn first":
         return [[phi] + poses[0] for phi in base.path] + [[base.path[-1]] + q for q in poses[1:]]
     if base.order == "move first":

@@ -80,8 +80,13 @@ class Track(Record):
             if held:
                 poses, indices, angles, steps, jump = poses[:1], list(start), floats(arm.angles(start)), 0, 0
                 plane_gap = float(np.linalg.norm(arm.end_effector(start) - np.asarray(base.plane_target)))
+            fold = None
+            if base.fold:  # "fold first": the fold's single-state moves count too, and the tick began where it did
+                moves = np.abs(np.diff(np.asarray(base.fold), axis=0)) > 0
+                steps, jump, start = steps + int(moves.sum()), max(jump, int(moves.sum(axis=0).max())), list(base.fold[0])
+                fold = [floats(arm.angles(c)) for c in base.fold]
             outcome = {k: getattr(base, k) for k in outcome}
-            poses = played_poses(base, poses)
+            poses = played_poses(base, poses, fold)
             start, indices, angles = [base.start] + start, [base.index] + indices, [base.azimuth] + angles
             steps, jump = steps + base.steps, max(jump, base.steps)
             extra = {"plane_target": base.plane_target, "azimuth_target": base.azimuth_target,
