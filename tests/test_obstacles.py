@@ -108,10 +108,10 @@ def test_every_pose_and_motion_of_the_committed_benchmark_is_clear():
     """docs/results/obstacles.jsonl (`cmlarm experiment obstacles`): each record's scene and executed trajectory,
     re-checked here; a reach reported reached ends within its tolerance of its target by this file's kinematics."""
     records = [json.loads(line) for line in BENCHMARK.read_text().splitlines()]
-    assert {r["arm"] for r in records} == {"paper", "constrained", "ring6", "3d"}
+    assert {r["arm"] for r in records} == {"paper", "constrained", "ring6", "3d", "3d-boxes"}
     for r in records:
-        if r["arm"] == "3d":
-            continue  # spheres: tests/test_scene3d.py
+        if r["arm"] in ("3d", "3d-boxes"):
+            continue  # spheres and boxes: tests/test_scene3d.py
         ring = np.array([r["arm"] != "constrained"] * len(r["lengths"]))
         check_motion(r["trajectory_rad"], r["lengths"], ring, r["scene_spec"]["obstacles"])
         if r["status"] == "reached":

@@ -367,7 +367,8 @@ def test_every_pose_and_motion_of_the_committed_3d_benchmark_is_clear():
 
 
 def test_the_guides_example_scene_and_command(capsys):
-    """docs/guide/obstacles.md and the README: `cmlarm reach 1.5 0.5 1.0 --scene docs/examples/spheres-small.json`."""
+    """docs/guide/obstacles.md and the README: `cmlarm reach 1.5 0.5 1.0 --scene docs/examples/spheres-small.json`,
+    the same among boxes-small.json, and the 3D tick's circle among the spheres."""
     from cmlarm.cli import main
 
     path = Path(__file__).resolve().parents[1] / "docs" / "examples" / "spheres-small.json"
@@ -376,6 +377,13 @@ def test_the_guides_example_scene_and_command(capsys):
     rec = json.loads(capsys.readouterr().out)
     assert rec["status"] == "reached" and rec["base_order"] == "turn first"
     check_record(rec)
+    boxes = Path(__file__).resolve().parents[1] / "docs" / "examples" / "boxes-small.json"
+    assert [type(o).__name__ for o in load_scene(str(boxes)).obstacles] == ["Box3D", "Box3D", "Sphere"]
+    assert main(["reach", "1.5", "0.5", "1.0", "--scene", str(boxes), "--json"]) == 0
+    rec = json.loads(capsys.readouterr().out)
+    assert rec["status"] == "reached"
+    check_record(rec)
+    assert main(["track", "--circle", "0,0,1.5,0.4", "--ticks", "60", "--scene", str(path), "--json"]) == 0
 
 
 def test_the_box_trace_of_a_plane_touches_exactly_where_the_box_does():

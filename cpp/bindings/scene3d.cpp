@@ -22,7 +22,7 @@ Eigen::Matrix3Xd chain_arg(const py::object& obj) {
 }  // namespace
 
 void init_scene3d(py::module_& m) {
-  py::class_<Solid>(m, "Solid", "An obstacle about a 3D arm: a sphere (center, radius) or a box (center, size: its "
+  py::class_<Solid>(m, "_Solid", "An obstacle about a 3D arm: a sphere (center, radius) or a box (center, size: its "
                                  "three sizes along its axes, rotation: its axes as the columns of a 3 x 3 rotation). "
                                  "cmlarm.Sphere and cmlarm.Box3D build these.")
       .def(py::init([](const std::string& kind, const py::object& center, const py::object& radius, const py::object& size,
@@ -61,7 +61,7 @@ void init_scene3d(py::module_& m) {
         return segment_distance(s, point3_arg(a, "a"), point3_arg(b, "b"));
       }, py::arg("a"), py::arg("b"), "The distance from the segment ab to the solid (0 when they touch).");
 
-  py::class_<Scene3D>(m, "Scene3DCore", "Solids about a 3D arm and its links' radius (cmlarm.Scene3D holds one).")
+  py::class_<Scene3D>(m, "_Scene3D", "Solids about a 3D arm and its links' radius (cmlarm.Scene3D holds one).")
       .def(py::init<double, std::vector<Solid>>(), py::arg("link_radius"), py::arg("obstacles"))
       .def_property_readonly("link_radius", &Scene3D::link_radius)
       .def_property_readonly("obstacles", &Scene3D::solids)
@@ -75,7 +75,7 @@ void init_scene3d(py::module_& m) {
         return py::make_tuple(plane.scene, plane.solids);
       }, py::arg("origin"), py::arg("u"), py::arg("v"),
            "(the planar Scene, the solid of each of its shapes) of the plane origin + x u + y v.");
-  m.attr("GRAZE") = kGraze;
+  m.attr("_GRAZE") = kGraze;
 }
 
 }  // namespace cmlarm::py_bind

@@ -26,7 +26,7 @@ import numpy as np
 from . import _core
 
 #: The radius of a sphere's circle in a plane it only grazes (see the module's text).
-GRAZE = _core.GRAZE
+GRAZE = _core._GRAZE
 
 
 def rpy_matrix(rpy: Sequence[float]) -> np.ndarray:
@@ -53,8 +53,8 @@ class Sphere:
         self.center, self.radius = c, float(radius)
 
     def solid(self):
-        """The C++ obstacle (cmlarm._core.Solid)."""
-        return _core.Solid("sphere", self.center, radius=self.radius)
+        """The C++ obstacle (cmlarm._core._Solid)."""
+        return _core._Solid("sphere", self.center, radius=self.radius)
 
     def to_dict(self) -> Dict:
         return {"type": "sphere", "center": self.center.tolist(), "radius": self.radius}
@@ -94,8 +94,8 @@ class Box3D:
         return self.center + (signs * (0.5 * self.size)) @ self.matrix().T
 
     def solid(self):
-        """The C++ obstacle (cmlarm._core.Solid)."""
-        return _core.Solid("box", self.center, size=self.size, rotation=self.matrix())
+        """The C++ obstacle (cmlarm._core._Solid)."""
+        return _core._Solid("box", self.center, size=self.size, rotation=self.matrix())
 
     def to_dict(self) -> Dict:
         return {"type": "box", "center": self.center.tolist(), "size": self.size.tolist(),
@@ -107,7 +107,7 @@ class Box3D:
 
 class Scene3D:
     """Spheres and boxes about a 3D arm whose links are capsules of `link_radius` (> 0 when there are obstacles).
-    Its checks run in C++ (cmlarm._core.Scene3DCore)."""
+    Its checks run in C++ (cmlarm._core._Scene3D)."""
 
     def __init__(self, link_radius: float, obstacles: Sequence = ()):
         if isinstance(link_radius, bool) or not isinstance(link_radius, (int, float)) or not math.isfinite(link_radius) \
@@ -122,7 +122,7 @@ class Scene3D:
                              "moves more than the link radius between checks, which needs a radius > 0")
         self.link_radius = float(link_radius)
         self.obstacles = tuple(obstacles)  # fixed: a changed scene is a new Scene3D (the C++ scene is built once)
-        self._core = _core.Scene3DCore(self.link_radius, [s.solid() for s in obstacles])
+        self._core = _core._Scene3D(self.link_radius, [s.solid() for s in obstacles])
 
     def __reduce__(self):
         return Scene3D, (self.link_radius, self.obstacles)

@@ -72,19 +72,21 @@ def test_the_ring6_arm_is_not_enumerated_and_ompl_plans_to_the_controllers_confi
     assert "| ring6 | 4 | not enumerated |" in exp.table(rows)
 
 
-def test_the_3d_arm_among_random_spheres(capsys):
-    assert main(["experiment", "obstacles", "--arms", "3d", "--scenes", "2", "--targets", "3", "--seed", "3",
+@pytest.mark.parametrize("arm,kind", [("3d", "sphere"), ("3d-boxes", "box")])
+def test_the_3d_arm_among_random_spheres_and_boxes(capsys, arm, kind):
+    assert main(["experiment", "obstacles", "--arms", arm, "--scenes", "2", "--targets", "3", "--seed", "3",
                  "--target-seed", "4", "--quiet"]) == 0
     recs = [json.loads(line) for line in capsys.readouterr().out.splitlines()]
-    assert len(recs) == 6 and {r["arm"] for r in recs} == {"3d"}
+    assert len(recs) == 6 and {r["arm"] for r in recs} == {arm}
     for r in recs:
         assert r["reachable"] is None and r["ompl"] is None
-        assert {o["type"] for o in r["scene_spec"]["obstacles"]} == {"sphere"}
-        assert r["base_order"] in ("turn first", "move first", "held") and len(r["trajectory_rad"][0]) == 4
-        assert min(np.linalg.norm(o["center"]) - o["radius"] for o in r["scene_spec"]["obstacles"]) > 0.6
+        assert {o["type"] for o in r["scene_spec"]["obstacles"]} == {kind}
+        assert r["base_order"] in ("turn first", "move first", "fold first", "held") and len(r["trajectory_rad"][0]) == 4
+        scene = scene_from_dict(r["scene_spec"])
+        assert min(o.solid().segment_distance(np.zeros(3), np.zeros(3)) for o in scene.obstacles) > 0.6
     rows = exp.summary(recs)
     assert sum(rows[0]["base_orders"].values()) == 6
-    assert "3d: the base's turn and the plane's motion played" in exp.table(rows)
+    assert f"{arm}: the base's turn and the plane's motion played" in exp.table(rows)
 
 
 def test_bad_input(capsys):
