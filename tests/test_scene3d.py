@@ -302,7 +302,7 @@ def test_a_moving_sphere_is_honoured_tick_by_tick():
     the sphere where it is at that tick."""
     arm = cmlarm.Arm3D(base_states=360, seed=3)
     lengths = arm.controller.arm.lengths
-    held = 0
+    reached = 0
     for k in range(30):
         sphere = cmlarm.Sphere([1.2, 0.6, 2.6 - 0.05 * k], 0.3)
         arm.scene = cmlarm.Scene3D(RADIUS, [sphere])
@@ -311,8 +311,8 @@ def test_a_moving_sphere_is_honoured_tick_by_tick():
         a = 0.5 + 0.02 * k
         rec = arm.track([1.6 * math.cos(a), 1.6 * math.sin(a), 1.2]).to_dict()
         check_record(rec, [sphere.to_dict()], lengths=lengths)
-        held += rec.get("base_order") == "held"
-    assert k >= 10
+        reached += rec["status"] == "reached"
+    assert k >= 10 and reached >= 10, (k, reached)
 
 
 def test_an_arm_standing_in_a_sphere_is_held_saying_which():
@@ -527,11 +527,32 @@ def test_a_turn_blocked_both_ways_folds_the_arm_toward_the_axis(monkeypatch):
     assert tick["base_order"] == "fold first" and tick["trajectory_rad"][0] == rec["trajectory_rad"][0]
     t = np.asarray(tick["trajectory_rad"])
     assert tick["state_steps"] == int(np.sum(np.abs(np.diff(t[:, 1:], axis=0)) > 1e-12)) + tick["base_steps"]
-    # nothing to fold to: held, saying so
+    # the user's scene on the plane controller is put back after a fold
+    mine = cmlarm.Scene(RADIUS, [cmlarm.Shape("circle", [2.4, 2.4], radius=0.05)])
+    arm.reset()
+    arm.controller.scene = mine
+    assert arm.reach(target).to_dict()["base_order"] == "fold first"
+    assert scene_to_dict(arm.controller.scene) == scene_to_dict(mine)
+    # nothing to fold to: held, saying so; a held tick's result is where the arm stands, not the plan refused
     import cmlarm.arm as arm_module
 
     monkeypatch.setattr(arm_module, "FOLD_HEIGHTS", ())
     arm.reset()
     held = arm.reach(target).to_dict()
-    assert held["base_order"] == "held" and "no fold toward the axis (0 tried) cleared the turn" in held["reason"]
+    assert held["base_order"] == "held" and "no fold toward the axis cleared (no fold heights" in held["reason"]
     assert held["indices"] == held["start"]
+    assert scene_to_dict(arm.controller.scene) == scene_to_dict(mine)
+    arm.reset()
+    out = arm.tick(target)
+    assert out.order == "held" and out.held and arm.base_index == 0
+    assert list(out.result.indices) == list(arm._start) and [list(c) for c in out.result.trajectory] == [list(arm._start)]
+    assert list(arm.controller.current) == list(arm._start)
+    # folds that fail say why, height by height (here every turn is taken to touch obstacles[0])
+    monkeypatch.setattr(arm_module, "FOLD_HEIGHTS", (0.9, 0.6))
+    monkeypatch.setattr(arm, "_turn_contact", lambda indices, path: (0, 0.25))
+    arm.reset()
+    why = arm.reach(target).to_dict()
+    assert why["base_order"] == "held", why["base_order"]
+    for h in ("0.9", "0.6"):
+        assert f"at {h} of the reach the turn touches obstacles[0] at 0.25 rad folded" in why["reason"], why["reason"]
+    assert list(arm.controller.current) == list(arm._start)

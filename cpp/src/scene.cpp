@@ -19,13 +19,6 @@ Eigen::Vector2d to_box(const Shape& s, const Eigen::Vector2d& p) {
   return {c * q.x() + sn * q.y(), -sn * q.x() + c * q.y()};
 }
 
-double point_segment(const Eigen::Vector2d& p, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
-  const Eigen::Vector2d ab = b - a;
-  const double len2 = ab.squaredNorm();
-  const double t = len2 > 0 ? std::clamp((p - a).dot(ab) / len2, 0.0, 1.0) : 0.0;
-  return (a + t * ab - p).norm();
-}
-
 double point_box(const Eigen::Vector2d& q, const Eigen::Vector2d& half) {
   return (q.cwiseAbs() - half).cwiseMax(0.0).norm();
 }
@@ -98,8 +91,7 @@ void check_shape(const Shape& s, const std::string& name) {
     if (!(std::isfinite(s.radius) && s.radius > 0)) fail(name + ".radius", "is " + show(s.radius) + "; must be finite and > 0");
   } else if (s.kind == ShapeKind::Cuboid) {
     if (!(s.half.allFinite() && s.half.minCoeff() > 0))
-      fail(name + ".half", "is (" + show(s.half.x()) + ", " + show(s.half.y()) + ", " + show(s.half.z()) +
-                               "); all three must be finite and > 0");
+      fail(name + ".half", "is " + show_entries(s.half) + "; all three must be finite and > 0");
     if (!std::isfinite(s.offset)) fail(name + ".offset", "is " + show(s.offset) + "; must be finite");
     if (!is_rotation(s.frame)) fail(name + ".frame", "must be a rotation (orthonormal columns, determinant 1)");
   } else {
@@ -116,13 +108,13 @@ double point_distance(const Shape& s, const Eigen::Vector2d& p) {
 }
 
 double segment_distance(const Shape& s, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
-  if (s.kind == ShapeKind::Circle) return std::max(0.0, point_segment(s.center, a, b) - s.radius);
+  if (s.kind == ShapeKind::Circle) return std::max(0.0, point_segment_distance(s.center, a, b) - s.radius);
   if (s.kind == ShapeKind::Cuboid) return segment_box_distance(to_cuboid(s, a), to_cuboid(s, b), s.half);
   const Eigen::Vector2d half = 0.5 * s.size, qa = to_box(s, a), qb = to_box(s, b);
   if (segment_crosses_box(qa, qb, half)) return 0.0;
   double d = std::min(point_box(qa, half), point_box(qb, half));
   for (double sx : {-1.0, 1.0})
-    for (double sy : {-1.0, 1.0}) d = std::min(d, point_segment(Eigen::Vector2d(sx * half.x(), sy * half.y()), qa, qb));
+    for (double sy : {-1.0, 1.0}) d = std::min(d, point_segment_distance(Eigen::Vector2d(sx * half.x(), sy * half.y()), qa, qb));
   return d;
 }
 
@@ -141,7 +133,7 @@ double Scene::clearance(const Eigen::Matrix2Xd& joints) const {
   for (Index k = 0; k + 1 < joints.cols(); ++k)
     for (std::size_t i = 0; i < shapes_.size(); ++i) {
       const Eigen::Vector2d a = joints.col(k), b = joints.col(k + 1);
-      const double far = point_segment(shapes_[i].center, a, b) - bound_[i];  // the bounding circle's distance
+      const double far = point_segment_distance(shapes_[i].center, a, b) - bound_[i];  // the bounding circle's distance
       least = std::min(least, (far > least + link_radius_ ? far : segment_distance(shapes_[i], a, b)) - link_radius_);
     }
   return least;
@@ -151,7 +143,7 @@ Index Scene::first_contact(const Eigen::Matrix2Xd& joints) const {
   for (std::size_t i = 0; i < shapes_.size(); ++i)
     for (Index k = 0; k + 1 < joints.cols(); ++k) {
       const Eigen::Vector2d a = joints.col(k), b = joints.col(k + 1);
-      if (point_segment(shapes_[i].center, a, b) - bound_[i] > link_radius_) continue;  // too far to touch
+      if (point_segment_distance(shapes_[i].center, a, b) - bound_[i] > link_radius_) continue;  // too far to touch
       if (segment_distance(shapes_[i], a, b) <= link_radius_) return static_cast<Index>(i);
     }
   return -1;

@@ -10,17 +10,6 @@
 
 namespace cmlarm {
 
-namespace {
-
-double point_segment(const Eigen::Vector3d& p, const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
-  const Eigen::Vector3d ab = b - a;
-  const double len2 = ab.squaredNorm();
-  const double t = len2 > 0 ? std::clamp((p - a).dot(ab) / len2, 0.0, 1.0) : 0.0;
-  return (a + t * ab - p).norm();
-}
-
-}  // namespace
-
 void check_solid(const Solid& s, const std::string& name) {
   if (!s.center.allFinite()) fail(name + ".center", "is " + show_entries(s.center) + "; must be finite");
   if (s.kind == SolidKind::Sphere) {
@@ -33,7 +22,7 @@ void check_solid(const Solid& s, const std::string& name) {
 }
 
 double segment_distance(const Solid& s, const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
-  if (s.kind == SolidKind::Sphere) return std::max(0.0, point_segment(s.center, a, b) - s.radius);
+  if (s.kind == SolidKind::Sphere) return std::max(0.0, point_segment_distance(s.center, a, b) - s.radius);
   const Eigen::Matrix3d rt = s.rotation.transpose();
   return segment_box_distance(rt * (a - s.center), rt * (b - s.center), 0.5 * s.size);
 }
@@ -56,7 +45,7 @@ Eigen::VectorXd Scene3D::distances(const Eigen::Matrix3Xd& points) const {
     const Solid& s = solids_[i];
     for (Index k = 0; k + 1 < points.cols(); ++k) {
       const Eigen::Vector3d a = points.col(k), b = points.col(k + 1);
-      const double d = s.kind == SolidKind::Sphere ? point_segment(s.center, a, b) - s.radius : segment_distance(s, a, b);
+      const double d = s.kind == SolidKind::Sphere ? point_segment_distance(s.center, a, b) - s.radius : segment_distance(s, a, b);
       out(static_cast<Index>(i)) = std::min(out(static_cast<Index>(i)), d - link_radius_);
     }
   }
@@ -67,7 +56,7 @@ Index Scene3D::first_contact(const Eigen::Matrix3Xd& points) const {
   for (std::size_t i = 0; i < solids_.size(); ++i)
     for (Index k = 0; k + 1 < points.cols(); ++k) {
       const Eigen::Vector3d a = points.col(k), b = points.col(k + 1);
-      if (point_segment(solids_[i].center, a, b) - bound_[i] > link_radius_) continue;  // too far to touch
+      if (point_segment_distance(solids_[i].center, a, b) - bound_[i] > link_radius_) continue;  // too far to touch
       if (segment_distance(solids_[i], a, b) <= link_radius_) return static_cast<Index>(i);
     }
   return -1;
@@ -88,7 +77,7 @@ Scene3D::Plane Scene3D::plane_scene(const Eigen::Vector3d& origin, const Eigen::
     shape.center = c.head<2>();
     if (s.kind == SolidKind::Sphere) {
       const double reach = s.radius + link_radius_, dp = std::abs(c.z());
-      if (dp >= reach) continue;
+      if (dp > reach) continue;  // at exactly R + r it touches, as first_contact counts
       shape.kind = ShapeKind::Circle;
       shape.radius = std::max(std::sqrt(reach * reach - dp * dp) - link_radius_, kGraze);
     } else {

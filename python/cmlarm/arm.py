@@ -28,6 +28,7 @@ from . import _core
 from .kinematics import lift, split
 from .records import Reach, Track
 from .rotating_base import Aim3D, RotatingBase, aims, base_cml, is_paper
+from .scene3d import Sphere
 
 #: The FactorizeConfig a controller of `arm` with `config` factorizes with (C++: the thresholds from the tolerance).
 reach_factorize_config = _core.reach_factorize_config
@@ -104,8 +105,11 @@ class BaseTurn:
 class Tick3D(NamedTuple):
     """What one tick of :meth:`Arm3D.tick` did: the target, the base's aim, its start and plan, and the
     plane's TrackResult (the base then stands at ``plan.nodes[-1]``, unless the tick was held); among obstacles,
-    how the turn and the plane's motion were played (``order``: BaseTurn.order), why a held tick was held, and
-    the obstacle of each shape of the plane's scene (``which``)."""
+    how the turn and the plane's motion were played (``order``: BaseTurn.order), why a held tick was held (its
+    result is then a tick to where the arm stands: nothing moved), the obstacle of each shape of the plane's scene
+    (``which``), and a fold's configurations (``fold``: the tick began at ``fold[0]``; the result's ``start`` is
+    the folded configuration it moved on from). A tick among obstacles may run the plane controller's tick more
+    than once (a held tick's stand-in), so its tick counter may skip numbers."""
 
     target: np.ndarray
     aim: Aim3D
@@ -244,12 +248,14 @@ class Arm3D:
         except ValueError as err:
             m = re.search(r"obstacles\[(\d+)\]", str(err))
             k = which[int(m.group(1))] if m else "?"
+            sphere = isinstance(self._scene.obstacles[k], Sphere) if isinstance(k, int) else False
             raise ValueError(f"obstacles[{k}]'s trace in the plane at {phi:.4g} rad comes within the link radius "
-                             "of the arm's base there (the plane's check of a sphere near the shoulder is cautious)") from None
+                             "of the arm's base there" + (" (the plane's check of a sphere near the shoulder is "
+                                                          "cautious)" if sphere else "")) from None
         return which
 
     @staticmethod
-    def _spheres(reason: str, which: List[int]) -> str:
+    def _named(reason: str, which: List[int]) -> str:
         """A plane controller's reason with its shapes' indices turned into the scene's (obstacles[k])."""
         return re.sub(r"obstacles\[(\d+)\]", lambda m: f"obstacles[{which[int(m.group(1))]}]", reason)
 
@@ -274,23 +280,27 @@ class Arm3D:
             why = f"the base's turn touches obstacles[{turn[0]}] at {turn[1]:.4g} rad with the arm as it stands, and "
             if str(result.status) == "blocked":
                 self.controller.set_current(start)
-                why += "in the plane it turns to: " + self._spheres(result.reason, which)
+                why += "in the plane it turns to: " + self._named(result.reason, which)
             else:
                 goal, trajectory = list(result.indices), [list(c) for c in result.trajectory]
-                self._plane_scene(path[0])
-                moved = all(self.controller.scene.free(self.controller.arm.joints(c)) for c in trajectory) and \
-                    all(self.controller.free_motion(a, b) for a, b in zip(trajectory, trajectory[1:]))
-                after = self._turn_contact(goal, path) if moved else None
+                try:
+                    self._plane_scene(path[0])
+                    moved = all(self.controller.scene.free(self.controller.arm.joints(c)) for c in trajectory) and \
+                        all(self.controller.free_motion(a, b) for a, b in zip(trajectory, trajectory[1:]))
+                    after = self._turn_contact(goal, path) if moved else None
+                except ValueError as err:  # the plane it stands in refused (see _plane_scene): on to a fold
+                    moved, after, refused = False, None, str(err)
+                else:
+                    refused = None
                 if moved and after is None:
                     return result, "move first", None, which, None
                 self.controller.set_current(start)
-                why += (f"obstacles[{after[0]}] at {after[1]:.4g} rad with the arm at its goal" if moved else
-                        "the arm's motion to its goal is not clear in the plane it stands in")
-            folded = self._fold(start, path, plane)
+                why += (refused if refused else f"obstacles[{after[0]}] at {after[1]:.4g} rad with the arm at its goal"
+                        if moved else "the arm's motion to its goal is not clear in the plane it stands in")
+            folded, failures = self._fold(start, path, plane)
             if folded is not None:
                 return folded[0], "fold first", None, folded[1], folded[2]
-            return result, "held", why + f"; no fold toward the axis ({len(FOLD_HEIGHTS)} tried) cleared the turn", \
-                which, None
+            return result, "held", f"{why}; no fold toward the axis cleared ({'; '.join(failures)})", which, None
         except ValueError as err:  # a trace the planar controller refuses (see _plane_scene)
             self.controller.set_current(start)
             return None, "held", str(err), [], None
@@ -399,27 +409,41 @@ class Arm3D:
             rec.joint_positions = self.urdf.joint_positions(rec.angles_rad)
         return rec
 
-    def _fold(self, start: List[int], path: List[float], plane: Callable[[], object]) -> Optional[tuple]:
+    def _fold(self, start: List[int], path: List[float], plane: Callable[[], object]) -> tuple:
         """The last resort of a turn that touches an obstacle in either order: the arm folds toward the base's axis
         in the plane it stands in (a reach to the chain's point over the axis at each of FOLD_HEIGHTS of its reach,
         in turn), the turn is checked with the arm folded, and the plane's motion planned from there in the plane
-        the base turns to. (the plane's result, the obstacle of each shape of the final plane, the fold's
-        configurations) of the first that clears all three, or None (the arm back where it stood)."""
+        the base turns to. ((the plane's result, the obstacle of each shape of the final plane, the fold's
+        configurations) of the first that clears all three, or None with the arm back where it stood; why each
+        height failed)."""
         arm = self.controller.arm
         x = -float(self.geometry.shoulder[0])  # the chain's x of the axis (its plane point u = 0)
+        failures = []
         for h in FOLD_HEIGHTS:
             self.controller.set_current(start)
-            self._plane_scene(path[0])
-            folding = self.controller.reach([x, h * arm.reach])
-            tucked = list(folding.indices)
-            if str(folding.status) == "blocked" or tucked == start or self._turn_contact(tucked, path) is not None:
+            at = f"at {h:g} of the reach"
+            try:
+                self._plane_scene(path[0])
+                folding = self.controller.reach([x, h * arm.reach])
+                tucked = list(folding.indices)
+                if str(folding.status) == "blocked" or tucked == start:
+                    failures.append(f"{at} the fold did not move: {folding.reason}" if tucked == start else
+                                    f"{at} the fold was blocked")
+                    continue
+                turn = self._turn_contact(tucked, path)
+                if turn is not None:
+                    failures.append(f"{at} the turn touches obstacles[{turn[0]}] at {turn[1]:.4g} rad folded")
+                    continue
+                which = self._plane_scene(path[-1])
+                result = plane()
+            except ValueError as err:  # a plane's trace refused (see _plane_scene)
+                failures.append(f"{at} {err}")
                 continue
-            which = self._plane_scene(path[-1])
-            result = plane()
             if str(result.status) != "blocked":
-                return result, which, [list(c) for c in folding.trajectory]
+                return (result, which, [list(c) for c in folding.trajectory]), failures
+            failures.append(f"{at} the motion from the fold was blocked in the plane it turns to")
         self.controller.set_current(start)
-        return None
+        return None, failures or ["no fold heights (FOLD_HEIGHTS) to try"]
 
     def _stand_in(self, plane: Callable[[np.ndarray], object]):
         """The plane's result of a motion to where the arm stands (`plane(point)`, no obstacles): the record of a
@@ -440,7 +464,7 @@ class Arm3D:
         base = self._base_turn(t, aim, base_start, base_plan, result)
         base.order, base.fold = order, fold
         if which:  # the plane's reason names the plane's shapes: name the scene's
-            base.reason = self._spheres(base.reason, list(which))
+            base.reason = self._named(base.reason, list(which))
         if held is not None:
             self.base_index = base_start
             phi = float(self.base.node_angles[base_start])
@@ -478,7 +502,7 @@ class Arm3D:
             return Tick3D(t, aim, base_start, base_plan, result)
         result, order, held, which, fold = self._among(
             base_plan, lambda: self.controller.track(aim.point, deadline=deadline, tolerance=tol))
-        if result is None:  # held before anything could be tried: a tick to where the arm stands is its record
+        if held is not None:  # nothing moved: a tick to where the arm stands is its result (not the plan refused)
             result = self._stand_in(lambda p: self.controller.track(p, tolerance=tol))
         self.base_index = base_start if held is not None else base_plan.nodes[-1]
         return Tick3D(t, aim, base_start, base_plan, result, order, held, tuple(which), fold)

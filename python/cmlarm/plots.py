@@ -133,12 +133,6 @@ def _box_corners(o: dict) -> np.ndarray:
     return Box3D(o["center"], o["size"], o.get("rotation", (0.0, 0.0, 0.0))).corners()
 
 
-def _convex(points: np.ndarray) -> np.ndarray:
-    """The points (k, 2) of a convex polygon in order round it (by angle about their mean)."""
-    c = points.mean(axis=0)
-    return points[np.argsort(np.arctan2(points[:, 1] - c[1], points[:, 0] - c[0]))]
-
-
 def _box_section(o: dict, origin, eu, ev) -> Optional[np.ndarray]:
     """The polygon (k, 2) in which the plane origin + x eu + y ev cuts a 3D box, or None where it misses it: the
     points where the box's twelve edges cross the plane."""
@@ -152,7 +146,10 @@ def _box_section(o: dict, origin, eu, ev) -> Optional[np.ndarray]:
                 continue
             p = corners[i] + (corners[j] - corners[i]) * (h[i] / (h[i] - h[j]))
             cut.append([p @ eu, p @ ev])
-    return _convex(np.array(cut)) if len(cut) >= 3 else None
+    if len(cut) < 3:
+        return None
+    cut = np.array(cut)
+    return cut[_hull(cut)]
 
 
 def draw_scene(ax, scene: Optional[dict]) -> None:

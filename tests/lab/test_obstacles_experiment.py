@@ -131,4 +131,5 @@ def test_ompl_is_seeded_by_the_target_seed_so_two_runs_plan_alike():
 
     first, second = run(3), run(3)
     assert first and first == second and all(seed == 3 for seed, _, _ in first)
-    assert all(seed == 4 for seed, _, _ in run(4))
+    other = run(4)
+    assert other and all(seed == 4 for seed, _, _ in other)

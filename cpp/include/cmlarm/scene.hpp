@@ -14,6 +14,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <string>
 #include <vector>
 
@@ -33,6 +34,15 @@ struct Shape {
   Eigen::Matrix3d frame = Eigen::Matrix3d::Identity();  ///< a cuboid's axes (columns) in (u, v, normal)
   Eigen::Vector3d half{0.5, 0.5, 0.5};   ///< a cuboid's half sizes along its axes
 };
+
+/// The distance from the point p to the segment ab (2D or 3D points).
+template <class V>
+double point_segment_distance(const V& p, const V& a, const V& b) {
+  const V ab = b - a;
+  const double len2 = ab.squaredNorm();
+  const double t = len2 > 0 ? std::clamp((p - a).dot(ab) / len2, 0.0, 1.0) : 0.0;
+  return (a + t * ab - p).norm();
+}
 
 /// The exact distance from the segment ab to the box [-half, half] (a, b in the box's frame): the squared
 /// distance is convex and, between the parameters where a coordinate crosses a face, a quadratic in the
