@@ -78,14 +78,14 @@ def check_record(rec, spheres=None, lengths=None):
     lengths = rec["lengths"] if lengths is None else lengths
     poses = np.asarray(rec["trajectory_rad"], float)
     at = gap(chain(lengths, poses), spheres)
-    assert np.all(at > RADIUS - 1e-9), f"pose {int(np.argmin(at))} touches a sphere"
+    assert np.all(at > RADIUS - 1e-9), f"pose {int(np.argmin(at))} touches an obstacle"
     if len(poses) > 1:
         turn = poses[1:] - poses[:-1]
         turn[:, 0] = np.remainder(turn[:, 0] + math.pi, 2 * math.pi) - math.pi
         t = np.linspace(0, 1, 41)[1:-1]
         between = poses[:-1, None, :] + t[None, :, None] * turn[:, None, :]
         mid = gap(chain(lengths, between), spheres)
-        assert np.all(mid > 0), f"the motion into pose {int(np.argmin(mid.min(axis=1))) + 1} crosses a sphere"
+        assert np.all(mid > 0), f"the motion into pose {int(np.argmin(mid.min(axis=1))) + 1} crosses an obstacle"
 
 
 def random_spheres(rng, n):
