@@ -72,16 +72,16 @@ def gap(points, obstacles):
 
 
 def check_record(rec, spheres=None, lengths=None):
-    """Every pose's capsules clear, every motion's centre lines clear at 40 samples (the azimuth the shortest
-    way, the plane angles straight). A tick's record has no lengths: give them."""
+    """Every pose's capsules clear, every motion's centre lines clear at 40 samples (each angle the shortest way:
+    a motion is one state step of each segment that moves). A tick's record has no lengths: give them."""
     spheres = rec["settings"]["scene"]["obstacles"] if spheres is None else spheres
     lengths = rec["lengths"] if lengths is None else lengths
     poses = np.asarray(rec["trajectory_rad"], float)
     at = gap(chain(lengths, poses), spheres)
     assert np.all(at > RADIUS - 1e-9), f"pose {int(np.argmin(at))} touches an obstacle"
     if len(poses) > 1:
-        turn = poses[1:] - poses[:-1]
-        turn[:, 0] = np.remainder(turn[:, 0] + math.pi, 2 * math.pi) - math.pi
+        turn = poses[1:] - poses[:-1]  # each angle the short way (a step is one state: a ring's may wrap)
+        turn = np.remainder(turn + math.pi, 2 * math.pi) - math.pi
         t = np.linspace(0, 1, 41)[1:-1]
         between = poses[:-1, None, :] + t[None, :, None] * turn[:, None, :]
         mid = gap(chain(lengths, between), spheres)
@@ -556,3 +556,97 @@ def test_a_turn_blocked_both_ways_folds_the_arm_toward_the_axis(monkeypatch):
     for h in ("0.9", "0.6"):
         assert f"at {h} of the reach the turn touches obstacles[0] at 0.25 rad folded" in why["reason"], why["reason"]
     assert list(arm.controller.current) == list(arm._start)
+
+
+def general_chain(base, lengths, poses):
+    """(..., n + 1, 3): the joints of poses ([base angle, absolute plane angles...]) on a general base (its
+    settings: axis b, origin o, reference e, offset d, shoulder s), written here: at angle phi the reference
+    turned about b (Rodrigues) is e_phi, n_phi = b x e_phi, and the chain's point (x, y) is o + (s_x + x) e_phi +
+    d n_phi + (s_y + y) b."""
+    poses = np.asarray(poses, float)
+    b = np.asarray(base["axis"], float)
+    b = b / np.linalg.norm(b)
+    e = np.asarray(base["reference"], float)
+    o, d, (sx, sy) = np.asarray(base["origin"], float), float(base["offset"]), base["shoulder"]
+    phi, q = poses[..., :1], poses[..., 1:]
+    e_phi = e * np.cos(phi)[..., None] + np.cross(b, e) * np.sin(phi)[..., None]  # e is perpendicular to b
+    n_phi = np.cross(b, e_phi)
+    zero = np.zeros(q.shape[:-1] + (1,))
+    x = sx + np.concatenate([zero, np.cumsum(np.asarray(lengths) * np.cos(q), axis=-1)], axis=-1)
+    y = sy + np.concatenate([zero, np.cumsum(np.asarray(lengths) * np.sin(q), axis=-1)], axis=-1)
+    return o + x[..., None] * e_phi + d * n_phi + y[..., None] * b
+
+
+def check_general(rec, lengths=None):
+    """check_record for a general base: every pose and 40 samples of every motion clear by general_chain."""
+    base, obstacles = rec["settings"]["base"], rec["settings"]["scene"]["obstacles"]
+    lengths = rec["lengths"] if lengths is None else lengths
+    poses = np.asarray(rec["trajectory_rad"], float)
+    at = gap(general_chain(base, lengths, poses), obstacles)
+    assert np.all(at > rec["settings"]["scene"]["link_radius"] - 1e-9), f"pose {int(np.argmin(at))} touches an obstacle"
+    if len(poses) > 1:
+        turn = poses[1:] - poses[:-1]  # each angle the short way (a step is one state: a ring's may wrap)
+        turn = np.remainder(turn + math.pi, 2 * math.pi) - math.pi
+        t = np.linspace(0, 1, 41)[1:-1]
+        between = poses[:-1, None, :] + t[None, :, None] * turn[:, None, :]
+        assert np.all(gap(general_chain(base, lengths, between), obstacles) > 0), "a motion crosses an obstacle"
+
+
+def test_a_general_base_among_random_obstacles_never_touches_one():
+    """A base about x, its origin off zero, its plane offset from the axis and a shoulder: reaches and ticks among
+    random spheres and boxes, every pose and motion checked by this file's own kinematics of that base."""
+    base = cmlarm.RotatingBase(axis=[1, 0, 0], origin=[0.1, 0.2, 0.3], reference=[0, 1, 0], offset=0.15,
+                               shoulder=[0.05, 0.1], states=360)
+    arm = cmlarm.Arm3D(base=base, seed=3)
+    lengths = arm.controller.arm.lengths
+    here = general_chain(base.to_dict(), lengths, [0.0] + list(arm.controller.arm.angles(arm.controller.current)))
+    assert np.allclose(here, arm.pose(arm.controller.current, 0.0), atol=1e-12)  # this file reads the frame as it is
+    rng = np.random.default_rng(13)
+    statuses, orders = {}, {}
+    for n, kind in ((3, "spheres"), (3, "boxes"), (6, "boxes")):
+        d = (random_spheres if kind == "spheres" else random_boxes)(rng, n)
+        for o in d["obstacles"]:
+            o["center"] = (np.asarray(o["center"]) + [0.1, 0.2, 0.3]).tolist()
+        arm.reset()
+        scene = scene_from_dict(d)
+        if not scene.free(arm.pose(arm.controller.current, arm.base.node_angles[arm.base_index])):
+            continue
+        arm.scene = scene
+        for _ in range(6):
+            t = np.array([0.1, 0.2, 0.3]) + rng.uniform(-2.2, 2.2, 3)
+            arm.reset()
+            rec = arm.reach(t).to_dict()
+            check_general(rec)
+            statuses[rec["status"]] = statuses.get(rec["status"], 0) + 1
+            orders[rec["base_order"]] = orders.get(rec["base_order"], 0) + 1
+            if rec["status"] == "reached":
+                end = general_chain(rec["settings"]["base"], lengths, rec["trajectory_rad"][-1])[-1]
+                assert np.linalg.norm(end - t) <= rec["tolerance"] + 1e-9
+        arm.reset()
+        for k in range(12):
+            a = 2 * math.pi * k / 12
+            tick = arm.track([0.1 + 0.5 * math.sin(a), 0.2 + 1.5 * math.cos(a), 0.3 + 1.5 * math.sin(a)]).to_dict()
+            tick["settings"]["base"] = base.to_dict()
+            check_general(tick, lengths)
+    assert statuses.get("reached", 0) >= 6, statuses
+    print(statuses, orders)
+
+
+def test_cli_a_robot_among_obstacles(tmp_path, capsys):
+    """`cmlarm reach X Y Z --robot ur5 --scene FILE`: the UR5's chain kept clear of a sphere and a box, checked by
+    this file's kinematics of the base the record gives; a planar scene with a robot is refused."""
+    from cmlarm.cli import main
+
+    path = tmp_path / "ur5.json"
+    path.write_text(json.dumps({"link_radius": 0.03, "obstacles": [
+        {"type": "sphere", "center": [0.3, -0.3, 0.5], "radius": 0.08},
+        {"type": "box", "center": [-0.3, 0.3, 0.2], "size": [0.1, 0.2, 0.15], "rotation": [0, 0, 0.4]}]}))
+    for target in (["0.4", "0.2", "0.3"], ["-0.35", "0.35", "0.45"]):
+        assert main(["reach", *target, "--robot", "ur5", "--scene", str(path), "--json"]) == 0, target
+        rec = json.loads(capsys.readouterr().out)
+        assert rec["settings"]["scene"]["link_radius"] == 0.03 and rec["joint_names"]
+        check_general(rec)
+    planar = tmp_path / "planar.json"
+    planar.write_text(json.dumps({"link_radius": 0.03, "obstacles": [{"type": "circle", "center": [0.3, 0.3], "radius": 0.1}]}))
+    assert main(["reach", "0.4", "0.2", "0.3", "--robot", "ur5", "--scene", str(planar)]) == 2
+    assert "a planar arm's obstacles" in capsys.readouterr().err

@@ -194,6 +194,24 @@ def _check_arm_args(args: argparse.Namespace, dims: int) -> None:
                          "this target is 2D")
 
 
+def _set_3d_scene(arm3d, path: str, scene=None) -> None:
+    """Sets a 3D arm's scene from the file at `path` (or `scene`, read from it); ValueError when it holds a planar
+    arm's shapes or touches the arm where it starts."""
+    from .scene import load_scene
+    from .scene3d import Scene3D
+
+    scene = load_scene(path) if scene is None else scene
+    if not scene.obstacles:
+        scene = Scene3D(scene.link_radius)
+    if not isinstance(scene, Scene3D):
+        raise ValueError(f"scene: {path} holds circles or boxes of two coordinates, a planar arm's obstacles; a 3D "
+                         "target (X Y Z) takes spheres and boxes of three")
+    arm3d.scene = scene
+    why = scene.first_contact(arm3d.pose(arm3d.controller.current, arm3d.base.node_angles[arm3d.base_index]))
+    if why >= 0:
+        raise ValueError(f"scene: obstacles[{why}] of {path} touches the arm where it starts")
+
+
 def make_arm(args: argparse.Namespace, dims: int):
     """(the controller of a 2D target or the Arm3D of a 3D one, the arm's choice)."""
     from .arm import Arm3D, make_controller
@@ -201,11 +219,10 @@ def make_arm(args: argparse.Namespace, dims: int):
     if args.tolerance is not None and not (np.isfinite(args.tolerance) and args.tolerance > 0):
         raise ValueError(f"tolerance: is {args.tolerance}; must be finite and > 0")
     robot = _robot_arm(args, dims)
-    if robot is not None and getattr(args, "scene", None):
-        raise ValueError("scene: obstacles are for the paper's arms (a target X Y, or X Y Z for spheres) so far; not "
-                         "with --robot or --urdf")
     if robot is not None:
         args.tolerance = robot.tolerance
+        if getattr(args, "scene", None):
+            _set_3d_scene(robot, args.scene)
         return robot, ArmChoice(robot.urdf.spec, robot.preset, robot.controller.arm.spec.d, robot.seed)
     _check_arm_args(args, dims)
     choice = arm_choice(args)
@@ -220,9 +237,6 @@ def make_arm(args: argparse.Namespace, dims: int):
             from . import _core
 
             scene = Scene3D(scene.link_radius) if dims == 3 else _core.Scene(scene.link_radius, [])
-        if dims == 3 and not isinstance(scene, Scene3D):
-            raise ValueError(f"scene: {args.scene} holds circles or boxes of two coordinates, a planar arm's "
-                             "obstacles; a 3D target (X Y Z) takes spheres and boxes of three")
         if dims == 2 and isinstance(scene, Scene3D):
             raise ValueError(f"scene: {args.scene} holds spheres or boxes of three coordinates, a 3D arm's "
                              "obstacles; a planar target (X Y) takes circles and boxes of two")
@@ -230,10 +244,7 @@ def make_arm(args: argparse.Namespace, dims: int):
         base = CLI_BASE_STATES if args.base_states is None else args.base_states
         arm3d = Arm3D(choice.arm, base_states=base, **settings)
         if scene is not None:
-            arm3d.scene = scene
-            why = scene.first_contact(arm3d.pose(arm3d.controller.current, arm3d.base.node_angles[arm3d.base_index]))
-            if why >= 0:
-                raise ValueError(f"scene: obstacles[{why}] of {args.scene} touches the arm where it starts")
+            _set_3d_scene(arm3d, args.scene, scene)
         return arm3d, choice
     controller = make_controller(choice.arm, **settings)
     if scene is not None:
