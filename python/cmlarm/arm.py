@@ -20,7 +20,7 @@ import dataclasses
 import math
 import re
 import time
-from typing import Iterable, Iterator, List, NamedTuple, Optional, Sequence
+from typing import Callable, Iterable, Iterator, List, NamedTuple, Optional, Sequence
 
 import numpy as np
 
@@ -28,6 +28,7 @@ from . import _core
 from .kinematics import lift, split
 from .records import Reach, Track
 from .rotating_base import Aim3D, RotatingBase, aims, base_cml, is_paper
+from .scene3d import Sphere
 
 #: The FactorizeConfig a controller of `arm` with `config` factorizes with (C++: the thresholds from the tolerance).
 reach_factorize_config = _core.reach_factorize_config
@@ -66,6 +67,11 @@ def reach_record(controller: _core.Controller, result: _core.ReachResult, preset
     return Reach.planar(controller, result, preset, method, seed).to_dict()
 
 
+#: Where a fold puts the hand (:meth:`Arm3D._fold`): over the base's axis at these shares of the arm's reach,
+#: tried in turn (higher first: the straighter the arm, the nearer the axis its joints).
+FOLD_HEIGHTS = (0.9, 0.6, 0.3)
+
+
 @dataclasses.dataclass
 class BaseTurn:
     """What the 3D arm adds to a plane reach: its 3D target and outcome, judged on the 3D end effector
@@ -88,20 +94,32 @@ class BaseTurn:
     states: int
     tolerance: Optional[float] = None  #: the 3D tolerance the outcome is judged by (the plane may be asked for less)
     #: How the base's turn and the plane's motion were played: "parallel" (step by step together; no scene),
-    #: among obstacles (Arm3D.scene) "turn first" or "move first" (one after the other), "held" (neither: blocked)
+    #: among obstacles (Arm3D.scene) "turn first" or "move first" (one after the other), "fold first" (the arm
+    #: folded toward the axis in the plane it stood in, the turn, then the plane's motion), "held" (none: blocked)
     order: str = "parallel"
+    #: "fold first": the configurations of the fold, from the start to the folded one, played before the turn
+    fold: Optional[List[List[int]]] = None
 
 
 
 class Tick3D(NamedTuple):
     """What one tick of :meth:`Arm3D.tick` did: the target, the base's aim, its start and plan, and the
-    plane's TrackResult (the base then stands at ``plan.nodes[-1]``)."""
+    plane's TrackResult (the base then stands at ``plan.nodes[-1]``, unless the tick was held); among obstacles,
+    how the turn and the plane's motion were played (``order``: BaseTurn.order), why a held tick was held (its
+    result is then a tick to where the arm stands: nothing moved), the obstacle of each shape of the plane's scene
+    (``which``), and a fold's configurations (``fold``: the tick began at ``fold[0]``; the result's ``start`` is
+    the folded configuration it moved on from). A tick among obstacles may run the plane controller's tick more
+    than once (a held tick's stand-in), so its tick counter may skip numbers."""
 
     target: np.ndarray
     aim: Aim3D
     base_start: int
     plan: object  # _core.Plan
     result: object  # _core.TrackResult
+    order: str = "parallel"
+    held: Optional[str] = None
+    which: tuple = ()
+    fold: Optional[List[List[int]]] = None  #: "fold first": the fold's configurations, played before the turn
 
 
 class Arm3D:
@@ -165,11 +183,11 @@ class Arm3D:
 
     @property
     def scene(self):
-        """The spheres about the arm (:class:`cmlarm.Scene3D`), or None. A reach then keeps every pose clear:
-        the plane arm's configurations and motions are checked in the plane the base turns to (each sphere a
-        circle of that plane's scene, :meth:`cmlarm.Scene3D.plane_scene`), and the base's turn with the arm as it
-        stands, sampled so that no point moves more than the link radius between checks; when that turn
-        touches a sphere, the arm moves first (in its plane as it stands) and turns after, if that is clear; else
+        """The spheres and boxes about the arm (:class:`cmlarm.Scene3D`), or None. A reach then keeps every pose
+        clear: the plane arm's configurations and motions are checked in the plane the base turns to (each
+        obstacle a shape of that plane's scene, :meth:`cmlarm.Scene3D.plane_scene`), and the base's turn with the
+        arm as it stands, sampled so that no point moves more than the link radius between checks; when that turn
+        touches an obstacle, the arm moves first (in its plane as it stands) and turns after, if that is clear; else
         the reach is blocked and nothing moves. Ticks (:meth:`tick`) do not take a scene yet."""
         return self._scene
 
@@ -179,7 +197,7 @@ class Arm3D:
 
         if scene is not None and not isinstance(scene, Scene3D):
             extra = "; a cmlarm.Scene is a planar arm's (circles and boxes)" if isinstance(scene, _core.Scene) else ""
-            raise TypeError(f"scene: a 3D arm takes a cmlarm.Scene3D (spheres) or None, got {type(scene).__name__}{extra}")
+            raise TypeError(f"scene: a 3D arm takes a cmlarm.Scene3D (spheres, boxes) or None, got {type(scene).__name__}{extra}")
         self._scene = scene if scene is not None and scene.obstacles else None
 
     def _plane_frame(self, phi: float):
@@ -192,7 +210,7 @@ class Arm3D:
         return self.geometry.lift(np.asarray(self.controller.arm.joints(list(indices)), float), float(phi))
 
     def _turn_contact(self, indices, path: Sequence[float]) -> Optional[tuple]:
-        """(sphere, angle) of the first contact of the base's turn along `path` (angles, neighbouring states)
+        """(obstacle, angle) of the first contact of the base's turn along `path` (angles, neighbouring states)
         with the arm standing at `indices`, sampled so that no point moves more than the link radius between
         checks (a point at rho from the axis moves rho x the turn); None when clear."""
         axis = np.asarray(self.geometry.axis, float)
@@ -220,60 +238,72 @@ class Arm3D:
         return None
 
     def _plane_scene(self, phi: float) -> List[int]:
-        """Sets the plane controller's scene to the spheres' circles at base angle `phi`; returns the sphere of each
-        circle, or raises ValueError naming the sphere whose circle the planar controller refuses (a circle within
-        the link radius of the plane's base: a sphere grazing the plane near the shoulder, whose circle is more
-        cautious than the sphere)."""
+        """Sets the plane controller's scene to the obstacles' traces at base angle `phi`; returns the obstacle of
+        each shape, or raises ValueError naming the obstacle whose trace the planar controller refuses (within the
+        link radius of the plane's base: a sphere grazing the plane near the shoulder, whose circle is more
+        cautious than the sphere, or a box by the shoulder out of the plane)."""
         scene, which = self._scene.plane_scene(*self._plane_frame(phi))
         try:
             self.controller.scene = scene
         except ValueError as err:
             m = re.search(r"obstacles\[(\d+)\]", str(err))
             k = which[int(m.group(1))] if m else "?"
-            raise ValueError(f"obstacles[{k}]'s circle in the plane at {phi:.4g} rad comes within the link radius "
-                             "of the arm's base there (the plane's check of a sphere near the shoulder is cautious)") from None
+            sphere = isinstance(self._scene.obstacles[k], Sphere) if isinstance(k, int) else False
+            raise ValueError(f"obstacles[{k}]'s trace in the plane at {phi:.4g} rad comes within the link radius "
+                             "of the arm's base there" + (" (the plane's check of a sphere near the shoulder is "
+                                                          "cautious)" if sphere else "")) from None
         return which
 
     @staticmethod
-    def _spheres(reason: str, which: List[int]) -> str:
-        """A plane controller's reason with its circles' indices turned into the spheres' (obstacles[k])."""
+    def _named(reason: str, which: List[int]) -> str:
+        """A plane controller's reason with its shapes' indices turned into the scene's (obstacles[k])."""
         return re.sub(r"obstacles\[(\d+)\]", lambda m: f"obstacles[{which[int(m.group(1))]}]", reason)
 
-    def _reach_among(self, aim: Aim3D, base_plan, plane_tol):
-        """A reach with a scene: (the plane's result or None, order, the reason of a hold or None, the sphere of
-        each circle of the final plane)."""
+    def _among(self, base_plan, plane: Callable[[], object]):
+        """A reach or tick with a scene, the plane's motion planned by `plane()` (its ReachResult or TrackResult)
+        in the plane the base turns to: (the plane's result or None, order, the reason of a hold or None, the
+        obstacle of each shape of the final plane, the fold's configurations or None)."""
         phis = self.base.node_angles
         path = [float(phis[n]) for n in base_plan.nodes]
         start = list(self.controller.current)
         before = self.controller.scene  # a scene of the user's on the plane controller, put back after
         hit = self._scene.first_contact(self.pose(start, path[0]))
         if hit >= 0:
-            return None, "held", f"the arm touches obstacles[{hit}] where it stands", []
+            return None, "held", f"the arm touches obstacles[{hit}] where it stands", [], None
         try:
             which = self._plane_scene(path[-1])
-            result = self.controller.reach(aim.point, tolerance=plane_tol)
+            result = plane()
             turn = self._turn_contact(start, path)
             if turn is None:
-                return result, "turn first", None, which
-            # the turn with the arm as it stands touches a sphere: the plane's motion first, in the old plane
+                return result, "turn first", None, which, None
+            # the turn with the arm as it stands touches an obstacle: the plane's motion first, in the old plane
             why = f"the base's turn touches obstacles[{turn[0]}] at {turn[1]:.4g} rad with the arm as it stands, and "
             if str(result.status) == "blocked":
                 self.controller.set_current(start)
-                return result, "held", why + "in the plane it turns to: " + self._spheres(result.reason, which), which
-            goal, trajectory = list(result.indices), [list(c) for c in result.trajectory]
-            self._plane_scene(path[0])
-            moved = all(self.controller.scene.free(self.controller.arm.joints(c)) for c in trajectory) and \
-                all(self.controller.free_motion(a, b) for a, b in zip(trajectory, trajectory[1:]))
-            after = self._turn_contact(goal, path) if moved else None
-            if moved and after is None:
-                return result, "move first", None, which
+                why += "in the plane it turns to: " + self._named(result.reason, which)
+            else:
+                goal, trajectory = list(result.indices), [list(c) for c in result.trajectory]
+                try:
+                    self._plane_scene(path[0])
+                    moved = all(self.controller.scene.free(self.controller.arm.joints(c)) for c in trajectory) and \
+                        all(self.controller.free_motion(a, b) for a, b in zip(trajectory, trajectory[1:]))
+                    after = self._turn_contact(goal, path) if moved else None
+                except ValueError as err:  # the plane it stands in refused (see _plane_scene): on to a fold
+                    moved, after, refused = False, None, str(err)
+                else:
+                    refused = None
+                if moved and after is None:
+                    return result, "move first", None, which, None
+                self.controller.set_current(start)
+                why += (refused if refused else f"obstacles[{after[0]}] at {after[1]:.4g} rad with the arm at its goal"
+                        if moved else "the arm's motion to its goal is not clear in the plane it stands in")
+            folded, failures = self._fold(start, path, plane)
+            if folded is not None:
+                return folded[0], "fold first", None, folded[1], folded[2]
+            return result, "held", f"{why}; no fold toward the axis cleared ({'; '.join(failures)})", which, None
+        except ValueError as err:  # a trace the planar controller refuses (see _plane_scene)
             self.controller.set_current(start)
-            why += (f"obstacles[{after[0]}] at {after[1]:.4g} rad with the arm at its goal" if moved else
-                    "the arm's motion to its goal is not clear in the plane it stands in")
-            return result, "held", why, which
-        except ValueError as err:  # a circle the planar controller refuses (see _plane_scene)
-            self.controller.set_current(start)
-            return None, "held", str(err), []
+            return None, "held", str(err), [], None
         finally:
             self.controller.scene = before
 
@@ -361,29 +391,13 @@ class Arm3D:
         plane_tol = None if is_paper(self.geometry) else min(self._plane_tolerance(aim), self.controller.config.tolerance)
         which: List[int] = []
         if self._scene is None:
-            result, order, held = self.controller.reach(aim.point, tolerance=plane_tol), "parallel", None
+            result, order, held, fold = self.controller.reach(aim.point, tolerance=plane_tol), "parallel", None, None
         else:
-            result, order, held, which = self._reach_among(aim, base_plan, plane_tol)
+            result, order, held, which, fold = self._among(
+                base_plan, lambda: self.controller.reach(aim.point, tolerance=plane_tol))
             if result is None:  # nothing could be tried: a reach to where the arm stands carries the hold's record
-                before = self.controller.scene
-                self.controller.scene = _core.Scene(0.0, [])
-                result = self.controller.reach(self.controller.arm.end_effector(list(self.controller.current)),
-                                               tolerance=plane_tol)
-                self.controller.set_current(list(result.start))
-                self.controller.scene = before
-        base = self._base_turn(t, aim, base_start, base_plan, result)
-        base.order = order
-        if which:  # the plane's reason names circles: name the spheres
-            base.reason = self._spheres(base.reason, which)
-        if held is not None:
-            self.base_index = base_start
-            phi = float(self.base.node_angles[base_start])
-            ee = self.geometry.lift(self.controller.arm.end_effector(list(result.start)), phi)
-            base.status, base.success, base.index, base.azimuth, base.path, base.steps = \
-                "blocked", False, base_start, phi, [phi], 0
-            base.end_effector = [float(v) for v in ee]
-            base.displacement = float(np.linalg.norm(ee - t))
-            base.reason = f"{held}; nothing moved"
+                result = self._stand_in(lambda p: self.controller.reach(p, tolerance=plane_tol))
+        base = self._judged(t, aim, base_start, base_plan, result, order, held, which, fold)
         rec = Reach.build(self.controller, result, self.preset, self.method, self.seed, base=base)
         if self._scene is not None:
             rec.settings["scene"] = self._scene.to_dict()
@@ -394,6 +408,73 @@ class Arm3D:
             rec.joint_names = list(self.urdf.joint_names)
             rec.joint_positions = self.urdf.joint_positions(rec.angles_rad)
         return rec
+
+    def _fold(self, start: List[int], path: List[float], plane: Callable[[], object]) -> tuple:
+        """The last resort of a turn that touches an obstacle in either order: the arm folds toward the base's axis
+        in the plane it stands in (a reach to the chain's point over the axis at each of FOLD_HEIGHTS of its reach,
+        in turn), the turn is checked with the arm folded, and the plane's motion planned from there in the plane
+        the base turns to. ((the plane's result, the obstacle of each shape of the final plane, the fold's
+        configurations) of the first that clears all three, or None with the arm back where it stood; why each
+        height failed)."""
+        arm = self.controller.arm
+        x = -float(self.geometry.shoulder[0])  # the chain's x of the axis (its plane point u = 0)
+        failures = []
+        for h in FOLD_HEIGHTS:
+            self.controller.set_current(start)
+            at = f"at {h:g} of the reach"
+            try:
+                self._plane_scene(path[0])
+                folding = self.controller.reach([x, h * arm.reach])
+                tucked = list(folding.indices)
+                if str(folding.status) == "blocked" or tucked == start:
+                    failures.append(f"{at} the fold did not move: {folding.reason}" if tucked == start else
+                                    f"{at} the fold was blocked")
+                    continue
+                turn = self._turn_contact(tucked, path)
+                if turn is not None:
+                    failures.append(f"{at} the turn touches obstacles[{turn[0]}] at {turn[1]:.4g} rad folded")
+                    continue
+                which = self._plane_scene(path[-1])
+                result = plane()
+            except ValueError as err:  # a plane's trace refused (see _plane_scene)
+                failures.append(f"{at} {err}")
+                continue
+            if str(result.status) != "blocked":
+                return (result, which, [list(c) for c in folding.trajectory]), failures
+            failures.append(f"{at} the motion from the fold was blocked in the plane it turns to")
+        self.controller.set_current(start)
+        return None, failures or ["no fold heights (FOLD_HEIGHTS) to try"]
+
+    def _stand_in(self, plane: Callable[[np.ndarray], object]):
+        """The plane's result of a motion to where the arm stands (`plane(point)`, no obstacles): the record of a
+        reach or tick held before anything could be tried. The arm does not move."""
+        before = self.controller.scene
+        self.controller.scene = _core.Scene(0.0, [])
+        try:
+            result = plane(self.controller.arm.end_effector(list(self.controller.current)))
+            self.controller.set_current(list(result.start))
+        finally:
+            self.controller.scene = before
+        return result
+
+    def _judged(self, t: np.ndarray, aim: Aim3D, base_start: int, base_plan, result, order: str,
+                held: Optional[str], which, fold=None) -> BaseTurn:
+        """The BaseTurn of a reach or tick (:meth:`_base_turn`), its order (and fold), its reasons naming the
+        scene's obstacles; a held one stands where it started (the base too), blocked, saying why."""
+        base = self._base_turn(t, aim, base_start, base_plan, result)
+        base.order, base.fold = order, fold
+        if which:  # the plane's reason names the plane's shapes: name the scene's
+            base.reason = self._named(base.reason, list(which))
+        if held is not None:
+            self.base_index = base_start
+            phi = float(self.base.node_angles[base_start])
+            ee = self.geometry.lift(self.controller.arm.end_effector(list(result.start)), phi)
+            base.status, base.success, base.index, base.azimuth, base.path, base.steps = \
+                "blocked", False, base_start, phi, [phi], 0
+            base.end_effector = [float(v) for v in ee]
+            base.displacement = float(np.linalg.norm(ee - t))
+            base.reason = f"{held}; nothing moved"
+        return base
 
     def _plane_tolerance(self, aim: Aim3D) -> float:
         """What a tick asks of the plane so that the 3D end effector is within the tolerance whenever the plane
@@ -407,23 +488,34 @@ class Arm3D:
     def tick(self, target, deadline: Optional[float] = None) -> Tick3D:
         """The tracking tick without its record (a controller of many arms, such as :class:`cmlarm.quadruped.CmlLegs`,
         ticks so): the base turns to the state nearest the target's azimuth, and the plane is tracked within
-        what leaves the 3D end effector within the tolerance (:meth:`_plane_tolerance`)."""
-        if self._scene is not None:
-            raise ValueError("scene: a 3D arm's tracking tick does not take obstacles yet (its reach does); "
-                             "set Arm3D.scene = None to track")
+        what leaves the 3D end effector within the tolerance (:meth:`_plane_tolerance`). Among obstacles
+        (:attr:`scene`) the tick keeps every pose clear as a reach does: the plane tracked in the plane the base
+        turns to, the turn checked with the arm as it stands, played after the plane's motion when only that
+        order is clear, else held (nothing moves)."""
         t = self._target(target)
         aim = self._aim(t)
         base_start, base_plan = self.base_index, self._turn(aim)
-        result = self.controller.track(aim.point, deadline=deadline, tolerance=self._plane_tolerance(aim))
-        self.base_index = base_plan.nodes[-1]
-        return Tick3D(t, aim, base_start, base_plan, result)
+        tol = self._plane_tolerance(aim)
+        if self._scene is None:
+            result = self.controller.track(aim.point, deadline=deadline, tolerance=tol)
+            self.base_index = base_plan.nodes[-1]
+            return Tick3D(t, aim, base_start, base_plan, result)
+        result, order, held, which, fold = self._among(
+            base_plan, lambda: self.controller.track(aim.point, deadline=deadline, tolerance=tol))
+        if held is not None:  # nothing moved: a tick to where the arm stands is its result (not the plan refused)
+            result = self._stand_in(lambda p: self.controller.track(p, tolerance=tol))
+        self.base_index = base_start if held is not None else base_plan.nodes[-1]
+        return Tick3D(t, aim, base_start, base_plan, result, order, held, tuple(which), fold)
 
     def track(self, target, deadline: Optional[float] = None) -> Track:
         """One control tick (:meth:`tick`) and its record; the record's latency is the whole tick's."""
         started = time.perf_counter()
-        t, aim, base_start, base_plan, result = self.tick(target, deadline)
-        base = self._base_turn(t, aim, base_start, base_plan, result)
-        rec = Track.build(self.controller, result, base=base, latency_s=time.perf_counter() - started)
+        tick = self.tick(target, deadline)
+        base = self._judged(tick.target, tick.aim, tick.base_start, tick.plan, tick.result, tick.order, tick.held,
+                            tick.which, tick.fold)
+        rec = Track.build(self.controller, tick.result, base=base, latency_s=time.perf_counter() - started)
+        if self._scene is not None:
+            rec.settings = {"scene": self._scene.to_dict()}
         if not is_paper(self.geometry):
             rec.frame = self.frame
         if self.urdf is not None:
