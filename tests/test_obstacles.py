@@ -108,9 +108,9 @@ def test_every_pose_and_motion_of_the_committed_benchmark_is_clear():
     """docs/results/obstacles.jsonl (`cmlarm experiment obstacles`): each record's scene and executed trajectory,
     re-checked here; a reach reported reached ends within its tolerance of its target by this file's kinematics."""
     records = [json.loads(line) for line in BENCHMARK.read_text().splitlines()]
-    assert {r["arm"] for r in records} == {"paper", "constrained", "ring6", "3d", "3d-boxes"}
+    assert {r["arm"] for r in records} == {"paper", "constrained", "ring6", "3d", "3d-boxes", "3d-track"}
     for r in records:
-        if r["arm"] in ("3d", "3d-boxes"):
+        if r["arm"].startswith("3d"):
             continue  # spheres and boxes: tests/test_scene3d.py
         ring = np.array([r["arm"] != "constrained"] * len(r["lengths"]))
         check_motion(r["trajectory_rad"], r["lengths"], ring, r["scene_spec"]["obstacles"])
@@ -269,7 +269,8 @@ def test_cli_reach_and_track_with_a_scene(tmp_path, capsys):
     assert (tmp_path / "t.png").stat().st_size > 10_000
     for argv, message in ((["reach", "1", "1", "1", "--scene", str(scene)], "a 3D target (X Y Z) takes spheres"),
                           (["reach", "1", "1", "--scene", str(tmp_path / "none.json")], "cannot read"),
-                          (["reach", "0.18", "-0.13", "-0.27", "--robot", "a1-fr", "--scene", str(scene)], "not with --robot")):
+                          (["reach", "0.18", "-0.13", "-0.27", "--robot", "a1-fr", "--scene", str(scene)],
+                           "a planar arm's obstacles; a 3D target (X Y Z) takes spheres and boxes")):
         assert main(argv) == 2
         assert message in capsys.readouterr().err
     touching = tmp_path / "touch.json"

@@ -354,11 +354,16 @@ def test_cli_reach_among_spheres(tmp_path, capsys):
 
 
 def test_every_pose_and_motion_of_the_committed_3d_benchmark_is_clear():
-    """docs/results/obstacles.jsonl's 3D arm (`cmlarm experiment obstacles`): each record's spheres or boxes and
-    trajectory re-checked here; a reach reported reached ends within its tolerance by this file's kinematics."""
+    """docs/results/obstacles.jsonl's 3D arm (`cmlarm experiment obstacles`: its reaches among spheres, among boxes,
+    its ticks among both): each record's obstacles and trajectory re-checked here; a reach or tick reported reached
+    ends within its tolerance by this file's kinematics."""
     path = Path(__file__).resolve().parents[1] / "docs" / "results" / "obstacles.jsonl"
-    records = [r for r in map(json.loads, path.read_text().splitlines()) if r["arm"] in ("3d", "3d-boxes")]
-    assert sum(r["arm"] == "3d" for r in records) >= 100 and sum(r["arm"] == "3d-boxes" for r in records) >= 100
+    records = [r for r in map(json.loads, path.read_text().splitlines()) if r["arm"] in ("3d", "3d-boxes", "3d-track")]
+    assert all(sum(r["arm"] == a for r in records) >= 100 for a in ("3d", "3d-boxes", "3d-track"))
+    ticks = [r for r in records if r["arm"] == "3d-track"]
+    for a, b in zip(ticks, ticks[1:]):  # the tracking arm's ticks follow each other within a scene
+        if a["scene"] == b["scene"]:
+            assert b["trajectory_rad"][0] == a["trajectory_rad"][-1]
     for r in records:
         check_record(r, r["scene_spec"]["obstacles"])
         if r["status"] == "reached":

@@ -76,6 +76,18 @@ py::array_t<double> to_numpy(const Eigen::VectorXd& v);
 /// A point argument (x, y, z); ValueError naming it otherwise.
 Eigen::Vector3d point3_arg(const py::object& obj, const char* name);
 
+/// Points (k, R) as the R x k matrix of their columns: k >= 1, finite; ValueError naming `name` ("must be
+/// `shape`") otherwise.
+template <int R>
+Eigen::Matrix<double, R, Eigen::Dynamic> points_arg(const py::object& obj, const char* name, const std::string& shape) {
+  const auto a = CArray<double>::ensure(py::array::ensure(obj));
+  if (!a || a.ndim() != 2 || a.shape(1) != R || a.shape(0) < 1) fail(name, "must be " + shape);
+  Eigen::Matrix<double, R, Eigen::Dynamic> p =
+      Eigen::Map<const Eigen::Matrix<double, R, Eigen::Dynamic>>(a.data(), R, static_cast<Index>(a.shape(0)));
+  if (!p.allFinite()) fail(name, "must be finite");
+  return p;
+}
+
 /// Converts an array argument to the C-contiguous array of the given complex type; ValueError naming the
 /// argument when numpy cannot convert it (strings, objects), instead of a null array used later.
 template <class T>

@@ -11,12 +11,7 @@ namespace cmlarm::py_bind {
 namespace {
 
 Eigen::Matrix2Xd joints_arg(const py::object& obj) {
-  const auto a = CArray<double>::ensure(py::array::ensure(obj));
-  if (!a || a.ndim() != 2 || a.shape(1) != 2 || a.shape(0) < 1)
-    fail("joints", "must be (n + 1, 2) points: the base, each joint, the end effector (Arm.joints)");
-  Eigen::Matrix2Xd j = Eigen::Map<const Eigen::Matrix2Xd>(a.data(), 2, static_cast<Index>(a.shape(0)));
-  if (!j.allFinite()) fail("joints", "must be finite");
-  return j;
+  return points_arg<2>(obj, "joints", "(n + 1, 2) points: the base, each joint, the end effector (Arm.joints)");
 }
 
 bool radius_none(const py::object& r) { return r.is_none(); }

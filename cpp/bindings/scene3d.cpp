@@ -11,12 +11,7 @@ namespace cmlarm::py_bind {
 namespace {
 
 Eigen::Matrix3Xd chain_arg(const py::object& obj) {
-  const auto a = CArray<double>::ensure(py::array::ensure(obj));
-  if (!a || a.ndim() != 2 || a.shape(1) != 3 || a.shape(0) < 1)
-    fail("points", "must be (k, 3) points: the base, each joint, the end effector");
-  Eigen::Matrix3Xd p = Eigen::Map<const Eigen::Matrix3Xd>(a.data(), 3, static_cast<Index>(a.shape(0)));
-  if (!p.allFinite()) fail("points", "must be finite");
-  return p;
+  return points_arg<3>(obj, "points", "(k, 3) points: the base, each joint, the end effector");
 }
 
 }  // namespace

@@ -89,6 +89,22 @@ def test_the_3d_arm_among_random_spheres_and_boxes(capsys, arm, kind):
     assert f"{arm}: the base's turn and the plane's motion played" in exp.table(rows)
 
 
+def test_the_3d_arm_tracking_among_spheres_and_boxes(capsys):
+    assert main(["experiment", "obstacles", "--arms", "3d-track", "--scenes", "2", "--targets", "6", "--seed", "3",
+                 "--target-seed", "4", "--quiet"]) == 0
+    recs = [json.loads(line) for line in capsys.readouterr().out.splitlines()]
+    assert len(recs) == 12 and {r["arm"] for r in recs} == {"3d-track"}
+    for a, b in zip(recs, recs[1:]):
+        if a["scene"] == b["scene"]:  # tick after tick: each starts where the last left the arm
+            assert b["trajectory_rad"][0] == a["trajectory_rad"][-1] and b["scene_spec"] == a["scene_spec"]
+            assert np.linalg.norm(np.subtract(b["target"], a["target"])) < 0.5  # a quarter turn in 6 ticks
+    for r in recs:
+        assert {o["type"] for o in r["scene_spec"]["obstacles"]} <= {"sphere", "box"}
+        assert r["schedule"].startswith("tick (") and r["seconds"] > 0
+    rows = exp.summary(recs)
+    assert rows[0]["targets"] == 12 and sum(rows[0]["base_orders"].values()) == 12
+
+
 def test_bad_input(capsys):
     assert main(["experiment", "obstacles", "--arms", "ring8", "--quiet"]) == 2
     assert "not among this experiment's: paper, constrained" in capsys.readouterr().err

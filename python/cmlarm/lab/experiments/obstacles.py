@@ -1,6 +1,6 @@
 """``cmlarm experiment obstacles``: reaches among random scenes against the enumerated answer (3-segment arms),
 on the six-segment ring arm (too many configurations to enumerate) beside OMPL, and the 3D arm among spheres
-(``3d``) and among boxes (``3d-boxes``).
+(``3d``) and among boxes (``3d-boxes``), reaching, and tracking a moving target among both (``3d-track``).
 
 For each scene (1-8 circles and boxes, none within 0.4 of the base, the arm's start clear), every configuration
 of the arm is enumerated, free or not (its pose clear of every obstacle, the arm's limits kept), and a
@@ -28,7 +28,7 @@ from ...arm import make_controller, reach_record
 from ...scene import scene_from_dict, scene_to_dict
 
 #: the arms this experiment runs, and those whose every configuration it enumerates (3 segments)
-ARMS = ("paper", "constrained", "ring6", "3d", "3d-boxes")
+ARMS = ("paper", "constrained", "ring6", "3d", "3d-boxes", "3d-track")
 ENUMERATED = ("paper", "constrained")
 #: OMPL's RRTConnect's time per target (seconds), and the arms it runs on: rings, each segment an SO(2) (the
 #: constrained arm's joint ranges, floor and crossings are not given to it here).
@@ -215,6 +215,9 @@ def obstacle_reaches(arms: Sequence[str], scenes: int, targets: int, seed: int, 
             if name in ("3d", "3d-boxes"):
                 out.extend(_reaches_3d(rng, s, targets, seed, min_change, boxes=name == "3d-boxes"))
                 continue
+            if name == "3d-track":
+                out.extend(_ticks_3d(rng, s, targets, seed, min_change))
+                continue
             ctl = make_controller(name, seed=seed, min_change=min_change)
             arm, tol = ctl.arm, ctl.config.tolerance
             start = list(ctl.current)
@@ -321,6 +324,39 @@ def _reaches_3d(rng: np.random.Generator, scene: int, targets: int, seed: int, m
                                  int(rec["steps"]), rec["schedule"], float(rec["displacement"]), seconds, None, None, d,
                                  list(rec["lengths"]), float(rec["tolerance"]), _rounded(rec["trajectory_rad"]),
                                  bool(min_change), rec["base_order"], rec["reason"]))
+    return out
+
+
+def _ticks_3d(rng: np.random.Generator, scene: int, ticks: int, seed: int, min_change: bool) -> List[ObstacleReach]:
+    """One scene of 1-8 obstacles about the 3D arm (as _reaches_3d's; each a sphere or a box, the number of
+    spheres drawn uniformly), the arm tracking `ticks` targets along a quarter turn about its axis (at 0.3-0.75
+    of its reach from the axis, 0.1-0.6 of it high), from its start, tick after tick. One record per tick: its
+    latency as `seconds`, its search as `schedule`."""
+    from ...arm import Arm3D
+    from ...cli_arm import CLI_BASE_STATES
+
+    arm = Arm3D(base_states=CLI_BASE_STATES, seed=seed, min_change=min_change)
+    reach = arm.controller.arm.reach
+    standing = arm.pose(arm.controller.current, arm.base.node_angles[arm.base_index])
+    while True:
+        n = int(rng.integers(1, 9))
+        k = int(rng.integers(0, n + 1))
+        d = {"link_radius": 0.05, "obstacles": random_spheres(rng, reach, k)["obstacles"] +
+             random_boxes(rng, reach, n - k)["obstacles"]}
+        if scene_from_dict(d).free(standing):
+            break
+    arm.scene = scene_from_dict(d)
+    rho, height, a0 = rng.uniform(0.3, 0.75) * reach, rng.uniform(0.1, 0.6) * reach, rng.uniform(-math.pi, math.pi)
+    out = []
+    for k in range(ticks):
+        a = a0 + 0.5 * math.pi * k / max(1, ticks - 1)
+        t = [rho * math.cos(a), rho * math.sin(a), height]
+        rec = arm.track(t).to_dict()
+        out.append(ObstacleReach("3d-track", scene, len(d["obstacles"]), [float(v) for v in t], None, None,
+                                 rec["status"], int(rec["steps"]), f"tick ({rec['search']})", float(rec["displacement"]),
+                                 float(rec["latency_s"]), None, None, d, list(arm.controller.arm.lengths),
+                                 float(rec["tolerance"]), _rounded(rec["trajectory_rad"]), bool(min_change),
+                                 rec.get("base_order"), rec["reason"]))
     return out
 
 
