@@ -100,9 +100,13 @@ def test_the_3d_arm_tracking_among_spheres_and_boxes(capsys):
             assert np.linalg.norm(np.subtract(b["target"], a["target"])) < 0.5  # a quarter turn in 6 ticks
     for r in recs:
         assert {o["type"] for o in r["scene_spec"]["obstacles"]} <= {"sphere", "box"}
-        assert r["schedule"].startswith("tick (") and r["seconds"] > 0
+        assert r["schedule"].startswith("tick (") and r["seconds"] > 0 and isinstance(r["target_inside"], bool)
+        hand = scene_from_dict(r["scene_spec"]).first_contact(np.array([r["target"], r["target"]]))
+        assert r["target_inside"] == (hand >= 0)
     rows = exp.summary(recs)
     assert rows[0]["targets"] == 12 and sum(rows[0]["base_orders"].values()) == 12
+    assert rows[0]["targets_inside"] == sum(r["target_inside"] for r in recs)
+    assert "targets within the link radius of an obstacle" in exp.table(rows)
 
 
 def test_bad_input(capsys):

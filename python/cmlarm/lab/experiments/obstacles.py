@@ -190,6 +190,8 @@ class ObstacleReach:
     min_change: bool = False  #: the controller's ReachConfig.min_change
     base_order: Optional[str] = None  #: the 3D arm: how its turn and its plane's motion were played (BaseTurn.order)
     reason: Optional[str] = None  #: the controller's reason (why a reach was blocked, say)
+    #: the 3D arm: the target lies within the link radius of an obstacle (no pose puts the hand on it)
+    target_inside: Optional[bool] = None
 
     def to_dict(self) -> dict:
         return dataclasses.asdict(self)
@@ -323,40 +325,46 @@ def _reaches_3d(rng: np.random.Generator, scene: int, targets: int, seed: int, m
         out.append(ObstacleReach("3d-boxes" if boxes else "3d", scene, len(d["obstacles"]), [float(v) for v in t], None, None, rec["status"],
                                  int(rec["steps"]), rec["schedule"], float(rec["displacement"]), seconds, None, None, d,
                                  list(rec["lengths"]), float(rec["tolerance"]), _rounded(rec["trajectory_rad"]),
-                                 bool(min_change), rec["base_order"], rec["reason"]))
+                                 bool(min_change), rec["base_order"], rec["reason"],
+                                 arm.scene.first_contact(np.array([t, t])) >= 0))
     return out
 
 
 def _ticks_3d(rng: np.random.Generator, scene: int, ticks: int, seed: int, min_change: bool) -> List[ObstacleReach]:
     """One scene of 1-8 obstacles about the 3D arm (as _reaches_3d's; each a sphere or a box, the number of
     spheres drawn uniformly), the arm tracking `ticks` targets along a quarter turn about its axis (at 0.3-0.75
-    of its reach from the axis, 0.1-0.6 of it high), from its start, tick after tick. One record per tick: its
-    latency as `seconds`, its search as `schedule`."""
+    of its reach from the axis, 0.1-0.6 of it high), from its start, tick after tick; half the obstacles (rounded
+    up) moved to lie by the path (their centres within 0.4 of a point of it along each axis), so that the ticks
+    go round them. One record per tick: its latency as `seconds`, its search as `schedule`."""
     from ...arm import Arm3D
     from ...cli_arm import CLI_BASE_STATES
 
     arm = Arm3D(base_states=CLI_BASE_STATES, seed=seed, min_change=min_change)
     reach = arm.controller.arm.reach
     standing = arm.pose(arm.controller.current, arm.base.node_angles[arm.base_index])
+    rho, height, a0 = rng.uniform(0.3, 0.75) * reach, rng.uniform(0.1, 0.6) * reach, rng.uniform(-math.pi, math.pi)
+    path = [[rho * math.cos(a), rho * math.sin(a), height]
+            for a in a0 + 0.5 * math.pi * np.arange(ticks) / max(1, ticks - 1)]
     while True:
         n = int(rng.integers(1, 9))
         k = int(rng.integers(0, n + 1))
-        d = {"link_radius": 0.05, "obstacles": random_spheres(rng, reach, k)["obstacles"] +
-             random_boxes(rng, reach, n - k)["obstacles"]}
-        if scene_from_dict(d).free(standing):
+        obstacles = random_spheres(rng, reach, k)["obstacles"] + random_boxes(rng, reach, n - k)["obstacles"]
+        for o in obstacles[: (n + 1) // 2]:  # by the path
+            o["center"] = (np.asarray(path[int(rng.integers(0, ticks))]) + rng.uniform(-0.4, 0.4, 3)).tolist()
+        d = {"link_radius": 0.05, "obstacles": obstacles}
+        among = scene_from_dict(d)
+        if among.free(standing) and all(o.solid().segment_distance(np.zeros(3), np.zeros(3)) > 0.6
+                                        for o in among.obstacles):
             break
-    arm.scene = scene_from_dict(d)
-    rho, height, a0 = rng.uniform(0.3, 0.75) * reach, rng.uniform(0.1, 0.6) * reach, rng.uniform(-math.pi, math.pi)
+    arm.scene = among
     out = []
-    for k in range(ticks):
-        a = a0 + 0.5 * math.pi * k / max(1, ticks - 1)
-        t = [rho * math.cos(a), rho * math.sin(a), height]
+    for t in path:
         rec = arm.track(t).to_dict()
         out.append(ObstacleReach("3d-track", scene, len(d["obstacles"]), [float(v) for v in t], None, None,
                                  rec["status"], int(rec["steps"]), f"tick ({rec['search']})", float(rec["displacement"]),
                                  float(rec["latency_s"]), None, None, d, list(arm.controller.arm.lengths),
                                  float(rec["tolerance"]), _rounded(rec["trajectory_rad"]), bool(min_change),
-                                 rec.get("base_order"), rec["reason"]))
+                                 rec.get("base_order"), rec["reason"], among.first_contact(np.array([t, t])) >= 0))
     return out
 
 
@@ -387,6 +395,10 @@ def summary(records: Sequence[dict]) -> List[dict]:
         orders = [r.get("base_order") for r in rs if r.get("base_order")]
         if orders:
             rows[-1]["base_orders"] = {o: orders.count(o) for o in sorted(set(orders))}
+        inside = [r for r in rs if r.get("target_inside")]
+        if any(r.get("target_inside") is not None for r in rs):
+            rows[-1]["targets_inside"] = len(inside)
+            rows[-1]["targets_inside_reached"] = sum(r["status"] == "reached" for r in inside)
         planned = [r for r in rs if r.get("ompl")]
         if planned:
             solved = [r for r in planned if r["ompl"]["solved"]]
@@ -424,7 +436,10 @@ def table(rows: Sequence[dict]) -> str:
         if "base_orders" in r:
             lines.append("")
             lines.append(f"{r['arm']}: the base's turn and the plane's motion played "
-                         + ", ".join(f"{o} {n}" for o, n in r["base_orders"].items()) + " times.")
+                         + ", ".join(f"{o} {n}" for o, n in r["base_orders"].items()) + " times"
+                         + (f"; {r['targets_inside']} targets within the link radius of an obstacle (no pose puts the "
+                            f"hand on them; {r['targets_inside_reached']} reached within the tolerance)"
+                            if "targets_inside" in r else "") + ".")
         if "ompl_targets" in r:
             goal, kind = (("the optimum's", "reachable targets") if r["ompl_goal"] == "optimum"
                           else ("the controller's", "targets the controller reached"))
