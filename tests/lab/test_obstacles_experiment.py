@@ -2,6 +2,7 @@
 a search of its own over the same free configurations), its records, summary, table and bad input."""
 
 import json
+import math
 
 import numpy as np
 import pytest
@@ -97,7 +98,8 @@ def test_the_3d_arm_tracking_among_spheres_and_boxes(capsys):
     for a, b in zip(recs, recs[1:]):
         if a["scene"] == b["scene"]:  # tick after tick: each starts where the last left the arm
             assert b["trajectory_rad"][0] == a["trajectory_rad"][-1] and b["scene_spec"] == a["scene_spec"]
-            assert np.linalg.norm(np.subtract(b["target"], a["target"])) < 0.5  # a quarter turn in 6 ticks
+            rho = math.hypot(*a["target"][:2])  # a quarter turn about the axis in 6 ticks: chords of pi / 10
+            assert np.linalg.norm(np.subtract(b["target"], a["target"])) == pytest.approx(2 * rho * math.sin(math.pi / 20))
     for r in recs:
         assert {o["type"] for o in r["scene_spec"]["obstacles"]} <= {"sphere", "box"}
         assert r["schedule"].startswith("tick (") and r["seconds"] > 0 and isinstance(r["target_inside"], bool)
