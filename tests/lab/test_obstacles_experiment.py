@@ -2,6 +2,7 @@
 a search of its own over the same free configurations), its records, summary, table and bad input."""
 
 import json
+import math
 
 import numpy as np
 import pytest
@@ -87,6 +88,27 @@ def test_the_3d_arm_among_random_spheres_and_boxes(capsys, arm, kind):
     rows = exp.summary(recs)
     assert sum(rows[0]["base_orders"].values()) == 6
     assert f"{arm}: the base's turn and the plane's motion played" in exp.table(rows)
+
+
+def test_the_3d_arm_tracking_among_spheres_and_boxes(capsys):
+    assert main(["experiment", "obstacles", "--arms", "3d-track", "--scenes", "2", "--targets", "6", "--seed", "3",
+                 "--target-seed", "4", "--quiet"]) == 0
+    recs = [json.loads(line) for line in capsys.readouterr().out.splitlines()]
+    assert len(recs) == 12 and {r["arm"] for r in recs} == {"3d-track"}
+    for a, b in zip(recs, recs[1:]):
+        if a["scene"] == b["scene"]:  # tick after tick: each starts where the last left the arm
+            assert b["trajectory_rad"][0] == a["trajectory_rad"][-1] and b["scene_spec"] == a["scene_spec"]
+            rho = math.hypot(*a["target"][:2])  # a quarter turn about the axis in 6 ticks: chords of pi / 10
+            assert np.linalg.norm(np.subtract(b["target"], a["target"])) == pytest.approx(2 * rho * math.sin(math.pi / 20))
+    for r in recs:
+        assert {o["type"] for o in r["scene_spec"]["obstacles"]} <= {"sphere", "box"}
+        assert r["schedule"].startswith("tick (") and r["seconds"] > 0 and isinstance(r["target_inside"], bool)
+        hand = scene_from_dict(r["scene_spec"]).first_contact(np.array([r["target"], r["target"]]))
+        assert r["target_inside"] == (hand >= 0)
+    rows = exp.summary(recs)
+    assert rows[0]["targets"] == 12 and sum(rows[0]["base_orders"].values()) == 12
+    assert rows[0]["targets_inside"] == sum(r["target_inside"] for r in recs)
+    assert "targets within the link radius of an obstacle" in exp.table(rows)
 
 
 def test_bad_input(capsys):
