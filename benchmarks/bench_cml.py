@@ -1,5 +1,5 @@
-"""CML planning speed: one step (Eq. 3-4) and one full plan, cmlarm (C++) against a numpy reference
-of the same step, in one run.
+"""CML planning speed: one step (Eq. 3-4), one full plan, and a block (the pseudo-inverse of the open
+actions) with a plan round it, cmlarm (C++) against a numpy reference of the same step, in one run.
 
     python benchmarks/bench_cml.py [--m 29] [--d 1024] [--out results/bench_cml.json]
 """
@@ -23,6 +23,7 @@ class NumpyCml:
         self.P = np.linalg.pinv(self.A.astype(np.complex128), rcond=1e-6).astype(np.complex64)
         self.G = cml.gating
         self.norms = np.linalg.norm(self.S, axis=0)
+        self.ends = np.array([(e[0], e[1]) for e in cml.edges])  # e x 2: from, to
 
     def step(self, cur: int, goal: int) -> int:
         u = np.real(self.P @ (self.S[:, goal] - self.S[:, cur]))
@@ -54,6 +55,17 @@ class NumpyCml:
     def _from(self):
         return np.argmax(self.G, axis=1)
 
+    def plan_blocked(self, start: int, goal: int, blocked: list) -> list:
+        """Block nodes (an SVD pseudo-inverse of the actions open both ways round them), plan, unblock."""
+        full_p, full_g = self.P, self.G
+        shut = np.isin(self.ends[:, 0], blocked) | np.isin(self.ends[:, 1], blocked)
+        self.P = np.linalg.pinv(np.where(shut[None, :], 0, self.A).astype(np.complex128), rcond=1e-6).astype(np.complex64)
+        self.G = np.where(np.isin(self.ends[:, 1], blocked)[:, None], 0, full_g)
+        try:
+            return self.plan(start, goal)
+        finally:
+            self.P, self.G = full_p, full_g
+
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__)
@@ -68,6 +80,16 @@ def main() -> None:
     far = args.m // 2
     assert ref.plan(0, far) == cml.plan(0, far).nodes == ref.plan_tables(0, far), "reference and library disagree"
     pairs = [(s, g) for s in range(args.m) for g in range(args.m) if s != g]
+    blocked = [3, 4, 5]
+
+    def cml_blocked():
+        cml.block_nodes(blocked)
+        try:
+            return cml.plan(0, far).nodes
+        finally:
+            cml.unblock_all()
+
+    assert cml_blocked() == ref.plan_blocked(0, far, blocked), "reference and library disagree round a block"
     records = compare(
         {
             "one step x1000": {
@@ -83,6 +105,10 @@ def main() -> None:
                 "cmlarm": lambda: [cml.plan(s, g) for s, g in pairs],
                 "numpy": lambda: [ref.plan(s, g) for s, g in pairs],
                 "numpy_tables": lambda: [ref.plan_tables(s, g) for s, g in pairs],
+            },
+            f"block {blocked}, plan 0 -> {far} the other way round, unblock x100": {
+                "cmlarm": lambda: [cml_blocked() for _ in range(100)],
+                "numpy": lambda: [ref.plan_blocked(0, far, blocked) for _ in range(100)],
             },
         },
         repeat=args.repeat,

@@ -31,6 +31,7 @@ add_library(cmlarm
   src/track_config.cpp
   src/reach_result.cpp
   src/controller.cpp
+  src/controller_detour.cpp
   src/track.cpp
   src/interrupt.cpp
 )

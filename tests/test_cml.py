@@ -225,6 +225,24 @@ def test_blocking_nodes_at_once_equals_one_by_one():
     assert not many.node_blocked(1)  # a refused list blocks none of it
 
 
+def test_set_blocked_blocks_and_unblocks_nodes_and_edges_at_once():
+    enc = cmlarm.Encoder(d=256, seed=2)
+    one, many = (cmlarm.ring_cml(enc, 19) for _ in range(2))
+    one.block_node(3)
+    one.block_edge(10)
+    many.set_blocked([3], [10])
+    np.testing.assert_array_equal(many.gating, one.gating)
+    assert many.plan(0, 6).nodes == one.plan(0, 6).nodes and many.plan(0, 6).steps == 13
+    many.block_node(12)
+    many.set_blocked([3], [10], blocked=False)  # only those: 12 stays blocked
+    assert not many.node_blocked(3) and not many.edge_blocked(10) and many.node_blocked(12)
+    assert many.plan(0, 6).steps == 6
+    for nodes, edges, word in (([19], [], "node"), ([1], [38], "edge")):
+        with pytest.raises(ValueError, match=word):
+            many.set_blocked(nodes, edges)
+        assert not many.node_blocked(1)  # a refused list changes none of it
+
+
 def test_extreme_scales_name_their_argument():
     with pytest.raises(ValueError, match="^radius: is 1e[+]308, more than 1e12 bandwidths"):
         cmlarm.ring_cml(cmlarm.Encoder(8), 5, radius=1e308)

@@ -199,6 +199,49 @@ def test_a_walled_off_configuration_gives_way_to_another_and_the_record_says_so(
     assert seen >= 1
 
 
+def test_the_cmls_go_round_the_obstacles_one_segment_after_another():
+    """Where no schedule of the plain plans is clear, each segment's CML, blocked where the arm would collide given
+    where the others stand, plans round them: a clear motion, one segment at a time all the way to its goal, within
+    1.2x of the fewest steps any motion could take or no longer than the shortest free path."""
+    from cmlarm.lab.experiments.obstacles import free_graph, random_scene
+    from cmlarm.scene import scene_from_dict
+
+    rng = np.random.default_rng(12)
+    seen, long_way = 0, 0
+    for _ in range(300):
+        ctl = cmlarm.make_controller("paper", seed=11)
+        d = random_scene(rng, 3.0, int(rng.integers(1, 9)))
+        ctl.scene = scene_from_dict(d)
+        if not ctl.scene.free(ctl.arm.joints(ctl.current)):
+            continue
+        rec = reach_record(ctl, ctl.reach(rng.uniform(-3, 3, 2)))
+        if not rec["schedule"].startswith("round the obstacles"):
+            continue
+        seen += 1
+        assert not ctl.arm.any_blocked  # the blocks were the motion's own
+        check_motion(rec["trajectory_rad"], rec["lengths"], np.array([True] * 3), d["obstacles"])
+        sizes = np.array(ctl.arm.sizes)
+        states = np.array([[round(a / (2 * math.pi / m)) % m for a, m in zip(q, sizes)] for q in rec["trajectory_rad"]])
+        steps = np.abs(np.diff(states, axis=0))
+        steps = np.minimum(steps, sizes - steps)
+        assert np.all(steps.sum(axis=1) == 1)  # one segment, one state, per step
+        mover = np.argmax(steps, axis=1)
+        runs = [int(k) for i, k in enumerate(mover) if i == 0 or k != mover[i - 1]]
+        assert len(runs) == len(set(runs))  # each segment moves once, all the way, one after another
+        order = rec["schedule"].split("another: ")[1].split(";")[0]
+        assert runs == [int(k) for k in order.split(", ") if (states[0][int(k)] != states[-1][int(k)])], (runs, order)
+        fewest = int(sum(min(abs(a - b), m - abs(a - b)) for a, b, m in zip(states[0], states[-1], sizes)))
+        long_way += rec["steps"] > fewest
+        again = cmlarm.make_controller("paper", seed=11)
+        again.scene = scene_from_dict(d)
+        optimum = free_graph(again)[tuple(rec["indices"])]
+        assert rec["steps"] >= optimum and (rec["steps"] * 5 <= fewest * 6 or rec["steps"] <= optimum), \
+            (rec["steps"], fewest, optimum)
+        if seen >= 6 and long_way:
+            break
+    assert seen >= 6 and long_way >= 1  # and at least one segment went the other way round a block
+
+
 #: A scene (drawn at random once) in which neither the paper arm's plans in parallel nor one segment after another
 #: get from its start to the configuration of TARGET without touching an obstacle, and a detour does.
 DETOUR_SCENE = {"link_radius": 0.05, "obstacles": [

@@ -71,6 +71,9 @@ void bind_cml_methods(py::class_<Cml<T>>& cls, const char* name) {
       .def("block_nodes", &C::block_nodes, py::arg("nodes"),
            "Blocks every node listed at once (one pseudo-inverse; block_node recomputes it per node). "
            "ValueError, blocking none, when any is out of range.")
+      .def("set_blocked", &C::set_blocked, py::arg("nodes"), py::arg("edges"), py::arg("blocked") = true,
+           "Blocks (or, blocked=False, unblocks) the nodes and edges listed at once (one pseudo-inverse). "
+           "ValueError, changing none, when any is out of range.")
       .def("unblock_node", &C::unblock_node, py::arg("node"))
       .def("block_edge", &C::block_edge, py::arg("edge"))
       .def("unblock_edge", &C::unblock_edge, py::arg("edge"))

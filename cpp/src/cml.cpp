@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include <Eigen/Eigenvalues>
+
 #include "pi.hpp"
 
 namespace cmlarm {
@@ -96,6 +98,13 @@ void Cml<T>::init() {
   for (std::size_t e = 0; e < edges_.size(); ++e) out_edges_[static_cast<std::size_t>(edges_[e].from)].push_back(static_cast<Index>(e));
   gram_ = (states_.adjoint() * states_).real().template cast<double>();
   state_action_ = (states_.adjoint() * actions_).real().template cast<double>();
+  action_gram_ = Matrix<c128>();
+  action_state_ = Matrix<c128>();
+  if (num_edges() <= kGramEdges) {
+    const Matrix<c128> a = actions_.template cast<c128>();
+    action_gram_ = a.adjoint() * a;
+    action_state_ = a.adjoint() * states_.template cast<c128>();
+  }
   predicted_norms_.resize(num_edges());
   for (Index e = 0; e < num_edges(); ++e)
     predicted_norms_(e) = static_cast<double>((states_.col(edges_[static_cast<std::size_t>(e)].from) + actions_.col(e)).norm());
@@ -195,28 +204,57 @@ void Cml<T>::refresh_available() {
   directed_ = NodeTables{};
   connected_ = all_reach_all();
   if (!any_blocked_) return;
-  const auto masked_pinv = [&](auto keep) {
-    Matrix<T> masked = actions_;
-    for (Index e = 0; e < num_edges(); ++e)
-      if (!keep(e)) masked.col(e).setZero();
-    return masked.isZero(0) ? Matrix<T>(Matrix<T>::Zero(num_edges(), dim())) : pseudo_inverse<T>(masked);
-  };
   // The minimum-norm flow may run an edge backwards (a negative utility), so the first choice keeps
   // only links open both ways; a one-way link would otherwise let the flow pass the block.
-  open_ = make_tables(masked_pinv([&](Index e) { return link_open(e); }));
+  open_ = masked_tables([&](Index e) { return link_open(e); });
   bool one_way = false;
   for (Index e = 0; e < num_edges() && !one_way; ++e)
     one_way = edge_available(e) && !node_blocked(edges_[static_cast<std::size_t>(e)].from) && !link_open(e);
   if (one_way)
-    directed_ = make_tables(masked_pinv([&](Index e) {
+    directed_ = masked_tables([&](Index e) {
       return edge_available(e) && !node_blocked(edges_[static_cast<std::size_t>(e)].from);
-    }));
+    });
+}
+
+template <class T>
+template <class Keep>
+typename Cml<T>::NodeTables Cml<T>::masked_tables(Keep keep) const {
+  std::vector<Index> kept;
+  for (Index e = 0; e < num_edges(); ++e)
+    if (keep(e)) kept.push_back(e);
+  const auto k = static_cast<Index>(kept.size());
+  if (action_gram_.size() == 0) {  // beyond kGramEdges: an SVD of the open actions
+    Matrix<T> masked = Matrix<T>::Zero(dim(), num_edges());
+    for (Index e : kept) masked.col(e) = actions_.col(e);
+    return make_tables(masked.isZero(0) ? Matrix<T>(Matrix<T>::Zero(num_edges(), dim())) : pseudo_inverse<T>(masked));
+  }
+  // M^+ = (M^H M)^+ M^H: the eigenvalues of M^H M are M's squared singular values, so pseudo_inverse's cut
+  // (singular values above rcond = 1e-6 of the largest) is eigenvalues above 1e-12 of the largest.
+  Matrix<c128> g(k, k);
+  for (Index i = 0; i < k; ++i)
+    for (Index j = 0; j < k; ++j) g(i, j) = action_gram_(kept[static_cast<std::size_t>(i)], kept[static_cast<std::size_t>(j)]);
+  Matrix<c128> inv = Matrix<c128>::Zero(k, k);
+  if (k > 0) {
+    const Eigen::SelfAdjointEigenSolver<Matrix<c128>> eig(g);
+    const Eigen::VectorXd& lambda = eig.eigenvalues();
+    const double cut = 1e-12 * std::max(0.0, lambda.maxCoeff());
+    Eigen::VectorXd w = Eigen::VectorXd::Zero(k);
+    for (Index i = 0; i < k; ++i)
+      if (lambda(i) > cut && lambda(i) > 0) w(i) = 1.0 / lambda(i);
+    inv = eig.eigenvectors() * w.asDiagonal() * eig.eigenvectors().adjoint();
+  }
+  NodeTables t;
+  t.reduced = Matrix<c128>::Zero(num_edges(), num_edges());
+  for (Index i = 0; i < k; ++i)
+    for (Index j = 0; j < k; ++j) t.reduced(kept[static_cast<std::size_t>(i)], kept[static_cast<std::size_t>(j)]) = inv(i, j);
+  t.utility = (t.reduced * action_state_).real();
+  return t;
 }
 
 template <class T>
 const typename Cml<T>::NodeTables& Cml<T>::tables_for(Index start, Index goal) const {
   if (!any_blocked_) return full_;
-  if (directed_.pinv.size() == 0) return open_;
+  if (directed_.empty()) return open_;
   // Only when the goal cannot be reached over links open both ways: use the one-way links too.
   std::vector<Edge> open;
   for (Index e = 0; e < num_edges(); ++e)
@@ -241,9 +279,15 @@ void Cml<T>::block_node(Index i) {
 }
 template <class T>
 void Cml<T>::block_nodes(const std::vector<Index>& nodes) {
+  set_blocked(nodes, {}, true);
+}
+template <class T>
+void Cml<T>::set_blocked(const std::vector<Index>& nodes, const std::vector<Index>& edges, bool blocked) {
   const WriteLock lock(this, mutex_);
   for (Index i : nodes) check_node(i, "node");
-  for (Index i : nodes) node_blocked_[static_cast<std::size_t>(i)] = 1;
+  for (Index e : edges) check_edge(e, "edge");
+  for (Index i : nodes) node_blocked_[static_cast<std::size_t>(i)] = blocked;
+  for (Index e : edges) edge_blocked_[static_cast<std::size_t>(e)] = blocked;
   refresh_available();
 }
 template <class T>
@@ -310,8 +354,12 @@ Eigen::VectorXd Cml<T>::utility(const Eigen::Ref<const Vector<T>>& current,
   const ReadLock lock(this, mutex_);
   require_rows(current, dim(), "current");
   require_rows(desired, dim(), "desired");
-  const Matrix<T>& p = pinv ? *pinv : (any_blocked_ ? open_.pinv : full_.pinv);
-  return (p * (desired - current)).real().template cast<double>();
+  if (pinv) return ((*pinv) * (desired - current)).real().template cast<double>();
+  const NodeTables& t = any_blocked_ ? open_ : full_;
+  if (t.pinv.size() != 0) return (t.pinv * (desired - current)).real().template cast<double>();
+  // A^H v in double precision: its rounding would be amplified by (M^H M)^+'s condition number
+  const Vector<c128> v = (desired - current).template cast<c128>();
+  return (t.reduced * (actions_.template cast<c128>().adjoint() * v)).real();
 }
 
 template <class T>

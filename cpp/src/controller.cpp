@@ -366,124 +366,6 @@ void Controller::explain_factorization(ReachResult& r, double distance) const {
   }
 }
 
-Controller::Motion Controller::detour(const std::vector<Index>& goal, const Admissible& alternative) const {
-  using Clock = std::chrono::steady_clock;
-  const auto began = Clock::now();
-  const Index n = arm_->num_segments();
-  const bool limits = limited(arm_->spec());
-  Motion m;
-  std::vector<Index> sizes(static_cast<std::size_t>(n));
-  std::vector<std::vector<std::vector<Index>>> next(static_cast<std::size_t>(n));
-  std::vector<std::vector<Index>> to_goal(static_cast<std::size_t>(n));
-  for (Index k = 0; k < n; ++k) {
-    const auto& c = arm_->cml(k);
-    const auto uk = static_cast<std::size_t>(k);
-    sizes[uk] = c.num_nodes();
-    next[uk].assign(static_cast<std::size_t>(sizes[uk]), {});
-    std::vector<Edge> back;
-    for (Index e = 0; e < c.num_edges(); ++e) {
-      const Edge& ed = c.edges()[static_cast<std::size_t>(e)];
-      if (!c.edge_available(e) || c.node_blocked(ed.from)) continue;
-      next[uk][static_cast<std::size_t>(ed.from)].push_back(ed.to);
-      back.push_back(Edge{ed.to, ed.from});
-    }
-    to_goal[uk] = bfs_hops(sizes[uk], back, goal[uk]);
-    if (to_goal[uk][static_cast<std::size_t>(current_[uk])] < 0 && !alternative) {
-      m.failure = "segment " + show(k) + " cannot get to state " + show(goal[uk]) + " along its CML's graph";
-      return m;
-    }
-  }
-  // configurations as mixed-radix keys (the product of 12 segments of 4,096 states would overflow: such arms
-  // are refused below, which no preset is)
-  double product = 1;
-  for (Index s : sizes) product *= static_cast<double>(s);
-  if (product > 9e18) {
-    m.failure = "the product of the segments' graphs is too large to search (" + show(product) + " configurations)";
-    return m;
-  }
-  const auto key = [&](const std::vector<Index>& c) {
-    std::uint64_t h = 0;
-    for (std::size_t k = 0; k < c.size(); ++k) h = h * static_cast<std::uint64_t>(sizes[k]) + static_cast<std::uint64_t>(c[k]);
-    return h;
-  };
-  const auto decode = [&](std::uint64_t h) {
-    std::vector<Index> c(static_cast<std::size_t>(n));
-    for (Index k = n - 1; k >= 0; --k) {
-      const auto size = static_cast<std::uint64_t>(sizes[static_cast<std::size_t>(k)]);
-      c[static_cast<std::size_t>(k)] = static_cast<Index>(h % size);
-      h /= size;
-    }
-    return c;
-  };
-  const Index far = 4 * kMaxNodes;  // a state that cannot get to its goal: searched last (for an alternative)
-  const auto heuristic = [&](const std::vector<Index>& c) {
-    Index total = 0;
-    for (std::size_t k = 0; k < c.size(); ++k) {
-      const Index h = to_goal[k][static_cast<std::size_t>(c[k])];
-      total += h < 0 ? far : h;
-    }
-    return total;
-  };
-  struct Visit {
-    Index g;
-    std::uint64_t parent;
-  };
-  std::unordered_map<std::uint64_t, Visit> seen;
-  using Entry = std::tuple<Index, Index, std::uint64_t>;  // f, g, key: the smallest f first
-  std::priority_queue<Entry, std::vector<Entry>, std::greater<Entry>> open;
-  const std::uint64_t start = key(current_), target = key(goal);
-  seen[start] = {0, start};
-  open.emplace(heuristic(current_), 0, start);
-  Index expanded = 0;
-  while (!open.empty()) {
-    const auto [f, g, at] = open.top();
-    open.pop();
-    if (g > seen[at].g) continue;  // a stale entry
-    if (at == target || (alternative && alternative(decode(at)))) {
-      std::vector<std::vector<Index>> path;
-      for (std::uint64_t h = at;; h = seen[h].parent) {
-        path.push_back(decode(h));
-        if (h == start) break;
-      }
-      std::reverse(path.begin(), path.end());
-      m.segment_paths.assign(static_cast<std::size_t>(n), {});
-      for (Index k = 0; k < n; ++k)
-        for (const auto& c : path)
-          if (m.segment_paths[static_cast<std::size_t>(k)].empty() || m.segment_paths[static_cast<std::size_t>(k)].back() != c[static_cast<std::size_t>(k)])
-            m.segment_paths[static_cast<std::size_t>(k)].push_back(c[static_cast<std::size_t>(k)]);
-      m.schedule = "detour (" + show(static_cast<Index>(path.size()) - 1) + " single-state steps through the product graph, " +
-                   show(expanded) + " configurations expanded)";
-      m.trajectory = std::move(path);
-      return m;
-    }
-    ++expanded;
-    const bool full = static_cast<Index>(seen.size()) >= config_.detour_nodes;
-    if (full || ((expanded & 63) == 0 && std::chrono::duration<double>(Clock::now() - began).count() > config_.detour_seconds)) {
-      m.failure = "no path clear of the obstacles found within the search's budget: " +
-                  (full ? "it holds detour_nodes = " + show(config_.detour_nodes) + " configurations"
-                        : "it ran for detour_seconds = " + show(config_.detour_seconds) + " s") +
-                  " (" + show(expanded) + " expanded)";
-      return m;
-    }
-    const std::vector<Index> c = decode(at);
-    for (Index k = 0; k < n; ++k)
-      for (Index to : next[static_cast<std::size_t>(k)][static_cast<std::size_t>(c[static_cast<std::size_t>(k)])]) {
-        if (to_goal[static_cast<std::size_t>(k)][static_cast<std::size_t>(to)] < 0 && !alternative) continue;
-        std::vector<Index> d = c;
-        d[static_cast<std::size_t>(k)] = to;
-        const std::uint64_t h = key(d);
-        const auto it = seen.find(h);
-        if (it != seen.end() && it->second.g <= g + 1) continue;
-        if ((limits && !arm_->valid(d)) || !scene_.free(arm_->joints(d)) || !motion_free(c, d)) continue;
-        seen[h] = {g + 1, at};
-        open.emplace(g + 1 + heuristic(d), g + 1, h);
-      }
-  }
-  m.failure = "no path clear of the obstacles: the search through the product of the segments' graphs ran out of "
-              "configurations (" + show(expanded) + " expanded)";
-  return m;
-}
-
 Controller::Motion Controller::move_to(const std::vector<Index>& goal, bool detour_allowed, const Admissible& alternative) const {
   Motion m;
   // Each segment's CML plans from its current state to the desired one; all of them in parallel.
@@ -500,13 +382,26 @@ Controller::Motion Controller::move_to(const std::vector<Index>& goal, bool deto
   m.trajectory = std::move(s.trajectory);
   m.schedule = std::move(s.name);
   if (m.trajectory.empty() && !scene_.empty() && detour_allowed) {
-    Motion d = detour(goal);  // to the factorizer's configuration first: the shortest path there
+    Motion d = around(goal);  // the CMLs with the colliding states blocked, one segment after another
+    // Taken when within 1.2x of the fewest steps any motion could take (each segment's hops to its goal along
+    // its CML's graph, the obstacles ignored); otherwise the shorter of it and the shortest path, if the search
+    // finds that within its budget.
+    Index fewest = 0;
+    for (Index k = 0; k < arm_->num_segments(); ++k)
+      fewest += arm_->cml(k).hops_from(current_[static_cast<std::size_t>(k)])[static_cast<std::size_t>(goal[static_cast<std::size_t>(k)])];
+    const auto steps = [](const Motion& x) { return static_cast<Index>(x.trajectory.size()) - 1; };
+    if (d.failure.empty() && steps(d) * 5 <= fewest * 6) return d;
+    const Motion cml_motion = d;
+    d = detour(goal);  // to the factorizer's configuration first: the shortest path there
+    if (cml_motion.failure.empty()) return d.failure.empty() && steps(d) < steps(cml_motion) ? d : cml_motion;
+    const std::string cmls = cml_motion.failure;
     if (d.failure.empty()) return d;
     if (alternative && d.failure.find("ran out") != std::string::npos) {  // walled off: any other within the tolerance
       d = detour(goal, alternative);
       if (d.failure.empty()) return d;
     }
-    m.failure = "no schedule of the segment plans keeps the arm clear of the obstacles, and " + d.failure;
+    m.failure = "no schedule of the segment plans keeps the arm clear of the obstacles, nor do the CMLs with the "
+                "colliding states blocked (" + cmls + "), and " + d.failure;
   } else if (m.trajectory.empty() && !scene_.empty())
     m.failure = "no schedule of the segment plans (in parallel, or one segment after another) keeps every pose of the "
                 "motion clear of the obstacles" + std::string(limited(arm_->spec()) ? " and within the arm's limits" : "");

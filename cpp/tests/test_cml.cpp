@@ -81,6 +81,45 @@ TEST(Cml, BlockingNodesAtOnceEqualsOneByOne) {
   EXPECT_FALSE(bad.node_blocked(2));  // none blocked when one is out of range
 }
 
+// A block's utility (from the actions' Gram matrix, or an SVD beyond kGramEdges) is that of the SVD
+// pseudo-inverse of the open actions, for constructed, learned and large CMLs, and one-way blocks.
+TEST(Cml, BlockedUtilityIsThePseudoInverseOfTheOpenActions) {
+  const Encoder enc(512, 2, 4);
+  LearnConfig cfg;
+  cfg.d = 256;
+  cfg.seed = 5;
+  std::vector<Cml<c64>> cmls = {ring_cml<c64>(enc, 19), learn_cml<c64>(19, ring_edges(19), cfg),
+                                ring_cml<c64>(Encoder(128, 2, 1), 520, 40.0)};  // 1,040 edges > kGramEdges
+  ASSERT_GT(cmls[2].num_edges(), kGramEdges);
+  for (auto& c : cmls) {
+    const Index n = c.num_nodes();
+    c.block_nodes({3, 4});
+    c.block_edge(n / 2);  // one way: edge n/2 -> n/2 + 1 only
+    Matrix<c64> open = Matrix<c64>::Zero(c.dim(), c.num_edges());
+    for (Index e = 0; e < c.num_edges(); ++e) {
+      const Edge& ed = c.edges()[static_cast<std::size_t>(e)];
+      Index r = -1;
+      for (Index q = 0; q < c.num_edges(); ++q)
+        if (c.edges()[static_cast<std::size_t>(q)].from == ed.to && c.edges()[static_cast<std::size_t>(q)].to == ed.from) r = q;
+      if (c.edge_available(e) && !c.node_blocked(ed.from) && (r < 0 || c.edge_available(r))) open.col(e) = c.actions().col(e);
+    }
+    const Matrix<c64> p = pseudo_inverse<c64>(open);
+    for (const auto& [s, g] : std::vector<std::pair<Index, Index>>{{0, 7}, {5, n - 1}, {n / 2 + 3, 1}}) {
+      const Vector<c64> from = c.states().col(s), to = c.states().col(g);
+      const Eigen::VectorXd want = (p * (to - from)).real().cast<double>(), got = c.utility(from, to);
+      ASSERT_EQ(got.size(), want.size());
+      EXPECT_LT((got - want).cwiseAbs().maxCoeff(), 1e-5 * std::max(1.0, want.cwiseAbs().maxCoeff())) << n << ": " << s << "->" << g;
+    }
+    if (n > 100) continue;  // 128 dimensions do not plan round a ring of 520 nodes
+    // round the blocks, the other way from 0 to 7 (and through the one-way edge backwards)
+    const auto plan = c.plan(0, 7);
+    ASSERT_TRUE(plan.arrived()) << plan.reason;
+    EXPECT_EQ(plan.steps(), n - 7);
+    c.unblock_all();
+    EXPECT_EQ(c.plan(0, 7).steps(), 7);
+  }
+}
+
 TEST(Cml, OneWayGraphsStillSearchForTheGoal) {
   // 0 -> 1 -> 2 -> 3, one way: every node is reached from 0 but none reaches 0, so plans must search.
   const auto s = random_phasors<c64>(1024, 4, 7);

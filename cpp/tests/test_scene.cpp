@@ -85,6 +85,24 @@ TEST(Scene, TheControllerReachesAroundAnObstacleAndPlaysOnlyFreeMotions) {
   }
 }
 
+// A circle over the base, in the way of the arm rising from +x: the CMLs, blocked where the arm would touch it,
+// take it round (one segment after another, each a state at a time), every pose and move clear; the arm's own
+// CMLs are left unblocked.
+TEST(Scene, TheCmlsBlockedWhereTheArmWouldCollideGoRoundAnObstacle) {
+  Controller c(Arm(preset("paper")));
+  c.set_scene(Scene(0.05, {circle(0.0, 1.5, 0.3)}));
+  const ReachResult r = c.reach(Eigen::Vector2d(0.0, 2.5));
+  ASSERT_EQ(r.status, ReachStatus::Reached) << r.reason;
+  ASSERT_EQ(r.schedule.rfind("round the obstacles", 0), 0u) << r.schedule;
+  EXPECT_FALSE(c.arm().any_blocked());
+  for (std::size_t t = 1; t < r.trajectory.size(); ++t) {
+    EXPECT_TRUE(c.free_motion(r.trajectory[t - 1], r.trajectory[t])) << t;
+    Index moved = 0;
+    for (Index k = 0; k < 3; ++k) moved += r.trajectory[t][static_cast<std::size_t>(k)] != r.trajectory[t - 1][static_cast<std::size_t>(k)];
+    EXPECT_EQ(moved, 1) << t;
+  }
+}
+
 TEST(Scene, AnArmTouchingAnObstacleWhereItStandsIsBlockedAndSaysWhy) {
   Controller c(Arm(preset("paper")));  // stretched along +x from the start
   c.set_scene(Scene(0.05, {circle(2.0, 0.0, 0.2)}));

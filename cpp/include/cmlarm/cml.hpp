@@ -13,7 +13,10 @@
 //
 // Availability: blocking a node or an edge only changes G (and which edges the gating admits). The
 // planner's utility then uses the pseudo-inverse of the open actions, recomputed once per change and
-// cached, so that the minimum-norm flow routes around the block; with the unrestricted A^+ the greedy
+// cached, so that the minimum-norm flow routes around the block. It is computed from the actions' Gram
+// matrix A^H A, kept from the start (e x e): M^+ = (M^H M)^+ M^H for M the open columns of A, the e_o x e_o
+// eigenproblem of the open block in place of an SVD of d x e_o, some 100x less work on an arm's CMLs, so
+// that a controller can block and unblock per move (CMLs of more than kGramEdges edges use the SVD); with the unrestricted A^+ the greedy
 // step walks up to the block and turns back and forth. An action is open when its edge and its reverse
 // are available and neither end node is blocked: the flow can run an edge backwards, so a one-way
 // block is first treated as a cut link; only when the goal is reachable through one-way links alone
@@ -78,6 +81,9 @@ constexpr Index kMaxNodes = 4096;
 constexpr Index kMaxEdges = 16384;
 /// Two node states more similar than this (real cosine) cannot be told apart by the cleanup: refused.
 constexpr double kMaxNodeSimilarity = 0.999;
+/// CMLs of at most this many edges keep the e x e Gram matrix of their actions (16 MB at this size) and
+/// compute a block's pseudo-inverse from it; larger ones take an SVD of the open actions per change.
+constexpr Index kGramEdges = 1024;
 
 template <class T>
 class Cml {
@@ -102,9 +108,12 @@ class Cml {
 
   // Availability (changes G only).
   void block_node(Index i);
-  /// Blocks every node listed at once: one pseudo-inverse instead of one per node (each costs e x d work).
-  /// Throws, blocking none, when any is out of range.
+  /// Blocks every node listed at once: one pseudo-inverse instead of one per node. Throws, blocking none, when
+  /// any is out of range.
   void block_nodes(const std::vector<Index>& nodes);
+  /// Blocks (blocked = true) or unblocks the nodes and the edges listed, at once (one pseudo-inverse); throws,
+  /// changing none, when any is out of range.
+  void set_blocked(const std::vector<Index>& nodes, const std::vector<Index>& edges, bool blocked);
   void unblock_node(Index i);
   void block_edge(Index e);
   void unblock_edge(Index e);
@@ -152,13 +161,19 @@ class Cml {
   /// Every unblocked node reaches every other over the available edges (then a plan between two unblocked
   /// nodes needs no search to know its goal is reachable); recomputed with the blocks.
   bool all_reach_all() const;
-  /// A pseudo-inverse and its utilities towards every node from every node: Re(P S), e x n.
+  /// A pseudo-inverse and its utilities towards every node from every node: Re(P S), e x n. The pseudo-inverse
+  /// is either explicit (pinv, e x d) or, for open actions M, (M^H M)^+ (reduced, e x e) to apply to A^H v.
   struct NodeTables {
     Matrix<T> pinv;
+    Matrix<c128> reduced;
     Eigen::MatrixXd utility;
+    bool empty() const { return pinv.size() == 0 && reduced.size() == 0; }
   };
   bool link_open(Index e) const;  // e and its reverse available, neither end blocked
   NodeTables make_tables(Matrix<T> pinv) const;
+  /// The tables of the actions whose edges `keep` says are open (the other columns taken as zero).
+  template <class Keep>
+  NodeTables masked_tables(Keep keep) const;
   /// The tables a plan from start to goal uses.
   const NodeTables& tables_for(Index start, Index goal) const;
   /// Gating and winner-take-all over the edges leaving `current`.
@@ -167,6 +182,7 @@ class Cml {
   Matrix<T> states_, actions_;
   NodeTables full_, open_, directed_;  // open_ and directed_: for the current blocks (empty when none)
   Eigen::MatrixXd gram_, state_action_;  // Re(S^H S) (n x n), Re(S^H A) (n x e)
+  Matrix<c128> action_gram_, action_state_;  // A^H A (e x e), A^H S (e x n); empty beyond kGramEdges
   Eigen::VectorXd predicted_norms_;      // |s_from(e) + a_e| per edge
   std::vector<std::vector<Index>> out_edges_;
   std::vector<Edge> edges_;

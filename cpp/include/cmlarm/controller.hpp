@@ -134,7 +134,13 @@ class Controller {
   /// Plans every segment to goal and schedules the plans (failure set when a plan or a schedule fails); with
   /// obstacles and `detour`, a schedule that collides is replaced by detour()'s path when it finds one.
   Motion move_to(const std::vector<Index>& goal, bool detour = false, const Admissible& alternative = {}) const;
-  /// With obstacles, when no schedule of the plans is free: the fewest single-state steps (one segment along
+  /// With obstacles, when no schedule of the plans is free: each segment in turn plans to its goal state in a
+  /// copy of its CML whose states and moves that collide, given where the others stand, are blocked (so its
+  /// plan goes round them as a CML does round any block), one segment after another until all are there
+  /// (segments tried from the base out, then from the tip in), within config().detour_seconds; failure says
+  /// why none could move on. Every pose and move of the motion is free by construction.
+  Motion around(const std::vector<Index>& goal) const;
+  /// With obstacles, when neither a schedule of the plans nor around() is free: the fewest single-state steps (one segment along
   /// one available edge of its CML's graph at a time) from the current configuration to goal through free
   /// poses and free motions, by A* over the product of the segments' graphs (the heuristic: the sum of each
   /// segment's hops to its goal state, so the path found is a shortest), within config().detour_seconds and

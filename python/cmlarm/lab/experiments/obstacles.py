@@ -388,6 +388,8 @@ def summary(records: Sequence[dict]) -> List[dict]:
             "steps_ratio_median": float(np.median(ratio)) if ratio else None,
             "steps_ratio_p90": float(np.percentile(ratio, 90)) if ratio else None,
             "steps_ratio_within_1_2": float(np.mean(np.array(ratio) <= 1.2)) if ratio else None,
+            # motions round the obstacles: the CMLs blocked where the arm would collide, or the A* search
+            "rounds": sum(r["schedule"].startswith("round the obstacles") for r in rs),
             "detours": sum(r["schedule"].startswith("detour") for r in rs),
             "seconds_median": float(np.median([r["seconds"] for r in rs])),
             "seconds_p90": float(np.percentile([r["seconds"] for r in rs], 90)),
@@ -420,7 +422,8 @@ def summary(records: Sequence[dict]) -> List[dict]:
 def table(rows: Sequence[dict]) -> str:
     """The summary rows as a markdown table."""
     lines = ["| arm | targets | reachable (enumerated) | reached of those | unreachable: statuses | steps / optimum "
-             "median, p90; share within 1.2x | detours | time median, p90 (ms) |", "|---|---|---|---|---|---|---|---|"]
+             "median, p90; share within 1.2x | round the obstacles: CMLs, A* | time median, p90 (ms) |",
+             "|---|---|---|---|---|---|---|---|"]
     for r in rows:
         share = "-" if r["reached_share"] is None else f"{100 * r['reached_share']:.1f} %"
         if not r["enumerated"]:
@@ -431,7 +434,7 @@ def table(rows: Sequence[dict]) -> str:
         reachable = r["reachable"] if r["enumerated"] else "not enumerated"
         arm = r["arm"] + (" (min_change)" if r.get("min_change") else "")
         lines.append(f"| {arm} | {r['targets']} | {reachable} | {share} | {statuses} | {ratio} | "
-                     f"{r['detours']} | {1e3 * r['seconds_median']:.1f}, {1e3 * r['seconds_p90']:.1f} |")
+                     f"{r['rounds']}, {r['detours']} | {1e3 * r['seconds_median']:.1f}, {1e3 * r['seconds_p90']:.1f} |")
     for r in rows:
         if "base_orders" in r:
             lines.append("")
