@@ -137,6 +137,32 @@ def test_ompl_plans_to_a_configuration_and_its_snapped_path_is_rechecked():
     assert tuple(ctl.current) == next(c for c, n in dist.items() if n == 0)  # the controller did not move
 
 
+def test_ompl_on_the_constrained_arm_keeps_its_limits():
+    """The constrained arm's limits as OMPL sees them (_limits_ok: the floor and crossings, from cmlarm.kinematics)
+    agree with the C++ arm's on its configurations, and OMPL plans to the enumeration's farthest configuration
+    with them, in its segments' ranges."""
+    import ompl  # noqa: F401
+
+    ctl = cmlarm.make_controller("constrained", seed=2)
+    arm = ctl.arm
+    rng = np.random.default_rng(5)
+    agree = 0
+    for _ in range(400):
+        cfg = [int(rng.integers(0, m)) for m in arm.sizes]
+        q = np.array(arm.angles(cfg))
+        assert exp._limits_ok(arm, q, np.asarray(arm.joints(cfg))) == arm.valid(cfg), (cfg, arm.violation(cfg))
+        agree += not arm.valid(cfg)
+    assert agree > 40  # invalid ones were among them
+    d = exp.random_scene(rng, arm.reach, 3)
+    while not scene_from_dict(d).free(arm.joints(ctl.current)):
+        d = exp.random_scene(rng, arm.reach, 3)
+    ctl.scene = scene_from_dict(d)
+    dist = exp.free_graph(ctl)
+    goal = max(dist, key=dist.get)
+    out = exp.ompl_reach(ctl, list(goal))
+    assert out["solved"] and out["steps"] >= dist[goal] and isinstance(out["snapped_free"], bool)
+
+
 def test_ompl_is_seeded_by_the_target_seed_so_two_runs_plan_alike():
     """Two processes running the same small benchmark: OMPL seeded alike, the same snapped paths (the records'
     `ompl.seed` is the target seed); a third with another seed runs too."""

@@ -22,7 +22,7 @@ from typing import Dict, List, Optional, Sequence
 
 import numpy as np
 
-from ... import _core
+from ... import _core, kinematics
 from ..._progress import progress
 from ...arm import make_controller, reach_record
 from ...scene import scene_from_dict, scene_to_dict
@@ -30,10 +30,9 @@ from ...scene import scene_from_dict, scene_to_dict
 #: the arms this experiment runs, and those whose every configuration it enumerates (3 segments)
 ARMS = ("paper", "constrained", "ring6", "3d", "3d-boxes", "3d-track")
 ENUMERATED = ("paper", "constrained")
-#: OMPL's RRTConnect's time per target (seconds), and the arms it runs on: rings, each segment an SO(2) (the
-#: constrained arm's joint ranges, floor and crossings are not given to it here).
+#: OMPL's RRTConnect's time per target (seconds), and the arms it runs on (the planar ones; ompl_reach).
 OMPL_SECONDS = 1.0
-OMPL_ARMS = ("paper", "ring6")
+OMPL_ARMS = ("paper", "constrained", "ring6")
 
 
 def require_ompl():
@@ -60,33 +59,81 @@ def seed_ompl(seed: int) -> int:
     return int(util.RNG.getSeed())
 
 
+def _ompl_space(ob, arm):
+    """The arm's joint space for OMPL: each segment's absolute angle, an SO(2) for a ring segment, its range (the
+    states' span) as a bounded interval for a linear one; compound, so that distances are the angles' L1. Its
+    value reader, and the sum of the subspaces' extents."""
+    space = ob.CompoundStateSpace()
+    extent = 0.0
+    readers = []
+    for seg in arm.spec.segments:
+        if seg.ring:
+            space.addSubspace(ob.SO2StateSpace(), 1.0)
+            extent += math.pi
+            readers.append(lambda s: s.value)
+        else:
+            sub = ob.RealVectorStateSpace(1)
+            bounds = ob.RealVectorBounds(1)
+            bounds.setLow(seg.start)
+            bounds.setHigh(seg.start + seg.span)
+            sub.setBounds(bounds)
+            space.addSubspace(sub, 1.0)
+            extent += seg.span
+            readers.append(lambda s: s[0])
+    return space, readers, extent
+
+
+def _limits_ok(arm, angles: np.ndarray, joints: np.ndarray) -> bool:
+    """The arm's limits for continuous angles, checked here apart from the C++ arm: every joint within its range,
+    and for the constrained arm, no joint below the floor, no segment folded back onto the one before and no two
+    segments crossing."""
+    rel = kinematics.relative_joint_angles(angles - np.array([s.bend for s in arm.spec.segments]))
+    for seg, r in zip(arm.spec.segments, rel):
+        if seg.joint_span < 2 * math.pi:
+            off = math.remainder(r - (seg.joint_start + seg.joint_span / 2), 2 * math.pi)
+            if abs(off) > seg.joint_span / 2 + 1e-9:
+                return False
+    if not arm.spec.constrained:
+        return True
+    folded = any(abs(abs(math.remainder(b - a, 2 * math.pi)) - math.pi) < 1e-9 for a, b in zip(angles, angles[1:]))
+    return not (folded or kinematics.below_floor(joints) or kinematics.self_crossing(joints))
+
+
 def ompl_reach(ctl: _core.Controller, goal: Sequence[int], seconds: float = OMPL_SECONDS) -> dict:
     """RRTConnect from the controller's configuration to `goal` in continuous joint space (each segment's absolute
-    angle an SO(2)), with the scene's check (Scene.free of the pose; motions checked at a resolution that moves
-    no point more than the link radius, as the controller's rule), its path snapped to the arm's states (one
-    segment one state at a time) and re-checked by Controller.free_motion. {solved, seconds, steps, snapped_free}."""
+    angle: an SO(2) on a ring, its range on a linear segment), with the scene's check (Scene.free of the pose) and
+    the arm's limits (joint ranges; the constrained arm's floor and crossings: _limits_ok); motions checked at a
+    resolution that moves no point more than the link radius, as the controller's rule. Its path snapped to the
+    arm's states (one segment one state at a time) and re-checked by Arm.valid and Controller.free_motion.
+    {solved, seconds, steps, snapped_free, seed}."""
     ob, og = require_ompl()
     arm, scene = ctl.arm, ctl.scene
     lengths = np.array(arm.lengths)
     n = arm.num_segments
-    space = ob.CompoundStateSpace()
-    for _ in range(n):
-        space.addSubspace(ob.SO2StateSpace(), 1.0)
+    space, readers, extent = _ompl_space(ob, arm)
     setup = og.SimpleSetup(space)
+    limited = arm.spec.constrained or any(s.joint_span < 2 * math.pi for s in arm.spec.segments)
 
-    def pose(state):
-        q = np.array([state[k].value for k in range(n)])
-        return np.concatenate([[[0.0, 0.0]], np.cumsum(lengths[:, None] * np.stack([np.cos(q), np.sin(q)], 1), 0)])
+    def valid(state):
+        q = np.array([readers[k](state[k]) for k in range(n)])
+        pose = np.concatenate([[[0.0, 0.0]], np.cumsum(lengths[:, None] * np.stack([np.cos(q), np.sin(q)], 1), 0)])
+        return bool(scene.free(pose)) and (not limited or _limits_ok(arm, q, pose))
 
-    setup.setStateValidityChecker(lambda state: bool(scene.free(pose(state))))
+    setup.setStateValidityChecker(valid)
     start, end = space.allocState(), space.allocState()
     for k, (a, b) in enumerate(zip(arm.angles(list(ctl.current)), arm.angles(list(goal)))):
-        start[k].value, end[k].value = float(math.remainder(a, 2 * math.pi)), float(math.remainder(b, 2 * math.pi))
+        seg = arm.spec.segments[k]
+        if seg.ring:
+            start[k].value, end[k].value = float(math.remainder(a, 2 * math.pi)), float(math.remainder(b, 2 * math.pi))
+        else:  # the angle within the segment's range
+            start[k][0] = float(seg.start + (a - seg.start) % (2 * math.pi))
+            end[k][0] = float(seg.start + (b - seg.start) % (2 * math.pi))
     setup.setStartAndGoalStates(start, end)
     info = setup.getSpaceInformation()
     # a point moves at most max(L) x the L1 distance of the angles, and the compound space's extent (in that
-    # distance) is n pi: a check every link_radius / max(L) of it moves no point more than the link radius
-    info.setStateValidityCheckingResolution(scene.link_radius / float(lengths.max()) / (n * math.pi))
+    # distance) is the sum of its subspaces' (pi for an SO(2), the span of a range): a check every
+    # link_radius / max(L) of it moves no point more than the link radius
+    info.setStateValidityCheckingResolution(scene.link_radius / float(lengths.max()) / extent)
     setup.setPlanner(og.RRTConnect(info))
     began = time.perf_counter()
     solved = bool(setup.solve(seconds)) and setup.haveExactSolutionPath()
@@ -100,21 +147,24 @@ def ompl_reach(ctl: _core.Controller, goal: Sequence[int], seconds: float = OMPL
         return out
     path = setup.getSolutionPath()
     path.interpolate(max(2, int(path.length() / (2 * math.pi / max(arm.sizes))) * 2))
-    snapped = [[int(arm.cml(k).nearest_node(path.getState(i)[k].value)) for k in range(n)] for i in range(path.getStateCount())]
+    snapped = [[int(arm.cml(k).nearest_node(readers[k](path.getState(i)[k]))) for k in range(n)]
+               for i in range(path.getStateCount())]
     snapped[-1] = list(goal)
     walk, free = [list(ctl.current)], True
     for target in snapped[1:]:
-        while walk[-1] != target:  # one segment one state towards it, the shortest way round
+        while walk[-1] != target:  # one segment one state towards it (on a ring, the shortest way round)
             cfg = list(walk[-1])
             k = next(k for k in range(n) if cfg[k] != target[k])
             m = arm.sizes[k]
-            up = (target[k] - cfg[k]) % m
-            cfg[k] = (cfg[k] + (1 if up <= m - up else -1)) % m
-            free = free and ctl.free_motion(walk[-1], cfg)
+            if arm.spec.segments[k].ring:
+                up = (target[k] - cfg[k]) % m
+                cfg[k] = (cfg[k] + (1 if up <= m - up else -1)) % m
+            else:
+                cfg[k] += 1 if target[k] > cfg[k] else -1
+            free = free and arm.valid(cfg) and ctl.free_motion(walk[-1], cfg)
             walk.append(cfg)
     out.update(steps=len(walk) - 1, snapped_free=bool(free))
     return out
-
 
 
 def random_scene(rng: np.random.Generator, reach: float, n: int, link_radius: float = 0.05) -> dict:
