@@ -108,7 +108,10 @@ def test_every_pose_and_motion_of_the_committed_benchmark_is_clear():
     """docs/results/obstacles.jsonl (`cmlarm experiment obstacles`): each record's scene and executed trajectory,
     re-checked here; a reach reported reached ends within its tolerance of its target by this file's kinematics."""
     records = [json.loads(line) for line in BENCHMARK.read_text().splitlines()]
-    assert {r["arm"] for r in records} == {"paper", "constrained", "ring6", "3d", "3d-boxes", "3d-track"}
+    assert {r["arm"] for r in records} == {"paper", "constrained", "ring6", "track", "3d", "3d-boxes", "3d-track"}
+    for a, b in zip(records, records[1:]):  # the ticks follow each other
+        if a["arm"] == b["arm"] == "track" and a["scene"] == b["scene"]:
+            assert b["trajectory_rad"][0] == a["trajectory_rad"][-1]
     for r in records:
         if r["arm"].startswith("3d"):
             continue  # spheres and boxes: tests/test_scene3d.py
@@ -139,6 +142,38 @@ def test_ticks_follow_a_path_past_a_moving_obstacle():
         check_motion(poses, lengths, ring, [d])
         reached += bool(r.success)
     assert reached > 60
+
+
+def test_ticks_go_round_obstacles_by_the_cmls():
+    """A tick whose candidates have no clear schedule of the plain plans may take one the CMLs, blocked where the
+    arm would collide, make round the obstacles: ticks along half circles among random scenes, some going round,
+    every pose and motion clear, each a segment at a time."""
+    from cmlarm.lab.experiments.obstacles import random_scene as scene_near
+
+    rng = np.random.default_rng(7)
+    went_round = 0
+    for _ in range(12):
+        ctl = cmlarm.make_controller("paper", seed=4)
+        rho, a0 = rng.uniform(0.3, 0.9) * ctl.arm.reach, rng.uniform(-math.pi, math.pi)
+        path = [[rho * math.cos(a), rho * math.sin(a)] for a in a0 + math.pi * np.arange(30) / 29]
+        d = scene_near(rng, ctl.arm.reach, int(rng.integers(2, 9)))
+        for o in d["obstacles"][: (len(d["obstacles"]) + 1) // 2]:
+            o["center"] = (np.asarray(path[int(rng.integers(0, 30))]) + rng.uniform(-0.4, 0.4, 2)).tolist()
+        shapes = [polygon(o) for o in d["obstacles"]]
+        if not all(LineString(ctl.arm.joints(ctl.current)).distance(s) > RADIUS for s in shapes) or \
+                any(s.distance(Point(0, 0)) <= 0.4 for s in shapes):
+            continue
+        ctl.scene = cmlarm.scene.scene_from_dict(d)
+        for t in path:
+            r = ctl.track(t)
+            poses = [list(ctl.arm.angles(c)) for c in r.trajectory]
+            check_motion(poses, ctl.arm.lengths, np.array([True] * 3), d["obstacles"])
+            if r.schedule.startswith("round the obstacles"):
+                went_round += 1
+                moved = np.array([np.flatnonzero(np.subtract(b, a)) for a, b in zip(r.trajectory, r.trajectory[1:])])
+                assert moved.shape[1] == 1  # one segment a step
+                assert r.state_steps == len(r.trajectory) - 1
+    assert went_round >= 3, went_round
 
 
 def test_a_scene_the_controller_cannot_check_is_refused_and_an_empty_one_is_none():

@@ -366,7 +366,8 @@ void Controller::explain_factorization(ReachResult& r, double distance) const {
   }
 }
 
-Controller::Motion Controller::move_to(const std::vector<Index>& goal, bool detour_allowed, const Admissible& alternative) const {
+Controller::Motion Controller::move_to(const std::vector<Index>& goal, Round round, const Admissible& alternative,
+                                       Rounds* rounds) const {
   Motion m;
   // Each segment's CML plans from its current state to the desired one; all of them in parallel.
   for (Index k = 0; k < arm_->num_segments(); ++k) {
@@ -381,8 +382,13 @@ Controller::Motion Controller::move_to(const std::vector<Index>& goal, bool deto
   Schedule s = schedule(m.segment_paths);
   m.trajectory = std::move(s.trajectory);
   m.schedule = std::move(s.name);
-  if (m.trajectory.empty() && !scene_.empty() && detour_allowed) {
-    Motion d = around(goal);  // the CMLs with the colliding states blocked, one segment after another
+  if (m.trajectory.empty() && !scene_.empty() && round == Round::Cmls) {
+    Motion d = around(goal, rounds);
+    if (d.failure.empty()) return d;
+    m.failure = "no schedule of the segment plans keeps the arm clear of the obstacles, nor do the CMLs with the "
+                "colliding states blocked (" + d.failure + ")";
+  } else if (m.trajectory.empty() && !scene_.empty() && round == Round::CmlsAndSearch) {
+    Motion d = around(goal, rounds);  // the CMLs with the colliding states blocked, one segment after another
     // Taken when within 1.2x of the fewest steps any motion could take (each segment's hops to its goal along
     // its CML's graph, the obstacles ignored); otherwise the shorter of it and the shortest path, if the search
     // finds that within its budget.
@@ -465,7 +471,7 @@ ReachResult Controller::reach(const Eigen::Vector2d& target, std::optional<doubl
     const Admissible within = scene_.empty() ? Admissible{} : Admissible([this, aim_point, tol](const std::vector<Index>& c) {
       return (arm_->end_effector(c) - aim_point).norm() <= tol;
     });
-    Motion m = move_to(r.indices, /*detour=*/true, r.status == ReachStatus::Reached ? within : Admissible{});
+    Motion m = move_to(r.indices, Round::CmlsAndSearch, r.status == ReachStatus::Reached ? within : Admissible{});
     r.segment_paths = std::move(m.segment_paths);
     r.trajectory = std::move(m.trajectory);
     r.schedule = std::move(m.schedule);

@@ -5,6 +5,8 @@
 #include <chrono>
 #include <cstdint>
 #include <functional>
+#include <map>
+#include <memory>
 #include <queue>
 #include <tuple>
 #include <unordered_map>
@@ -18,14 +20,95 @@ using Clock = std::chrono::steady_clock;
 double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
 }  // namespace
 
-Controller::Motion Controller::around(const std::vector<Index>& goal) const {
+struct Controller::Rounds {
+  std::vector<Cml<c64>> cmls;  // copies: the blocks are the motion's own, the arm's CMLs stay as they are
+  /// Per segment and configuration of the others (a mixed-radix key, the segment's own digit 0): the states
+  /// (nodes) and moves (edges) that collide there, not blocked already. Not kept when keys would overflow.
+  struct Blocks {
+    std::vector<Index> nodes, edges;  // ascending
+  };
+  std::unordered_map<std::uint64_t, Blocks> blocks;
+  bool keyed = true;
+  std::vector<std::vector<Index>> reverse;  // per segment, each edge's reverse (-1: none)
+  /// The blocked plans made: (the blocks' key, start, goal) -> the plan's nodes, or its reason when it failed.
+  struct Planned {
+    std::vector<Index> nodes;
+    std::string failure;
+  };
+  std::map<std::tuple<std::uint64_t, Index, Index>, Planned> plans;
+};
+
+std::shared_ptr<Controller::Rounds> Controller::make_rounds() { return std::make_shared<Rounds>(); }
+
+Controller::Motion Controller::around(const std::vector<Index>& goal, Rounds* rounds) const {
   const auto began = Clock::now();
   const Index n = arm_->num_segments();
   const bool limits = limited(arm_->spec());
-  std::vector<Cml<c64>> cmls;  // copies: the blocks are the motion's own, the arm's CMLs stay as they are
-  for (Index k = 0; k < n; ++k) cmls.push_back(arm_->cml(k));
+  Rounds local;
+  Rounds& w = rounds ? *rounds : local;
+  if (w.cmls.empty()) {
+    for (Index k = 0; k < n; ++k) w.cmls.push_back(arm_->cml(k));
+    double product = static_cast<double>(n);
+    for (Index k = 0; k < n; ++k) product *= static_cast<double>(arm_->cml(k).num_nodes());
+    w.keyed = product < 9e18;
+    for (const auto& c : w.cmls) {
+      std::unordered_map<std::uint64_t, Index> index;
+      const auto pair = [&](Index a, Index b) { return static_cast<std::uint64_t>(a) * static_cast<std::uint64_t>(c.num_nodes()) + static_cast<std::uint64_t>(b); };
+      for (Index e = 0; e < c.num_edges(); ++e) index[pair(c.edges()[static_cast<std::size_t>(e)].from, c.edges()[static_cast<std::size_t>(e)].to)] = e;
+      std::vector<Index> rev(static_cast<std::size_t>(c.num_edges()), -1);
+      for (Index e = 0; e < c.num_edges(); ++e) {
+        const auto it = index.find(pair(c.edges()[static_cast<std::size_t>(e)].to, c.edges()[static_cast<std::size_t>(e)].from));
+        if (it != index.end()) rev[static_cast<std::size_t>(e)] = it->second;
+      }
+      w.reverse.push_back(std::move(rev));
+    }
+  }
   const auto clear = [&](const std::vector<Index>& c) {
     return (!limits || arm_->valid(c)) && scene_.free(arm_->joints(c));
+  };
+  // The states and moves of segment k that collide with the others where they stand in `at`.
+  std::uint64_t key = 0;  // blocks_of's last key
+  const auto blocks_of = [&](Index k, const std::vector<Index>& at) -> const Rounds::Blocks& {
+    const auto uk = static_cast<std::size_t>(k);
+    key = 0;
+    for (Index j = 0; j < n; ++j)
+      key = key * static_cast<std::uint64_t>(w.cmls[static_cast<std::size_t>(j)].num_nodes()) +
+            static_cast<std::uint64_t>(j == k ? 0 : at[static_cast<std::size_t>(j)]);
+    key = key * static_cast<std::uint64_t>(n) + static_cast<std::uint64_t>(k);
+    if (w.keyed) {
+      const auto it = w.blocks.find(key);
+      if (it != w.blocks.end()) return it->second;
+    }
+    const Cml<c64>& cml = w.cmls[uk];
+    Rounds::Blocks b;
+    std::vector<Index> c = at;
+    std::vector<char> shut(static_cast<std::size_t>(cml.num_nodes()), 0);
+    for (Index j = 0; j < cml.num_nodes(); ++j) {  // (where k stands is clear: the motion got there)
+      c[uk] = j;
+      shut[static_cast<std::size_t>(j)] = cml.node_blocked(j) || !clear(c);
+      if (shut[static_cast<std::size_t>(j)] && !cml.node_blocked(j)) b.nodes.push_back(j);
+    }
+    // A move between two clear poses is clear one way when it is the other (the same poses are sampled, its
+    // ends aside): each link checked once.
+    std::vector<Index> from = at, to = at;
+    std::vector<signed char> free_move(static_cast<std::size_t>(cml.num_edges()), -1);
+    for (Index e = 0; e < cml.num_edges(); ++e) {
+      const Edge& ed = cml.edges()[static_cast<std::size_t>(e)];
+      if (cml.edge_blocked(e) || shut[static_cast<std::size_t>(ed.from)] || shut[static_cast<std::size_t>(ed.to)]) continue;
+      const Index r = w.reverse[uk][static_cast<std::size_t>(e)];
+      if (r >= 0 && free_move[static_cast<std::size_t>(r)] >= 0) {
+        free_move[static_cast<std::size_t>(e)] = free_move[static_cast<std::size_t>(r)];
+      } else {
+        from[uk] = ed.from, to[uk] = ed.to;
+        free_move[static_cast<std::size_t>(e)] = motion_free(from, to) ? 1 : 0;
+      }
+      if (!free_move[static_cast<std::size_t>(e)]) b.edges.push_back(e);
+    }
+    if (!w.keyed) {
+      w.plans.clear();  // one entry, replaced: its plans go with it
+      return w.blocks[key = 0] = std::move(b);
+    }
+    return w.blocks[key] = std::move(b);
   };
   Motion m;
   std::string why;
@@ -49,31 +132,22 @@ Controller::Motion Controller::around(const std::vector<Index>& goal) const {
           if (m.trajectory.empty()) m.failure = "it ran for detour_seconds = " + show(config_.detour_seconds) + " s";
           return m;
         }
-        Cml<c64>& cml = cmls[uk];
-        std::vector<Index> nodes, edges;
-        std::vector<Index> c = cur;
-        std::vector<char> shut(static_cast<std::size_t>(cml.num_nodes()), 0);
-        for (Index j = 0; j < cml.num_nodes(); ++j) {
-          c[uk] = j;
-          shut[static_cast<std::size_t>(j)] = cml.node_blocked(j) || (j != cur[uk] && !clear(c));
-          if (shut[static_cast<std::size_t>(j)] && !cml.node_blocked(j)) nodes.push_back(j);
-        }
-        if (shut[static_cast<std::size_t>(goal[uk])]) {
+        const Rounds::Blocks& b = blocks_of(k, cur);
+        if (w.cmls[uk].node_blocked(goal[uk]) || std::binary_search(b.nodes.begin(), b.nodes.end(), goal[uk])) {
           why = "segment " + show(k) + "'s goal collides where the others stand";
           continue;
         }
-        std::vector<Index> a = cur, b = cur;
-        for (Index e = 0; e < cml.num_edges(); ++e) {
-          const Edge& ed = cml.edges()[static_cast<std::size_t>(e)];
-          if (cml.edge_blocked(e) || shut[static_cast<std::size_t>(ed.from)] || shut[static_cast<std::size_t>(ed.to)]) continue;
-          a[uk] = ed.from, b[uk] = ed.to;
-          if (!motion_free(a, b)) edges.push_back(e);
-        }
-        cml.set_blocked(nodes, edges, true);
-        const Plan<c64> plan = cml.plan(cur[uk], goal[uk], config_.plan);
-        cml.set_blocked(nodes, edges, false);
-        if (!plan.arrived()) {
-          why = "segment " + show(k) + "'s CML: " + plan.reason;
+        const std::vector<Index> nodes = b.nodes, edges = b.edges;
+        const auto planned = w.plans.find({key, cur[uk], goal[uk]});
+        const Rounds::Planned& plan = planned != w.plans.end() ? planned->second : [&]() -> const Rounds::Planned& {
+          Cml<c64>& cml = w.cmls[uk];
+          cml.set_blocked(nodes, edges, true);
+          const Plan<c64> p = cml.plan(cur[uk], goal[uk], config_.plan);
+          cml.set_blocked(nodes, edges, false);
+          return w.plans[{key, cur[uk], goal[uk]}] = p.arrived() ? Rounds::Planned{p.nodes, ""} : Rounds::Planned{{}, p.reason};
+        }();
+        if (!plan.failure.empty()) {
+          why = "segment " + show(k) + "'s CML: " + plan.failure;
           continue;
         }
         for (std::size_t t = 1; t < plan.nodes.size(); ++t) {  // each step a free pose reached by a free move

@@ -45,6 +45,8 @@ struct Controller::Tick {
   /// With blocks: per segment, the steps its CML needs to each state (-1: cannot get there). Without,
   /// empty, and a change is counted as state_steps counts it.
   std::vector<std::vector<Index>> hops;
+  /// around()'s copies and blocks, shared by the candidates' checks and the motion (the scene is the tick's)
+  std::shared_ptr<Rounds> rounds;
   std::vector<Index> chosen;      ///< within the tolerance, by the minimum-change rule
   std::vector<Index> fallback;    ///< the nearest admissible configuration seen, when nothing is within
   double fallback_distance = std::numeric_limits<double>::infinity();
@@ -104,9 +106,10 @@ Controller::Tick Controller::begin_tick(const Eigen::Vector2d& target, const Eig
     for (Index k = 0; k < arm_->num_segments(); ++k) tick.hops.push_back(arm_->cml(k).hops_from(current_[static_cast<std::size_t>(k)]));
   const Admissible base = admissible();
   const bool constrained = limited(arm_->spec()) || !scene_.empty();  // the motion must keep the limits, miss the obstacles
-  tick.admissible = [this, base, constrained](const std::vector<Index>& idx) {
+  tick.rounds = make_rounds();
+  tick.admissible = [this, base, constrained, rounds = tick.rounds](const std::vector<Index>& idx) {
     if (base && !base(idx)) return false;
-    return !constrained || move_to(idx).failure.empty();  // a motion that keeps the limits all the way
+    return !constrained || move_to(idx, Round::Cmls, {}, rounds.get()).failure.empty();  // keeps the limits all the way
   };
   return tick;
 }
@@ -225,7 +228,7 @@ void Controller::finish_tick(Tick& tick, TrackResult& r) {
   const bool found = !tick.chosen.empty();
   const std::vector<Index> goal = found ? tick.chosen : tick.fallback;
   Motion m;
-  if (!goal.empty()) m = move_to(goal);
+  if (!goal.empty()) m = move_to(goal, Round::Cmls, {}, tick.rounds.get());
   if (goal.empty() || !m.failure.empty()) {
     r.status = ReachStatus::Blocked;
     r.reason = goal.empty() ? "no admissible configuration near the current one or from the factorizer" : m.failure;

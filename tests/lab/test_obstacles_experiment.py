@@ -111,6 +111,27 @@ def test_the_3d_arm_tracking_among_spheres_and_boxes(capsys):
     assert "targets within the link radius of an obstacle" in exp.table(rows)
 
 
+def test_the_paper_arm_tracking_among_circles_and_boxes(capsys):
+    assert main(["experiment", "obstacles", "--arms", "track", "--scenes", "2", "--targets", "6", "--seed", "3",
+                 "--target-seed", "4", "--quiet"]) == 0
+    recs = [json.loads(line) for line in capsys.readouterr().out.splitlines()]
+    assert len(recs) == 12 and {r["arm"] for r in recs} == {"track"}
+    for a, b in zip(recs, recs[1:]):
+        if a["scene"] == b["scene"]:  # tick after tick: each starts where the last left the arm
+            assert b["trajectory_rad"][0] == a["trajectory_rad"][-1] and b["scene_spec"] == a["scene_spec"]
+            rho = math.hypot(*a["target"])  # half a circle about the base in 6 ticks: chords of pi / 5
+            assert math.hypot(*b["target"]) == pytest.approx(rho)
+            assert np.linalg.norm(np.subtract(b["target"], a["target"])) == pytest.approx(2 * rho * math.sin(math.pi / 10))
+    for r in recs:
+        assert {o["type"] for o in r["scene_spec"]["obstacles"]} <= {"circle", "box"}
+        assert r["schedule"].startswith("tick (") and r["seconds"] > 0 and isinstance(r["target_inside"], bool)
+        hand = scene_from_dict(r["scene_spec"]).first_contact(np.array([r["target"], r["target"]]))
+        assert r["target_inside"] == (hand >= 0)
+    rows = exp.summary(recs)
+    assert rows[0]["targets"] == 12 and rows[0]["targets_inside"] == sum(r["target_inside"] for r in recs)
+    assert "track: " in exp.table(rows) and "targets within the link radius of an obstacle" in exp.table(rows)
+
+
 def test_bad_input(capsys):
     assert main(["experiment", "obstacles", "--arms", "ring8", "--quiet"]) == 2
     assert "not among this experiment's: paper, constrained" in capsys.readouterr().err

@@ -131,15 +131,24 @@ class Controller {
   void descend_change(ReachResult& r, const Vector<c64>& p, const Admissible& ok, const Admissible& within) const;
   /// Says why a factorization gave no configuration, or whether it reached the tolerance.
   void explain_factorization(ReachResult& r, double distance) const;
+  /// around()'s working state, kept across the calls of one tick (its candidates' checks and its motion): the
+  /// CMLs' copies, and per segment and configuration of the others, the states and moves that collide.
+  struct Rounds;
+  static std::shared_ptr<Rounds> make_rounds();  // (Rounds is complete where around() is)
+  /// How far move_to goes round obstacles when no schedule of the plans is clear: not at all, by the CMLs
+  /// (around(): a tick's), or by the CMLs and then the search (detour(): a reach's).
+  enum class Round { None, Cmls, CmlsAndSearch };
   /// Plans every segment to goal and schedules the plans (failure set when a plan or a schedule fails); with
-  /// obstacles and `detour`, a schedule that collides is replaced by detour()'s path when it finds one.
-  Motion move_to(const std::vector<Index>& goal, bool detour = false, const Admissible& alternative = {}) const;
+  /// obstacles, a schedule that collides is replaced as `round` says.
+  Motion move_to(const std::vector<Index>& goal, Round round = Round::None, const Admissible& alternative = {},
+                 Rounds* rounds = nullptr) const;
   /// With obstacles, when no schedule of the plans is free: each segment in turn plans to its goal state in a
   /// copy of its CML whose states and moves that collide, given where the others stand, are blocked (so its
   /// plan goes round them as a CML does round any block), one segment after another until all are there
   /// (segments tried from the base out, then from the tip in), within config().detour_seconds; failure says
   /// why none could move on. Every pose and move of the motion is free by construction.
-  Motion around(const std::vector<Index>& goal) const;
+  /// `rounds`: what an earlier call in the same scene found (the blocks depend on the others' states only).
+  Motion around(const std::vector<Index>& goal, Rounds* rounds = nullptr) const;
   /// With obstacles, when neither a schedule of the plans nor around() is free: the fewest single-state steps (one segment along
   /// one available edge of its CML's graph at a time) from the current configuration to goal through free
   /// poses and free motions, by A* over the product of the segments' graphs (the heuristic: the sum of each

@@ -28,7 +28,7 @@ from ...arm import make_controller, reach_record
 from ...scene import scene_from_dict, scene_to_dict
 
 #: the arms this experiment runs, and those whose every configuration it enumerates (3 segments)
-ARMS = ("paper", "constrained", "ring6", "3d", "3d-boxes", "3d-track")
+ARMS = ("paper", "constrained", "ring6", "track", "3d", "3d-boxes", "3d-track")
 ENUMERATED = ("paper", "constrained")
 #: OMPL's RRTConnect's time per target (seconds), and the arms it runs on (the planar ones; ompl_reach).
 OMPL_SECONDS = 1.0
@@ -270,6 +270,9 @@ def obstacle_reaches(arms: Sequence[str], scenes: int, targets: int, seed: int, 
             if name == "3d-track":
                 out.extend(_ticks_3d(rng, s, targets, seed, min_change))
                 continue
+            if name == "track":
+                out.extend(_ticks_2d(rng, s, targets, seed, min_change))
+                continue
             ctl = make_controller(name, seed=seed, min_change=min_change)
             arm, tol = ctl.arm, ctl.config.tolerance
             start = list(ctl.current)
@@ -380,6 +383,38 @@ def _reaches_3d(rng: np.random.Generator, scene: int, targets: int, seed: int, m
     return out
 
 
+def _ticks_2d(rng: np.random.Generator, scene: int, ticks: int, seed: int, min_change: bool) -> List[ObstacleReach]:
+    """One scene of 1-8 circles and boxes (random_scene's) about the paper arm, the arm tracking `ticks` targets
+    along half a circle about its base (radius 0.3-0.9 of its reach), from its start, tick after tick; half the
+    obstacles (rounded up) moved to lie by the path (their centres within 0.4 of a point of it along each axis,
+    none within 0.4 of the base), so that the ticks go round them. One record per tick: its latency as
+    `seconds`, its search as `schedule`."""
+    from ...records.track import Track
+
+    ctl = make_controller("paper", seed=seed, min_change=min_change)
+    reach = ctl.arm.reach
+    start = list(ctl.current)
+    rho, a0 = rng.uniform(0.3, 0.9) * reach, rng.uniform(-math.pi, math.pi)
+    path = [[rho * math.cos(a), rho * math.sin(a)] for a in a0 + math.pi * np.arange(ticks) / max(1, ticks - 1)]
+    while True:
+        d = random_scene(rng, reach, int(rng.integers(1, 9)))
+        for o in d["obstacles"][: (len(d["obstacles"]) + 1) // 2]:  # by the path
+            o["center"] = (np.asarray(path[int(rng.integers(0, ticks))]) + rng.uniform(-0.4, 0.4, 2)).tolist()
+        among = scene_from_dict(d)
+        if among.free(ctl.arm.joints(start)) and all(o.distance([0.0, 0.0]) > 0.4 for o in among.obstacles):
+            break
+    ctl.scene = among
+    out = []
+    for t in path:
+        rec = Track.build(ctl, ctl.track(t)).to_dict()
+        out.append(ObstacleReach("track", scene, len(d["obstacles"]), [float(v) for v in t], None, None,
+                                 rec["status"], int(rec["steps"]), f"tick ({rec['search']})", float(rec["displacement"]),
+                                 float(rec["latency_s"]), None, None, d, list(ctl.arm.lengths), float(rec["tolerance"]),
+                                 _rounded(rec["trajectory_rad"]), bool(min_change), None, rec["reason"],
+                                 among.first_contact(np.array([t, t])) >= 0))
+    return out
+
+
 def _ticks_3d(rng: np.random.Generator, scene: int, ticks: int, seed: int, min_change: bool) -> List[ObstacleReach]:
     """One scene of 1-8 obstacles about the 3D arm (as _reaches_3d's; each a sphere or a box, the number of
     spheres drawn uniformly), the arm tracking `ticks` targets along a quarter turn about its axis (at 0.3-0.75
@@ -486,13 +521,15 @@ def table(rows: Sequence[dict]) -> str:
         lines.append(f"| {arm} | {r['targets']} | {reachable} | {share} | {statuses} | {ratio} | "
                      f"{r['rounds']}, {r['detours']} | {1e3 * r['seconds_median']:.1f}, {1e3 * r['seconds_p90']:.1f} |")
     for r in rows:
+        said = []
         if "base_orders" in r:
-            lines.append("")
-            lines.append(f"{r['arm']}: the base's turn and the plane's motion played "
-                         + ", ".join(f"{o} {n}" for o, n in r["base_orders"].items()) + " times"
-                         + (f"; {r['targets_inside']} targets within the link radius of an obstacle (no pose puts the "
-                            f"hand on them; {r['targets_inside_reached']} reached within the tolerance)"
-                            if "targets_inside" in r else "") + ".")
+            said.append("the base's turn and the plane's motion played "
+                        + ", ".join(f"{o} {n}" for o, n in r["base_orders"].items()) + " times")
+        if "targets_inside" in r:
+            said.append(f"{r['targets_inside']} targets within the link radius of an obstacle (no pose puts the hand on "
+                        f"them; {r['targets_inside_reached']} reached within the tolerance)")
+        if said:
+            lines += ["", f"{r['arm']}: " + "; ".join(said) + "."]
         if "ompl_targets" in r:
             goal, kind = (("the optimum's", "reachable targets") if r["ompl_goal"] == "optimum"
                           else ("the controller's", "targets the controller reached"))
