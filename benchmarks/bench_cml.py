@@ -59,7 +59,8 @@ class NumpyCml:
         """Block nodes (an SVD pseudo-inverse of the actions open both ways round them), plan, unblock."""
         full_p, full_g = self.P, self.G
         shut = np.isin(self.ends[:, 0], blocked) | np.isin(self.ends[:, 1], blocked)
-        self.P = np.linalg.pinv(np.where(shut[None, :], 0, self.A).astype(np.complex128), rcond=1e-6).astype(np.complex64)
+        open_a = np.where(shut[None, :], 0, self.A).astype(np.complex128)
+        self.P = np.linalg.pinv(open_a, rcond=1e-5).astype(np.complex64)  # the library's cut for blocks
         self.G = np.where(np.isin(self.ends[:, 1], blocked)[:, None], 0, full_g)
         try:
             return self.plan(start, goal)

@@ -237,10 +237,10 @@ def test_set_blocked_blocks_and_unblocks_nodes_and_edges_at_once():
     many.set_blocked([3], [10], blocked=False)  # only those: 12 stays blocked
     assert not many.node_blocked(3) and not many.edge_blocked(10) and many.node_blocked(12)
     assert many.plan(0, 6).steps == 6
-    for nodes, edges, word in (([19], [], "node"), ([1], [38], "edge")):
+    for nodes, edges, word in (([1, 19], [2], "node"), ([1], [2, 38], "edge")):
         with pytest.raises(ValueError, match=word):
             many.set_blocked(nodes, edges)
-        assert not many.node_blocked(1)  # a refused list changes none of it
+        assert not many.node_blocked(1) and not many.edge_blocked(2)  # a refused list changes none of it
 
 
 def test_extreme_scales_name_their_argument():

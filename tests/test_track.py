@@ -672,10 +672,11 @@ def test_the_record_of_a_tick_has_the_fields_as_attributes_and_keys():
     rec = Track.build(ctl, r)
     d = rec.to_dict()
     json.loads(rec.to_json())
-    for key in REQUIRED + ("success", "reason", "search", "budget_exhausted", "candidates", "inits", "tolerance"):
+    for key in REQUIRED + ("success", "reason", "search", "budget_exhausted", "candidates", "inits", "tolerance",
+                           "schedule"):
         assert hasattr(r, key) and hasattr(rec, key) and key in d, key
     assert d["tick"] == r.tick and d["indices"] == list(r.indices) and d["status"] == str(r.status)
-    assert d["state_steps"] == r.state_steps and d["max_jump"] == r.max_jump
+    assert d["state_steps"] == r.state_steps and d["max_jump"] == r.max_jump and d["schedule"] == "parallel"
     g = geometry("paper")
     np.testing.assert_allclose(d["end_effector"], g.end_effector(d["indices"]), atol=1e-9)
     np.testing.assert_allclose(d["angles_rad"], g.angles(d["indices"]), atol=1e-12)

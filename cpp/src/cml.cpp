@@ -226,10 +226,10 @@ typename Cml<T>::NodeTables Cml<T>::masked_tables(Keep keep) const {
   if (action_gram_.size() == 0) {  // beyond kGramEdges: an SVD of the open actions
     Matrix<T> masked = Matrix<T>::Zero(dim(), num_edges());
     for (Index e : kept) masked.col(e) = actions_.col(e);
-    return make_tables(masked.isZero(0) ? Matrix<T>(Matrix<T>::Zero(num_edges(), dim())) : pseudo_inverse<T>(masked));
+    return make_tables(masked.isZero(0) ? Matrix<T>(Matrix<T>::Zero(num_edges(), dim())) : pseudo_inverse<T>(masked, kBlockedRcond));
   }
-  // M^+ = (M^H M)^+ M^H: the eigenvalues of M^H M are M's squared singular values, so pseudo_inverse's cut
-  // (singular values above rcond = 1e-6 of the largest) is eigenvalues above 1e-12 of the largest.
+  // M^+ = (M^H M)^+ M^H: the eigenvalues of M^H M are M's squared singular values, so the SVD's cut
+  // (singular values above kBlockedRcond of the largest) is eigenvalues above its square of the largest.
   Matrix<c128> g(k, k);
   for (Index i = 0; i < k; ++i)
     for (Index j = 0; j < k; ++j) g(i, j) = action_gram_(kept[static_cast<std::size_t>(i)], kept[static_cast<std::size_t>(j)]);
@@ -237,7 +237,7 @@ typename Cml<T>::NodeTables Cml<T>::masked_tables(Keep keep) const {
   if (k > 0) {
     const Eigen::SelfAdjointEigenSolver<Matrix<c128>> eig(g);
     const Eigen::VectorXd& lambda = eig.eigenvalues();
-    const double cut = 1e-12 * std::max(0.0, lambda.maxCoeff());
+    const double cut = kBlockedRcond * kBlockedRcond * std::max(0.0, lambda.maxCoeff());
     Eigen::VectorXd w = Eigen::VectorXd::Zero(k);
     for (Index i = 0; i < k; ++i)
       if (lambda(i) > cut && lambda(i) > 0) w(i) = 1.0 / lambda(i);
@@ -268,6 +268,18 @@ typename Cml<T>::NodeTables Cml<T>::make_tables(Matrix<T> pinv) const {
   t.utility = (pinv * states_).real().template cast<double>();
   t.pinv = std::move(pinv);
   return t;
+}
+
+template <class T>
+Cml<T> Cml<T>::snapshot() const {
+  const ReadLock lock(this, mutex_);
+  return *this;
+}
+
+template <class T>
+Index Cml<T>::reverse_edge(Index e) const {
+  check_edge(e, "edge");
+  return reverse_[static_cast<std::size_t>(e)];
 }
 
 template <class T>

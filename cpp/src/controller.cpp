@@ -392,11 +392,13 @@ Controller::Motion Controller::move_to(const std::vector<Index>& goal, Round rou
     // Taken when within 1.2x of the fewest steps any motion could take (each segment's hops to its goal along
     // its CML's graph, the obstacles ignored); otherwise the shorter of it and the shortest path, if the search
     // finds that within its budget.
-    Index fewest = 0;
-    for (Index k = 0; k < arm_->num_segments(); ++k)
-      fewest += arm_->cml(k).hops_from(current_[static_cast<std::size_t>(k)])[static_cast<std::size_t>(goal[static_cast<std::size_t>(k)])];
     const auto steps = [](const Motion& x) { return static_cast<Index>(x.trajectory.size()) - 1; };
-    if (d.failure.empty() && steps(d) * 5 <= fewest * 6) return d;
+    if (d.failure.empty()) {
+      Index fewest = 0;  // (every hop is there: the CMLs' motion got to the goal with the arm's blocks and more)
+      for (Index k = 0; k < arm_->num_segments(); ++k)
+        fewest += arm_->cml(k).hops_from(current_[static_cast<std::size_t>(k)])[static_cast<std::size_t>(goal[static_cast<std::size_t>(k)])];
+      if (steps(d) * 5 <= fewest * 6) return d;
+    }
     const Motion cml_motion = d;
     d = detour(goal);  // to the factorizer's configuration first: the shortest path there
     if (cml_motion.failure.empty()) return d.failure.empty() && steps(d) < steps(cml_motion) ? d : cml_motion;

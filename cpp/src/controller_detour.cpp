@@ -29,7 +29,6 @@ struct Controller::Rounds {
   };
   std::unordered_map<std::uint64_t, Blocks> blocks;
   bool keyed = true;
-  std::vector<std::vector<Index>> reverse;  // per segment, each edge's reverse (-1: none)
   /// The blocked plans made: (the blocks' key, start, goal) -> the plan's nodes, or its reason when it failed.
   struct Planned {
     std::vector<Index> nodes;
@@ -47,21 +46,10 @@ Controller::Motion Controller::around(const std::vector<Index>& goal, Rounds* ro
   Rounds local;
   Rounds& w = rounds ? *rounds : local;
   if (w.cmls.empty()) {
-    for (Index k = 0; k < n; ++k) w.cmls.push_back(arm_->cml(k));
+    for (Index k = 0; k < n; ++k) w.cmls.push_back(arm_->cml(k).snapshot());
     double product = static_cast<double>(n);
-    for (Index k = 0; k < n; ++k) product *= static_cast<double>(arm_->cml(k).num_nodes());
+    for (Index k = 0; k < n; ++k) product *= static_cast<double>(w.cmls[static_cast<std::size_t>(k)].num_nodes());
     w.keyed = product < 9e18;
-    for (const auto& c : w.cmls) {
-      std::unordered_map<std::uint64_t, Index> index;
-      const auto pair = [&](Index a, Index b) { return static_cast<std::uint64_t>(a) * static_cast<std::uint64_t>(c.num_nodes()) + static_cast<std::uint64_t>(b); };
-      for (Index e = 0; e < c.num_edges(); ++e) index[pair(c.edges()[static_cast<std::size_t>(e)].from, c.edges()[static_cast<std::size_t>(e)].to)] = e;
-      std::vector<Index> rev(static_cast<std::size_t>(c.num_edges()), -1);
-      for (Index e = 0; e < c.num_edges(); ++e) {
-        const auto it = index.find(pair(c.edges()[static_cast<std::size_t>(e)].to, c.edges()[static_cast<std::size_t>(e)].from));
-        if (it != index.end()) rev[static_cast<std::size_t>(e)] = it->second;
-      }
-      w.reverse.push_back(std::move(rev));
-    }
   }
   const auto clear = [&](const std::vector<Index>& c) {
     return (!limits || arm_->valid(c)) && scene_.free(arm_->joints(c));
@@ -95,7 +83,7 @@ Controller::Motion Controller::around(const std::vector<Index>& goal, Rounds* ro
     for (Index e = 0; e < cml.num_edges(); ++e) {
       const Edge& ed = cml.edges()[static_cast<std::size_t>(e)];
       if (cml.edge_blocked(e) || shut[static_cast<std::size_t>(ed.from)] || shut[static_cast<std::size_t>(ed.to)]) continue;
-      const Index r = w.reverse[uk][static_cast<std::size_t>(e)];
+      const Index r = cml.reverse_edge(e);
       if (r >= 0 && free_move[static_cast<std::size_t>(r)] >= 0) {
         free_move[static_cast<std::size_t>(e)] = free_move[static_cast<std::size_t>(r)];
       } else {
@@ -140,10 +128,13 @@ Controller::Motion Controller::around(const std::vector<Index>& goal, Rounds* ro
         const std::vector<Index> nodes = b.nodes, edges = b.edges;
         const auto planned = w.plans.find({key, cur[uk], goal[uk]});
         const Rounds::Planned& plan = planned != w.plans.end() ? planned->second : [&]() -> const Rounds::Planned& {
-          Cml<c64>& cml = w.cmls[uk];
-          cml.set_blocked(nodes, edges, true);
-          const Plan<c64> p = cml.plan(cur[uk], goal[uk], config_.plan);
-          cml.set_blocked(nodes, edges, false);
+          struct Blocked {  // the copy's blocks, lifted however the plan ends
+            Cml<c64>& cml;
+            const std::vector<Index>&nodes, &edges;
+            ~Blocked() { cml.set_blocked(nodes, edges, false); }
+          } blocked{w.cmls[uk], nodes, edges};
+          blocked.cml.set_blocked(nodes, edges, true);
+          const Plan<c64> p = blocked.cml.plan(cur[uk], goal[uk], config_.plan);
           return w.plans[{key, cur[uk], goal[uk]}] = p.arrived() ? Rounds::Planned{p.nodes, ""} : Rounds::Planned{{}, p.reason};
         }();
         if (!plan.failure.empty()) {

@@ -89,8 +89,10 @@ TEST(Cml, BlockedUtilityIsThePseudoInverseOfTheOpenActions) {
   cfg.d = 256;
   cfg.seed = 5;
   std::vector<Cml<c64>> cmls = {ring_cml<c64>(enc, 19), learn_cml<c64>(19, ring_edges(19), cfg),
-                                ring_cml<c64>(Encoder(128, 2, 1), 520, 40.0)};  // 1,040 edges > kGramEdges
-  ASSERT_GT(cmls[2].num_edges(), kGramEdges);
+                                ring_cml<c64>(Encoder(256, 2, 1), 500, 40.0),   // 1,000 edges: the Gram route
+                                ring_cml<c64>(Encoder(128, 2, 1), 520, 40.0)};  // 1,040 edges > kGramEdges: the SVD
+  ASSERT_LE(cmls[2].num_edges(), kGramEdges);
+  ASSERT_GT(cmls[3].num_edges(), kGramEdges);
   for (auto& c : cmls) {
     const Index n = c.num_nodes();
     c.block_nodes({3, 4});
@@ -103,14 +105,14 @@ TEST(Cml, BlockedUtilityIsThePseudoInverseOfTheOpenActions) {
         if (c.edges()[static_cast<std::size_t>(q)].from == ed.to && c.edges()[static_cast<std::size_t>(q)].to == ed.from) r = q;
       if (c.edge_available(e) && !c.node_blocked(ed.from) && (r < 0 || c.edge_available(r))) open.col(e) = c.actions().col(e);
     }
-    const Matrix<c64> p = pseudo_inverse<c64>(open);
+    const Matrix<c64> p = pseudo_inverse<c64>(open, kBlockedRcond);
     for (const auto& [s, g] : std::vector<std::pair<Index, Index>>{{0, 7}, {5, n - 1}, {n / 2 + 3, 1}}) {
       const Vector<c64> from = c.states().col(s), to = c.states().col(g);
       const Eigen::VectorXd want = (p * (to - from)).real().cast<double>(), got = c.utility(from, to);
       ASSERT_EQ(got.size(), want.size());
       EXPECT_LT((got - want).cwiseAbs().maxCoeff(), 1e-5 * std::max(1.0, want.cwiseAbs().maxCoeff())) << n << ": " << s << "->" << g;
     }
-    if (n > 100) continue;  // 128 dimensions do not plan round a ring of 520 nodes
+    if (n > 100) continue;  // 128 or 256 dimensions do not plan round a ring of 500 nodes
     // round the blocks, the other way from 0 to 7 (and through the one-way edge backwards)
     const auto plan = c.plan(0, 7);
     ASSERT_TRUE(plan.arrived()) << plan.reason;

@@ -15,8 +15,8 @@
 // planner's utility then uses the pseudo-inverse of the open actions, recomputed once per change and
 // cached, so that the minimum-norm flow routes around the block. It is computed from the actions' Gram
 // matrix A^H A, kept from the start (e x e): M^+ = (M^H M)^+ M^H for M the open columns of A, the e_o x e_o
-// eigenproblem of the open block in place of an SVD of d x e_o, some 100x less work on an arm's CMLs, so
-// that a controller can block and unblock per move (CMLs of more than kGramEdges edges use the SVD); with the unrestricted A^+ the greedy
+// eigenproblem of the open block in place of an SVD of d x e_o (benchmarks/bench_cml.py), so that a
+// controller can block and unblock per move (CMLs of more than kGramEdges edges use the SVD); with the unrestricted A^+ the greedy
 // step walks up to the block and turns back and forth. An action is open when its edge and its reverse
 // are available and neither end node is blocked: the flow can run an edge backwards, so a one-way
 // block is first treated as a cut link; only when the goal is reachable through one-way links alone
@@ -76,14 +76,20 @@ struct PlanConfig {
 void check_config(const PlanConfig& c);
 
 /// Size limits of a CML, checked before any table is allocated: it keeps n x n and n x e tables of
-/// doubles and a pseudo-inverse from an SVD of the d x e actions.
+/// doubles, a pseudo-inverse from an SVD of the d x e actions and, up to kGramEdges edges, the e x e Gram
+/// matrix of the actions (complex double) and one e x e table per blocked pseudo-inverse.
 constexpr Index kMaxNodes = 4096;
 constexpr Index kMaxEdges = 16384;
 /// Two node states more similar than this (real cosine) cannot be told apart by the cleanup: refused.
 constexpr double kMaxNodeSimilarity = 0.999;
-/// CMLs of at most this many edges keep the e x e Gram matrix of their actions (16 MB at this size) and
-/// compute a block's pseudo-inverse from it; larger ones take an SVD of the open actions per change.
+/// CMLs of at most this many edges keep the e x e Gram matrix of their actions (16 MB at this size, and as
+/// much again per blocked table) and compute a block's pseudo-inverse from it; larger ones take an SVD of the
+/// open actions per change.
 constexpr Index kGramEdges = 1024;
+/// The blocked pseudo-inverse's cut: singular values below this fraction of the largest are dropped (the
+/// Gram route's eigenvalues below its square). Above pseudo_inverse's default (1e-6), for the margin the
+/// eigenvalues of a Gram matrix of up to kGramEdges columns need against their rounding (some k x 1e-16).
+constexpr double kBlockedRcond = 1e-5;
 
 template <class T>
 class Cml {
@@ -105,6 +111,11 @@ class Cml {
   Eigen::MatrixXd gating() const;
   /// The e x d pseudo-inverse of the full action matrix.
   const Matrix<T>& pinv() const { return full_.pinv; }
+
+  /// A copy taken under this CML's lock (a plain copy does not lock: another thread may be blocking it).
+  Cml snapshot() const;
+  /// The edge from e's end back to its start, or -1.
+  Index reverse_edge(Index e) const;
 
   // Availability (changes G only).
   void block_node(Index i);

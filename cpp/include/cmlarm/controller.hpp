@@ -149,7 +149,8 @@ class Controller {
   /// why none could move on. Every pose and move of the motion is free by construction.
   /// `rounds`: what an earlier call in the same scene found (the blocks depend on the others' states only).
   Motion around(const std::vector<Index>& goal, Rounds* rounds = nullptr) const;
-  /// With obstacles, when neither a schedule of the plans nor around() is free: the fewest single-state steps (one segment along
+  /// With obstacles, when neither a schedule of the plans nor around() is free, or around()'s motion is more
+  /// than 1.2x the fewest steps (each segment's hops, the obstacles ignored): the fewest single-state steps (one segment along
   /// one available edge of its CML's graph at a time) from the current configuration to goal through free
   /// poses and free motions, by A* over the product of the segments' graphs (the heuristic: the sum of each
   /// segment's hops to its goal state, so the path found is a shortest), within config().detour_seconds and

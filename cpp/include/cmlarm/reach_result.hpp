@@ -39,7 +39,9 @@ struct ReachResult {
   Index attempts = 0;              ///< factorizations run (1 + retries used)
   std::vector<std::vector<Index>> segment_paths;  ///< each CML's node sequence
   std::vector<std::vector<Index>> trajectory;     ///< configurations played together
-  std::string schedule;            ///< "parallel", or the sequential order used to respect the limits
+  /// "parallel", "sequential 2 0 1" (the order kept the limits or missed the obstacles), "round the obstacles
+  /// (...)" (the CMLs blocked where the arm would collide) or "detour (...)" (the search's path)
+  std::string schedule;
   Eigen::Matrix2Xd end_effector_path;             ///< 2 x trajectory.size()
   Eigen::Vector2d end_effector = Eigen::Vector2d::Zero();
   double displacement = 0.0;       ///< from the target (not the aim)

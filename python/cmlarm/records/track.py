@@ -41,6 +41,7 @@ class Track(Record):
     state_steps: int
     max_jump: int
     steps: int
+    schedule: str  #: how the plans were played (TrackResult.schedule; 3D: the plane's), "" when nothing moved
     similarity: float
     threshold: float
     tolerance: float
@@ -97,6 +98,7 @@ class Track(Record):
                    search=result.search, radius=int(result.radius), candidates=int(result.candidates),
                    inits=int(result.inits), budget_exhausted=bool(result.budget_exhausted), start=start,
                    indices=indices, angles_rad=angles, state_steps=steps, max_jump=jump, steps=len(poses) - 1,
+                   schedule="" if base is not None and base.order == "held" else str(result.schedule),
                    similarity=float(result.similarity), threshold=float(result.threshold),
                    tolerance=float(controller.config.tolerance),
                    latency_s=float(result.latency_s if latency_s is None else latency_s), cpu_s=float(result.cpu_s),

@@ -28,7 +28,7 @@ from ...arm import make_controller, reach_record
 from ...scene import scene_from_dict, scene_to_dict
 
 #: the arms this experiment runs, and those whose every configuration it enumerates (3 segments)
-ARMS = ("paper", "constrained", "ring6", "track", "3d", "3d-boxes", "3d-track")
+ARMS = ("paper", "constrained", "ring6", "3d", "3d-boxes", "3d-track", "track")
 ENUMERATED = ("paper", "constrained")
 #: OMPL's RRTConnect's time per target (seconds), and the arms it runs on (the planar ones; ompl_reach).
 OMPL_SECONDS = 1.0
@@ -408,7 +408,7 @@ def _ticks_2d(rng: np.random.Generator, scene: int, ticks: int, seed: int, min_c
     for t in path:
         rec = Track.build(ctl, ctl.track(t)).to_dict()
         out.append(ObstacleReach("track", scene, len(d["obstacles"]), [float(v) for v in t], None, None,
-                                 rec["status"], int(rec["steps"]), f"tick ({rec['search']})", float(rec["displacement"]),
+                                 rec["status"], int(rec["steps"]), f"tick ({rec['search']}): {rec['schedule']}", float(rec["displacement"]),
                                  float(rec["latency_s"]), None, None, d, list(ctl.arm.lengths), float(rec["tolerance"]),
                                  _rounded(rec["trajectory_rad"]), bool(min_change), None, rec["reason"],
                                  among.first_contact(np.array([t, t])) >= 0))
@@ -446,7 +446,7 @@ def _ticks_3d(rng: np.random.Generator, scene: int, ticks: int, seed: int, min_c
     for t in path:
         rec = arm.track(t).to_dict()
         out.append(ObstacleReach("3d-track", scene, len(d["obstacles"]), [float(v) for v in t], None, None,
-                                 rec["status"], int(rec["steps"]), f"tick ({rec['search']})", float(rec["displacement"]),
+                                 rec["status"], int(rec["steps"]), f"tick ({rec['search']}): {rec['schedule']}", float(rec["displacement"]),
                                  float(rec["latency_s"]), None, None, d, list(arm.controller.arm.lengths),
                                  float(rec["tolerance"]), _rounded(rec["trajectory_rad"]), bool(min_change),
                                  rec.get("base_order"), rec["reason"], among.first_contact(np.array([t, t])) >= 0))
@@ -474,8 +474,8 @@ def summary(records: Sequence[dict]) -> List[dict]:
             "steps_ratio_p90": float(np.percentile(ratio, 90)) if ratio else None,
             "steps_ratio_within_1_2": float(np.mean(np.array(ratio) <= 1.2)) if ratio else None,
             # motions round the obstacles: the CMLs blocked where the arm would collide, or the A* search
-            "rounds": sum(r["schedule"].startswith("round the obstacles") for r in rs),
-            "detours": sum(r["schedule"].startswith("detour") for r in rs),
+            "rounds": sum("round the obstacles (" in r["schedule"] for r in rs),
+            "detours": sum("detour (" in r["schedule"] for r in rs),
             "seconds_median": float(np.median([r["seconds"] for r in rs])),
             "seconds_p90": float(np.percentile([r["seconds"] for r in rs], 90)),
         })
