@@ -382,23 +382,25 @@ Controller::Motion Controller::move_to(const std::vector<Index>& goal, Round rou
   Schedule s = schedule(m.segment_paths);
   m.trajectory = std::move(s.trajectory);
   m.schedule = std::move(s.name);
-  if (m.trajectory.empty() && !scene_.empty() && round == Round::Cmls) {
+  const auto steps = [](const Motion& x) { return static_cast<Index>(x.trajectory.size()) - 1; };
+  // Is the CMLs' motion within 1.2x of the fewest steps any motion could take (each segment's hops to its goal
+  // along its CML's graph, the obstacles ignored)? (Every hop is there: it got to the goal with more blocks.)
+  const auto short_enough = [&](const Motion& x) {
+    Index fewest = 0;
+    for (Index k = 0; k < arm_->num_segments(); ++k)
+      fewest += arm_->cml(k).hops_from(current_[static_cast<std::size_t>(k)])[static_cast<std::size_t>(goal[static_cast<std::size_t>(k)])];
+    return steps(x) * 5 <= fewest * 6;
+  };
+  if (m.trajectory.empty() && !scene_.empty() && round == Round::Cmls) {  // a tick's: however long
     Motion d = around(goal, rounds);
     if (d.failure.empty()) return d;
     m.failure = "no schedule of the segment plans keeps the arm clear of the obstacles, nor do the CMLs with the "
                 "colliding states blocked (" + d.failure + ")";
   } else if (m.trajectory.empty() && !scene_.empty() && round == Round::CmlsAndSearch) {
     Motion d = around(goal, rounds);  // the CMLs with the colliding states blocked, one segment after another
-    // Taken when within 1.2x of the fewest steps any motion could take (each segment's hops to its goal along
-    // its CML's graph, the obstacles ignored); otherwise the shorter of it and the shortest path, if the search
-    // finds that within its budget.
-    const auto steps = [](const Motion& x) { return static_cast<Index>(x.trajectory.size()) - 1; };
-    if (d.failure.empty()) {
-      Index fewest = 0;  // (every hop is there: the CMLs' motion got to the goal with the arm's blocks and more)
-      for (Index k = 0; k < arm_->num_segments(); ++k)
-        fewest += arm_->cml(k).hops_from(current_[static_cast<std::size_t>(k)])[static_cast<std::size_t>(goal[static_cast<std::size_t>(k)])];
-      if (steps(d) * 5 <= fewest * 6) return d;
-    }
+    // Taken when short enough; otherwise the shorter of it and the shortest path, if the search finds that
+    // within its budget.
+    if (d.failure.empty() && short_enough(d)) return d;
     const Motion cml_motion = d;
     d = detour(goal);  // to the factorizer's configuration first: the shortest path there
     if (cml_motion.failure.empty()) return d.failure.empty() && steps(d) < steps(cml_motion) ? d : cml_motion;
