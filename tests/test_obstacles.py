@@ -207,20 +207,28 @@ def test_an_obstacle_on_the_base_is_refused_and_an_arm_in_contact_is_blocked_say
     assert list(r.indices) == start
 
 
-def test_a_walled_off_configuration_gives_way_to_another_and_the_record_says_so():
-    """Where the factorizer's configuration cannot be got to, a detour to another within the tolerance; the
-    reason names the distance the arm ended at, not the factorizer's."""
-    from cmlarm.lab.experiments.obstacles import free_graph, random_scene
+def paper_in_random_scenes(rng, tries):
+    """Up to `tries` paper arms (seed 11), each in a random scene of 1-8 obstacles (the benchmark's) its start is
+    clear of: (controller, scene dict)."""
+    from cmlarm.lab.experiments.obstacles import random_scene
     from cmlarm.scene import scene_from_dict
 
-    rng = np.random.default_rng(12)
-    seen = 0
-    for _ in range(200):
+    for _ in range(tries):
         ctl = cmlarm.make_controller("paper", seed=11)
         d = random_scene(rng, 3.0, int(rng.integers(1, 9)))
         ctl.scene = scene_from_dict(d)
-        if not ctl.scene.free(ctl.arm.joints(ctl.current)):
-            continue
+        if ctl.scene.free(ctl.arm.joints(ctl.current)):
+            yield ctl, d
+
+
+def test_a_walled_off_configuration_gives_way_to_another_and_the_record_says_so():
+    """Where the factorizer's configuration cannot be got to, a detour to another within the tolerance; the
+    reason names the distance the arm ended at, not the factorizer's."""
+    from cmlarm.lab.experiments.obstacles import free_graph
+
+    rng = np.random.default_rng(12)
+    seen = 0
+    for ctl, _ in paper_in_random_scenes(rng, 200):
         reachable = free_graph(ctl)
         r = ctl.reach(rng.uniform(-3, 3, 2))
         if "walled off" in r.reason:
@@ -238,17 +246,12 @@ def test_the_cmls_go_round_the_obstacles_one_segment_after_another():
     """Where no schedule of the plain plans is clear, each segment's CML, blocked where the arm would collide given
     where the others stand, plans round them: a clear motion, one segment at a time all the way to its goal, within
     1.2x of the fewest steps any motion could take or no longer than the shortest free path."""
-    from cmlarm.lab.experiments.obstacles import free_graph, random_scene
+    from cmlarm.lab.experiments.obstacles import free_graph
     from cmlarm.scene import scene_from_dict
 
     rng = np.random.default_rng(12)
     seen, long_way = 0, 0
-    for _ in range(300):
-        ctl = cmlarm.make_controller("paper", seed=11)
-        d = random_scene(rng, 3.0, int(rng.integers(1, 9)))
-        ctl.scene = scene_from_dict(d)
-        if not ctl.scene.free(ctl.arm.joints(ctl.current)):
-            continue
+    for ctl, d in paper_in_random_scenes(rng, 300):
         rec = reach_record(ctl, ctl.reach(rng.uniform(-3, 3, 2)))
         if not rec["schedule"].startswith("round the obstacles"):
             continue
