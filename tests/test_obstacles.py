@@ -108,7 +108,10 @@ def test_every_pose_and_motion_of_the_committed_benchmark_is_clear():
     """docs/results/obstacles.jsonl (`cmlarm experiment obstacles`): each record's scene and executed trajectory,
     re-checked here; a reach reported reached ends within its tolerance of its target by this file's kinematics."""
     records = [json.loads(line) for line in BENCHMARK.read_text().splitlines()]
-    assert {r["arm"] for r in records} == {"paper", "constrained", "ring6", "3d", "3d-boxes", "3d-track"}
+    assert {r["arm"] for r in records} == {"paper", "constrained", "ring6", "track", "3d", "3d-boxes", "3d-track"}
+    for a, b in zip(records, records[1:]):  # the ticks follow each other
+        if a["arm"] == b["arm"] == "track" and a["scene"] == b["scene"]:
+            assert b["trajectory_rad"][0] == a["trajectory_rad"][-1]
     for r in records:
         if r["arm"].startswith("3d"):
             continue  # spheres and boxes: tests/test_scene3d.py
@@ -139,6 +142,38 @@ def test_ticks_follow_a_path_past_a_moving_obstacle():
         check_motion(poses, lengths, ring, [d])
         reached += bool(r.success)
     assert reached > 60
+
+
+def test_ticks_go_round_obstacles_by_the_cmls():
+    """A tick whose candidates have no clear schedule of the plain plans may take one the CMLs, blocked where the
+    arm would collide, make round the obstacles: ticks along half circles among random scenes, some going round,
+    every pose and motion clear, each a segment at a time."""
+    from cmlarm.lab.experiments.obstacles import random_scene as scene_near
+
+    rng = np.random.default_rng(7)
+    went_round = 0
+    for _ in range(12):
+        ctl = cmlarm.make_controller("paper", seed=4)
+        rho, a0 = rng.uniform(0.3, 0.9) * ctl.arm.reach, rng.uniform(-math.pi, math.pi)
+        path = [[rho * math.cos(a), rho * math.sin(a)] for a in a0 + math.pi * np.arange(30) / 29]
+        d = scene_near(rng, ctl.arm.reach, int(rng.integers(2, 9)))
+        for o in d["obstacles"][: (len(d["obstacles"]) + 1) // 2]:
+            o["center"] = (np.asarray(path[int(rng.integers(0, 30))]) + rng.uniform(-0.4, 0.4, 2)).tolist()
+        shapes = [polygon(o) for o in d["obstacles"]]
+        if not all(LineString(ctl.arm.joints(ctl.current)).distance(s) > RADIUS for s in shapes) or \
+                any(s.distance(Point(0, 0)) <= 0.4 for s in shapes):
+            continue
+        ctl.scene = cmlarm.scene.scene_from_dict(d)
+        for t in path:
+            r = ctl.track(t)
+            poses = [list(ctl.arm.angles(c)) for c in r.trajectory]
+            check_motion(poses, ctl.arm.lengths, np.array([True] * 3), d["obstacles"])
+            if r.schedule.startswith("round the obstacles"):
+                went_round += 1
+                moved = np.array([np.flatnonzero(np.subtract(b, a)) for a, b in zip(r.trajectory, r.trajectory[1:])])
+                assert moved.shape[1] == 1  # one segment a step
+                assert r.state_steps == len(r.trajectory) - 1
+    assert went_round >= 3, went_round
 
 
 def test_a_scene_the_controller_cannot_check_is_refused_and_an_empty_one_is_none():
@@ -172,20 +207,28 @@ def test_an_obstacle_on_the_base_is_refused_and_an_arm_in_contact_is_blocked_say
     assert list(r.indices) == start
 
 
-def test_a_walled_off_configuration_gives_way_to_another_and_the_record_says_so():
-    """Where the factorizer's configuration cannot be got to, a detour to another within the tolerance; the
-    reason names the distance the arm ended at, not the factorizer's."""
-    from cmlarm.lab.experiments.obstacles import free_graph, random_scene
+def paper_in_random_scenes(rng, tries):
+    """Up to `tries` paper arms (seed 11), each in a random scene of 1-8 obstacles (the benchmark's) its start is
+    clear of: (controller, scene dict)."""
+    from cmlarm.lab.experiments.obstacles import random_scene
     from cmlarm.scene import scene_from_dict
 
-    rng = np.random.default_rng(12)
-    seen = 0
-    for _ in range(200):
+    for _ in range(tries):
         ctl = cmlarm.make_controller("paper", seed=11)
         d = random_scene(rng, 3.0, int(rng.integers(1, 9)))
         ctl.scene = scene_from_dict(d)
-        if not ctl.scene.free(ctl.arm.joints(ctl.current)):
-            continue
+        if ctl.scene.free(ctl.arm.joints(ctl.current)):
+            yield ctl, d
+
+
+def test_a_walled_off_configuration_gives_way_to_another_and_the_record_says_so():
+    """Where the factorizer's configuration cannot be got to, a detour to another within the tolerance; the
+    reason names the distance the arm ended at, not the factorizer's."""
+    from cmlarm.lab.experiments.obstacles import free_graph
+
+    rng = np.random.default_rng(12)
+    seen = 0
+    for ctl, _ in paper_in_random_scenes(rng, 200):
         reachable = free_graph(ctl)
         r = ctl.reach(rng.uniform(-3, 3, 2))
         if "walled off" in r.reason:
@@ -197,6 +240,44 @@ def test_a_walled_off_configuration_gives_way_to_another_and_the_record_says_so(
         if seen >= 2:
             break
     assert seen >= 1
+
+
+def test_the_cmls_go_round_the_obstacles_one_segment_after_another():
+    """Where no schedule of the plain plans is clear, each segment's CML, blocked where the arm would collide given
+    where the others stand, plans round them: a clear motion, one segment at a time all the way to its goal, within
+    1.2x of the fewest steps any motion could take or no longer than the shortest free path."""
+    from cmlarm.lab.experiments.obstacles import free_graph
+    from cmlarm.scene import scene_from_dict
+
+    rng = np.random.default_rng(12)
+    seen, long_way = 0, 0
+    for ctl, d in paper_in_random_scenes(rng, 300):
+        rec = reach_record(ctl, ctl.reach(rng.uniform(-3, 3, 2)))
+        if not rec["schedule"].startswith("round the obstacles"):
+            continue
+        seen += 1
+        assert not ctl.arm.any_blocked  # the blocks were the motion's own
+        check_motion(rec["trajectory_rad"], rec["lengths"], np.array([True] * 3), d["obstacles"])
+        sizes = np.array(ctl.arm.sizes)
+        states = np.array([[round(a / (2 * math.pi / m)) % m for a, m in zip(q, sizes)] for q in rec["trajectory_rad"]])
+        steps = np.abs(np.diff(states, axis=0))
+        steps = np.minimum(steps, sizes - steps)
+        assert np.all(steps.sum(axis=1) == 1)  # one segment, one state, per step
+        mover = np.argmax(steps, axis=1)
+        runs = [int(k) for i, k in enumerate(mover) if i == 0 or k != mover[i - 1]]
+        assert len(runs) == len(set(runs))  # each segment moves once, all the way, one after another
+        order = rec["schedule"].split("another: ")[1].split(";")[0]
+        assert runs == [int(k) for k in order.split(", ") if (states[0][int(k)] != states[-1][int(k)])], (runs, order)
+        fewest = int(sum(min(abs(a - b), m - abs(a - b)) for a, b, m in zip(states[0], states[-1], sizes)))
+        long_way += rec["steps"] > fewest
+        again = cmlarm.make_controller("paper", seed=11)
+        again.scene = scene_from_dict(d)
+        optimum = free_graph(again)[tuple(rec["indices"])]
+        assert rec["steps"] >= optimum and (rec["steps"] * 5 <= fewest * 6 or rec["steps"] <= optimum), \
+            (rec["steps"], fewest, optimum)
+        if seen >= 6 and long_way:
+            break
+    assert seen >= 6 and long_way >= 1  # and at least one segment went the other way round a block
 
 
 #: A scene (drawn at random once) in which neither the paper arm's plans in parallel nor one segment after another

@@ -111,6 +111,27 @@ def test_the_3d_arm_tracking_among_spheres_and_boxes(capsys):
     assert "targets within the link radius of an obstacle" in exp.table(rows)
 
 
+def test_the_paper_arm_tracking_among_circles_and_boxes(capsys):
+    assert main(["experiment", "obstacles", "--arms", "track", "--scenes", "2", "--targets", "6", "--seed", "3",
+                 "--target-seed", "4", "--quiet"]) == 0
+    recs = [json.loads(line) for line in capsys.readouterr().out.splitlines()]
+    assert len(recs) == 12 and {r["arm"] for r in recs} == {"track"}
+    for a, b in zip(recs, recs[1:]):
+        if a["scene"] == b["scene"]:  # tick after tick: each starts where the last left the arm
+            assert b["trajectory_rad"][0] == a["trajectory_rad"][-1] and b["scene_spec"] == a["scene_spec"]
+            rho = math.hypot(*a["target"])  # half a circle about the base in 6 ticks: chords of pi / 5
+            assert math.hypot(*b["target"]) == pytest.approx(rho)
+            assert np.linalg.norm(np.subtract(b["target"], a["target"])) == pytest.approx(2 * rho * math.sin(math.pi / 10))
+    for r in recs:
+        assert {o["type"] for o in r["scene_spec"]["obstacles"]} <= {"circle", "box"}
+        assert r["schedule"].startswith("tick (") and r["seconds"] > 0 and isinstance(r["target_inside"], bool)
+        hand = scene_from_dict(r["scene_spec"]).first_contact(np.array([r["target"], r["target"]]))
+        assert r["target_inside"] == (hand >= 0)
+    rows = exp.summary(recs)
+    assert rows[0]["targets"] == 12 and rows[0]["targets_inside"] == sum(r["target_inside"] for r in recs)
+    assert "track: " in exp.table(rows) and "targets within the link radius of an obstacle" in exp.table(rows)
+
+
 def test_bad_input(capsys):
     assert main(["experiment", "obstacles", "--arms", "ring8", "--quiet"]) == 2
     assert "not among this experiment's: paper, constrained" in capsys.readouterr().err
@@ -135,6 +156,32 @@ def test_ompl_plans_to_a_configuration_and_its_snapped_path_is_rechecked():
     assert out["steps"] >= dist[goal]  # no path in single-state steps is shorter than the breadth-first one
     assert isinstance(out["snapped_free"], bool)
     assert tuple(ctl.current) == next(c for c, n in dist.items() if n == 0)  # the controller did not move
+
+
+def test_ompl_on_the_constrained_arm_keeps_its_limits():
+    """The constrained arm's limits as OMPL sees them (_limits_ok: the floor and crossings, from cmlarm.kinematics)
+    agree with the C++ arm's on its configurations, and OMPL plans to the enumeration's farthest configuration
+    with them, in its segments' ranges."""
+    import ompl  # noqa: F401
+
+    ctl = cmlarm.make_controller("constrained", seed=2)
+    arm = ctl.arm
+    rng = np.random.default_rng(5)
+    agree = 0
+    for _ in range(400):
+        cfg = [int(rng.integers(0, m)) for m in arm.sizes]
+        q = np.array(arm.angles(cfg))
+        assert exp._limits_ok(arm, q, np.asarray(arm.joints(cfg))) == arm.valid(cfg), (cfg, arm.violation(cfg))
+        agree += not arm.valid(cfg)
+    assert agree > 40  # invalid ones were among them
+    d = exp.random_scene(rng, arm.reach, 3)
+    while not scene_from_dict(d).free(arm.joints(ctl.current)):
+        d = exp.random_scene(rng, arm.reach, 3)
+    ctl.scene = scene_from_dict(d)
+    dist = exp.free_graph(ctl)
+    goal = max(dist, key=dist.get)
+    out = exp.ompl_reach(ctl, list(goal))
+    assert out["solved"] and out["steps"] >= dist[goal] and isinstance(out["snapped_free"], bool)
 
 
 def test_ompl_is_seeded_by_the_target_seed_so_two_runs_plan_alike():

@@ -22,18 +22,17 @@ from typing import Dict, List, Optional, Sequence
 
 import numpy as np
 
-from ... import _core
+from ... import _core, kinematics
 from ..._progress import progress
 from ...arm import make_controller, reach_record
 from ...scene import scene_from_dict, scene_to_dict
 
 #: the arms this experiment runs, and those whose every configuration it enumerates (3 segments)
-ARMS = ("paper", "constrained", "ring6", "3d", "3d-boxes", "3d-track")
+ARMS = ("paper", "constrained", "ring6", "3d", "3d-boxes", "3d-track", "track")
 ENUMERATED = ("paper", "constrained")
-#: OMPL's RRTConnect's time per target (seconds), and the arms it runs on: rings, each segment an SO(2) (the
-#: constrained arm's joint ranges, floor and crossings are not given to it here).
+#: OMPL's RRTConnect's time per target (seconds), and the arms it runs on (the planar ones; ompl_reach).
 OMPL_SECONDS = 1.0
-OMPL_ARMS = ("paper", "ring6")
+OMPL_ARMS = ("paper", "constrained", "ring6")
 
 
 def require_ompl():
@@ -60,33 +59,81 @@ def seed_ompl(seed: int) -> int:
     return int(util.RNG.getSeed())
 
 
+def _ompl_space(ob, arm):
+    """The arm's joint space for OMPL: each segment's absolute angle, an SO(2) for a ring segment, its range (the
+    states' span) as a bounded interval for a linear one; compound, so that distances are the angles' L1. Its
+    value reader, and the sum of the subspaces' extents."""
+    space = ob.CompoundStateSpace()
+    extent = 0.0
+    readers = []
+    for seg in arm.spec.segments:
+        if seg.ring:
+            space.addSubspace(ob.SO2StateSpace(), 1.0)
+            extent += math.pi
+            readers.append(lambda s: s.value)
+        else:
+            sub = ob.RealVectorStateSpace(1)
+            bounds = ob.RealVectorBounds(1)
+            bounds.setLow(seg.start)
+            bounds.setHigh(seg.start + seg.span)
+            sub.setBounds(bounds)
+            space.addSubspace(sub, 1.0)
+            extent += seg.span
+            readers.append(lambda s: s[0])
+    return space, readers, extent
+
+
+def _limits_ok(arm, angles: np.ndarray, joints: np.ndarray) -> bool:
+    """The arm's limits for continuous angles, checked here apart from the C++ arm: every joint within its range,
+    and for the constrained arm, no joint below the floor, no segment folded back onto the one before and no two
+    segments crossing."""
+    rel = kinematics.relative_joint_angles(angles - np.array([s.bend for s in arm.spec.segments]))
+    for seg, r in zip(arm.spec.segments, rel):
+        if seg.joint_span < 2 * math.pi:
+            off = math.remainder(r - (seg.joint_start + seg.joint_span / 2), 2 * math.pi)
+            if abs(off) > seg.joint_span / 2 + 1e-9:
+                return False
+    if not arm.spec.constrained:
+        return True
+    folded = any(abs(abs(math.remainder(b - a, 2 * math.pi)) - math.pi) < 1e-9 for a, b in zip(angles, angles[1:]))
+    return not (folded or kinematics.below_floor(joints) or kinematics.self_crossing(joints))
+
+
 def ompl_reach(ctl: _core.Controller, goal: Sequence[int], seconds: float = OMPL_SECONDS) -> dict:
     """RRTConnect from the controller's configuration to `goal` in continuous joint space (each segment's absolute
-    angle an SO(2)), with the scene's check (Scene.free of the pose; motions checked at a resolution that moves
-    no point more than the link radius, as the controller's rule), its path snapped to the arm's states (one
-    segment one state at a time) and re-checked by Controller.free_motion. {solved, seconds, steps, snapped_free}."""
+    angle: an SO(2) on a ring, its range on a linear segment), with the scene's check (Scene.free of the pose) and
+    the arm's limits (joint ranges; the constrained arm's floor and crossings: _limits_ok); motions checked at a
+    resolution that moves no point more than the link radius, as the controller's rule. Its path snapped to the
+    arm's states (one segment one state at a time) and re-checked by Arm.valid and Controller.free_motion.
+    {solved, seconds, steps, snapped_free, seed}."""
     ob, og = require_ompl()
     arm, scene = ctl.arm, ctl.scene
     lengths = np.array(arm.lengths)
     n = arm.num_segments
-    space = ob.CompoundStateSpace()
-    for _ in range(n):
-        space.addSubspace(ob.SO2StateSpace(), 1.0)
+    space, readers, extent = _ompl_space(ob, arm)
     setup = og.SimpleSetup(space)
+    limited = arm.spec.constrained or any(s.joint_span < 2 * math.pi for s in arm.spec.segments)
 
-    def pose(state):
-        q = np.array([state[k].value for k in range(n)])
-        return np.concatenate([[[0.0, 0.0]], np.cumsum(lengths[:, None] * np.stack([np.cos(q), np.sin(q)], 1), 0)])
+    def valid(state):
+        q = np.array([readers[k](state[k]) for k in range(n)])
+        pose = np.concatenate([[[0.0, 0.0]], np.cumsum(lengths[:, None] * np.stack([np.cos(q), np.sin(q)], 1), 0)])
+        return bool(scene.free(pose)) and (not limited or _limits_ok(arm, q, pose))
 
-    setup.setStateValidityChecker(lambda state: bool(scene.free(pose(state))))
+    setup.setStateValidityChecker(valid)
     start, end = space.allocState(), space.allocState()
     for k, (a, b) in enumerate(zip(arm.angles(list(ctl.current)), arm.angles(list(goal)))):
-        start[k].value, end[k].value = float(math.remainder(a, 2 * math.pi)), float(math.remainder(b, 2 * math.pi))
+        seg = arm.spec.segments[k]
+        if seg.ring:
+            start[k].value, end[k].value = float(math.remainder(a, 2 * math.pi)), float(math.remainder(b, 2 * math.pi))
+        else:  # the angle within the segment's range
+            start[k][0] = float(seg.start + (a - seg.start) % (2 * math.pi))
+            end[k][0] = float(seg.start + (b - seg.start) % (2 * math.pi))
     setup.setStartAndGoalStates(start, end)
     info = setup.getSpaceInformation()
     # a point moves at most max(L) x the L1 distance of the angles, and the compound space's extent (in that
-    # distance) is n pi: a check every link_radius / max(L) of it moves no point more than the link radius
-    info.setStateValidityCheckingResolution(scene.link_radius / float(lengths.max()) / (n * math.pi))
+    # distance) is the sum of its subspaces' (pi for an SO(2), the span of a range): a check every
+    # link_radius / max(L) of it moves no point more than the link radius
+    info.setStateValidityCheckingResolution(scene.link_radius / float(lengths.max()) / extent)
     setup.setPlanner(og.RRTConnect(info))
     began = time.perf_counter()
     solved = bool(setup.solve(seconds)) and setup.haveExactSolutionPath()
@@ -100,21 +147,24 @@ def ompl_reach(ctl: _core.Controller, goal: Sequence[int], seconds: float = OMPL
         return out
     path = setup.getSolutionPath()
     path.interpolate(max(2, int(path.length() / (2 * math.pi / max(arm.sizes))) * 2))
-    snapped = [[int(arm.cml(k).nearest_node(path.getState(i)[k].value)) for k in range(n)] for i in range(path.getStateCount())]
+    snapped = [[int(arm.cml(k).nearest_node(readers[k](path.getState(i)[k]))) for k in range(n)]
+               for i in range(path.getStateCount())]
     snapped[-1] = list(goal)
     walk, free = [list(ctl.current)], True
     for target in snapped[1:]:
-        while walk[-1] != target:  # one segment one state towards it, the shortest way round
+        while walk[-1] != target:  # one segment one state towards it (on a ring, the shortest way round)
             cfg = list(walk[-1])
             k = next(k for k in range(n) if cfg[k] != target[k])
             m = arm.sizes[k]
-            up = (target[k] - cfg[k]) % m
-            cfg[k] = (cfg[k] + (1 if up <= m - up else -1)) % m
-            free = free and ctl.free_motion(walk[-1], cfg)
+            if arm.spec.segments[k].ring:
+                up = (target[k] - cfg[k]) % m
+                cfg[k] = (cfg[k] + (1 if up <= m - up else -1)) % m
+            else:
+                cfg[k] += 1 if target[k] > cfg[k] else -1
+            free = free and arm.valid(cfg) and ctl.free_motion(walk[-1], cfg)
             walk.append(cfg)
     out.update(steps=len(walk) - 1, snapped_free=bool(free))
     return out
-
 
 
 def random_scene(rng: np.random.Generator, reach: float, n: int, link_radius: float = 0.05) -> dict:
@@ -219,6 +269,9 @@ def obstacle_reaches(arms: Sequence[str], scenes: int, targets: int, seed: int, 
                 continue
             if name == "3d-track":
                 out.extend(_ticks_3d(rng, s, targets, seed, min_change))
+                continue
+            if name == "track":
+                out.extend(_ticks_2d(rng, s, targets, seed, min_change))
                 continue
             ctl = make_controller(name, seed=seed, min_change=min_change)
             arm, tol = ctl.arm, ctl.config.tolerance
@@ -330,6 +383,38 @@ def _reaches_3d(rng: np.random.Generator, scene: int, targets: int, seed: int, m
     return out
 
 
+def _ticks_2d(rng: np.random.Generator, scene: int, ticks: int, seed: int, min_change: bool) -> List[ObstacleReach]:
+    """One scene of 1-8 circles and boxes (random_scene's) about the paper arm, the arm tracking `ticks` targets
+    along half a circle about its base (radius 0.3-0.9 of its reach), from its start, tick after tick; half the
+    obstacles (rounded up) moved to lie by the path (their centres within 0.4 of a point of it along each axis,
+    none within 0.4 of the base), so that the ticks go round them. One record per tick: its latency as
+    `seconds`, its search as `schedule`."""
+    from ...records.track import Track
+
+    ctl = make_controller("paper", seed=seed, min_change=min_change)
+    reach = ctl.arm.reach
+    start = list(ctl.current)
+    rho, a0 = rng.uniform(0.3, 0.9) * reach, rng.uniform(-math.pi, math.pi)
+    path = [[rho * math.cos(a), rho * math.sin(a)] for a in a0 + math.pi * np.arange(ticks) / max(1, ticks - 1)]
+    while True:
+        d = random_scene(rng, reach, int(rng.integers(1, 9)))
+        for o in d["obstacles"][: (len(d["obstacles"]) + 1) // 2]:  # by the path
+            o["center"] = (np.asarray(path[int(rng.integers(0, ticks))]) + rng.uniform(-0.4, 0.4, 2)).tolist()
+        among = scene_from_dict(d)
+        if among.free(ctl.arm.joints(start)) and all(o.distance([0.0, 0.0]) > 0.4 for o in among.obstacles):
+            break
+    ctl.scene = among
+    out = []
+    for t in path:
+        rec = Track.build(ctl, ctl.track(t)).to_dict()
+        out.append(ObstacleReach("track", scene, len(d["obstacles"]), [float(v) for v in t], None, None,
+                                 rec["status"], int(rec["steps"]), f"tick ({rec['search']}): {rec['schedule']}", float(rec["displacement"]),
+                                 float(rec["latency_s"]), None, None, d, list(ctl.arm.lengths), float(rec["tolerance"]),
+                                 _rounded(rec["trajectory_rad"]), bool(min_change), None, rec["reason"],
+                                 among.first_contact(np.array([t, t])) >= 0))
+    return out
+
+
 def _ticks_3d(rng: np.random.Generator, scene: int, ticks: int, seed: int, min_change: bool) -> List[ObstacleReach]:
     """One scene of 1-8 obstacles about the 3D arm (as _reaches_3d's; each a sphere or a box, the number of
     spheres drawn uniformly), the arm tracking `ticks` targets along a quarter turn about its axis (at 0.3-0.75
@@ -361,7 +446,7 @@ def _ticks_3d(rng: np.random.Generator, scene: int, ticks: int, seed: int, min_c
     for t in path:
         rec = arm.track(t).to_dict()
         out.append(ObstacleReach("3d-track", scene, len(d["obstacles"]), [float(v) for v in t], None, None,
-                                 rec["status"], int(rec["steps"]), f"tick ({rec['search']})", float(rec["displacement"]),
+                                 rec["status"], int(rec["steps"]), f"tick ({rec['search']}): {rec['schedule']}", float(rec["displacement"]),
                                  float(rec["latency_s"]), None, None, d, list(arm.controller.arm.lengths),
                                  float(rec["tolerance"]), _rounded(rec["trajectory_rad"]), bool(min_change),
                                  rec.get("base_order"), rec["reason"], among.first_contact(np.array([t, t])) >= 0))
@@ -388,7 +473,9 @@ def summary(records: Sequence[dict]) -> List[dict]:
             "steps_ratio_median": float(np.median(ratio)) if ratio else None,
             "steps_ratio_p90": float(np.percentile(ratio, 90)) if ratio else None,
             "steps_ratio_within_1_2": float(np.mean(np.array(ratio) <= 1.2)) if ratio else None,
-            "detours": sum(r["schedule"].startswith("detour") for r in rs),
+            # motions round the obstacles: the CMLs blocked where the arm would collide, or the A* search
+            "rounds": sum("round the obstacles (" in r["schedule"] for r in rs),
+            "detours": sum("detour (" in r["schedule"] for r in rs),
             "seconds_median": float(np.median([r["seconds"] for r in rs])),
             "seconds_p90": float(np.percentile([r["seconds"] for r in rs], 90)),
         })
@@ -420,7 +507,8 @@ def summary(records: Sequence[dict]) -> List[dict]:
 def table(rows: Sequence[dict]) -> str:
     """The summary rows as a markdown table."""
     lines = ["| arm | targets | reachable (enumerated) | reached of those | unreachable: statuses | steps / optimum "
-             "median, p90; share within 1.2x | detours | time median, p90 (ms) |", "|---|---|---|---|---|---|---|---|"]
+             "median, p90; share within 1.2x | round the obstacles: CMLs, A* | time median, p90 (ms) |",
+             "|---|---|---|---|---|---|---|---|"]
     for r in rows:
         share = "-" if r["reached_share"] is None else f"{100 * r['reached_share']:.1f} %"
         if not r["enumerated"]:
@@ -431,15 +519,17 @@ def table(rows: Sequence[dict]) -> str:
         reachable = r["reachable"] if r["enumerated"] else "not enumerated"
         arm = r["arm"] + (" (min_change)" if r.get("min_change") else "")
         lines.append(f"| {arm} | {r['targets']} | {reachable} | {share} | {statuses} | {ratio} | "
-                     f"{r['detours']} | {1e3 * r['seconds_median']:.1f}, {1e3 * r['seconds_p90']:.1f} |")
+                     f"{r['rounds']}, {r['detours']} | {1e3 * r['seconds_median']:.1f}, {1e3 * r['seconds_p90']:.1f} |")
     for r in rows:
+        said = []
         if "base_orders" in r:
-            lines.append("")
-            lines.append(f"{r['arm']}: the base's turn and the plane's motion played "
-                         + ", ".join(f"{o} {n}" for o, n in r["base_orders"].items()) + " times"
-                         + (f"; {r['targets_inside']} targets within the link radius of an obstacle (no pose puts the "
-                            f"hand on them; {r['targets_inside_reached']} reached within the tolerance)"
-                            if "targets_inside" in r else "") + ".")
+            said.append("the base's turn and the plane's motion played "
+                        + ", ".join(f"{o} {n}" for o, n in r["base_orders"].items()) + " times")
+        if "targets_inside" in r:
+            said.append(f"{r['targets_inside']} targets within the link radius of an obstacle (no pose puts the hand on "
+                        f"them; {r['targets_inside_reached']} reached within the tolerance)")
+        if said:
+            lines += ["", f"{r['arm']}: " + "; ".join(said) + "."]
         if "ompl_targets" in r:
             goal, kind = (("the optimum's", "reachable targets") if r["ompl_goal"] == "optimum"
                           else ("the controller's", "targets the controller reached"))
