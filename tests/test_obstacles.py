@@ -55,12 +55,18 @@ def gaps(lines, obstacle):
     return shapely.distance(lines, polygon(obstacle))
 
 
+def floor_gaps(lengths, poses, obstacle):
+    """Each pose's least height of a joint beyond the base over a floor (the base stands on it)."""
+    return np.array([joints(lengths, q)[1:, 1].min() for q in poses]) - obstacle.get("height", 0.0)
+
+
 def check_motion(poses, lengths, ring, obstacles):
-    """Every pose's capsules clear; between poses (the shortest turn of a ring), 40 samples' centre lines clear."""
+    """Every pose's capsules clear (a floor: every joint beyond the base more than the link radius above it);
+    between poses (the shortest turn of a ring), 40 samples' centre lines clear."""
     poses = np.asarray(poses, float)
     lines = shapely.linestrings([joints(lengths, q) for q in poses])
     for o in obstacles:
-        d = gaps(lines, o)
+        d = floor_gaps(lengths, poses, o) if o["type"] == "floor" else gaps(lines, o)
         assert np.all(d > RADIUS - 1e-9), f"pose {int(np.argmin(d))} touches an obstacle"
     if len(poses) > 1:
         a, b = poses[:-1], poses[1:]
@@ -69,7 +75,7 @@ def check_motion(poses, lengths, ring, obstacles):
         mids = (a[:, None, :] + t[None, :, None] * turn[:, None, :]).reshape(-1, poses.shape[1])
         between = shapely.linestrings([joints(lengths, q) for q in mids])
         for o in obstacles:
-            d = gaps(between, o)
+            d = floor_gaps(lengths, mids, o) if o["type"] == "floor" else gaps(between, o)
             assert np.all(d > 0), f"the motion into pose {int(np.argmin(d)) // len(t) + 1} crosses an obstacle"
 
 
@@ -174,6 +180,39 @@ def test_ticks_go_round_obstacles_by_the_cmls():
                 assert moved.shape[1] == 1  # one segment a step
                 assert r.state_steps == len(r.trajectory) - 1
     assert went_round >= 3, went_round
+
+
+@pytest.mark.parametrize("preset", ["paper", "ring6"])
+def test_a_floor_keeps_every_joint_above_it_in_reaches_and_ticks(preset, tmp_path):
+    """A floor in the scene (the constrained arm's floor, for any arm, with the links' thickness): no joint beyond
+    the base comes within the link radius of it in any pose or motion of random reaches and of ticks, checked by
+    this file's own kinematics; a target below it is not reached; the file round-trips; the picture draws it."""
+    from cmlarm.scene import load_scene, scene_from_dict, scene_to_dict
+
+    d = {"link_radius": RADIUS, "obstacles": [{"type": "floor", "height": -0.3},
+                                              {"type": "circle", "center": [0.8, 1.6], "radius": 0.25}]}
+    (tmp_path / "floor.json").write_text(json.dumps(d))
+    assert scene_to_dict(load_scene(str(tmp_path / "floor.json"))) == d
+    ctl = cmlarm.make_controller(preset, seed=3)
+    ctl.scene = scene_from_dict(d)
+    ring = np.array([s.ring for s in ctl.arm.spec.segments])
+    rng = np.random.default_rng(8)
+    reached = 0
+    for _ in range(12):
+        t = rng.uniform([-ctl.arm.reach, -0.25], [ctl.arm.reach, ctl.arm.reach])
+        rec = reach_record(ctl, ctl.reach(t))
+        check_motion(rec["trajectory_rad"], rec["lengths"], ring, d["obstacles"])
+        reached += rec["status"] == "reached"
+    assert reached >= 6
+    below = ctl.reach([1.0, -1.0])  # under the floor: no joint may go there
+    assert str(below.status) != "reached" and np.asarray(ctl.arm.joints(below.indices))[1:, 1].min() > -0.3
+    for t in paths.circle((0.0, 0.6), 1.2, 0.05, 40):  # a circle dipping under the floor
+        r = ctl.track(t)
+        check_motion([list(ctl.arm.angles(c)) for c in r.trajectory], ctl.arm.lengths, ring, d["obstacles"])
+    from cmlarm.plots import plot_reach
+
+    plot_reach(rec, rec["lengths"], str(tmp_path / "r.png"))
+    assert (tmp_path / "r.png").stat().st_size > 10_000
 
 
 def test_a_scene_the_controller_cannot_check_is_refused_and_an_empty_one_is_none():

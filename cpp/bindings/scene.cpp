@@ -25,15 +25,27 @@ Eigen::Vector2d point_arg(const py::object& obj, const char* name) {
 }  // namespace
 
 void init_scene(py::module_& m) {
-  py::class_<Shape>(m, "Shape", "An obstacle in the arm's plane: a circle (center, radius) or a box (center, size = "
-                                 "(width, height), angle: its rotation in radians about the centre); a 3D arm's "
-                                 "planar scenes also hold cuboids, a 3D box seen from the plane (Scene3D.plane_scene).")
+  py::class_<Shape>(m, "Shape", "An obstacle in the arm's plane: a circle (center, radius), a box (center, size = "
+                                 "(width, height), angle: its rotation in radians about the centre) or a floor "
+                                 "(height: everything below it; the base stands on it); a 3D arm's planar scenes also "
+                                 "hold cuboids, a 3D box seen from the plane (Scene3D.plane_scene).")
       .def(py::init([](const std::string& kind, const py::object& center, const py::object& radius, const py::object& size,
-                       double angle) {
+                       double angle, const py::object& height) {
              Shape s;
              if (kind == "circle") s.kind = ShapeKind::Circle;
              else if (kind == "box") s.kind = ShapeKind::Box;
-             else fail("type", "is '" + kind + "'; use circle or box");
+             else if (kind == "floor") s.kind = ShapeKind::Floor;
+             else fail("type", "is '" + kind + "'; use circle, box or floor");
+             if (s.kind == ShapeKind::Floor) {
+               if (!center.is_none()) fail("center", "is a circle's or a box's; a floor has a height");
+               if (!radius_none(radius) || !size.is_none() || angle != 0.0)
+                 fail("floor", "takes a height only (no radius, size or angle)");
+               s.center = Eigen::Vector2d(0.0, height.is_none() ? 0.0 : height.cast<double>());
+               check_shape(s, "shape");
+               return s;
+             }
+             if (!height.is_none()) fail("height", "is a floor's; a " + kind + " has a centre");
+             if (center.is_none()) fail("center", "is needed for a " + kind);
              s.center = point_arg(center, "center");
              if (s.kind == ShapeKind::Circle) {
                if (!size.is_none()) fail("size", "is a box's; a circle has a radius");
@@ -49,10 +61,16 @@ void init_scene(py::module_& m) {
              check_shape(s, "shape");
              return s;
            }),
-           py::arg("type"), py::arg("center"), py::arg("radius") = py::none(), py::arg("size") = py::none(), py::arg("angle") = 0.0)
+           py::arg("type"), py::arg("center") = py::none(), py::arg("radius") = py::none(), py::arg("size") = py::none(),
+           py::arg("angle") = 0.0, py::arg("height") = py::none())
       .def_property_readonly("type", [](const Shape& s) {
-        return std::string(s.kind == ShapeKind::Circle ? "circle" : s.kind == ShapeKind::Box ? "box" : "cuboid");
+        return std::string(s.kind == ShapeKind::Circle ? "circle" : s.kind == ShapeKind::Box ? "box"
+                           : s.kind == ShapeKind::Floor ? "floor" : "cuboid");
       })
+      .def_property_readonly("height", [](const Shape& s) {
+        if (s.kind != ShapeKind::Floor) fail("height", "is a floor's; this shape is not one");
+        return s.center.y();
+      }, "A floor's height.")
       .def_property_readonly("center", [](const Shape& s) { return to_numpy(Eigen::VectorXd(s.center)); })
       .def_readonly("radius", &Shape::radius)
       .def_property_readonly("size", [](const Shape& s) { return to_numpy(Eigen::VectorXd(s.size)); })

@@ -92,9 +92,12 @@ void Controller::set_scene(Scene scene) {
   if (!scene.empty() && !(scene.link_radius() > 0))
     fail("scene", "has obstacles and a link radius of " + show(scene.link_radius()) +
                       "; a controller needs links of some thickness (> 0) to check the motion between poses");
-  for (std::size_t i = 0; i < scene.shapes().size(); ++i)
-    if (point_distance(scene.shapes()[i], Eigen::Vector2d::Zero()) <= scene.link_radius())
-      fail("scene", "obstacles[" + show(i) + "] contains the arm's base (within the link radius of it): no pose is clear");
+  for (std::size_t i = 0; i < scene.shapes().size(); ++i) {
+    const Shape& s = scene.shapes()[i];
+    if (s.kind == ShapeKind::Floor ? s.center.y() > 0 : point_distance(s, Eigen::Vector2d::Zero()) <= scene.link_radius())
+      fail("scene", "obstacles[" + show(i) + "] contains the arm's base (" +
+                        (s.kind == ShapeKind::Floor ? "a floor above it" : "within the link radius of it") + "): no pose is clear");
+  }
   scene_ = std::move(scene);
 }
 

@@ -86,6 +86,11 @@ bool is_rotation(const Eigen::Matrix3d& m) {
 }
 
 void check_shape(const Shape& s, const std::string& name) {
+  if (s.kind == ShapeKind::Floor) {
+    if (!std::isfinite(s.center.y())) fail(name + ".height", "is " + show(s.center.y()) + "; must be finite");
+    if (s.center.x() != 0.0) fail(name + ".center", "is a floor's height only: its x must be 0");
+    return;
+  }
   if (!s.center.allFinite()) fail(name + ".center", "is (" + show(s.center.x()) + ", " + show(s.center.y()) + "); must be finite");
   if (s.kind == ShapeKind::Circle) {
     if (!(std::isfinite(s.radius) && s.radius > 0)) fail(name + ".radius", "is " + show(s.radius) + "; must be finite and > 0");
@@ -103,12 +108,14 @@ void check_shape(const Shape& s, const std::string& name) {
 
 double point_distance(const Shape& s, const Eigen::Vector2d& p) {
   if (s.kind == ShapeKind::Circle) return std::max(0.0, (p - s.center).norm() - s.radius);
+  if (s.kind == ShapeKind::Floor) return std::max(0.0, p.y() - s.center.y());
   if (s.kind == ShapeKind::Cuboid) return (to_cuboid(s, p).cwiseAbs() - s.half).cwiseMax(0.0).norm();
   return point_box(to_box(s, p), 0.5 * s.size);
 }
 
 double segment_distance(const Shape& s, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
   if (s.kind == ShapeKind::Circle) return std::max(0.0, point_segment_distance(s.center, a, b) - s.radius);
+  if (s.kind == ShapeKind::Floor) return std::max(0.0, std::min(a.y(), b.y()) - s.center.y());
   if (s.kind == ShapeKind::Cuboid) return segment_box_distance(to_cuboid(s, a), to_cuboid(s, b), s.half);
   const Eigen::Vector2d half = 0.5 * s.size, qa = to_box(s, a), qb = to_box(s, b);
   if (segment_crosses_box(qa, qb, half)) return 0.0;
@@ -118,13 +125,20 @@ double segment_distance(const Shape& s, const Eigen::Vector2d& a, const Eigen::V
   return d;
 }
 
+double link_distance(const Shape& s, const Eigen::Vector2d& a, const Eigen::Vector2d& b, Index k) {
+  return s.kind == ShapeKind::Floor && k == 0 ? point_distance(s, b) : segment_distance(s, a, b);
+}
+
 Scene::Scene(double link_radius, std::vector<Shape> shapes) : link_radius_(link_radius), shapes_(std::move(shapes)) {
   if (!(std::isfinite(link_radius_) && link_radius_ >= 0))
     fail("link_radius", "is " + show(link_radius_) + "; must be finite and >= 0");
   for (std::size_t i = 0; i < shapes_.size(); ++i) {
     check_shape(shapes_[i], "obstacles[" + show(i) + "]");
     const Shape& s = shapes_[i];  // a cuboid's in-plane distance to its centre is at most its 3D one
-    bound_.push_back(s.kind == ShapeKind::Circle ? s.radius : s.kind == ShapeKind::Box ? 0.5 * s.size.norm() : s.half.norm());
+    bound_.push_back(s.kind == ShapeKind::Circle  ? s.radius
+                     : s.kind == ShapeKind::Box   ? 0.5 * s.size.norm()
+                     : s.kind == ShapeKind::Floor ? std::numeric_limits<double>::infinity()  // never rejected far
+                                                  : s.half.norm());
   }
 }
 
@@ -134,7 +148,7 @@ double Scene::clearance(const Eigen::Matrix2Xd& joints) const {
     for (std::size_t i = 0; i < shapes_.size(); ++i) {
       const Eigen::Vector2d a = joints.col(k), b = joints.col(k + 1);
       const double far = point_segment_distance(shapes_[i].center, a, b) - bound_[i];  // the bounding circle's distance
-      least = std::min(least, (far > least + link_radius_ ? far : segment_distance(shapes_[i], a, b)) - link_radius_);
+      least = std::min(least, (far > least + link_radius_ ? far : link_distance(shapes_[i], a, b, k)) - link_radius_);
     }
   return least;
 }
@@ -144,7 +158,7 @@ Index Scene::first_contact(const Eigen::Matrix2Xd& joints) const {
     for (Index k = 0; k + 1 < joints.cols(); ++k) {
       const Eigen::Vector2d a = joints.col(k), b = joints.col(k + 1);
       if (point_segment_distance(shapes_[i].center, a, b) - bound_[i] > link_radius_) continue;  // too far to touch
-      if (segment_distance(shapes_[i], a, b) <= link_radius_) return static_cast<Index>(i);
+      if (link_distance(shapes_[i], a, b, k) <= link_radius_) return static_cast<Index>(i);
     }
   return -1;
 }

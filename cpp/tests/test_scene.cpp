@@ -23,6 +23,12 @@ Shape box(double x, double y, double w, double h, double angle) {
   s.angle = angle;
   return s;
 }
+Shape floor_at(double height) {
+  Shape s;
+  s.kind = ShapeKind::Floor;
+  s.center = {0.0, height};
+  return s;
+}
 }  // namespace
 
 TEST(Scene, SegmentToCircle) {
@@ -59,6 +65,38 @@ TEST(Scene, APoseTouchesWithinTheLinkRadius) {
   EXPECT_EQ(s.first_contact(bent), 0);
   EXPECT_FALSE(s.free(bent));
   EXPECT_EQ(Scene(0.1, {}).clearance(straight), std::numeric_limits<double>::infinity());
+}
+
+// A floor: everything below its height; a pose touches it when a joint beyond the base comes within the link
+// radius of it (the base stands on it: the first link is tested by its end alone).
+TEST(Scene, AFloorIsTouchedByAJointNearItButNotByTheBaseOnIt) {
+  const Shape f = floor_at(0.0);
+  EXPECT_DOUBLE_EQ(point_distance(f, Eigen::Vector2d(3.0, 0.7)), 0.7);
+  EXPECT_DOUBLE_EQ(point_distance(f, Eigen::Vector2d(3.0, -0.7)), 0.0);
+  EXPECT_DOUBLE_EQ(segment_distance(f, Eigen::Vector2d(0.0, 0.4), Eigen::Vector2d(1.0, 0.9)), 0.4);
+  EXPECT_DOUBLE_EQ(link_distance(f, Eigen::Vector2d(0.0, 0.0), Eigen::Vector2d(1.0, 0.9), 0), 0.9);  // from the base
+  EXPECT_DOUBLE_EQ(link_distance(f, Eigen::Vector2d(0.0, 0.0), Eigen::Vector2d(1.0, 0.9), 1), 0.0);
+  const Scene s(0.1, {f});
+  Eigen::Matrix2Xd up(2, 3), low(2, 3), under(2, 3);
+  up << 0.0, 0.0, 1.0, 0.0, 1.0, 1.5;     // standing up from the base on the floor: clear
+  low << 0.0, 1.0, 2.0, 0.0, 0.05, 0.5;   // joint 1 within the link radius of the floor
+  under << 0.0, 1.0, 2.0, 0.0, 0.5, -0.3;  // the tip below it
+  EXPECT_TRUE(s.free(up));
+  EXPECT_NEAR(s.clearance(up), 1.0 - 0.1, 1e-12);
+  EXPECT_EQ(s.first_contact(low), 0);
+  EXPECT_NEAR(s.clearance(low), 0.05 - 0.1, 1e-12);
+  EXPECT_FALSE(s.free(under));
+  // a floor below the base is kept; one above it contains the base (refused by the controller); bad heights named
+  Controller c(Arm(preset("paper")));
+  c.set_scene(Scene(0.05, {floor_at(-0.5)}));
+  const ReachResult r = c.reach(Eigen::Vector2d(2.0, -1.5));
+  for (const auto& pose : r.trajectory) EXPECT_GT(c.arm().joints(pose).row(1).tail(3).minCoeff(), -0.5 + 0.05);
+  EXPECT_THROW(c.set_scene(Scene(0.05, {floor_at(0.01)})), std::invalid_argument);
+  c.set_scene(Scene(0.05, {floor_at(0.0)}));  // the base stands on it
+  EXPECT_THROW(Scene(0.1, {floor_at(NAN)}), std::invalid_argument);
+  Shape skew = floor_at(0.0);
+  skew.center.x() = 1.0;
+  EXPECT_THROW(Scene(0.1, {skew}), std::invalid_argument);
 }
 
 TEST(Scene, BadShapesAreNamed) {

@@ -171,6 +171,8 @@ def draw_scene(ax, scene: Optional[dict]) -> None:
             ax.add_patch(patches.Polygon(o["points"], closed=True, color="0.55", alpha=0.6, label=label, zorder=1))
         elif o["type"] == "circle":
             ax.add_patch(patches.Circle(o["center"], o["radius"], color="0.55", alpha=0.6, label=label, zorder=1))
+        elif o["type"] == "floor":  # its top (everything below it is solid)
+            ax.axhline(o.get("height", 0.0), color="0.45", linewidth=3, label=label, zorder=1)
         else:
             (x, y), (w, h) = o["center"], o["size"]
             box = patches.Rectangle((x - w / 2, y - h / 2), w, h, color="0.55", alpha=0.6, label=label, zorder=1)

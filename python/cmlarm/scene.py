@@ -7,7 +7,9 @@ The file's shape, for others to write::
                    {"type": "box", "center": [0.0, 1.5], "size": [0.4, 0.2], "angle": 0.3}]}
 
 ``link_radius`` is the links' thickness (a capsule of that radius about each segment between joints), a box's
-``angle`` its rotation in radians about its centre (default 0). Unknown keys, unknown types, missing fields,
+``angle`` its rotation in radians about its centre (default 0). A floor, ``{"type": "floor", "height": h}``
+(default 0), is everything below height h: a pose touches it when a joint other than the base comes within the
+link radius of it (the base stands on it; a floor above the base is refused by the controller). Unknown keys, unknown types, missing fields,
 non-numbers, non-positive sizes and NaN are refused with a message naming the element (``obstacles[2].radius``).
 
 A 3D arm's scene (:class:`cmlarm.Scene3D`) has the same shape with spheres, ``{"type": "sphere", "center":
@@ -26,7 +28,7 @@ from . import _core
 
 #: Each shape's fields: required, then optional with its default.
 FIELDS = {"circle": ({"center", "radius"}, {}), "box": ({"center", "size"}, {"angle": 0.0}),
-          "sphere": ({"center", "radius"}, {})}
+          "floor": (set(), {"height": 0.0}), "sphere": ({"center", "radius"}, {})}
 #: A 3D box's (a box whose centre has three coordinates).
 BOX_3D = ({"center", "size"}, {"rotation": [0.0, 0.0, 0.0]})
 #: The shapes of a 3D arm's scene (cmlarm.Scene3D); the others are a planar arm's.
@@ -94,6 +96,8 @@ def shape_from_dict(d: Any, name: str = "obstacle"):
         if radius <= 0:
             raise ValueError(f"{name}.radius: is {radius:g}; must be > 0")
         return Sphere(center3, radius)
+    if kind == "floor":
+        return _core.Shape("floor", height=_number(d.get("height", 0.0), f"{name}.height"))
     center = _pair(d["center"], f"{name}.center")
     if kind == "circle":
         radius = _number(d["radius"], f"{name}.radius")
@@ -165,6 +169,8 @@ def scene_to_dict(scene) -> Dict[str, Any]:
                              "file; write the Scene3D it came from")
         if s.type == "circle":
             out.append({"type": "circle", "center": [float(v) for v in s.center], "radius": float(s.radius)})
+        elif s.type == "floor":
+            out.append({"type": "floor", "height": float(s.height)})
         else:
             out.append({"type": "box", "center": [float(v) for v in s.center], "size": [float(v) for v in s.size],
                         "angle": float(s.angle)})

@@ -1,7 +1,8 @@
 // Obstacles in a planar arm's plane and the capsule test of a pose against them.
 //
 // A scene is a link radius r and shapes: circles (a centre, a radius), boxes (a centre, a width and a
-// height, a rotation in radians about the centre), and cuboids: a box in 3D seen from the plane (the plane
+// height, a rotation in radians about the centre), floors (everything below a height, `center.y()`: the arm's
+// base stands on it, so the first link's end at the base is not tested against it), and cuboids: a box in 3D seen from the plane (the plane
 // arm of a 3D arm among boxes, scene3d.hpp), its centre at `center` in the plane and `offset` along the
 // plane's normal, its axes the columns of `frame` in the plane's coordinates (u, v, normal), its half sizes
 // `half`. A link is the segment between two consecutive joints
@@ -22,11 +23,11 @@
 
 namespace cmlarm {
 
-enum class ShapeKind { Circle, Box, Cuboid };
+enum class ShapeKind { Circle, Box, Floor, Cuboid };
 
 struct Shape {
   ShapeKind kind = ShapeKind::Circle;
-  Eigen::Vector2d center{0.0, 0.0};
+  Eigen::Vector2d center{0.0, 0.0};       ///< a floor's height is center.y() (its x is 0)
   double radius = 1.0;                   ///< a circle's
   Eigen::Vector2d size{1.0, 1.0};        ///< a box's width (along its x before the rotation) and height
   double angle = 0.0;                    ///< a box's rotation, radians, counter-clockwise about its centre
@@ -52,12 +53,16 @@ double segment_box_distance(const Eigen::Vector3d& a, const Eigen::Vector3d& b, 
 bool is_rotation(const Eigen::Matrix3d& m);
 
 /// Throws std::invalid_argument naming `name` and the field unless the centre, angle and offset are finite,
-/// the radius or sizes finite and > 0, and a cuboid's frame a rotation (is_rotation).
+/// the radius or sizes finite and > 0, and a cuboid's frame a rotation (is_rotation); a floor's height finite
+/// (its centre's x 0).
 void check_shape(const Shape& s, const std::string& name);
 /// The distance from the point p to the shape (0 inside it).
 double point_distance(const Shape& s, const Eigen::Vector2d& p);
 /// The distance from the segment ab to the shape (0 when they touch or overlap).
 double segment_distance(const Shape& s, const Eigen::Vector2d& a, const Eigen::Vector2d& b);
+/// The distance from link k (the segment ab; k = 0 starts at the base) to the shape: segment_distance, but a
+/// floor's from the first link is its end's (the base stands on the floor).
+double link_distance(const Shape& s, const Eigen::Vector2d& a, const Eigen::Vector2d& b, Index k);
 
 class Scene {
  public:
