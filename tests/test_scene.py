@@ -78,7 +78,12 @@ def test_json_round_trip_and_file(tmp_path):
     ([], "scene: is list"), ({"obstacles": []}, "link_radius is missing"), ({"link_radius": -1}, "link_radius: is -1"),
     ({"link_radius": float("nan")}, "link_radius: is nan"), ({"link_radius": 0.1, "walls": []}, "unknown keys \\['walls'\\]"),
     ({"link_radius": 0.1, "obstacles": {}}, "obstacles: is"),
-    ({"link_radius": 0.1, "obstacles": [{"type": "cone"}]}, "obstacles\\[0\\].type: is 'cone'; use one of circle, box, sphere"),
+    ({"link_radius": 0.1, "obstacles": [{"type": "cone"}]}, "obstacles\\[0\\].type: is 'cone'; use one of circle, box, floor, sphere"),
+    ({"link_radius": 0.1, "obstacles": [{"type": "floor", "height": float("nan")}]}, "obstacles\\[0\\].height: is nan"),
+    ({"link_radius": 0.1, "obstacles": [{"type": "floor", "height": [0]}]}, "obstacles\\[0\\].height: is \\[0\\]; must be a number"),
+    ({"link_radius": 0.1, "obstacles": [{"type": "floor", "center": [0, 0]}]}, "unknown keys \\['center'\\] for a floor"),
+    ({"link_radius": 0.1, "obstacles": [{"type": "floor"}, {"type": "sphere", "center": [1, 1, 1], "radius": 0.2}]},
+     "obstacles\\[1\\]: a 3D sphere beside a planar floor"),
     ({"link_radius": 0.1, "obstacles": [{"type": "circle", "center": [0, 0]}]}, "obstacles\\[0\\]: a circle needs radius"),
     ({"link_radius": 0.1, "obstacles": [{"type": "circle", "center": [0, 0], "radius": 0}]}, "obstacles\\[0\\].radius: is 0"),
     ({"link_radius": 0.1, "obstacles": [{"type": "circle", "center": [0, 0], "radius": 1, "size": 2}]}, "unknown keys"),
@@ -111,8 +116,22 @@ def test_bad_files_and_shapes(tmp_path):
                             (dict(type="box", center=[0, 0], size=[1, 1], radius=2), "radius: is a circle's"),
                             (dict(type="circle", center=[0, 0]), "radius: is needed for a circle"),
                             (dict(type="circle", center=[0, 0], radius=1, size=[1, 1]), "size: is a box's"),
-                            (dict(type="circle", center=[0, 0], radius=1, angle=0.3), "angle: is a box's")):
+                            (dict(type="circle", center=[0, 0], radius=1, angle=0.3), "angle: is a box's"),
+                            (dict(type="circle", radius=1), "center: is needed for a circle"),
+                            (dict(type="box", center=[0, 0], size=[1, 1], height=1), "height: is a floor's"),
+                            (dict(type="floor", center=[0, 0]), "center: is a circle's or a box's"),
+                            (dict(type="floor", size=[1, 1]), "floor: takes a height only"),
+                            (dict(type="floor", height=float("inf")), "shape.height: is inf")):
         with pytest.raises(ValueError, match=message):
             cmlarm.Shape(**kwargs)
     with pytest.raises(ValueError, match="joints"):
         cmlarm.Scene(0.1, []).free(np.zeros((3, 3)))
+    with pytest.raises(ValueError, match="height: is a floor's"):
+        cmlarm.Shape("circle", [0, 0], radius=1).height
+    floor = cmlarm.Shape("floor", height=-0.5)
+    assert floor.type == "floor" and floor.height == -0.5 and cmlarm.Shape("floor").height == 0.0
+    assert floor.distance([2.0, 1.0]) == 1.5 and floor.distance([2.0, -1.0]) == 0.0
+    ctl = cmlarm.make_controller("paper")
+    with pytest.raises(ValueError, match="obstacles\\[0\\] contains the arm's base \\(a floor above it\\)"):
+        ctl.scene = cmlarm.Scene(0.05, [cmlarm.Shape("floor", height=0.01)])
+    ctl.scene = cmlarm.Scene(0.05, [cmlarm.Shape("floor", height=0.0)])  # the base stands on it
