@@ -80,7 +80,7 @@ def test_the_3d_arm_among_random_spheres_and_boxes(capsys, arm, kind):
     recs = [json.loads(line) for line in capsys.readouterr().out.splitlines()]
     assert len(recs) == 6 and {r["arm"] for r in recs} == {arm}
     for r in recs:
-        assert r["reachable"] is None and r["ompl"] is None
+        assert r["reachable"] is None and (r["ompl"] is not None) == (r["status"] == "reached")  # OMPL: to the arm's
         assert {o["type"] for o in r["scene_spec"]["obstacles"]} == {kind}
         assert r["base_order"] in ("turn first", "move first", "fold first", "held") and len(r["trajectory_rad"][0]) == 4
         scene = scene_from_dict(r["scene_spec"])
@@ -88,6 +88,30 @@ def test_the_3d_arm_among_random_spheres_and_boxes(capsys, arm, kind):
     rows = exp.summary(recs)
     assert sum(rows[0]["base_orders"].values()) == 6
     assert f"{arm}: the base's turn and the plane's motion played" in exp.table(rows)
+    assert f"{arm}, OMPL RRTConnect on the same" in exp.table(rows)
+
+
+def test_ompl_plans_the_3d_arm_among_spheres_and_its_snapped_path_is_rechecked():
+    """RRTConnect for the 3D arm to the configuration a reach got to: solved, no fewer single-state steps than the
+    states between start and goal, the snapped path re-checked (a bool); the arm did not move."""
+    import ompl  # noqa: F401
+
+    from cmlarm.arm import Arm3D
+    from cmlarm.scene3d import Scene3D, Sphere
+
+    arm = Arm3D(base_states=120, seed=2)
+    arm.scene = Scene3D(0.05, [Sphere([0.9, 0.9, 0.8], 0.3), Sphere([-1.0, 0.4, 0.5], 0.25)])
+    start = [int(arm.base_index)] + [int(i) for i in arm.controller.current]
+    rec = arm.reach([-0.6, 1.2, 0.9]).to_dict()
+    assert rec["status"] == "reached"
+    arm.reset()
+    out = exp.ompl_reach_3d(arm, start, rec["indices"])
+    assert out["solved"] and isinstance(out["snapped_free"], bool)
+    sizes = [120] + list(arm.controller.arm.sizes)
+    gap = [abs(a - b) for a, b in zip(start, rec["indices"])]
+    fewest = min(gap[0], sizes[0] - gap[0]) + sum(gap[1:])  # the base a ring, the plane arm's segments lines
+    assert out["steps"] >= fewest
+    assert [int(arm.base_index)] + [int(i) for i in arm.controller.current] == start
 
 
 def test_the_3d_arm_tracking_among_spheres_and_boxes(capsys):

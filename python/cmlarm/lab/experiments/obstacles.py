@@ -32,7 +32,7 @@ ARMS = ("paper", "constrained", "ring6", "3d", "3d-boxes", "3d-track", "track")
 ENUMERATED = ("paper", "constrained")
 #: OMPL's RRTConnect's time per target (seconds), and the arms it runs on (the planar ones; ompl_reach).
 OMPL_SECONDS = 1.0
-OMPL_ARMS = ("paper", "constrained", "ring6")
+OMPL_ARMS = ("paper", "constrained", "ring6", "3d", "3d-boxes")
 
 
 def require_ompl():
@@ -59,11 +59,11 @@ def seed_ompl(seed: int) -> int:
     return int(util.RNG.getSeed())
 
 
-def _ompl_space(ob, arm):
+def _ompl_space(ob, arm, space=None):
     """The arm's joint space for OMPL: each segment's absolute angle, an SO(2) for a ring segment, its range (the
-    states' span) as a bounded interval for a linear one; compound, so that distances are the angles' L1. Its
-    value reader, and the sum of the subspaces' extents."""
-    space = ob.CompoundStateSpace()
+    states' span) as a bounded interval for a linear one; compound, so that distances are the angles' L1 (added
+    to `space` when given). The space, each segment's value reader, and the sum of the subspaces' extents."""
+    space = ob.CompoundStateSpace() if space is None else space
     extent = 0.0
     readers = []
     for seg in arm.spec.segments:
@@ -167,6 +167,104 @@ def ompl_reach(ctl: _core.Controller, goal: Sequence[int], seconds: float = OMPL
     return out
 
 
+def ompl_reach_3d(arm, start: Sequence[int], goal: Sequence[int], seconds: float = OMPL_SECONDS) -> dict:
+    """RRTConnect for the 3D arm (an Arm3D with a scene) from `start` to `goal` (each the base's state, then the
+    plane arm's), in continuous joint space: the base's angle an SO(2) (its range an interval when it is not a full
+    circle), the plane arm's as ompl_reach's; a pose valid when the 3D scene's check (Scene3D.free of the joints the
+    base's geometry lifts) and the plane arm's limits (_limits_ok) pass; motions checked so that no point moves more
+    than the link radius (a point moves at most the arm's reach x the L1 distance of the angles). Its path snapped
+    to the states (one state of the base or of a segment at a time) and each step re-checked, sampled the same way.
+    {solved, seconds, steps, snapped_free, seed}."""
+    ob, og = require_ompl()
+    plane, scene, geo = arm.controller.arm, arm.scene, arm.geometry
+    lengths = np.array(plane.lengths)
+    n = plane.num_segments
+    space = ob.CompoundStateSpace()
+    phis = np.asarray(arm.base.node_angles, float)
+    if geo.full_circle:
+        space.addSubspace(ob.SO2StateSpace(), 1.0)
+        extent, read_base = math.pi, (lambda st: st.value)
+    else:
+        sub, bounds = ob.RealVectorStateSpace(1), ob.RealVectorBounds(1)
+        bounds.setLow(float(phis.min()))
+        bounds.setHigh(float(phis.max()))
+        sub.setBounds(bounds)
+        space.addSubspace(sub, 1.0)
+        extent, read_base = float(phis.max() - phis.min()), (lambda st: st[0])
+    _, readers, plane_extent = _ompl_space(ob, plane, space)  # the plane arm's subspaces, as ompl_reach's
+    extent += plane_extent
+
+    def angles(state):
+        return float(read_base(state[0])), np.array([readers[k](state[k + 1]) for k in range(n)])
+
+    def clear(phi: float, q: np.ndarray) -> bool:
+        flat = kinematics.joint_positions(lengths, q)
+        return bool(scene.free(geo.lift(flat, phi))) and _limits_ok(plane, q, flat)
+
+    setup = og.SimpleSetup(space)
+    setup.setStateValidityChecker(lambda state: clear(*angles(state)))
+    ends = []
+    for config in (start, goal):
+        st = space.allocState()
+        phi = float(phis[config[0]])
+        if geo.full_circle:
+            st[0].value = float(math.remainder(phi, 2 * math.pi))
+        else:
+            st[0][0] = phi
+        for k, a in enumerate(plane.angles(list(config[1:]))):
+            seg = plane.spec.segments[k]
+            if seg.ring:
+                st[k + 1].value = float(math.remainder(a, 2 * math.pi))
+            else:
+                st[k + 1][0] = float(seg.start + (a - seg.start) % (2 * math.pi))
+        ends.append(st)
+    setup.setStartAndGoalStates(ends[0], ends[1])
+    info = setup.getSpaceInformation()
+    info.setStateValidityCheckingResolution(scene.link_radius / float(lengths.sum()) / extent)
+    setup.setPlanner(og.RRTConnect(info))
+    began = time.perf_counter()
+    solved = bool(setup.solve(seconds)) and setup.haveExactSolutionPath()
+    if solved:
+        setup.simplifySolution()
+    took = time.perf_counter() - began
+    from ompl import util
+
+    out = {"solved": solved, "seconds": took, "steps": None, "snapped_free": None, "seed": int(util.RNG.getSeed())}
+    if not solved:
+        return out
+    path = setup.getSolutionPath()
+    path.interpolate(max(2, int(path.length() / (2 * math.pi / max(max(plane.sizes), len(phis)))) * 2))
+    snapped = []
+    for i in range(path.getStateCount()):
+        phi, q = angles(path.getState(i))
+        snapped.append([int(arm.base.nearest_node(phi))] + [int(plane.cml(k).nearest_node(q[k])) for k in range(n)])
+    snapped[-1] = list(goal)
+    sizes = [len(phis)] + list(plane.sizes)
+    rings = [geo.full_circle] + [s.ring for s in plane.spec.segments]
+
+    def pose_angles(config):
+        return float(phis[config[0]]), np.array(plane.angles(list(config[1:])), float)
+
+    walk, free = [list(start)], True
+    for target in snapped[1:]:
+        while walk[-1] != target:  # one state of the base or of a segment towards it (on a ring, the short way)
+            cfg = list(walk[-1])
+            k = next(k for k in range(n + 1) if cfg[k] != target[k])
+            if rings[k]:
+                up = (target[k] - cfg[k]) % sizes[k]
+                cfg[k] = (cfg[k] + (1 if up <= sizes[k] - up else -1)) % sizes[k]
+            else:
+                cfg[k] += 1 if target[k] > cfg[k] else -1
+            (pa, qa), (pb, qb) = pose_angles(walk[-1]), pose_angles(cfg)
+            turn = np.array([pb - pa] + list(qb - qa))
+            turn = np.where(rings, np.remainder(turn + math.pi, 2 * math.pi) - math.pi, turn)
+            m = max(1, math.ceil(float(lengths.sum()) * float(np.abs(turn).sum()) / scene.link_radius))
+            free = free and all(clear(pa + turn[0] * j / m, qa + turn[1:] * j / m) for j in range(1, m + 1))
+            walk.append(cfg)
+    out.update(steps=len(walk) - 1, snapped_free=bool(free))
+    return out
+
+
 def random_scene(rng: np.random.Generator, reach: float, n: int, link_radius: float = 0.05) -> dict:
     """n obstacles within the arm's reach, none within 0.4 of the base (the scene file's shape)."""
     out = []
@@ -265,7 +363,7 @@ def obstacle_reaches(arms: Sequence[str], scenes: int, targets: int, seed: int, 
     for name in arms:
         for s in progress(range(scenes), f"obstacles {name}", enabled=show, total=scenes):
             if name in ("3d", "3d-boxes"):
-                out.extend(_reaches_3d(rng, s, targets, seed, min_change, boxes=name == "3d-boxes"))
+                out.extend(_reaches_3d(rng, s, targets, seed, min_change, boxes=name == "3d-boxes", with_ompl=with_ompl))
                 continue
             if name == "3d-track":
                 out.extend(_ticks_3d(rng, s, targets, seed, min_change))
@@ -352,9 +450,10 @@ def random_boxes(rng: np.random.Generator, reach: float, n: int, link_radius: fl
 
 
 def _reaches_3d(rng: np.random.Generator, scene: int, targets: int, seed: int, min_change: bool,
-                boxes: bool = False) -> List[ObstacleReach]:
+                boxes: bool = False, with_ompl: bool = False) -> List[ObstacleReach]:
     """One scene of 1-8 spheres (boxes: boxes) about the 3D arm (the constrained arm on a 360-state base),
-    `targets` targets uniform in the half ball of its reach above the floor, each from the arm's start."""
+    `targets` targets uniform in the half ball of its reach above the floor, each from the arm's start; with_ompl:
+    RRTConnect (ompl_reach_3d) to the configuration the arm reached, on every target it reached."""
     from ...arm import Arm3D
     from ...cli_arm import CLI_BASE_STATES
 
@@ -372,11 +471,13 @@ def _reaches_3d(rng: np.random.Generator, scene: int, targets: int, seed: int, m
         while np.linalg.norm(t) > reach:
             t = rng.uniform([-reach, -reach, 0.0], [reach, reach, reach])
         arm.reset()
+        start = [int(arm.base_index)] + [int(i) for i in arm.controller.current]
         began = time.perf_counter()
         rec = arm.reach(t).to_dict()
         seconds = time.perf_counter() - began
+        planner = ompl_reach_3d(arm, start, rec["indices"]) if with_ompl and rec["status"] == "reached" else None
         out.append(ObstacleReach("3d-boxes" if boxes else "3d", scene, len(d["obstacles"]), [float(v) for v in t], None, None, rec["status"],
-                                 int(rec["steps"]), rec["schedule"], float(rec["displacement"]), seconds, None, None, d,
+                                 int(rec["steps"]), rec["schedule"], float(rec["displacement"]), seconds, None, planner, d,
                                  list(rec["lengths"]), float(rec["tolerance"]), _rounded(rec["trajectory_rad"]),
                                  bool(min_change), rec["base_order"], rec["reason"],
                                  arm.scene.first_contact(np.array([t, t])) >= 0))
