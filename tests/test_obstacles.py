@@ -205,7 +205,7 @@ def test_a_floor_keeps_every_joint_above_it_in_reaches_and_ticks(preset, tmp_pat
         reached += rec["status"] == "reached"
     assert reached >= 6
     below = ctl.reach([1.0, -1.0])  # under the floor: no joint may go there
-    assert str(below.status) != "reached" and np.asarray(ctl.arm.joints(below.indices))[1:, 1].min() > -0.3
+    assert str(below.status) != "reached" and np.asarray(ctl.arm.joints(below.indices))[1:, 1].min() > -0.3 + RADIUS
     for t in paths.circle((0.0, 0.6), 1.2, 0.05, 40):  # a circle dipping under the floor
         r = ctl.track(t)
         check_motion([list(ctl.arm.angles(c)) for c in r.trajectory], ctl.arm.lengths, ring, d["obstacles"])

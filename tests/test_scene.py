@@ -6,6 +6,7 @@ import math
 
 import numpy as np
 import pytest
+import shapely
 from shapely import affinity
 from shapely.geometry import LineString, Point, box as shapely_box
 
@@ -14,6 +15,8 @@ from cmlarm.scene import load_scene, scene_from_dict, scene_to_dict
 
 
 def shapely_shape(s):
+    if s.type == "floor":  # everything below its height (far enough for these tests)
+        return shapely_box(-1e3, s.height - 1e3, 1e3, s.height)
     if s.type == "circle":
         return Point(*s.center).buffer(s.radius, quad_segs=4096)  # a polygon: within 1e-7 of the circle
     w, h = s.size
@@ -21,8 +24,10 @@ def shapely_shape(s):
     return affinity.rotate(b, s.angle, origin=tuple(s.center), use_radians=True)
 
 
-def random_shape(rng):
+def random_shape(rng, floors=False):
     c = rng.uniform(-2, 2, 2)
+    if floors and rng.random() < 0.2:
+        return cmlarm.Shape("floor", height=float(rng.uniform(-1.5, -0.1)))
     if rng.random() < 0.5:
         return cmlarm.Shape("circle", c, radius=rng.uniform(0.05, 1.0))
     return cmlarm.Shape("box", c, size=rng.uniform(0.05, 1.5, 2), angle=rng.uniform(-math.pi, math.pi))
@@ -32,7 +37,7 @@ def test_segment_distances_agree_with_shapely():
     rng = np.random.default_rng(7)
     touching = 0
     for _ in range(3000):
-        s = random_shape(rng)
+        s = random_shape(rng, floors=True)
         a, b = rng.uniform(-3, 3, 2), rng.uniform(-3, 3, 2)
         ours, theirs = s.segment_distance(a, b), LineString([a, b]).distance(shapely_shape(s))
         assert ours == pytest.approx(theirs, abs=2e-6 if s.type == "circle" else 1e-9), (s.type, a, b)
@@ -47,10 +52,11 @@ def test_a_pose_is_free_exactly_when_shapely_finds_its_capsules_off_every_obstac
     arm = cmlarm.Arm(cmlarm.preset("paper"))
     seen = {True: 0, False: 0}
     for _ in range(400):
-        scene = cmlarm.Scene(0.05, [random_shape(rng) for _ in range(rng.integers(1, 6))])
+        scene = cmlarm.Scene(0.05, [random_shape(rng, floors=True) for _ in range(rng.integers(1, 6))])
         joints = arm.joints([int(rng.integers(0, m)) for m in arm.sizes])
-        links = LineString(joints)
-        gaps = [links.distance(shapely_shape(s)) - 0.05 for s in scene.obstacles]
+        links, beyond = LineString(joints), shapely.points(np.asarray(joints)[1:])  # a floor: the joints past the base
+        gaps = [(shapely.distance(beyond, shapely_shape(s)).min() if s.type == "floor" else links.distance(shapely_shape(s)))
+                - 0.05 for s in scene.obstacles]
         free = scene.free(joints)
         if abs(min(gaps)) > 1e-5:  # away from the boundary, where shapely's polygonal circles decide
             assert free == (min(gaps) > 0)
@@ -82,7 +88,8 @@ def test_json_round_trip_and_file(tmp_path):
     ({"link_radius": 0.1, "obstacles": [{"type": "floor", "height": float("nan")}]}, "obstacles\\[0\\].height: is nan"),
     ({"link_radius": 0.1, "obstacles": [{"type": "floor", "height": [0]}]}, "obstacles\\[0\\].height: is \\[0\\]; must be a number"),
     ({"link_radius": 0.1, "obstacles": [{"type": "floor", "center": [0, 0]}]}, "unknown keys \\['center'\\] for a floor"),
-    ({"link_radius": 0.1, "obstacles": [{"type": "floor"}, {"type": "sphere", "center": [1, 1, 1], "radius": 0.2}]},
+    ({"link_radius": 0.1, "obstacles": [{"type": "floor"}]}, "obstacles\\[0\\]: a floor needs height"),
+    ({"link_radius": 0.1, "obstacles": [{"type": "floor", "height": 0}, {"type": "sphere", "center": [1, 1, 1], "radius": 0.2}]},
      "obstacles\\[1\\]: a 3D sphere beside a planar floor"),
     ({"link_radius": 0.1, "obstacles": [{"type": "circle", "center": [0, 0]}]}, "obstacles\\[0\\]: a circle needs radius"),
     ({"link_radius": 0.1, "obstacles": [{"type": "circle", "center": [0, 0], "radius": 0}]}, "obstacles\\[0\\].radius: is 0"),
@@ -121,7 +128,12 @@ def test_bad_files_and_shapes(tmp_path):
                             (dict(type="box", center=[0, 0], size=[1, 1], height=1), "height: is a floor's"),
                             (dict(type="floor", center=[0, 0]), "center: is a circle's or a box's"),
                             (dict(type="floor", size=[1, 1]), "floor: takes a height only"),
-                            (dict(type="floor", height=float("inf")), "shape.height: is inf")):
+                            (dict(type="floor", height=float("inf")), "shape.height: is inf"),
+                            (dict(type="floor"), "height: is needed for a floor"),
+                            (dict(type="floor", height="low"), "height: is 'low'; must be a number"),
+                            (dict(type="floor", height=True), "height: is True; must be a number"),
+                            (dict(type="floor", height=0.0, radius=1.0), "floor: takes a height only"),
+                            (dict(type="floor", height=0.0, angle=0.2), "floor: takes a height only")):
         with pytest.raises(ValueError, match=message):
             cmlarm.Shape(**kwargs)
     with pytest.raises(ValueError, match="joints"):
@@ -129,9 +141,13 @@ def test_bad_files_and_shapes(tmp_path):
     with pytest.raises(ValueError, match="height: is a floor's"):
         cmlarm.Shape("circle", [0, 0], radius=1).height
     floor = cmlarm.Shape("floor", height=-0.5)
-    assert floor.type == "floor" and floor.height == -0.5 and cmlarm.Shape("floor").height == 0.0
+    assert floor.type == "floor" and floor.height == -0.5
     assert floor.distance([2.0, 1.0]) == 1.5 and floor.distance([2.0, -1.0]) == 0.0
     ctl = cmlarm.make_controller("paper")
     with pytest.raises(ValueError, match="obstacles\\[0\\] contains the arm's base \\(a floor above it\\)"):
         ctl.scene = cmlarm.Scene(0.05, [cmlarm.Shape("floor", height=0.01)])
-    ctl.scene = cmlarm.Scene(0.05, [cmlarm.Shape("floor", height=0.0)])  # the base stands on it
+    ctl.scene = cmlarm.Scene(0.05, [cmlarm.Shape("floor", height=0.0)])  # the base stands on it, but the arm lies
+    r = ctl.reach([0.0, 2.0])                                            # on it: every joint at 0, within r
+    assert str(r.status) == "blocked" and "touches obstacles[0] where it stands" in r.reason, r.reason
+    ctl.scene = cmlarm.Scene(0.05, [cmlarm.Shape("floor", height=-0.06)])  # more than r below: it moves
+    assert str(ctl.reach([0.0, 2.0]).status) == "reached"

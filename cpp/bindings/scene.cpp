@@ -27,7 +27,8 @@ Eigen::Vector2d point_arg(const py::object& obj, const char* name) {
 void init_scene(py::module_& m) {
   py::class_<Shape>(m, "Shape", "An obstacle in the arm's plane: a circle (center, radius), a box (center, size = "
                                  "(width, height), angle: its rotation in radians about the centre) or a floor "
-                                 "(height: everything below it; the base stands on it); a 3D arm's planar scenes also "
+                                 "(height: everything below it, touched by a joint beyond the base within the link "
+                                 "radius; the base stands on it); a 3D arm's planar scenes also "
                                  "hold cuboids, a 3D box seen from the plane (Scene3D.plane_scene).")
       .def(py::init([](const std::string& kind, const py::object& center, const py::object& radius, const py::object& size,
                        double angle, const py::object& height) {
@@ -40,7 +41,10 @@ void init_scene(py::module_& m) {
                if (!center.is_none()) fail("center", "is a circle's or a box's; a floor has a height");
                if (!radius_none(radius) || !size.is_none() || angle != 0.0)
                  fail("floor", "takes a height only (no radius, size or angle)");
-               s.center = Eigen::Vector2d(0.0, height.is_none() ? 0.0 : height.cast<double>());
+               if (height.is_none()) fail("height", "is needed for a floor");
+               if (py::isinstance<py::bool_>(height) || !(py::isinstance<py::float_>(height) || py::isinstance<py::int_>(height)))
+                 fail("height", "is " + py::repr(height).cast<std::string>() + "; must be a number");
+               s.center = Eigen::Vector2d(0.0, height.cast<double>());
                check_shape(s, "shape");
                return s;
              }

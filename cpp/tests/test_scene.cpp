@@ -92,7 +92,8 @@ TEST(Scene, AFloorIsTouchedByAJointNearItButNotByTheBaseOnIt) {
   const ReachResult r = c.reach(Eigen::Vector2d(2.0, -1.5));
   for (const auto& pose : r.trajectory) EXPECT_GT(c.arm().joints(pose).row(1).tail(3).minCoeff(), -0.5 + 0.05);
   EXPECT_THROW(c.set_scene(Scene(0.05, {floor_at(0.01)})), std::invalid_argument);
-  c.set_scene(Scene(0.05, {floor_at(0.0)}));  // the base stands on it
+  c.set_scene(Scene(0.05, {floor_at(0.0)}));  // the base stands on it, but the arm lies on it: joints at 0, within r
+  EXPECT_EQ(c.reach(Eigen::Vector2d(0.0, 2.0)).status, ReachStatus::Blocked);
   EXPECT_THROW(Scene(0.1, {floor_at(NAN)}), std::invalid_argument);
   Shape skew = floor_at(0.0);
   skew.center.x() = 1.0;

@@ -74,7 +74,7 @@ def arm_options(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--scene", metavar="FILE.json",
                         help="obstacles in a planar arm's plane: {\"link_radius\": r, \"obstacles\": [{\"type\": "
                              "\"circle\", \"center\": [x, y], \"radius\": r}, {\"type\": \"box\", \"center\": "
-                             "[x, y], \"size\": [w, h], \"angle\": a}]}; about a 3D arm (a target X Y Z): spheres, "
+                             "[x, y], \"size\": [w, h], \"angle\": a}, {\"type\": \"floor\", \"height\": h}]}; about a 3D arm (a target X Y Z): spheres, "
                              "{\"type\": \"sphere\", \"center\": [x, y, z], \"radius\": r}, and boxes, "
                              "{\"type\": \"box\", \"center\": [x, y, z], \"size\": [a, b, c], \"rotation\": "
                              "[roll, pitch, yaw]} (docs/guide/obstacles.md)")

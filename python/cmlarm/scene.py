@@ -7,9 +7,10 @@ The file's shape, for others to write::
                    {"type": "box", "center": [0.0, 1.5], "size": [0.4, 0.2], "angle": 0.3}]}
 
 ``link_radius`` is the links' thickness (a capsule of that radius about each segment between joints), a box's
-``angle`` its rotation in radians about its centre (default 0). A floor, ``{"type": "floor", "height": h}``
-(default 0), is everything below height h: a pose touches it when a joint other than the base comes within the
-link radius of it (the base stands on it; a floor above the base is refused by the controller). Unknown keys, unknown types, missing fields,
+``angle`` its rotation in radians about its centre (default 0). A floor, ``{"type": "floor", "height": h}``, is
+everything below height h: a pose touches it when a joint other than the base comes within the link radius of it
+(the base stands on it; a floor above the base is refused by the controller). A link lying on it has its centre
+line r above it, so a ring arm stretched along +x (its start, every joint at height 0) needs h < -r. Unknown keys, unknown types, missing fields,
 non-numbers, non-positive sizes and NaN are refused with a message naming the element (``obstacles[2].radius``).
 
 A 3D arm's scene (:class:`cmlarm.Scene3D`) has the same shape with spheres, ``{"type": "sphere", "center":
@@ -28,7 +29,7 @@ from . import _core
 
 #: Each shape's fields: required, then optional with its default.
 FIELDS = {"circle": ({"center", "radius"}, {}), "box": ({"center", "size"}, {"angle": 0.0}),
-          "floor": (set(), {"height": 0.0}), "sphere": ({"center", "radius"}, {})}
+          "floor": ({"height"}, {}), "sphere": ({"center", "radius"}, {})}
 #: A 3D box's (a box whose centre has three coordinates).
 BOX_3D = ({"center", "size"}, {"rotation": [0.0, 0.0, 0.0]})
 #: The shapes of a 3D arm's scene (cmlarm.Scene3D); the others are a planar arm's.
@@ -97,7 +98,7 @@ def shape_from_dict(d: Any, name: str = "obstacle"):
             raise ValueError(f"{name}.radius: is {radius:g}; must be > 0")
         return Sphere(center3, radius)
     if kind == "floor":
-        return _core.Shape("floor", height=_number(d.get("height", 0.0), f"{name}.height"))
+        return _core.Shape("floor", height=_number(d["height"], f"{name}.height"))
     center = _pair(d["center"], f"{name}.center")
     if kind == "circle":
         radius = _number(d["radius"], f"{name}.radius")
@@ -133,7 +134,7 @@ def scene_from_dict(d: Any):
         what = ["a planar " + o["type"] if not s3 else "a 3D " + o["type"] for o, s3 in ((obstacles[first], solid[first]),
                                                                                         (obstacles[0], solid[0]))]
         raise ValueError(f"obstacles[{first}]: {what[0]} beside {what[1]}: a scene is a planar arm's (circles, boxes "
-                         f"of two coordinates) or a 3D arm's (spheres, boxes of three), not both")
+                         f"of two coordinates, floors) or a 3D arm's (spheres, boxes of three), not both")
     if any(solid):
         from .scene3d import Scene3D
 

@@ -6,12 +6,14 @@
 // arm of a 3D arm among boxes, scene3d.hpp), its centre at `center` in the plane and `offset` along the
 // plane's normal, its axes the columns of `frame` in the plane's coordinates (u, v, normal), its half sizes
 // `half`. A link is the segment between two consecutive joints
-// thickened by r (a capsule); a pose touches a shape when some link's segment comes within r of it, so its
+// thickened by r (a capsule); a pose touches a shape when some link's segment comes within r of it (a floor:
+// a joint beyond the base; a link lying on a floor has its centre line r above it), so its
 // clearance, the least of (segment-to-shape distance - r) over links and shapes, is <= 0. Distances are exact:
 // a segment's to a circle is its distance to the centre less the radius; to a box, 0 when it crosses the box,
 // else the least of its end points' distances to the box and the box's corners' to it (two disjoint convex
-// shapes are nearest at a vertex of one); to a cuboid, the exact 3D distance (segment_box_distance). A shape's
-// bounding circle rejects far links first.
+// shapes are nearest at a vertex of one); to a cuboid, the exact 3D distance (segment_box_distance); to a floor,
+// the height of the segment's lower end over it. A shape's bounding circle rejects far links first (a floor's
+// is infinite: never).
 #pragma once
 
 #include <Eigen/Core>
@@ -81,7 +83,7 @@ class Scene {
  private:
   double link_radius_ = 0.0;
   std::vector<Shape> shapes_;
-  std::vector<double> bound_;  ///< each shape's bounding circle's radius about its centre
+  std::vector<double> bound_;  ///< each shape's bounding circle's radius about its centre (a floor's: inf)
 };
 
 }  // namespace cmlarm
