@@ -367,6 +367,8 @@ def test_the_detours_budget_is_enforced_and_said():
         r = ctl.reach(TARGET)
         assert str(r.status) == "blocked" and "budget" in r.reason and words in r.reason, r.reason
         assert list(r.indices) == list(r.start)  # it stays
+        if "detour_seconds" in config and config["detour_seconds"] < 1:  # the CMLs' motion keeps to it too
+            assert "nor do the CMLs with the colliding states blocked (it ran for detour_seconds = 1" in r.reason, r.reason
     with pytest.raises(ValueError, match="detour_nodes"):
         cmlarm.ReachConfig(detour_nodes=0)
     rec = cmlarm.ReachConfig(detour_seconds=None).to_dict()  # no limit: JSON's null, not inf
