@@ -88,11 +88,13 @@ TEST(Cml, BlockedUtilityIsThePseudoInverseOfTheOpenActions) {
   LearnConfig cfg;
   cfg.d = 256;
   cfg.seed = 5;
-  std::vector<Cml<c64>> cmls = {ring_cml<c64>(enc, 19), learn_cml<c64>(19, ring_edges(19), cfg),
-                                ring_cml<c64>(Encoder(256, 2, 1), 500, 40.0),   // 1,000 edges: the Gram route
-                                ring_cml<c64>(Encoder(128, 2, 1), 520, 40.0)};  // 1,040 edges > kGramEdges: the SVD
+  std::vector<Cml<c64>> cmls = {ring_cml<c64>(enc, 19), learn_cml<c64>(19, ring_edges(19), cfg)};
+#if !(defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__))  // near kGramEdges: minutes under a sanitizer
+  cmls.push_back(ring_cml<c64>(Encoder(256, 2, 1), 500, 40.0));  // 1,000 edges: the Gram route
+  cmls.push_back(ring_cml<c64>(Encoder(128, 2, 1), 520, 40.0));  // 1,040 edges > kGramEdges: the SVD
   ASSERT_LE(cmls[2].num_edges(), kGramEdges);
   ASSERT_GT(cmls[3].num_edges(), kGramEdges);
+#endif
   for (auto& c : cmls) {
     const Index n = c.num_nodes();
     c.block_nodes({3, 4});
