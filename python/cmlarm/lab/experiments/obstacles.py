@@ -99,6 +99,20 @@ def _limits_ok(arm, angles: np.ndarray, joints: np.ndarray) -> bool:
     return not (folded or kinematics.below_floor(joints) or kinematics.self_crossing(joints))
 
 
+def _solve(og, setup, info, seconds: float) -> dict:
+    """RRTConnect on `setup` for at most `seconds`, its solution simplified (shortcuts, as a user would ask of it;
+    its time counted): {solved, seconds, steps: None, snapped_free: None, seed}."""
+    from ompl import util
+
+    setup.setPlanner(og.RRTConnect(info))
+    began = time.perf_counter()
+    solved = bool(setup.solve(seconds)) and setup.haveExactSolutionPath()
+    if solved:
+        setup.simplifySolution()
+    took = time.perf_counter() - began
+    return {"solved": solved, "seconds": took, "steps": None, "snapped_free": None, "seed": int(util.RNG.getSeed())}
+
+
 def ompl_reach(ctl: _core.Controller, goal: Sequence[int], seconds: float = OMPL_SECONDS) -> dict:
     """RRTConnect from the controller's configuration to `goal` in continuous joint space (each segment's absolute
     angle: an SO(2) on a ring, its range on a linear segment), with the scene's check (Scene.free of the pose) and
@@ -134,16 +148,8 @@ def ompl_reach(ctl: _core.Controller, goal: Sequence[int], seconds: float = OMPL
     # distance) is the sum of its subspaces' (pi for an SO(2), the span of a range): a check every
     # link_radius / max(L) of it moves no point more than the link radius
     info.setStateValidityCheckingResolution(scene.link_radius / float(lengths.max()) / extent)
-    setup.setPlanner(og.RRTConnect(info))
-    began = time.perf_counter()
-    solved = bool(setup.solve(seconds)) and setup.haveExactSolutionPath()
-    if solved:
-        setup.simplifySolution()  # shortcuts, as a user would ask of it (its time counted)
-    took = time.perf_counter() - began
-    from ompl import util
-
-    out = {"solved": solved, "seconds": took, "steps": None, "snapped_free": None, "seed": int(util.RNG.getSeed())}
-    if not solved:
+    out = _solve(og, setup, info, seconds)
+    if not out["solved"]:
         return out
     path = setup.getSolutionPath()
     path.interpolate(max(2, int(path.length() / (2 * math.pi / max(arm.sizes))) * 2))
@@ -221,16 +227,8 @@ def ompl_reach_3d(arm, start: Sequence[int], goal: Sequence[int], seconds: float
     setup.setStartAndGoalStates(ends[0], ends[1])
     info = setup.getSpaceInformation()
     info.setStateValidityCheckingResolution(scene.link_radius / float(lengths.sum()) / extent)
-    setup.setPlanner(og.RRTConnect(info))
-    began = time.perf_counter()
-    solved = bool(setup.solve(seconds)) and setup.haveExactSolutionPath()
-    if solved:
-        setup.simplifySolution()
-    took = time.perf_counter() - began
-    from ompl import util
-
-    out = {"solved": solved, "seconds": took, "steps": None, "snapped_free": None, "seed": int(util.RNG.getSeed())}
-    if not solved:
+    out = _solve(og, setup, info, seconds)
+    if not out["solved"]:
         return out
     path = setup.getSolutionPath()
     path.interpolate(max(2, int(path.length() / (2 * math.pi / max(max(plane.sizes), len(phis)))) * 2))
