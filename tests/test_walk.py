@@ -166,7 +166,7 @@ def test_cli_simulated_walk_writes_a_video(tmp_path, capsys):
     code = main(["walk", "--seconds", "0.4", "--controller", "closed-form", "--video", str(video), "--quiet"])
     assert code == 0
     text = capsys.readouterr().out
-    assert "closed-form" in text and "no fall" in text
+    assert "closed-form" in text and "no fall" in text and "physics 500 Hz" in text  # a simulated walk's rate
     from PIL import Image
 
     im = Image.open(video)

@@ -21,13 +21,19 @@ from typing import Dict, List, NamedTuple, Optional, Sequence, Tuple
 
 import numpy as np
 
-from .cpg import LEGS
+from .cpg import LEGS, name_in, number
 
 #: The joints of a leg, in the URDF's order.
 JOINTS = ("hip", "upper", "lower")
 #: The walking tolerance (metres): a tick takes a configuration whose foot is within it, and the nearest it
 #: finds near the current one when none is. 2 mm is the leg model's reach tolerance (cmlarm.robots).
 WALK_TOLERANCE = 0.002
+#: The largest walking tolerance (metres): the A1's leg is 0.4 m long, so that a tolerance of a metre takes any
+#: configuration (a larger one is no foot placement; near 1e308 the leg model's coarse step overflowed).
+MAX_TOLERANCE = 1.0
+#: The largest budget of a leg's tick (seconds): a walk's tick is 2 ms at 500 Hz, so that an hour is no budget; a
+#: budget of 1e12 s passed every tick as past its deadline (the C++ clock overflows; 1e6 s did not).
+MAX_DEADLINE_S = 3600.0
 #: The tracking tick of a walk: local only (the global factorizer's 10-40 ms fallback would break a 2 ms tick;
 #: at 500 Hz a foot moves at most some 2 mm a tick, a few states), up to 8 steps from the current states.
 WALK_TRACK = {"global_search": False, "max_radius": 8}
@@ -66,13 +72,16 @@ class HipFrames:
 
 
 def check_block(arms, leg: str, link: str, low, high) -> int:
-    """The link's index in a leg (1 thigh, 2 shank), or ValueError naming the bad argument."""
-    if leg not in arms:
-        raise ValueError(f"leg: is {leg!r}; use one of {', '.join(LEGS)}")
-    if link not in JOINTS[1:]:
+    """The link's index in a leg (1 thigh, 2 shank), or ValueError naming the bad argument; `arms` names the
+    legs (a dict of leg arms, or the names)."""
+    name_in(leg, "leg", list(arms))
+    if not isinstance(link, str) or link not in JOINTS[1:]:
         raise ValueError(f"link: is {link!r}; use upper (the thigh, the hip joint) or lower (the shank, the knee)")
-    if not (isinstance(low, (int, float)) and isinstance(high, (int, float)) and math.isfinite(low)
-            and math.isfinite(high) and low < high):
+    try:
+        ok = number(low, "low", low=-math.inf) < number(high, "high", low=-math.inf)
+    except ValueError:
+        ok = False
+    if not ok:
         raise ValueError(f"range: is ({low!r}, {high!r}); need finite low < high radians")
     return JOINTS.index(link)
 
@@ -101,9 +110,10 @@ class CmlLegs:
                  track: Optional[dict] = None, **settings):
         from .robots import robot
 
-        if deadline is not None and not (isinstance(deadline, (int, float)) and deadline > 0):
-            raise ValueError(f"deadline: is {deadline!r}; a leg's budget must be > 0 seconds")
-        self.deadline = deadline
+        # a leg's budget per tick (None: none) and the walking tolerance (None: the leg model's, 2 mm)
+        self.deadline = None if deadline is None else number(deadline, "deadline", high=MAX_DEADLINE_S, unit=" s")
+        if tolerance is not None:
+            tolerance = number(tolerance, "tolerance", high=MAX_TOLERANCE, unit=" m")
         self.legs = {leg: robot(f"a1-{leg.lower()}", seed=seed, tolerance=tolerance,
                                 track=dict(WALK_TRACK, **(track or {})), **settings) for leg in LEGS}
         self.hips = HipFrames(self.legs)
@@ -276,6 +286,5 @@ CONTROLLERS = {"cml": CmlLegs, "closed-form": ClosedFormLegs}
 
 def legs(controller: str, seed: int = 0, **settings):
     """The leg controller by name (``cml``, ``closed-form``)."""
-    if controller not in CONTROLLERS:
-        raise ValueError(f"controller: is {controller!r}; use one of {', '.join(CONTROLLERS)}")
+    name_in(controller, "controller", CONTROLLERS)
     return CmlLegs(seed=seed, **settings) if controller == "cml" else ClosedFormLegs(seed=seed, **settings)

@@ -8,17 +8,17 @@ The joints are driven as an open-loop trot of the A1 walks in PyBullet: position
 
 from __future__ import annotations
 
-import math
 from typing import List, Optional, Sequence, Tuple
 
 import numpy as np
 
-from .cpg import LEGS
+from .cpg import LEGS, number
 
 FORCE = 33.5  #: N m, each joint motor's
 POSITION_GAIN = 0.5
 VELOCITY_GAIN = 1.0
 START_HEIGHT = 0.32  #: m, the trunk's at the start, above the plane
+MAX_FRAME_SIDE = 4096  #: pixels, a frame's width or height (the tiny renderer's image is held in memory)
 
 
 def require_pybullet():
@@ -41,8 +41,9 @@ class A1World:
         p = require_pybullet()
         import pybullet_data
 
-        if not (math.isfinite(physics_hz) and physics_hz > 0):
-            raise ValueError(f"physics rate: is {physics_hz!r}; must be finite and > 0 Hz")
+        number(physics_hz, "physics_hz", unit=" Hz")
+        if friction is not None:
+            number(friction, "friction", closed=True)
         self.p = p
         self.client = p.connect(p.DIRECT)
         c = self.client
@@ -108,6 +109,9 @@ class A1World:
 
     def frame(self, width: int = 320, height: int = 240) -> np.ndarray:
         """(height, width, 3) uint8: the robot from its side and a little ahead, the camera following the trunk."""
+        for name, v in (("width", width), ("height", height)):
+            if isinstance(v, bool) or not isinstance(v, int) or not 1 <= v <= MAX_FRAME_SIDE:
+                raise ValueError(f"{name}: is {v!r}; a frame's side is an integer of 1..{MAX_FRAME_SIDE} pixels")
         p = self.p
         pos, _, _ = self.trunk()
         view = p.computeViewMatrixFromYawPitchRoll([float(pos[0]), float(pos[1]), 0.2], 1.1, 40, -20, 0, 2,
@@ -134,5 +138,10 @@ def write_gif(frames: List[np.ndarray], path: str, fps: float) -> None:
 
     if not frames:
         raise ValueError("video: no frames to write")
+    fps = number(fps, "fps", unit=" frames a second")
     images = [Image.fromarray(f) for f in frames]
-    images[0].save(path, save_all=True, append_images=images[1:], duration=int(round(1000 / fps)), loop=0)
+    try:
+        images[0].save(path, format="GIF", save_all=True, append_images=images[1:],
+                       duration=max(10, int(round(1000 / fps))), loop=0)
+    except OSError as err:
+        raise ValueError(f"video: cannot write {path}: {err.strerror or err}") from None

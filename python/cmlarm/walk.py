@@ -18,10 +18,36 @@ from typing import Dict, Iterator, List, Optional, Sequence
 
 import numpy as np
 
-from .cpg import LEGS, Cpg, CpgConfig, cpg_step_bound
-from .quadruped import legs
+from .cpg import LEGS, Cpg, CpgConfig, cpg_step_bound, name_in, number
+from .quadruped import CONTROLLERS, check_block, legs
 
 SIMS = ("pybullet", "kinematic")
+# The limits of a walk, checked before any work (docs/guide/walking.md#limits). A walk's time grows with its control
+# ticks (some 1-3 ms each with its record, the CMLs' or the closed form's, on a loaded 2-core machine) and its
+# physics steps (PyBullet's and the CPG's Euler step, some 0.3 ms together); the command line holds every record
+# (some 4 KB each in Python) to summarize and plot.
+#: The longest walk, seconds: an hour (the evidence walks 10 s; an hour at 500 Hz would be 1.8 million ticks, over
+#: MAX_TICKS: a long walk takes a lower control rate).
+MAX_SECONDS = 3600.0
+#: The fastest control rate, Hz: 20 times the default 500 Hz; a CML tick of 0.5 ms keeps up with 2 kHz at most.
+MAX_CONTROL_HZ = 10_000.0
+#: The fastest physics (and CPG) rate, Hz: a step of 0.1 ms, 20 times the default 500 Hz (PyBullet's own is 240 Hz).
+MAX_PHYSICS_HZ = 10_000.0
+#: The most control ticks of one controller's walk: 10 minutes at 500 Hz; the command line's 300,000 records of
+#: some 4 KB are 1.2 GB per controller, and at 1-3 ms a tick 5-15 minutes.
+MAX_TICKS = 300_000
+#: The most physics (and CPG) steps of one controller's walk, settling included: 5 minutes at 10 kHz, at some 0.3 ms
+#: a step some 15 minutes (at 500 Hz MAX_TICKS binds first: its 10 minutes are 300,000 steps).
+MAX_STEPS = 3_000_000
+#: The longest settling before a walk, seconds: 20 times the default 0.5 s.
+MAX_SETTLE_S = 10.0
+#: The slowest motors' low-pass, seconds: a time constant beyond a second holds the feet still through a stride.
+MAX_SMOOTH_S = 1.0
+#: The fastest video, frames a second: a GIF's frame lasts a whole number of hundredths of a second.
+MAX_VIDEO_FPS = 100.0
+#: The most video frames of one walk (320 x 240 RGB, 230 KB each, held in memory until the GIF is written): two
+#: minutes at 25 frames a second, 690 MB per controller.
+MAX_FRAMES = 3000
 #: The motors' low-pass (seconds): a CML's joint targets move in state steps, which at 500 Hz jolt the feet (a 10 s
 #: trot without it: 0.87 of the closed form's distance; with 2 ms, 0.99: tuning runs, seed 0). Both controllers get it.
 SMOOTH_S = 0.002
@@ -43,41 +69,75 @@ class Block:
     @staticmethod
     def parse(text: str, at: float) -> "Block":
         """``LEG:LINK:LOW:HIGH`` (``FR:lower:-1.0:-0.7``) at `at` seconds; ValueError naming what is wrong."""
-        parts = text.split(":")
-        if len(parts) != 4:
+        parts = text.split(":") if isinstance(text, str) else []
+        if len(parts) != 4 or not all(p.strip() for p in parts):
             raise ValueError(f"block: is {text!r}; use LEG:LINK:LOW:HIGH, e.g. FR:lower:-1.0:-0.7 (radians)")
-        leg, link = parts[0].upper(), parts[1]
         try:
             low, high = float(parts[2]), float(parts[3])
         except ValueError:
             raise ValueError(f"block: is {text!r}; LOW and HIGH must be numbers (radians)") from None
-        if not (math.isfinite(at) and at >= 0):
-            raise ValueError(f"block-at: is {at!r}; must be finite and >= 0 seconds")
-        return Block(leg, link, low, high, at)
+        if not (math.isfinite(low) and math.isfinite(high) and low < high):
+            raise ValueError(f"block: is {text!r}; LOW and HIGH must be finite radians, LOW < HIGH")
+        at = number(at, "block-at", closed=True, unit=" s")
+        return Block(parts[0].strip().upper(), parts[1].strip(), low, high, at)
+
+
+def _duration(seconds: float, control_hz: float) -> tuple:
+    """(seconds, control_hz) as floats within :data:`MAX_SECONDS` and :data:`MAX_CONTROL_HZ`, or ValueError."""
+    return (number(seconds, "seconds", high=MAX_SECONDS, unit=" s"),
+            number(control_hz, "control_hz", high=MAX_CONTROL_HZ, unit=" Hz"))
 
 
 def _check(seconds: float, control_hz: float, physics_hz: float, sim: str, settle_s: float, smooth_s: float,
            cpg: CpgConfig, block: Optional[Block]) -> int:
     """The physics steps per control tick, or ValueError naming the bad argument."""
-    for name, v in (("seconds", seconds), ("control_hz", control_hz), ("physics_hz", physics_hz)):
-        if not (isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) and v > 0):
-            raise ValueError(f"{name}: is {v!r}; must be finite and > 0")
-    if sim not in SIMS:
-        raise ValueError(f"sim: is {sim!r}; use one of {', '.join(SIMS)}")
-    for name, v in (("settle_s", settle_s), ("smooth_s", smooth_s)):
-        if not (isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) and v >= 0):
-            raise ValueError(f"{name}: is {v!r}; must be finite and >= 0 seconds")
-    substeps = physics_hz / control_hz
-    if physics_hz < control_hz or abs(substeps - round(substeps)) > 1e-9:
-        raise ValueError(f"physics_hz: is {physics_hz:g} Hz; must be a whole multiple of control_hz, {control_hz:g} Hz")
-    if int(round(seconds * control_hz)) < 1:
-        raise ValueError(f"seconds: is {seconds:g}; shorter than one control tick at {control_hz:g} Hz")
+    seconds, control_hz = _duration(seconds, control_hz)
+    physics_hz = number(physics_hz, "physics_hz", high=MAX_PHYSICS_HZ, unit=" Hz")
+    name_in(sim, "sim", SIMS)
+    settle_s = number(settle_s, "settle_s", closed=True, high=MAX_SETTLE_S, unit=" s")
+    number(smooth_s, "smooth_s", closed=True, high=MAX_SMOOTH_S, unit=" s")
+    substeps = _steps(seconds, control_hz, physics_hz, settle_s)
+    if not isinstance(cpg, CpgConfig):
+        raise ValueError(f"cpg: is {cpg!r}; must be a CpgConfig")
     cpg.check()
     cpg_step_bound(cpg, 1.0 / physics_hz, "physics_hz")
     if block is not None:
-        if not (isinstance(block.at, (int, float)) and math.isfinite(block.at) and 0 <= block.at < seconds):
+        if not isinstance(block, Block):
+            raise ValueError(f"block: is {block!r}; must be a Block (or None)")
+        check_block(LEGS, block.leg, block.link, block.low, block.high)  # the names and the numbers, before the legs
+        if not number(block.at, "block-at", closed=True, unit=" s") < seconds:
             raise ValueError(f"block-at: is {block.at!r}; must be within the walk, 0 <= at < {seconds:g} seconds")
+    return substeps
+
+
+def _steps(seconds: float, control_hz: float, physics_hz: float, settle_s: float) -> int:
+    """The physics steps per control tick, the walk's ticks and steps within MAX_TICKS and MAX_STEPS."""
+    substeps = physics_hz / control_hz
+    if physics_hz < control_hz or abs(substeps - round(substeps)) > 1e-9:
+        raise ValueError(f"physics_hz: is {physics_hz:g} Hz; must be a whole multiple of control_hz, {control_hz:g} Hz")
+    ticks = int(round(seconds * control_hz))
+    if ticks < 1:
+        raise ValueError(f"seconds: is {seconds:g}; shorter than one control tick at {control_hz:g} Hz")
+    if ticks > MAX_TICKS:
+        raise ValueError(f"seconds: {seconds:g} s at {control_hz:g} Hz is {ticks:,} control ticks; at most "
+                         f"{MAX_TICKS:,} (a shorter walk or a lower control_hz)")
+    if (ticks + settle_s * control_hz) * round(substeps) > MAX_STEPS:
+        raise ValueError(f"physics_hz: {seconds + settle_s:g} s at {physics_hz:g} Hz (settling included) is more than "
+                         f"{MAX_STEPS:,} physics steps (a shorter walk or a lower physics_hz)")
     return int(round(substeps))
+
+
+def check_video(seconds: float, control_hz: float, video_fps: float, name: Optional[str] = "frames") -> None:
+    """ValueError naming video_fps when it is not a rate (> 0, at most :data:`MAX_VIDEO_FPS`), or naming `name`
+    (None: no video) when the walk's video would hold more than :data:`MAX_FRAMES` frames."""
+    seconds, control_hz = _duration(seconds, control_hz)
+    number(video_fps, "video_fps", high=MAX_VIDEO_FPS, unit=" fps")
+    if name is None:
+        return
+    every = frame_every(control_hz, video_fps)
+    frames = int(round(seconds * control_hz)) // every + 1
+    if frames > MAX_FRAMES:
+        raise ValueError(f"{name}: {seconds:g} s at {control_hz / every:g} frames a second is {frames:,} frames; at most {MAX_FRAMES:,} (230 KB each, in memory): a shorter walk")
 
 
 def walk(controller: str = "cml", cpg: CpgConfig = CpgConfig(), seconds: float = 10.0, sim: str = "pybullet",
@@ -92,6 +152,12 @@ def walk(controller: str = "cml", cpg: CpgConfig = CpgConfig(), seconds: float =
     collector off until the walk ends (a collection inside a tick stalls it for 50-110 ms; the collector is off
     for the whole process meanwhile); `settings` go to the leg controller (tolerance, deadline, d, states, ...)."""
     substeps = _check(seconds, control_hz, physics_hz, sim, settle_s, smooth_s, cpg, block)
+    name_in(controller, "controller", CONTROLLERS)
+    if frames is not None and not isinstance(frames, list):
+        raise ValueError(f"frames: is {type(frames).__name__}; must be a list (or None)")
+    check_video(seconds, control_hz, video_fps, "frames" if frames is not None else None)
+    if not isinstance(gc_off, bool):
+        raise ValueError(f"gc_off: is {gc_off!r}; must be True or False")
     if sim == "pybullet":
         from .simulation import require_pybullet
 
