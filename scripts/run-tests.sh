@@ -9,7 +9,14 @@ cd "$(dirname "$0")/.."
 PY=${PYTHON:-python3}
 JOBS=${JOBS:-2}
 
-if ! ls /usr/lib/*/cmake/GTest/GTestConfig.cmake /usr/lib/cmake/GTest/GTestConfig.cmake >/dev/null 2>&1; then
+have_gtest() {  # Debian's libgtest-dev in either of its layouts
+  local f
+  for f in /usr/lib/*/cmake/GTest/GTestConfig.cmake /usr/lib/cmake/GTest/GTestConfig.cmake; do
+    [ -f "$f" ] && return 0
+  done
+  return 1
+}
+if ! have_gtest; then
   if [ "$(id -u)" = 0 ]; then
     echo "== installing GoogleTest (libgtest-dev)"
     apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq libgtest-dev >/dev/null

@@ -151,3 +151,42 @@ def test_bad_files_and_shapes(tmp_path):
     assert str(r.status) == "blocked" and "touches obstacles[0] where it stands" in r.reason, r.reason
     ctl.scene = cmlarm.Scene(0.05, [cmlarm.Shape("floor", height=-0.06)])  # more than r below: it moves
     assert str(ctl.reach([0.0, 2.0]).status) == "reached"
+
+
+@pytest.mark.parametrize("call, match", [
+    (lambda: cmlarm.Shape("circle", [0, 1], radius="a"), "^radius: is 'a'; must be a number"),
+    (lambda: cmlarm.Shape("circle", [0, 1], radius=True), "^radius: is True; must be a number"),
+    (lambda: cmlarm.Shape("circle", [True, False], radius=0.5), r"^center: must be a point \(x, y\)"),
+    (lambda: cmlarm.Shape("box", [0, 1], size=[1, 1], angle="x"), "^angle: is 'x'; must be a number"),
+    (lambda: cmlarm.Shape("floor", height=10 ** 400), "^height: .*must be a real number a float holds"),
+    (lambda: cmlarm.Scene(True, []), "^link_radius: is True; must be a number"),
+    (lambda: cmlarm.Scene("0.1", []), "^link_radius: is '0.1'; must be a number"),
+])
+def test_the_python_api_refuses_what_is_no_number(call, match):
+    with pytest.raises(ValueError, match=match):
+        call()
+
+
+def test_numpy_numbers_are_numbers():
+    assert cmlarm.Shape("circle", np.array([0.0, 1.0]), radius=np.float32(0.5)).radius == 0.5
+    assert cmlarm.Scene(np.int64(0), []).link_radius == 0.0
+
+
+def test_a_controllers_scene_is_cleared_by_none_and_a_bad_one_named():
+    c = cmlarm.make_controller("paper")
+    c.scene = cmlarm.Scene(0.05, [cmlarm.Shape("circle", [0, 2.5], radius=0.2)])
+    c.scene = None
+    assert c.scene.obstacles == []
+    with pytest.raises(TypeError, match="^scene: must be a cmlarm.Scene or None"):
+        c.scene = [cmlarm.Shape("circle", [0, 2.5], radius=0.2)]
+    with pytest.raises(ValueError, match=r"^target: must be a point \(x, y\)"):
+        c.reach([True, False])
+
+
+def test_a_motion_is_sampled_at_least_every_thousandth_of_the_reach():
+    assert cmlarm.sample_step(0.05, 3.0) == 0.05
+    assert cmlarm.sample_step(1e-12, 3.0) == pytest.approx(3e-3)
+    c = cmlarm.make_controller("paper")
+    c.scene = cmlarm.Scene(1e-12, [cmlarm.Shape("circle", [0, 2.5], radius=0.2)])
+    far = [(i + c.arm.spec.segments[k].states // 2) % c.arm.spec.segments[k].states for k, i in enumerate(c.current)]
+    assert c.free_motion(c.current, far) in (True, False)  # some 3,000 checks, not 10^12

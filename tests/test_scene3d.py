@@ -655,3 +655,14 @@ def test_cli_a_robot_among_obstacles(tmp_path, capsys):
     planar.write_text(json.dumps({"link_radius": 0.03, "obstacles": [{"type": "circle", "center": [0.3, 0.3], "radius": 0.1}]}))
     assert main(["reach", "0.4", "0.2", "0.3", "--robot", "ur5", "--scene", str(planar)]) == 2
     assert "a planar arm's obstacles" in capsys.readouterr().err
+
+
+def test_numpy_numbers_and_named_shapes_of_points():
+    assert cmlarm.Sphere([0, 0, 1], np.int64(1)).radius == 1.0
+    with pytest.raises(ValueError, match="^radius: is True"):
+        cmlarm.Sphere([0, 0, 1], True)
+    scene = cmlarm.Scene3D(0.05, [cmlarm.Sphere([0, 0, 2], 0.3)])
+    with pytest.raises(ValueError, match=r"^points: must be \(k, 3\) points"):
+        scene.distances([[0, 0], [1, 1]])
+    with pytest.raises(ValueError, match=r"^points: must be \(k, 3\) points"):
+        scene.first_contact([[True, False, True]])

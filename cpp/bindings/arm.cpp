@@ -19,11 +19,6 @@ py::array_t<double> points_rows(const Eigen::Matrix2Xd& m) {
   return out;
 }
 
-Eigen::Vector2d point_arg(const py::object& obj, const char* name) {
-  const auto a = CArray<double>::ensure(py::array::ensure(obj));
-  if (!a || a.ndim() != 1 || a.shape(0) != 2) fail(name, "must be a point (x, y)");
-  return {a.at(0), a.at(1)};
-}
 
 void bind_arm_class(py::module_& m) {
   // shared_ptr holder: a Controller holds the very Arm the user holds (blocks made through either reach both).
@@ -71,7 +66,7 @@ void bind_arm_class(py::module_& m) {
       }, "Per configuration of attainable(): does it respect the limits?")
       .def("unflatten", &Arm::unflatten, py::arg("i"))
       .def("nearest_configuration", [](const Arm& a, const py::object& t) {
-        const Eigen::Vector2d p = point_arg(t, "target");
+        const Eigen::Vector2d p = point_arg<2>(t, "target");
         py::gil_scoped_release release;
         return a.nearest_configuration(p);
       }, py::arg("target"), "Brute force over the workspace table (opt-in, capped).");
@@ -134,7 +129,7 @@ struct Follow {
     }
     const Index at = position++;
     try {
-      const Eigen::Vector2d t = point_arg(target, "target");
+      const Eigen::Vector2d t = point_arg<2>(target, "target");
       py::gil_scoped_release release;
       return controller->track(t, deadline);
     } catch (const std::invalid_argument& e) {  // the tick is named; the controller stays where it was
@@ -196,22 +191,28 @@ void bind_reach(py::module_& m) {
       .def_property_readonly("current", &Controller::current)
       .def("free_motion", &Controller::free_motion, py::arg("a"), py::arg("b"), py::call_guard<py::gil_scoped_release>(),
            "Is the motion from configuration a to b clear of the scene's obstacles, sampled so that no point moves "
-           "more than the link radius between checks (b's pose included)? True with no obstacles.")
+           "more than sample_step(link radius, reach) between checks (b's pose included)? True with no obstacles.")
       .def_property("scene", py::cpp_function(&Controller::scene, py::call_guard<py::gil_scoped_release>()),
-                    py::cpp_function(&Controller::set_scene, py::call_guard<py::gil_scoped_release>()),
-                    "The obstacles (a Scene; none by default): poses that touch one are inadmissible, and every "
-                    "pose of a motion, sampled so that no point moves more than the link radius between checks, "
+                    py::cpp_function([](Controller& c, const py::object& scene) {
+                      if (!scene.is_none() && !py::isinstance<Scene>(scene))
+                        throw py::type_error("scene: must be a cmlarm.Scene or None, got " + std::string(py::repr(scene)));
+                      Scene sc = scene.is_none() ? Scene() : scene.cast<Scene>();
+                      py::gil_scoped_release release;
+                      c.set_scene(std::move(sc));
+                    }),
+                    "The obstacles (a Scene; None or none by default: an empty scene): poses that touch one are inadmissible, and every "
+                    "pose of a motion, sampled so that no point moves more than sample_step(link radius, reach) between checks, "
                     "must be clear of them (docs/guide/obstacles.md)")
       .def("set_current", &Controller::set_current, py::arg("indices"))
       .def("reach", [](Controller& c, const py::object& target, const py::object& tolerance) {
-        const Eigen::Vector2d t = point_arg(target, "target");
+        const Eigen::Vector2d t = point_arg<2>(target, "target");
         const auto tol = optional_float(tolerance, "tolerance");
         py::gil_scoped_release release;
         return c.reach(t, tol);
       }, py::arg("target"), py::arg("tolerance") = py::none(),
       "Classify against the bounds, factorize, plan every segment, schedule, move; tolerance overrides config.tolerance.")
       .def("track", [](Controller& c, const py::object& target, const py::object& deadline, const py::object& tolerance) {
-        const Eigen::Vector2d t = point_arg(target, "target");
+        const Eigen::Vector2d t = point_arg<2>(target, "target");
         const auto d = optional_float(deadline, "deadline"), tol = optional_float(tolerance, "tolerance");
         py::gil_scoped_release release;
         return c.track(t, d, tol);
@@ -225,6 +226,7 @@ void bind_reach(py::module_& m) {
       }, py::arg("targets"), py::arg("deadline") = py::none(),
       "Track every target of an iterable (a generator included), one tick each: an iterator of TrackResult. "
       "A bad target raises ValueError naming its tick and ends the path; the controller stays where it was.");
+  m.attr("MAX_TARGET_DISTANCE") = kMaxTargetDistance;
   m.def("reach_factorize_config", &reach_factorize_config, py::arg("arm"), py::arg("config"),
         "The factorizer settings a Controller uses for config on arm: thresholds from the tolerance.");
 }
@@ -245,8 +247,8 @@ void init_arm(py::module_& m) {
   m.def("preset_names", &preset_names);
 
   py::class_<Bounds>(m, "Bounds", "Where the continuous arm's end effector can be, from geometry alone (no enumeration).")
-      .def("contains", [](const Bounds& b, const py::object& p) { return b.contains(point_arg(p, "point")); }, py::arg("point"))
-      .def("nearest", [](const Bounds& b, const py::object& p) { return to_numpy(Eigen::VectorXd(b.nearest(point_arg(p, "point")))); },
+      .def("contains", [](const Bounds& b, const py::object& p) { return b.contains(point_arg<2>(p, "point")); }, py::arg("point"))
+      .def("nearest", [](const Bounds& b, const py::object& p) { return to_numpy(Eigen::VectorXd(b.nearest(point_arg<2>(p, "point")))); },
            py::arg("point"), "The nearest point within the bounds (the point itself when inside).")
       .def_property_readonly("outer_radius", &Bounds::outer_radius)
       .def_property_readonly("inner_radius", &Bounds::inner_radius)

@@ -61,10 +61,23 @@ std::uint64_t to_seed(const IntArg& a, const std::string& name) {
   return static_cast<std::uint64_t>(v);
 }
 
-Eigen::Vector3d point3_arg(const py::object& obj, const char* name) {
-  const auto a = CArray<double>::ensure(py::array::ensure(obj));
-  if (!a || a.ndim() != 1 || a.shape(0) != 3) fail(name, "must be a point (x, y, z)");
-  return {a.at(0), a.at(1), a.at(2)};
+CArray<double> real_array(const py::object& obj) {
+  const py::array raw = py::array::ensure(obj);
+  if (!raw || raw.dtype().kind() == 'b') return CArray<double>();
+  return CArray<double>::ensure(raw);
+}
+
+double number_arg(const py::object& value, const char* name) {
+  PyObject* o = value.ptr();
+  const bool boolean = PyBool_Check(o) || (py::hasattr(value, "dtype") && py::str(value.attr("dtype").attr("kind")).cast<std::string>() == "b");
+  if (boolean || PyUnicode_Check(o) || PyBytes_Check(o) || !PyNumber_Check(o))
+    fail(name, "is " + std::string(py::repr(value)) + "; must be a number");
+  const double v = PyFloat_AsDouble(o);
+  if (PyErr_Occurred()) {  // an int too large for a float, a complex
+    PyErr_Clear();
+    fail(name, "is " + std::string(py::repr(value)).substr(0, 40) + "; must be a real number a float holds");
+  }
+  return v;
 }
 
 }  // namespace cmlarm::py_bind

@@ -73,14 +73,29 @@ py::array_t<typename Derived::Scalar> to_numpy(const Eigen::DenseBase<Derived>& 
 /// A real vector to a 1-D numpy array.
 py::array_t<double> to_numpy(const Eigen::VectorXd& v);
 
+/// numpy's float64 copy of a real array argument; null (for the caller's message) when numpy cannot convert
+/// it and for booleans, which are no coordinates.
+CArray<double> real_array(const py::object& obj);
+
+/// A point argument of R coordinates, (x, y) or (x, y, z); ValueError naming it otherwise.
+template <int R>
+Eigen::Matrix<double, R, 1> point_arg(const py::object& obj, const char* name) {
+  const auto a = real_array(obj);
+  if (!a || a.ndim() != 1 || a.shape(0) != R) fail(name, R == 2 ? "must be a point (x, y)" : "must be a point (x, y, z)");
+  return Eigen::Map<const Eigen::Matrix<double, R, 1>>(a.data());
+}
+
 /// A point argument (x, y, z); ValueError naming it otherwise.
-Eigen::Vector3d point3_arg(const py::object& obj, const char* name);
+inline Eigen::Vector3d point3_arg(const py::object& obj, const char* name) { return point_arg<3>(obj, name); }
+
+/// A real number argument (an int or a float, not a bool); ValueError naming it otherwise.
+double number_arg(const py::object& value, const char* name);
 
 /// Points (k, R) as the R x k matrix of their columns: k >= 1, finite; ValueError naming `name` ("must be
 /// `shape`") otherwise.
 template <int R>
 Eigen::Matrix<double, R, Eigen::Dynamic> points_arg(const py::object& obj, const char* name, const std::string& shape) {
-  const auto a = CArray<double>::ensure(py::array::ensure(obj));
+  const auto a = real_array(obj);
   if (!a || a.ndim() != 2 || a.shape(1) != R || a.shape(0) < 1) fail(name, "must be " + shape);
   Eigen::Matrix<double, R, Eigen::Dynamic> p =
       Eigen::Map<const Eigen::Matrix<double, R, Eigen::Dynamic>>(a.data(), R, static_cast<Index>(a.shape(0)));

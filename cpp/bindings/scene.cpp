@@ -16,11 +16,6 @@ Eigen::Matrix2Xd joints_arg(const py::object& obj) {
 
 bool radius_none(const py::object& r) { return r.is_none(); }
 
-Eigen::Vector2d point_arg(const py::object& obj, const char* name) {
-  const auto a = CArray<double>::ensure(py::array::ensure(obj));
-  if (!a || a.ndim() != 1 || a.shape(0) != 2) fail(name, "must be a point (x, y)");
-  return {a.at(0), a.at(1)};
-}
 
 }  // namespace
 
@@ -31,7 +26,8 @@ void init_scene(py::module_& m) {
                                  "radius; the base stands on it); a 3D arm's planar scenes also "
                                  "hold cuboids, a 3D box seen from the plane (Scene3D.plane_scene).")
       .def(py::init([](const std::string& kind, const py::object& center, const py::object& radius, const py::object& size,
-                       double angle, const py::object& height) {
+                       const py::object& angle_arg, const py::object& height) {
+             const double angle = number_arg(angle_arg, "angle");
              Shape s;
              if (kind == "circle") s.kind = ShapeKind::Circle;
              else if (kind == "box") s.kind = ShapeKind::Box;
@@ -42,24 +38,22 @@ void init_scene(py::module_& m) {
                if (!radius_none(radius) || !size.is_none() || angle != 0.0)
                  fail("floor", "takes a height only (no radius, size or angle)");
                if (height.is_none()) fail("height", "is needed for a floor");
-               if (py::isinstance<py::bool_>(height) || !(py::isinstance<py::float_>(height) || py::isinstance<py::int_>(height)))
-                 fail("height", "is " + py::repr(height).cast<std::string>() + "; must be a number");
-               s.center = Eigen::Vector2d(0.0, height.cast<double>());
+               s.center = Eigen::Vector2d(0.0, number_arg(height, "height"));
                check_shape(s, "shape");
                return s;
              }
              if (!height.is_none()) fail("height", "is a floor's; a " + kind + " has a centre");
              if (center.is_none()) fail("center", "is needed for a " + kind);
-             s.center = point_arg(center, "center");
+             s.center = point_arg<2>(center, "center");
              if (s.kind == ShapeKind::Circle) {
                if (!size.is_none()) fail("size", "is a box's; a circle has a radius");
                if (angle != 0.0) fail("angle", "is a box's; a circle has none");
                if (radius_none(radius)) fail("radius", "is needed for a circle");
-               s.radius = radius.cast<double>();
+               s.radius = number_arg(radius, "radius");
              } else {
                if (!radius_none(radius)) fail("radius", "is a circle's; a box has a size (width, height)");
                if (size.is_none()) fail("size", "is needed for a box: (width, height)");
-               s.size = point_arg(size, "size");
+               s.size = point_arg<2>(size, "size");
                s.angle = angle;
              }
              check_shape(s, "shape");
@@ -84,15 +78,20 @@ void init_scene(py::module_& m) {
                              "A cuboid's axes (columns) in the plane's coordinates (u, v, normal).")
       .def_property_readonly("half", [](const Shape& s) { return to_numpy(Eigen::VectorXd(s.half)); },
                              "A cuboid's half sizes along its axes.")
-      .def("distance", [](const Shape& s, const py::object& p) { return point_distance(s, point_arg(p, "point")); },
+      .def("distance", [](const Shape& s, const py::object& p) { return point_distance(s, point_arg<2>(p, "point")); },
            py::arg("point"), "The distance from a point to the shape (0 inside).")
       .def("segment_distance", [](const Shape& s, const py::object& a, const py::object& b) {
-        return segment_distance(s, point_arg(a, "a"), point_arg(b, "b"));
+        return segment_distance(s, point_arg<2>(a, "a"), point_arg<2>(b, "b"));
       }, py::arg("a"), py::arg("b"), "The distance from the segment ab to the shape (0 when they touch).");
 
+  m.def("sample_step", &sample_step, py::arg("link_radius"), py::arg("reach"),
+        "The farthest a point of the arm moves between two poses checked along a motion: the link radius, but at "
+        "least 1/1000 of the arm's reach.");
   py::class_<Scene>(m, "Scene", "Obstacles in a planar arm's plane and the thickness of its links (a capsule of "
                                  "link_radius about each segment between joints).")
-      .def(py::init<double, std::vector<Shape>>(), py::arg("link_radius"), py::arg("obstacles"))
+      .def(py::init([](const py::object& link_radius, std::vector<Shape> shapes) {
+             return Scene(number_arg(link_radius, "link_radius"), std::move(shapes));
+           }), py::arg("link_radius"), py::arg("obstacles"))
       .def_property_readonly("link_radius", &Scene::link_radius)
       .def_property_readonly("obstacles", &Scene::shapes)
       .def("clearance", [](const Scene& s, const py::object& j) { return s.clearance(joints_arg(j)); }, py::arg("joints"),

@@ -1,4 +1,5 @@
-// libFuzzer target over the core's entry points: the bytes choose sizes, seeds and settings and supply
+// libFuzzer target over the core's entry points (factorize, encode, plan, reach, and reaches and ticks among
+// obstacles with the 3D base's split): the bytes choose sizes, seeds and settings and supply
 // raw doubles (NaN, infinities, denormals and huge values included) for targets, points and angles.
 // A call may refuse its input with std::invalid_argument (a named, documented error); anything else, a
 // crash, a sanitizer report or a non-finite result where one must be finite, is a bug.
@@ -14,6 +15,9 @@
 #include "cmlarm/cml.hpp"
 #include "cmlarm/factorize.hpp"
 #include "cmlarm/fpe.hpp"
+#include "cmlarm/rotating_base.hpp"
+#include "cmlarm/scene.hpp"
+#include "cmlarm/scene3d.hpp"
 
 using namespace cmlarm;
 
@@ -120,14 +124,70 @@ void fuzz_reach(Bytes& b) {
   }
 }
 
+/// A size from a byte: 2^-20 .. 2^4 (a link radius of 1e-6 included: it once asked for 10^6 checks a motion).
+double fuzz_size(Bytes& b) { return std::ldexp(1.0 + static_cast<double>(b.byte()) / 256.0, static_cast<int>(b.small(0, 24)) - 20); }
+
+/// Reaches and ticks of a small arm among fuzzed circles, boxes and floors: every pose played is clear.
+void fuzz_scene(Bytes& b) {
+  try {
+    ArmSpec spec;
+    const Index n = b.small(1, 3);
+    for (Index k = 0; k < n; ++k) {
+      Segment s;
+      s.length = 0.25 + static_cast<double>(b.byte()) / 64.0;
+      s.states = b.small(2, 24);
+      spec.segments.push_back(s);
+    }
+    spec.d = 64;
+    spec.seed = b.byte();
+    std::vector<Shape> shapes;
+    for (Index i = b.small(1, 3); i > 0; --i) {
+      Shape s;
+      s.kind = static_cast<ShapeKind>(b.small(0, 2));
+      s.center = (b.byte() & 1) ? Eigen::Vector2d(b.real(), b.real())
+                                : Eigen::Vector2d(static_cast<double>(b.byte()) / 32.0 - 4.0, static_cast<double>(b.byte()) / 32.0 - 4.0);
+      if (s.kind == ShapeKind::Floor) s.center.x() = 0.0;
+      s.radius = fuzz_size(b);
+      s.size = Eigen::Vector2d(fuzz_size(b), fuzz_size(b));
+      s.angle = b.real();
+      shapes.push_back(s);
+    }
+    ReachConfig rc;
+    rc.retries = 0;
+    rc.detour_seconds = 0.2;
+    rc.detour_nodes = 2000;
+    Controller ctl(Arm(spec), rc);
+    ctl.set_scene(Scene((b.byte() & 1) ? b.real() : fuzz_size(b), shapes));
+    const Scene scene = ctl.scene();
+    for (int tick = 0; tick < 2; ++tick) {
+      const Eigen::Vector2d t(b.real(), b.real());
+      const auto r = (b.byte() & 1) ? ctl.reach(t) : ctl.track(t, 0.01);
+      check(std::isfinite(r.displacement));
+      for (const auto& pose : r.trajectory) check(scene.free(ctl.arm().joints(pose)));
+    }
+  } catch (const std::invalid_argument&) {
+  }
+  try {  // the 3D split of a raw target by a fuzzed base: finite, or a named refusal
+    RotatingBase base;
+    base.origin = Eigen::Vector3d(b.real(), b.real(), b.real());
+    base.offset = (b.byte() & 1) ? b.real() : fuzz_size(b);
+    check_base(base);
+    const BaseSplit sp = base_split(base, Eigen::Vector3d(b.real(), b.real(), b.real()));
+    check(std::isfinite(sp.rho) && std::isfinite(sp.height));
+    for (const BaseAim& a : sp.aims) check(std::isfinite(a.angle) && a.point.allFinite());
+  } catch (const std::invalid_argument&) {
+  }
+}
+
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   Bytes b{data, size};
-  switch (b.byte() % 3) {
+  switch (b.byte() % 4) {
     case 0: fuzz_factorize(b); break;
     case 1: fuzz_encode_and_plan(b); break;
-    default: fuzz_reach(b); break;
+    case 2: fuzz_reach(b); break;
+    default: fuzz_scene(b); break;
   }
   return 0;
 }

@@ -1,4 +1,5 @@
 #include "cmlarm/controller.hpp"
+#include "cmlarm/interrupt.hpp"
 #include "cmlarm/local_search.hpp"
 #include "target.hpp"
 
@@ -122,7 +123,8 @@ bool Controller::motion_free(const std::vector<Index>& a, const std::vector<Inde
     if (segs[static_cast<std::size_t>(k)].ring) turn(k) = std::remainder(turn(k), 2 * M_PI);  // the way a ring steps
     sweep += segs[static_cast<std::size_t>(k)].length * std::abs(turn(k));
   }
-  const Index samples = std::max<Index>(1, static_cast<Index>(std::ceil(sweep / scene_.link_radius())));
+  const Index samples = std::max<Index>(1, static_cast<Index>(std::ceil(sweep / sample_step(scene_.link_radius(), arm_->reach()))));
+  poll_interrupt();
   Eigen::Matrix2Xd joints = Eigen::Matrix2Xd::Zero(2, turn.size() + 1);
   for (Index s = 1; s <= samples; ++s) {
     const Eigen::VectorXd q = qa + turn * (static_cast<double>(s) / static_cast<double>(samples));
@@ -162,8 +164,9 @@ Controller::Schedule Controller::schedule(const std::vector<std::vector<Index>>&
 void Controller::check_target(const Eigen::Vector2d& target) {
   if (!target.allFinite())
     fail("target", "is (" + show(target.x()) + ", " + show(target.y()) + "); coordinates must be finite");
-  if (std::hypot(target.x(), target.y()) > 1e300)  // displacements near the largest double would overflow
-    fail("target", "is (" + show(target.x()) + ", " + show(target.y()) + "); farther than 1e300 from the base");
+  if (std::hypot(target.x(), target.y()) > kMaxTargetDistance)
+    fail("target", "is (" + show(target.x()) + ", " + show(target.y()) + "); farther than " + show(kMaxTargetDistance) +
+                       " from the base");
 }
 
 Controller::Aim Controller::classify(const Eigen::Vector2d& t) const {

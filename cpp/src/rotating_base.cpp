@@ -108,6 +108,8 @@ BaseSplit base_split(const RotatingBase& base, const Eigen::Vector3d& target) {
   if (!finite3(target)) fail("target", "is " + show_entries(target) + "; must be three finite coordinates");
   const BaseFrame f = base_frame(base);
   const Eigen::Vector3d r = target - base.origin;
+  if (!(r.cwiseAbs().maxCoeff() <= kMaxTargetDistance))
+    fail("target", "is " + show_entries(target) + "; farther than " + show(kMaxTargetDistance) + " from the base");
   const double x = r.dot(f.e), y = r.dot(f.n), d = base.offset;
   BaseSplit out;
   out.rho = std::hypot(x, y);
@@ -119,7 +121,7 @@ BaseSplit base_split(const RotatingBase& base, const Eigen::Vector3d& target) {
     out.nearest = base_place(base, target, nearest_in_range(base, psi - std::copysign(kPi / 2, d)));
     return out;
   }
-  const double s = d == 0.0 ? out.rho : std::sqrt(out.rho * out.rho - d * d);
+  const double s = d == 0.0 ? out.rho : out.rho * std::sqrt((1.0 - d / out.rho) * (1.0 + d / out.rho));  // no overflow
   const Eigen::Vector2d shoulder = base.shoulder;
   std::vector<BaseAim> planes;
   for (const int side : {1, -1}) {

@@ -45,6 +45,8 @@ from ._core import (
     Segment,
     Scene,
     Shape,
+    sample_step,
+    MAX_TARGET_DISTANCE,
     bfs_hops,
     bind,
     bundle,
@@ -173,6 +175,8 @@ __all__ = [
     # obstacles in a planar arm's plane: the capsule test of a pose (cmlarm.scene reads and writes the JSON)
     "Scene",
     "Shape",
+    "sample_step",
+    "MAX_TARGET_DISTANCE",
     # obstacles about a 3D arm: spheres and boxes (Arm3D.scene)
     "Scene3D",
     "Box3D",

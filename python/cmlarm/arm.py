@@ -186,7 +186,8 @@ class Arm3D:
         """The spheres and boxes about the arm (:class:`cmlarm.Scene3D`), or None. A reach then keeps every pose
         clear: the plane arm's configurations and motions are checked in the plane the base turns to (each
         obstacle a shape of that plane's scene, :meth:`cmlarm.Scene3D.plane_scene`), and the base's turn with the
-        arm as it stands, sampled so that no point moves more than the link radius between checks; when that turn
+        arm as it stands, sampled so that no point moves more than sample_step (the link radius, at least 1/1000 of the
+        reach) between checks; when that turn
         touches an obstacle, the arm moves first (in its plane as it stands) and turns after, if that is clear; else
         the reach is blocked and nothing moves. Ticks (:meth:`tick`) do not take a scene yet."""
         return self._scene
@@ -211,12 +212,12 @@ class Arm3D:
 
     def _turn_contact(self, indices, path: Sequence[float]) -> Optional[tuple]:
         """(obstacle, angle) of the first contact of the base's turn along `path` (angles, neighbouring states)
-        with the arm standing at `indices`, sampled so that no point moves more than the link radius between
+        with the arm standing at `indices`, sampled so that no point moves more than `_core.sample_step` between
         checks (a point at rho from the axis moves rho x the turn); None when clear."""
         axis = np.asarray(self.geometry.axis, float)
         axis = axis / np.linalg.norm(axis)
         origin = np.asarray(self.geometry.origin, float)
-        r = self._scene.link_radius
+        r = _core.sample_step(self._scene.link_radius, float(np.sum(self.controller.arm.lengths)))
         for k, phi in enumerate(path):
             p = self.pose(indices, phi)
             hit = self._scene.first_contact(p)
@@ -355,7 +356,7 @@ class Arm3D:
         phi = self.base.node_angles
         final_phi = float(phi[self.base_index])
         ee = self.geometry.lift(result.end_effector, final_phi)
-        displacement = float(np.linalg.norm(ee - t))
+        displacement = math.hypot(*(ee - t))
         status, reason, success = str(result.status), result.reason, bool(result.success)
         if not base_plan.arrived:
             status, success = "blocked", False
@@ -472,7 +473,7 @@ class Arm3D:
             base.status, base.success, base.index, base.azimuth, base.path, base.steps = \
                 "blocked", False, base_start, phi, [phi], 0
             base.end_effector = [float(v) for v in ee]
-            base.displacement = float(np.linalg.norm(ee - t))
+            base.displacement = math.hypot(*(ee - t))
             base.reason = f"{held}; nothing moved"
         return base
 

@@ -3,7 +3,9 @@
 from __future__ import annotations
 
 import argparse
+import difflib
 import json
+import os
 import sys
 import textwrap
 from typing import Iterable, Sequence
@@ -27,13 +29,35 @@ LAB_COMMANDS = {
     "sweep": "run a parameter sweep of an experiment (a TOML spec) on local workers or a Dask cluster, resumably",
 }
 BANDWIDTH = _core.Encoder().bandwidth
+#: 128 + SIGPIPE, as a tool that the signal ends.
+EXIT_BROKEN_PIPE = 141
 EPILOG = """exit status:
   0    success: the target reached within the tolerance (a batch, a track: every target, every tick)
   1    a reach (or a batch's target, a track's tick) that did not reach; its record says why
   2    bad input: the message names the argument (also a missing package an option needs)
   130  interrupted (Ctrl-C)
+  141  the output's reader stopped reading (a closed pipe: `| head`); nothing is printed
 
 `cmlarm COMMAND --help` describes a command; README.md and docs/guide/reaching.md, all of them."""
+
+
+class Parser(argparse.ArgumentParser):
+    """The command line's parsers: options written whole (no abbreviations: `--tol` is not `--tolerance`), and a
+    misspelt option answered by the option it is closest to."""
+
+    def __init__(self, *args, **kwargs):
+        kwargs.setdefault("allow_abbrev", False)
+        super().__init__(*args, **kwargs)
+
+    def unknown(self, extras: Sequence[str]) -> None:
+        """Exits 2 naming the arguments this command does not take, with the nearest option of each."""
+        options = [o for a in self._actions for o in a.option_strings]
+        hints = []
+        for word in extras:
+            close = difflib.get_close_matches(word.split("=")[0], options, n=1, cutoff=0.6) if word.startswith("-") else []
+            if close:
+                hints.append(f"{word}: did you mean {close[0]}?")
+        self.error(f"unrecognized arguments: {' '.join(extras)}" + ("; " + "; ".join(hints) if hints else ""))
 
 
 class HelpFormatter(argparse.RawDescriptionHelpFormatter):
@@ -169,7 +193,7 @@ def build_parser(lab: Iterable[str] = tuple(LAB_COMMANDS)) -> argparse.ArgumentP
     """The command line. The lab's commands named in `lab` (default: all) come with their options, which
     imports the lab; the others are a name and a help line, so that `cmlarm reach` imports no lab."""
     lab = set(lab)
-    parser = argparse.ArgumentParser(
+    parser = Parser(
         prog="cmlarm", formatter_class=HelpFormatter, epilog=EPILOG,
         description=textwrap.fill("Move a multi-jointed robot arm to a target point by the method of \"Robot Arm "
                                   "Control via Cognitive Map Learners\": the target is FPE-encoded, factorized into "
@@ -194,10 +218,21 @@ def main(argv: Sequence[str] | None = None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
     command = next((a for a in argv if not a.startswith("-")), None)
     parser = build_parser(lab=[command] if command in LAB_COMMANDS else [])
-    args = parser.parse_args(argv)
+    args, extras = parser.parse_known_args(argv)
+    if extras:
+        sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
+        sub.choices[args.command].unknown(extras)
     args.argv = argv
     try:
-        return args.func(args)
+        empty = next((k for k, v in vars(args).items() if v == "" or (isinstance(v, list) and "" in v)), None)
+        if empty is not None:
+            raise ValueError(f"{empty.replace('_', '-')}: is empty; give a value (or leave the option out)")
+        status = args.func(args)
+        sys.stdout.flush()  # a closed pipe shows here, not at exit
+        return status
+    except BrokenPipeError:  # the reader stopped reading (`| head`): quietly, as other tools do
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return EXIT_BROKEN_PIPE
     except (ValueError, OSError) as err:  # SpecError and MissingPackage are ValueErrors
         print(f"cmlarm: error: {err}", file=sys.stderr)
         return EXIT_BAD_INPUT

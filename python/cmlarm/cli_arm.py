@@ -13,9 +13,11 @@ from typing import Any, Optional, Sequence
 
 import numpy as np
 
+from . import _core
 from ._progress import progress
 from .arm import METHODS, REACH_DEFAULTS
 from .csvfile import read_points
+from .files import check_output, open_output, read_json
 from .robots import MODELS as _ROBOTS
 from .spec import SPEC_DEFAULTS, arm_name, spec_from_record
 
@@ -27,6 +29,7 @@ SEED = SPEC_DEFAULTS.seed
 TOLERANCE = REACH_DEFAULTS.tolerance
 CLI_BASE_STATES = 360
 ROBOT_NAMES = list(_ROBOTS)
+MAX_TARGET_DISTANCE = _core.MAX_TARGET_DISTANCE
 
 
 def _int_in(text: str, low: int, high: Optional[int] = None) -> int:
@@ -104,15 +107,7 @@ class ArmChoice:
 
 def read_spec(path: str) -> dict:
     """The spec record of --spec FILE.json, checked against the schema (errors name the file and the key)."""
-    try:
-        with open(path, encoding="utf-8") as fh:
-            record = json.load(fh)
-    except json.JSONDecodeError as err:
-        raise ValueError(f"spec: {path}: not JSON: {err}") from None
-    except UnicodeDecodeError as err:
-        raise ValueError(f"spec: {path}: not UTF-8 text: {err}") from None
-    except OSError as err:
-        raise ValueError(f"spec: cannot read {path}: {err.strerror or err}") from None
+    record = read_json(path, "spec")
     spec_from_record(record, source=path)
     return record
 
@@ -122,7 +117,9 @@ def arm_choice(args: argparse.Namespace) -> ArmChoice:
     file's value, the file's over the default."""
     if args.spec and args.preset:
         raise ValueError("spec: give either --preset NAME or --spec FILE.json, not both")
-    if not args.spec:
+    if args.spec is None:
+        if args.preset == "":
+            raise ValueError("preset: is ''; use paper, uniform29, constrained or ring<N> (`cmlarm presets`)")
         name = args.preset or "paper"
         return ArmChoice(name, name, D if args.d is None else args.d, SEED if args.seed is None else args.seed)
     record = read_spec(args.spec)
@@ -221,14 +218,14 @@ def make_arm(args: argparse.Namespace, dims: int):
     robot = _robot_arm(args, dims)
     if robot is not None:
         args.tolerance = robot.tolerance
-        if getattr(args, "scene", None):
+        if getattr(args, "scene", None) is not None:
             _set_3d_scene(robot, args.scene)
         return robot, ArmChoice(robot.urdf.spec, robot.preset, robot.controller.arm.spec.d, robot.seed)
     _check_arm_args(args, dims)
     choice = arm_choice(args)
     settings = dict(method=args.method, seed=choice.seed, d=choice.d, tolerance=args.tolerance)
     scene = None
-    if getattr(args, "scene", None):
+    if getattr(args, "scene", None) is not None:
         from .scene import load_scene
         from .scene3d import Scene3D
 
@@ -298,29 +295,26 @@ def print_reach(rec: dict) -> None:
 
 
 def read_targets(path: str) -> np.ndarray:
-    """Every row of a CSV of targets (header x,y or x,y,z), validated before the first reach."""
-    return read_points(path, "targets", (("x", "y"), ("x", "y", "z")))[1]
+    """Every row of a CSV of targets (header x,y or x,y,z), validated before the first reach (each within
+    MAX_TARGET_DISTANCE of the base)."""
+    return read_points(path, "targets", (("x", "y"), ("x", "y", "z")), max_abs=MAX_TARGET_DISTANCE)[1]
 
 
-def check_figures(args: argparse.Namespace) -> None:
-    """--plot and --animate, before any work: matplotlib installed, the file's folder there."""
+def check_figures(args: argparse.Namespace, inputs: Sequence[Optional[str]] = ()) -> None:
+    """--plot and --animate, before any work: matplotlib installed, a format it writes, the file's folder there,
+    not a folder nor an input (a picture that exists is replaced)."""
     from . import plots
 
     for option in ("plot", "animate"):
         path = getattr(args, option)
-        if path:
-            plots.require_matplotlib(option)
-            if not os.path.isdir(os.path.dirname(os.path.abspath(path))):
-                raise ValueError(f"{option}: the folder of {path} does not exist")
+        if path is not None:
+            plots.check_picture(path, option, animation=option == "animate")
+            check_output(path, option, exists_ok=True, inputs=inputs)
 
 
 def check_out(path: str, inputs: Sequence[str], force: bool) -> None:
-    """--out is never an input file, and an existing one is replaced only with --force."""
-    for other in inputs:
-        if os.path.exists(path) and os.path.exists(other) and os.path.samefile(path, other):
-            raise ValueError(f"out: {path} is the input file {other}; choose another --out")
-    if os.path.exists(path) and not force:
-        raise ValueError(f"out: {path} exists; use --force to overwrite it")
+    """--out, before any work (cmlarm.files.check_output)."""
+    check_output(path, "out", force, inputs)
 
 
 def _reach_batch(args: argparse.Namespace) -> int:
@@ -331,12 +325,12 @@ def _reach_batch(args: argparse.Namespace) -> int:
     for option in ("plot", "animate"):
         if getattr(args, option):
             raise ValueError(f"{option}: draws one reach; with --targets, reach one of its rows to draw it")
+    check_out(args.out, [args.targets, args.spec, args.scene], args.force)
     data = read_targets(args.targets)
-    check_out(args.out, [args.targets], args.force)
     one, reset = reacher(args, data.shape[1])
     ok = 0
     # complete lines, flushed one by one: an interrupted batch keeps every finished row
-    with open(args.out, "w" if args.force else "x") as fh:
+    with open_output(args.out, "out", args.force) as fh:
         for row in progress(list(data), f"reach {len(data)} targets", enabled=not args.quiet):
             if not args.chain:
                 reset()
@@ -358,7 +352,9 @@ def cmd_reach(args: argparse.Namespace) -> int:
         raise ValueError(f"target: give X Y or X Y Z, got {len(args.point)} number{'' if len(args.point) == 1 else 's'}")
     if not np.all(np.isfinite(args.point)):
         raise ValueError(f"target: coordinates must be finite, got {' '.join(map(str, args.point))}")
-    check_figures(args)
+    if np.max(np.abs(args.point)) > MAX_TARGET_DISTANCE:
+        raise ValueError(f"target: is {' '.join(map(str, args.point))}; farther than {MAX_TARGET_DISTANCE:g} from the base")
+    check_figures(args, [args.spec, args.scene])
     one, _ = reacher(args, len(args.point))
     rec = one(np.array(args.point, float))
     if args.json:
@@ -380,19 +376,35 @@ def command_line(argv: Sequence[str]) -> str:
     return " ".join(["cmlarm"] + [shlex.quote(a) for a in argv])
 
 
-def _track_path(args: argparse.Namespace) -> np.ndarray:
-    """The targets of `cmlarm track`: --path FILE.csv, or --circle with --speed and --ticks."""
+#: The most ticks `track --plot` / `--animate` draws: their records are kept for the picture (some 5 KB a tick).
+MAX_DRAWN_TICKS = 100_000
+#: A --circle is made this many ticks at a time, so that a long one is never held whole.
+CIRCLE_PIECE = 10_000
+
+
+def _track_path(args: argparse.Namespace):
+    """(the targets of `cmlarm track`, an iterable of points; their count; their coordinates): --path FILE.csv,
+    or --circle with --speed and --ticks (made piece by piece)."""
     from . import paths
 
-    if bool(args.path) == bool(args.circle):
+    if (args.path is None) == (args.circle is None):
         raise ValueError("path: give either --path FILE.csv or --circle CX,CY,R[,Z]")
-    if args.path:
+    if args.path is not None:
         if args.speed is not None or args.ticks is not None:
             raise ValueError("speed: --speed and --ticks shape a --circle; a --path file has its own points")
-        return paths.read_path(args.path)
+        points = paths.read_path(args.path)
+        return points, len(points), points.shape[1]
     center, radius = paths.parse_circle(args.circle)
-    return paths.circle(center, radius, speed=0.05 if args.speed is None else args.speed,
-                        ticks=300 if args.ticks is None else args.ticks)
+    speed, ticks = 0.05 if args.speed is None else args.speed, 300 if args.ticks is None else args.ticks
+    if ticks > paths.MAX_TICKS:
+        raise ValueError(f"ticks: is {ticks}; a path holds at most {paths.MAX_TICKS} ticks")
+    first = paths.circle(center, radius, speed=speed, ticks=1)  # every argument checked before the work
+
+    def pieces():
+        for start in range(0, ticks, CIRCLE_PIECE):
+            yield from paths.circle(center, radius, speed=speed, ticks=min(CIRCLE_PIECE, ticks - start), first=start)
+
+    return pieces(), ticks, first.shape[1]
 
 
 def _tracker(args: argparse.Namespace, dims: int):
@@ -408,10 +420,11 @@ def _tracker(args: argparse.Namespace, dims: int):
 
 
 def _print_track(figures: dict, tolerance: float) -> None:
-    print(f"{figures['reached']}/{figures['ticks']} ticks reached within the tolerance {tolerance:g}; "
+    found = ", ".join(f"{name} {count}" for name, count in sorted(figures["search"].items(), key=lambda kv: -kv[1]))
+    print(f"{figures['reached']}/{figures['ticks']} ticks reached within the tolerance {tolerance:.4g}; "
           f"mean displacement {figures['displacement_mean']:.4f}")
     print(f"state steps per tick {figures['state_steps_per_tick']:.3f}; ticks with a jump of more than 2 states "
-          f"{figures['jump_ticks']}; found {figures['search']}")
+          f"{figures['jump_ticks']}; found by {found}")
     print(f"latency per tick p50 {figures['latency_ms_p50']:.3f} ms, p99 {figures['latency_ms_p99']:.3f} ms, "
           f"max {figures['latency_ms_max']:.2f} ms")
 
@@ -419,28 +432,35 @@ def _print_track(figures: dict, tolerance: float) -> None:
 def cmd_track(args: argparse.Namespace) -> int:
     """Exit status 0 when every tick reached within the tolerance, 1 otherwise."""
     from . import plots
-    from .records.track import summary
+    from .records.track import TrackFigures
 
-    targets = _track_path(args)
-    if args.out:
-        check_out(args.out, [args.path] if args.path else [], args.force)
-    check_figures(args)
-    follow, lengths = _tracker(args, targets.shape[1])
-    records = []
-    with (open(args.out, "w" if args.force else "x") if args.out else open(os.devnull, "w")) as fh:
-        for rec in progress(follow(targets), f"track {len(targets)} ticks", enabled=not args.quiet, total=len(targets)):
-            records.append(rec)
-            fh.write(rec.to_json() + "\n")
-            fh.flush()
-    figures = summary(records)
+    inputs = [args.path, args.spec, args.scene, args.urdf]
+    if args.out is not None:
+        check_out(args.out, inputs, args.force)
+    check_figures(args, inputs)
+    targets, ticks, dims = _track_path(args)
+    follow, lengths = _tracker(args, dims)
+    drawn = args.plot is not None or args.animate is not None
+    if drawn and ticks > MAX_DRAWN_TICKS:
+        raise ValueError(f"plot: draws at most {MAX_DRAWN_TICKS} ticks (each tick's record is kept for the picture); "
+                         f"this path has {ticks}: draw a part of it, or track it without --plot / --animate")
+    figures, dicts = TrackFigures(), []
+    with open_output(args.out, "out", args.force) as fh:
+        for rec in progress(follow(targets), f"track {ticks} ticks", enabled=not args.quiet, total=ticks):
+            figures.add(rec)
+            if drawn:
+                dicts.append(rec.to_dict())
+            if args.out is not None:
+                fh.write(rec.to_json() + "\n")
+                fh.flush()
+    figures = figures.figures()
     if args.json:
         print(json.dumps(figures, allow_nan=False))
     else:
         _print_track(figures, args.tolerance)
-    dicts = [r.to_dict() for r in records]
     meta = plots.metadata(command_line(args.argv))
     scene = None
-    if args.scene:
+    if args.scene is not None:
         from .scene import load_scene, scene_to_dict
 
         scene = scene_to_dict(load_scene(args.scene))

@@ -31,9 +31,7 @@ _FLOAT_LIMIT = 2 ** 1024
 def _read_text(path: str, name: str, limit: int = MAX_BYTES) -> str:
     """The UTF-8 text of a regular file of at most `limit` bytes; ValueError naming `name` and the file."""
     try:
-        with open(path, "rb") as fh:
-            if not stat.S_ISREG(os.fstat(fh.fileno()).st_mode):
-                raise ValueError(f"{name}: {path} is not a regular file")
+        with open(path, "rb") as fh:  # a pipe too (`--scene <(...)`); a device's endless bytes stop at the limit
             raw = fh.read(limit + 1)
     except OSError as err:
         raise ValueError(f"{name}: cannot read {path}: {err.strerror or err}") from None

@@ -12,6 +12,9 @@ from typing import Sequence
 
 import numpy as np
 
+#: The most ticks a path holds (docs/guide/limits.md): a day at 100 Hz; its array some 200 MB.
+MAX_TICKS = 10 ** 7
+
 
 def _number(value, name: str, positive: bool = True, infinite: bool = False) -> float:
     """A real number (not a bool), finite (or +inf where allowed) and > 0 where asked."""
@@ -25,8 +28,15 @@ def _number(value, name: str, positive: bool = True, infinite: bool = False) -> 
 
 def _check(speed: float, ticks: int) -> None:
     _number(speed, "speed")
-    if isinstance(ticks, bool) or not isinstance(ticks, (int, np.integer)) or ticks < 1:
-        raise ValueError(f"ticks: is {ticks!r}; must be an integer >= 1")
+    if isinstance(ticks, bool) or not isinstance(ticks, (int, np.integer)) or not 1 <= ticks <= MAX_TICKS:
+        raise ValueError(f"ticks: is {ticks!r}; must be an integer in 1..{MAX_TICKS}")
+
+
+def _arc(speed: float, ticks: int, period: float, first: int = 0) -> np.ndarray:
+    """The arc length of each tick, first .. first + ticks - 1, modulo `period`: exact for any finite speed (the
+    speed is reduced modulo the period first, so that speed x tick never overflows)."""
+    step = math.fmod(speed, period) if math.isfinite(period) else speed
+    return np.mod(step * np.arange(first, first + ticks, dtype=float), period)
 
 
 def _point(value: Sequence[float], name: str) -> np.ndarray:
@@ -51,17 +61,20 @@ def along(polyline: np.ndarray, speed: float, ticks: int, closed: bool) -> np.nd
     total = cum[-1]
     if not total > 0:
         raise ValueError("path: has zero length")
-    s = speed * np.arange(ticks)
-    s = np.mod(s, total) if closed else total - np.abs(np.mod(s, 2 * total) - total)
+    s = _arc(speed, ticks, total) if closed else total - np.abs(_arc(speed, ticks, 2 * total) - total)
     return np.stack([np.interp(s, cum, pts[:, j]) for j in range(pts.shape[1])], axis=1)
 
 
-def circle(center: Sequence[float] = (0.0, 0.0), radius: float = 1.2, speed: float = 0.05, ticks: int = 300) -> np.ndarray:
-    """A circle in the plane (a 3D center: at its height), counter-clockwise from angle 0."""
+def circle(center: Sequence[float] = (0.0, 0.0), radius: float = 1.2, speed: float = 0.05, ticks: int = 300,
+           first: int = 0) -> np.ndarray:
+    """A circle in the plane (a 3D center: at its height), counter-clockwise from angle 0; ticks `first` ..
+    `first` + `ticks` - 1 of it (a long circle made in pieces)."""
     c = _point(center, "center")
     _number(radius, "radius")
     _check(speed, ticks)
-    a = speed / radius * np.arange(ticks)
+    if isinstance(first, bool) or not isinstance(first, (int, np.integer)) or not 0 <= first <= MAX_TICKS:
+        raise ValueError(f"first: is {first!r}; must be an integer in 0..{MAX_TICKS}")
+    a = _arc(speed, ticks, 2 * math.pi * radius, first) / radius
     out = np.tile(c, (ticks, 1))
     out[:, 0] += radius * np.cos(a)
     out[:, 1] += radius * np.sin(a)
@@ -110,6 +123,8 @@ def random_walk(start: Sequence[float], speed: float = 0.05, ticks: int = 300, s
         if np.linalg.norm(p + speed * heading - out[0]) > within:
             heading = (out[0] - p) / max(np.linalg.norm(out[0] - p), 1e-12)
         p = p + speed * heading
+    if not np.all(np.isfinite(out)):
+        raise ValueError(f"speed: is {speed!r}; {ticks} steps of it leave the largest number a float holds")
     return out
 
 
@@ -118,7 +133,9 @@ def read_path(path: str) -> np.ndarray:
     then one row per tick with strictly increasing t. Returns (ticks, 2 or 3)."""
     from .csvfile import read_points
 
-    _, rows, lines = read_points(path, "path", (("t", "x", "y"), ("t", "x", "y", "z")))
+    from . import _core
+
+    _, rows, lines = read_points(path, "path", (("t", "x", "y"), ("t", "x", "y", "z")), max_abs=_core.MAX_TARGET_DISTANCE)
     steps = np.diff(rows[:, 0])
     if np.any(steps <= 0):
         i = int(np.argmax(steps <= 0)) + 1

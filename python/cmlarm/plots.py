@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import importlib.util
 import json
+import os
 from typing import Dict, List, Optional, Sequence
 
 import numpy as np
@@ -28,6 +29,26 @@ def require_matplotlib(option: str = "plot") -> None:
         raise MissingPackage(f"{option}: needs matplotlib, which is not installed here; install it with "
                              "`python3 -m pip install matplotlib` (it is one of cmlarm's dependencies: "
                              "`pip install .` brings it)")
+
+
+#: The formats of an animation (Pillow's writer: the file's extension picks it).
+ANIMATION_FORMATS = ("gif", "webp", "png", "apng")
+
+
+def check_picture(path: str, option: str, animation: bool = False) -> None:
+    """Before any work: matplotlib there, and `path`'s extension a format it (or, for an animation, Pillow)
+    writes; ValueError naming `option` otherwise. The path itself is checked by cmlarm.files.check_output."""
+    require_matplotlib(option)
+    ext = os.path.splitext(path)[1].lower().lstrip(".")
+    if animation:
+        known = ANIMATION_FORMATS
+    else:
+        from matplotlib.backend_bases import FigureCanvasBase
+
+        known = tuple(sorted(FigureCanvasBase.get_supported_filetypes()))
+    if ext not in known:
+        raise ValueError(f"{option}: {path} is of an unknown format {('.' + ext) if ext else '(no extension)'}; "
+                         f"use one of {', '.join('.' + k for k in known)}")
 
 
 def pyplot():

@@ -21,8 +21,8 @@ box is a 3D arm's when its centre has three coordinates; planar and 3D shapes do
 
 from __future__ import annotations
 
-import json
 import math
+import numbers
 from typing import Any, Dict, List
 
 from . import _core
@@ -51,11 +51,15 @@ def _triple(value: Any, name: str, what: str) -> List[float]:
 
 
 def _number(value: Any, name: str) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
+    if isinstance(value, bool) or not isinstance(value, numbers.Real):
         raise ValueError(f"{name}: is {value!r}; must be a number")
-    if not math.isfinite(value):
+    try:
+        v = float(value)
+    except OverflowError:
+        raise ValueError(f"{name}: is an integer of {len(str(abs(int(value))))} digits; too large for a number") from None
+    if not math.isfinite(v):
         raise ValueError(f"{name}: is {value!r}; must be finite")
-    return float(value)
+    return v
 
 
 def _pair(value: Any, name: str) -> List[float]:
@@ -70,7 +74,7 @@ def shape_from_dict(d: Any, name: str = "obstacle"):
     if not isinstance(d, dict):
         raise ValueError(f"{name}: is {d!r}; must be an object with a type")
     kind = d.get("type")
-    if kind not in FIELDS:
+    if not isinstance(kind, str) or kind not in FIELDS:
         raise ValueError(f"{name}.type: is {kind!r}; use one of {', '.join(FIELDS)}")
     required, optional = BOX_3D if _is_3d(d) and kind == "box" else FIELDS[kind]
     unknown = set(d) - required - set(optional) - {"type"}
@@ -146,13 +150,9 @@ def scene_from_dict(d: Any):
 
 def load_scene(path: str):
     """A scene from a JSON file; ValueError naming the file and what is wrong in it."""
-    try:
-        with open(path, encoding="utf-8") as fh:
-            data = json.load(fh)
-    except json.JSONDecodeError as err:
-        raise ValueError(f"scene: {path} is not JSON: {err}") from None
-    except OSError as err:
-        raise ValueError(f"scene: cannot read {path}: {err.strerror}") from None
+    from .files import read_json
+
+    data = read_json(path, "scene")
     try:
         return scene_from_dict(data)
     except ValueError as err:

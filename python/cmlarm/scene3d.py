@@ -19,6 +19,7 @@ rotation; :func:`cmlarm.scene.load_scene` reads it; planar and 3D shapes do not 
 from __future__ import annotations
 
 import math
+import numbers
 from typing import Dict, Sequence
 
 import numpy as np
@@ -47,7 +48,7 @@ class Sphere:
         c = np.asarray(center, float)
         if c.shape != (3,) or not np.all(np.isfinite(c)):
             raise ValueError(f"center: is {center!r}; a sphere's centre is three finite numbers [x, y, z]")
-        if isinstance(radius, bool) or not isinstance(radius, (int, float, np.floating)) or not math.isfinite(radius) \
+        if isinstance(radius, (bool, np.bool_)) or not isinstance(radius, numbers.Real) or not math.isfinite(radius) \
                 or radius <= 0:
             raise ValueError(f"radius: is {radius!r}; a sphere's radius must be a finite number > 0")
         self.center, self.radius = c, float(radius)
@@ -110,16 +111,16 @@ class Scene3D:
     Its checks run in C++ (cmlarm._core._Scene3D)."""
 
     def __init__(self, link_radius: float, obstacles: Sequence = ()):
-        if isinstance(link_radius, bool) or not isinstance(link_radius, (int, float)) or not math.isfinite(link_radius) \
-                or link_radius < 0:
+        if isinstance(link_radius, (bool, np.bool_)) or not isinstance(link_radius, numbers.Real) \
+                or not math.isfinite(link_radius) or link_radius < 0:
             raise ValueError(f"link_radius: is {link_radius!r}; must be a finite number >= 0")
         obstacles = list(obstacles)
         for k, s in enumerate(obstacles):
             if not isinstance(s, (Sphere, Box3D)):
                 raise TypeError(f"obstacles[{k}]: is {s!r}; a 3D scene holds cmlarm.Sphere and cmlarm.Box3D obstacles")
         if obstacles and link_radius <= 0:
-            raise ValueError("link_radius: is 0 with obstacles; the motion check samples poses so that no point "
-                             "moves more than the link radius between checks, which needs a radius > 0")
+            raise ValueError("link_radius: is 0 with obstacles; the links' thickness must be > 0 for the motion check "
+                             "between sampled poses (cmlarm.sample_step)")
         self.link_radius = float(link_radius)
         self.obstacles = tuple(obstacles)  # fixed: a changed scene is a new Scene3D (the C++ scene is built once)
         self._core = _core._Scene3D(self.link_radius, [s.solid() for s in obstacles])
@@ -130,11 +131,11 @@ class Scene3D:
     def distances(self, points) -> np.ndarray:
         """(obstacles,): each obstacle's least distance to the chain of segments through `points` (k x 3), less the
         link radius (<= 0: touching; a sphere's goes below 0 inside it)."""
-        return np.asarray(self._core.distances(np.asarray(points, float).reshape(-1, 3)), float)
+        return np.asarray(self._core.distances(points), float)
 
     def first_contact(self, points) -> int:
         """The index of the first obstacle the capsules through `points` touch, or -1."""
-        return int(self._core.first_contact(np.asarray(points, float).reshape(-1, 3)))
+        return int(self._core.first_contact(points))
 
     def free(self, points) -> bool:
         """Whether the capsules through `points` (k x 3) touch no obstacle."""

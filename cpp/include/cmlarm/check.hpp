@@ -14,6 +14,10 @@
 
 namespace cmlarm {
 
+/// The farthest a target may lie from the base (any coordinate, 2D or 3D): displacements near the largest double
+/// would overflow.
+constexpr double kMaxTargetDistance = 1e300;
+
 /// Throws std::invalid_argument("<name>: <what>").
 [[noreturn]] void fail(const std::string& name, const std::string& what);
 

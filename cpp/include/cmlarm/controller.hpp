@@ -56,8 +56,9 @@ class Controller {
   /// The obstacles in the arm's plane (none by default; scene.hpp). With obstacles, a configuration whose pose
   /// touches one is inadmissible to the factorizer and the tick, and a motion is played only when every pose of
   /// it is free: between two consecutive configurations of a schedule the angles are sampled so that no point
-  /// of the arm moves more than the link radius from one check to the next (a link's point that crossed an
-  /// obstacle between two checks would be within the link radius of it at one of them). Throws unless the
+  /// of the arm moves more than sample_step(link radius, reach) from one check to the next (a link's point that
+  /// crossed an obstacle between two checks would be within that step of it at one of them; the step is the link
+  /// radius unless that is below 1/1000 of the reach). Throws unless the
   /// scene's link radius is > 0 when it has obstacles. It may change between reaches and ticks (moving
   /// obstacles); a reach or tick sees the scene set before it began.
   void set_scene(Scene scene);

@@ -66,6 +66,12 @@ double segment_distance(const Shape& s, const Eigen::Vector2d& a, const Eigen::V
 /// floor's from the first link is its end's (the base stands on the floor).
 double link_distance(const Shape& s, const Eigen::Vector2d& a, const Eigen::Vector2d& b, Index k);
 
+/// The share of an arm's reach below which a motion's checks are not packed: see sample_step.
+constexpr double kSampleFraction = 1e-3;
+/// The farthest a point of the arm moves between two poses checked along a motion: the link radius, but at least
+/// kSampleFraction of the arm's reach (so that a link radius of 1e-12 does not ask for 10^12 checks a motion).
+inline double sample_step(double link_radius, double reach) { return std::max(link_radius, kSampleFraction * reach); }
+
 class Scene {
  public:
   Scene() = default;

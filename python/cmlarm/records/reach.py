@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+import math
 from typing import TYPE_CHECKING, Any, Dict, List, Optional
 
 import numpy as np
@@ -85,7 +86,7 @@ class Reach(Record):
                                                      "displacement")}
             poses = played_poses(base, poses, [floats(arm.angles(c)) for c in fold] if fold else None)
             # a held reach's plane displacement is the standing arm's from the plane point (its plan was not played)
-            plane_gap = (float(np.linalg.norm(arm.end_effector(list(result.start)) - np.asarray(base.plane_target)))
+            plane_gap = (math.hypot(*(arm.end_effector(list(result.start)) - np.asarray(base.plane_target)))
                          if held else float(result.displacement))
             extra = {"plane_target": base.plane_target, "azimuth_target": base.azimuth_target,
                      "plane_displacement": plane_gap, "base_steps": base.steps, "base_states": base.states}

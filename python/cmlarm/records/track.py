@@ -3,8 +3,10 @@ per tick of ``cmlarm track`` (docs/guide/tracking.md)."""
 
 from __future__ import annotations
 
+import array
 import dataclasses
-from typing import TYPE_CHECKING, Any, Dict, List, Optional, Sequence
+import math
+from typing import TYPE_CHECKING, Any, Dict, Iterable, List, Optional
 
 import numpy as np
 
@@ -80,7 +82,7 @@ class Track(Record):
             held = base.order == "held"  # a 3D tick among obstacles that did not move
             if held:
                 poses, indices, angles, steps, jump = poses[:1], list(start), floats(arm.angles(start)), 0, 0
-                plane_gap = float(np.linalg.norm(arm.end_effector(start) - np.asarray(base.plane_target)))
+                plane_gap = math.hypot(*(arm.end_effector(start) - np.asarray(base.plane_target)))
             fold = None
             if base.fold:  # "fold first": the fold's single-state moves count too, and the tick began where it did
                 moves = np.abs(np.diff(np.asarray(base.fold), axis=0)) > 0
@@ -106,17 +108,41 @@ class Track(Record):
                    **outcome, **extra)
 
 
-def summary(records: Sequence[Track]) -> dict:
-    """The figures of a followed path: ticks, share within the tolerance, mean displacement, state steps per
-    tick, ticks with a jump of more than 2 states, latency p50 / p99 / max (ms), how ticks were found."""
-    disp = np.array([r.displacement for r in records])
-    lat = np.array([r.latency_s for r in records]) * 1e3
-    searches: dict = {}
+class TrackFigures:
+    """The figures of a followed path gathered tick by tick (:meth:`add`), so that a long path's records need
+    not be kept: some 30 bytes a tick."""
+
+    def __init__(self) -> None:
+        self._disp, self._tol, self._lat = array.array("d"), array.array("d"), array.array("d")
+        self._steps = array.array("q")
+        self.reached = self.jumps = 0
+        self.search: Dict[str, int] = {}
+
+    def add(self, r: Track) -> None:
+        self._disp.append(r.displacement)
+        self._tol.append(r.tolerance)
+        self._lat.append(r.latency_s)
+        self._steps.append(r.state_steps)
+        self.reached += bool(r.success)
+        self.jumps += r.max_jump > 2
+        self.search[r.search] = self.search.get(r.search, 0) + 1
+
+    def figures(self) -> dict:
+        """Ticks, share within the tolerance, mean displacement, state steps per tick, ticks with a jump of more
+        than 2 states, latency p50 / p99 / max (ms), how ticks were found."""
+        disp, lat = np.frombuffer(self._disp), np.frombuffer(self._lat) * 1e3
+        return {"ticks": len(disp), "reached": int(self.reached),
+                "within_tolerance": float(np.mean(disp <= np.frombuffer(self._tol))),
+                "displacement_mean": float(disp.mean()),
+                "state_steps_per_tick": float(np.mean(np.frombuffer(self._steps, dtype=np.int64))),
+                "jump_ticks": int(self.jumps), "latency_ms_p50": float(np.median(lat)),
+                "latency_ms_p99": float(np.percentile(lat, 99)), "latency_ms_max": float(lat.max()),
+                "search": dict(self.search)}
+
+
+def summary(records: Iterable[Track]) -> dict:
+    """The figures of a followed path (:meth:`TrackFigures.figures`)."""
+    figures = TrackFigures()
     for r in records:
-        searches[r.search] = searches.get(r.search, 0) + 1
-    return {"ticks": len(records), "reached": int(sum(r.success for r in records)),
-            "within_tolerance": float(np.mean(disp <= np.array([r.tolerance for r in records]))),
-            "displacement_mean": float(disp.mean()), "state_steps_per_tick": float(np.mean([r.state_steps for r in records])),
-            "jump_ticks": int(sum(r.max_jump > 2 for r in records)),
-            "latency_ms_p50": float(np.median(lat)), "latency_ms_p99": float(np.percentile(lat, 99)),
-            "latency_ms_max": float(lat.max()), "search": searches}
+        figures.add(r)
+    return figures.figures()
