@@ -3,9 +3,12 @@ worker processes: the same records as a serial run, a killed worker that costs n
 that runs nothing again; `reproduce` and `compare` fanned out the same way."""
 
 import json
+import logging
 import os
 import signal
 import socket
+import subprocess
+import sys
 import threading
 import time
 from pathlib import Path
@@ -70,7 +73,7 @@ def write_spec(path, text):
     ('experiment = "reach"\n[grid]\nseed = {start = 0, stop = 3, step = 0}\n', "grid.seed.step: is 0"),
     ('experiment = "reach"\n[grid]\nseed = {begin = 0}\n', "grid.seed: unknown key 'begin'"),
     ('experiment = "reach"\n[grid]\nd = 1.5\n', "grid.d: is 1.5; must be an integer"),
-    ('experiment = "reach"\n[grid]\nd = [256, 256]\n', "grid.d: lists a value twice"),
+    ('experiment = "reach"\n[grid]\nd = [256, 256]\n', "grid.d: lists the value 256 twice"),
     ('experiment = "reach"\n[grid]\nmethod = "newton"\n', "grid.method: is 'newton'"),
     ('experiment = "reach"\n[grid]\narm = "ring13"\n', "grid.arm: 'ring13'"),
     ('experiment = "walk"\n[grid]\narm = "paper"\n', "experiment: is 'walk'"),
@@ -243,9 +246,41 @@ def test_cli_sweep_on_a_scheduler_and_on_its_own_local_cluster(cluster, tmp_path
     assert cli.main(["sweep", path, "--out", out, "--figure", "colour", "--workers", "0"]) == 2
     assert "figure: 'colour' is no numeric figure" in capsys.readouterr().err
     own = str(tmp_path / "own")
+    levels = {name: logging.getLogger(name).level for name in ("distributed", "distributed.worker", "asyncio")}
     assert cli.main(["sweep", path, "--out", own, "--workers", "2", "--quiet"]) == 0
+    # its shutdown quieted this process's loggers, and only while the cluster closed
+    assert levels == {name: logging.getLogger(name).level for name in levels}
     assert comparable(read_lines(os.path.join(out, STORE_FILE)), "factorize") == \
         comparable(read_lines(os.path.join(own, STORE_FILE)), "factorize")
+
+
+#: A worker preload that makes the shutdown's noise certain: each worker logs, as its closing begins, the error that
+#: distributed's own race logs now and then (a heartbeat in flight when the closing worker cuts its connections:
+#: "Failed to communicate with scheduler during heartbeat", a CommClosedError with its traceback).
+NOISY_SHUTDOWN = """
+import logging
+from distributed import Worker
+_close = Worker.close
+async def close(self, *args, **kwargs):
+    try:
+        raise OSError("in <TCP (closed) ConnectionPool.heartbeat_worker>: Stream is closed")
+    except OSError:
+        logging.getLogger("distributed.worker").exception("Failed to communicate with scheduler during heartbeat.")
+    return await _close(self, *args, **kwargs)
+Worker.close = close
+"""
+
+
+def test_a_successful_sweep_on_more_workers_than_cells_prints_no_traceback(tmp_path):
+    preload = tmp_path / "noisy_shutdown.py"
+    preload.write_text(NOISY_SHUTDOWN)
+    path = write_spec(tmp_path / "s.toml", 'experiment = "reach"\n[grid]\narm = "ring3"\nd = 256\n[targets]\ncount = 2\n')
+    env = {**os.environ, "DASK_DISTRIBUTED__WORKER__PRELOAD": json.dumps([str(preload)])}
+    done = subprocess.run([sys.executable, "-m", "cmlarm", "sweep", path, "--out", str(tmp_path / "o"), "--workers", "4",
+                           "--quiet"], capture_output=True, text=True, timeout=300, env=env)
+    assert done.returncode == 0, done.stderr[-3000:]
+    assert "Traceback" not in done.stderr and "CommClosedError" not in done.stderr and "heartbeat" not in done.stderr
+    assert "1 cells: 0 complete before, 1 done now, 0 failed" in done.stderr
 
 
 # ---- reproduce and compare, fanned out ------------------------------------------------------------------------

@@ -9,6 +9,7 @@ from typing import List, Optional, Sequence
 import numpy as np
 
 from ..._progress import progress
+from ...files import check_output
 from ...records import Record
 from . import arm, cml, factorizer, segments as segments_, track
 
@@ -21,6 +22,18 @@ TRACK_TICKS = track.TICKS
 ARM_PRESETS = ("paper", "uniform29", "constrained")
 #: The presets whose coverage the arm sweep draws, in that order.
 COVERAGE_PRESETS = ("uniform29", "paper", "constrained")
+
+
+def check_plots(plots: Optional[str], names: Sequence[str]) -> None:
+    """Before the work: --plots is an existing folder, and each picture `names` will be written to in it is no
+    folder (an existing picture is replaced); ValueError naming --plots otherwise."""
+    if not plots:
+        return
+    if not os.path.isdir(plots):
+        raise ValueError(f"plots: {plots} " + ("is not a folder" if os.path.lexists(plots) else "does not exist")
+                         + "; --plots is the folder of the pictures")
+    for name in names:
+        check_output(os.path.join(plots, name), "plots", exists_ok=True)
 
 
 def cml_sweep(ms: Sequence[int], d: int, seed: int, pairs: int, graphs: int, show_progress: bool) -> List[Record]:
@@ -72,6 +85,7 @@ def engine_sweep(presets: Sequence[str], targets: int, d: int, seed: int, target
 def segments_sweep(segments: Sequence[int], methods: Sequence[str], targets: int, d: int, seed: int,
                    target_seed: int, tolerance: float, plots: Optional[str], show_progress: bool) -> List[Record]:
     """ring<N> arms reaching random targets; with `plots`, the picture DIR/segments.png."""
+    check_plots(plots, ["segments.png"])
     records = segments_.segments_scaling(segments=segments, methods=methods, targets=targets, d=d, seed=seed,
                                          target_seed=target_seed, tolerance=tolerance, show_progress=show_progress)
     if plots:
@@ -85,6 +99,7 @@ def arm_sweep(presets: Sequence[str], methods: Sequence[str], targets: int, d: i
               aim: Optional[float], plots: Optional[str], show_progress: bool) -> List[Record]:
     """Coverage (Fig. 6; only when the controller's aim is its own: coverage does not depend on it), then
     reaching with every preset and method."""
+    check_plots(plots, [f"coverage_{p}.png" for p in COVERAGE_PRESETS if p in presets] if aim is None else [])
     records: List[Record] = []
     if aim is None:
         for preset in [p for p in COVERAGE_PRESETS if p in presets]:
@@ -102,8 +117,7 @@ def track_sweep(arms: Sequence[str], methods: Sequence[str], solvers: Sequence[s
     for name in arms:
         if name not in ("paper", "constrained", "3d") and not (name.startswith("ring") and name[4:].isdigit()):
             raise ValueError(f"arms: {name!r} is not an arm of the experiment; use paper, constrained, 3d or ring<N>")
-    if table and not os.path.isdir(os.path.dirname(os.path.abspath(table))):
-        raise ValueError(f"table: the folder of {table} does not exist")  # before the work, not after it
+    check_output(table, "table", exists_ok=True)  # before the work, not after it (an existing table is replaced)
     records = track.tracking(arms, methods, solvers, seed=seed, path_seed=path_seed, ticks=ticks,
                              show_progress=show_progress)
     if table:

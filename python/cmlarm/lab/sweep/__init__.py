@@ -15,9 +15,9 @@ docs/guide/sweep.md explains every key of a spec.
 from .cells import EXPERIMENTS, Experiment, Setting, execute
 from .run import SweepResult, run_sweep
 from .spec import Spec, load_spec, parse_spec
-from .store import STORE_FILE, Store, cell_key, code_version, read_lines
+from .store import STORE_FILE, Store, cell_key, code_version, read_lines, scan_lines
 from .summary import write_summary
 
 __all__ = ["EXPERIMENTS", "STORE_FILE", "Experiment", "Setting", "Spec", "Store", "SweepResult", "cell_key",
-           "code_version", "execute", "load_spec", "parse_spec", "read_lines", "run_sweep",
+           "code_version", "execute", "load_spec", "parse_spec", "read_lines", "run_sweep", "scan_lines",
            "write_summary"]

@@ -23,18 +23,26 @@ from typing import Any, Callable, Dict, List, Optional, Tuple
 
 from ... import _core
 from ...arm import FACTORIZE_METHODS, METHODS, REACH_DEFAULTS
-from ...spec import SPEC_DEFAULTS
+from ...spec import MAX_D, MAX_SEED, SPEC_DEFAULTS
+
+#: The most targets of a cell (``targets.count``) and ticks of a path (``targets.ticks``): a cell is one task, and
+#: 10^6 reaches or ticks are hours of it already (a million targets' coordinates: 16 MB); more is a slip of the
+#: keyboard whose arrays would take the worker's memory.
+MAX_TARGETS = MAX_TICKS = 1_000_000
 
 
 @dataclasses.dataclass(frozen=True)
 class Setting:
-    """One setting of an experiment: its default, its type (int, float, str or bool) and, for a name, the
-    values it may take (None: any, checked by the library when the cell runs)."""
+    """One setting of an experiment: its default, its type (int, float, str or bool), for a name the values it
+    may take (None: any, checked by the library when the cell runs), and for an integer its bounds (None: the
+    library's, checked when the cell runs)."""
 
     default: Any
     kind: type
     choices: Optional[Tuple[str, ...]] = None
     doc: str = ""
+    low: Optional[int] = None
+    high: Optional[int] = None
 
 
 @dataclasses.dataclass(frozen=True)
@@ -100,8 +108,8 @@ def _common(d: bool = True) -> Dict[str, Setting]:
     out = {"arm": Setting("paper", str, doc="a preset: paper, uniform29, constrained, ring<N>"),
            "method": Setting("resonator", str, METHODS)}
     if d:
-        out["d"] = Setting(SPEC_DEFAULTS.d, int, doc="hypervector dimension")
-    out["seed"] = Setting(0, int, doc="the FPE basis and the factorizer's restarts")
+        out["d"] = Setting(SPEC_DEFAULTS.d, int, doc="hypervector dimension", low=1, high=MAX_D)
+    out["seed"] = Setting(0, int, doc="the FPE basis and the factorizer's restarts", low=0, high=MAX_SEED)
     return out
 
 
@@ -111,7 +119,8 @@ def _experiments() -> Dict[str, Experiment]:
 
     reach_like = {**_common(), "tolerance": Setting(REACH_DEFAULTS.tolerance, float),
                   "aim": Setting(REACH_DEFAULTS.aim, float)}
-    targets = {"count": Setting(100, int, doc="targets per cell"), "seed": Setting(1, int, doc="seed of the draw")}
+    targets = {"count": Setting(100, int, doc="targets per cell", low=1, high=MAX_TARGETS),
+               "seed": Setting(1, int, doc="seed of the draw", low=0, high=MAX_SEED)}
     factorize = dict(reach_like, method=Setting("resonator", str, FACTORIZE_METHODS))
     track = {**_common(d=False), "arm": Setting("paper", str, doc="paper, constrained, 3d, ring<N>"),
              "solver": Setting("track", str, SOLVERS)}
@@ -121,8 +130,9 @@ def _experiments() -> Dict[str, Experiment]:
         "factorize": Experiment("factorize", factorize_cell, factorize, dict(targets), True,
                                 ("time_median_s", "time_p95_s"), "within_tolerance"),
         "track": Experiment("track", track_cell, track,
-                            {"path": Setting("circle", str, NAMES), "seed": Setting(1, int, doc="seed of the paths"),
-                             "ticks": Setting(TICKS, int)}, False,
+                            {"path": Setting("circle", str, NAMES),
+                             "seed": Setting(1, int, doc="seed of the paths", low=0, high=MAX_SEED),
+                             "ticks": Setting(TICKS, int, low=1, high=MAX_TICKS)}, False,
                             ("latency_ms_p50", "latency_ms_p99", "latency_ms_max"), "within_reachable"),
     }
 

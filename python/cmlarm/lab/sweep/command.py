@@ -5,10 +5,22 @@ from __future__ import annotations
 
 import argparse
 import math
+import os
 import sys
 
-from ...cli_arm import non_negative_int
+from ...cli_arm import _int_in
 from ..pool import CONNECT_TIMEOUT
+
+#: The most worker processes of a local cluster (``--workers N``): each is a Python process with cmlarm and numpy
+#: loaded (some 150 MB before its cell's work) that a cell keeps one core busy in; 256 are more cores and memory
+#: than one machine gives a sweep, and a bigger count is a slip that would spawn processes until the memory is
+#: gone. A larger cluster is a Dask cluster of one's own (``--scheduler``). A sweep's local cluster never starts
+#: more workers than there are cells to run.
+MAX_WORKERS = 256
+
+#: The longest --timeout, in seconds: a scheduler answers within seconds, and an hour is patience enough
+#: (a socket's timeout overflows beyond some 9e9 s: an OverflowError, not an answer).
+MAX_TIMEOUT = 3600.0
 
 
 def _seconds(text: str) -> float:
@@ -16,16 +28,21 @@ def _seconds(text: str) -> float:
         value = float(text)
     except ValueError:
         raise argparse.ArgumentTypeError(f"must be a number of seconds, got {text!r}") from None
-    if not (math.isfinite(value) and value > 0):
-        raise argparse.ArgumentTypeError(f"must be finite and > 0, got {text}")
+    if not (math.isfinite(value) and 0 < value <= MAX_TIMEOUT):
+        raise argparse.ArgumentTypeError(f"must be > 0 and at most {MAX_TIMEOUT:g} s, got {text}")
     return value
+
+
+def _workers(text: str) -> int:
+    return _int_in(text, 0, MAX_WORKERS)
 
 
 def add_fan_out_options(parser: argparse.ArgumentParser, default: str) -> None:
     """--workers N | --scheduler ADDRESS, and --timeout (the scheduler's)."""
     where = parser.add_mutually_exclusive_group()
-    where.add_argument("--workers", type=non_negative_int, metavar="N",
-                       help=f"run on a local Dask cluster of N worker processes; 0: in this process, no Dask ({default})")
+    where.add_argument("--workers", type=_workers, metavar="N",
+                       help=f"run on a local Dask cluster of N worker processes (at most {MAX_WORKERS}); 0: in this "
+                            f"process, no Dask ({default})")
     where.add_argument("--scheduler", metavar="ADDRESS",
                        help="run on the workers of the running Dask scheduler at ADDRESS (tcp://HOST:PORT); "
                             "they need the same cmlarm installed")
@@ -51,10 +68,15 @@ def add_sweep(sub, text: str) -> None:
 
 def cmd_sweep(args: argparse.Namespace) -> int:
     from .run import run_sweep
+    from .store import STORE_FILE
 
     result = run_sweep(args.spec, args.out, workers=args.workers, scheduler=args.scheduler, timeout=args.timeout,
                        show_progress=not args.quiet, figure=args.figure, by=args.by, series=args.series,
                        dry_run=args.dry_run)
+    if result.damaged:
+        print(f"cmlarm: warning: {os.path.join(result.out, STORE_FILE)}: skipped {result.damaged} damaged "
+              f"line{'s' if result.damaged != 1 else ''} (no cell's line: their cells are not complete)",
+              file=sys.stderr)
     if args.dry_run:
         print(f"{result.cells} cells, {result.skipped} complete in {result.out}, {result.cells - result.skipped} to run",
               file=sys.stderr)

@@ -11,7 +11,12 @@ from typing import Any, Dict, List, Optional, Sequence
 
 import numpy as np
 
-from .spec import Spec
+from .spec import Spec, _show
+
+#: The longest figure name (bytes): it names the plot's file, FIGURE-by-SETTING.png, which a file system
+#: keeps to 255 bytes; the records' fields are short words.
+MAX_FIGURE_NAME = 100
+SUMMARY_FILE = "summary.md"
 
 
 @dataclasses.dataclass
@@ -45,6 +50,9 @@ def choices(spec: Spec, figure: Optional[str], by: Optional[str], series: Option
     """(figure, by, series): as given, else the spec's [report], else the experiment's figure, the first
     swept setting that is no seed (else the first swept, else the first) and no series."""
     figure = figure or spec.report.get("figure") or spec.experiment.figure
+    if not isinstance(figure, str) or "\0" in figure or len(figure.encode()) > MAX_FIGURE_NAME:
+        raise ValueError(f"figure: is {_show(figure)}; a figure is the name of a numeric field of the records "
+                         f"(at most {MAX_FIGURE_NAME} bytes, no NUL)")
     swept = spec.swept
     default_by = next((k for k in swept if "seed" not in k), swept[0] if swept else next(iter(spec.values)))
     by = by or spec.report.get("by") or default_by
@@ -58,20 +66,32 @@ def choices(spec: Spec, figure: Optional[str], by: Optional[str], series: Option
 
 
 def groups(spec: Spec, lines: Sequence[dict], figure: str, by: str, series: Optional[str]) -> List[Group]:
-    """The groups in the order of the spec's values (NaN and null values of the figure are left out)."""
+    """The groups in the order of the spec's values (NaN and null values of the figure are left out); one pass
+    over the lines and records, each put in its group by its settings."""
     table = rows(lines)
     if table and figure not in numeric_figures(table, spec):
         raise ValueError(f"figure: {figure!r} is no numeric figure of the records; "
                          f"use one of {', '.join(numeric_figures(table, spec))}")
-    out = []
-    for b in spec.values[by]:
-        for s in spec.values[series] if series else [None]:
-            match = lambda row: row[by] == b and (series is None or row[series] == s)  # noqa: E731
-            cells = [line for line in lines if match(line["settings"])]
-            vals = [float(r[figure]) for r in table if match(r) and _number(r.get(figure))]
-            out.append(Group(b, s, [v for v in vals if math.isfinite(v)], len(cells),
-                             sum(line["status"] == "failed" for line in cells)))
-    return out
+    out: Dict[tuple, Group] = {(b, s): Group(b, s, [], 0, 0) for b in spec.values[by]
+                               for s in (spec.values[series] if series else [None])}
+
+    def group(settings: dict) -> Optional[Group]:
+        try:
+            return out.get((settings.get(by), settings.get(series) if series else None))
+        except TypeError:  # a setting that is no value (a damaged line's): in no group
+            return None
+
+    for line in lines:
+        g = group(line["settings"])
+        if g is not None:
+            g.cells += 1
+            g.failed += line["status"] == "failed"
+    for r in table:
+        g = group(r)
+        v = r.get(figure)
+        if g is not None and _number(v) and math.isfinite(float(v)):
+            g.values.append(float(v))
+    return list(out.values())
 
 
 def _fmt(v: float) -> str:
@@ -136,17 +156,22 @@ def plot(spec: Spec, lines: Sequence[dict], figure: str, by: str, series: Option
     plt.close(fig)
 
 
+def picture_name(figure: str, by: str) -> str:
+    """The plot's file name in the sweep's folder."""
+    return f"{figure}-by-{by}.png".replace("/", "_")
+
+
 def write_summary(out: str, spec: Spec, lines: Sequence[dict], cells: int, version: str, figure: Optional[str] = None,
                   by: Optional[str] = None, series: Optional[str] = None, draw: bool = True) -> Dict[str, str]:
     """summary.md (and, with `draw` and a finished cell, FIGURE-by-SETTING.png) into `out`; returns their paths."""
     figure, by, series = choices(spec, figure, by, series)
     paths = {}
-    picture = f"{figure}-by-{by}.png".replace("/", "_")
+    picture = picture_name(figure, by)
     has_records = bool(rows(lines))
     if draw and has_records:
         paths["plot"] = os.path.join(out, picture)
         plot(spec, lines, figure, by, series, paths["plot"])
-    paths["summary"] = os.path.join(out, "summary.md")
+    paths["summary"] = os.path.join(out, SUMMARY_FILE)
     text = markdown(spec, lines, cells, figure, by, series, version, picture if "plot" in paths else None)
     with open(paths["summary"], "w") as fh:
         fh.write(text)
