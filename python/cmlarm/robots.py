@@ -101,7 +101,7 @@ def robot(name: str, **settings):
     """The named model's arm (:class:`cmlarm.Arm3D` from :func:`cmlarm.from_urdf`), its settings overridden by
     the keywords given (``states``, ``base_states``, ``tolerance``, ``d``, ``seed``, ``method``, ...). A
     tolerance given without ``coarse`` keeps the model's ratio of the two (``coarse=0``: no coarse step)."""
-    from .urdf import from_urdf
+    from .urdf import _real, from_urdf
 
     m = model(name)
     if "lock" in settings or "tip" in settings:
@@ -109,7 +109,7 @@ def robot(name: str, **settings):
     settings = {k: v for k, v in settings.items() if v is not None}  # None: the model's own
     kw = dict(m.settings)
     if settings.get("tolerance") is not None and "coarse" not in settings and kw.get("coarse"):
-        kw["coarse"] = kw["coarse"] / kw["tolerance"] * float(settings["tolerance"])
+        kw["coarse"] = kw["coarse"] / kw["tolerance"] * _real("tolerance", settings["tolerance"])
     if settings.get("spacing") is not None and "states" not in settings:
         kw.pop("states", None)  # a spacing asked for instead of the model's counts
     kw.update(settings)
