@@ -192,3 +192,17 @@ def test_reach_3d_honours_tolerance(capsys):
     assert rec["tolerance"] == 0.25 and rec["success"] == (rec["displacement"] <= 0.25)
 
 
+
+
+def test_progress_off_a_terminal_writes_lines_not_redraws(monkeypatch):
+    """A log (a CI job) got a redrawn bar ten times a second: one ever-growing line."""
+    import io
+
+    from cmlarm import _progress
+
+    clock = iter(range(0, 1000, 10))  # each item 10 s later
+    monkeypatch.setattr(_progress.time, "monotonic", lambda: float(next(clock)))
+    buf = io.StringIO()
+    assert list(_progress.progress(range(9), "x", stream=buf)) == list(range(9))
+    lines = buf.getvalue().splitlines()
+    assert "\r" not in buf.getvalue() and 2 <= len(lines) <= 4 and lines[-1].startswith("x [") and "9/9" in lines[-1]

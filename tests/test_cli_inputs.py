@@ -147,3 +147,16 @@ def test_a_long_path_is_streamed(tmp_path):
     """A track kept every tick's record (some 5 KB): 20,000 ticks held some 100 MB more than 1,000."""
     grown = _peak_rss_of_track(tmp_path, 20_000) - _peak_rss_of_track(tmp_path, 1_000)
     assert grown < 20, f"{grown:.1f} MB more for 19,000 more ticks"
+
+
+def test_a_deadline_beyond_the_clock_is_refused(capsys):
+    """A budget of 1e12 s overflowed the clock's time point: every tick counted as past its deadline."""
+    fails(capsys, ["track", "--circle", "0,0,1.2", "--ticks", "2", "--deadline", "1e12"],
+          "deadline: is 1000000000000; a tick's budget must be > 0 seconds, at most 1000000")
+    import cmlarm
+
+    with pytest.raises(ValueError, match="^deadline: is 10000000; must be > 0 seconds, at most 1000000"):
+        cmlarm.TrackConfig(deadline=1e7)
+    with pytest.raises(ValueError, match="^deadline: is 10000000; must be > 0 seconds, at most 1000000"):
+        cmlarm.FactorizeConfig(deadline=1e7)
+    assert cmlarm.make_controller("paper").track([1.5, 1.2], deadline=float("inf")).success

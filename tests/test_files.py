@@ -111,3 +111,10 @@ def test_open_output_in_place_keeps_finished_lines(tmp_path):
     with pytest.raises(ValueError, match="^out: cannot write"):
         with files.open_output(out, "out"):  # exists, and no force: "x" mode
             pass
+
+
+def test_a_pipe_nobody_writes_is_read_as_empty_not_waited_on(tmp_path):
+    fifo = str(tmp_path / "f.json")
+    os.mkfifo(fifo)
+    with pytest.raises(ValueError, match="^scene: .* is not JSON"):
+        files.read_json(fifo, "scene")

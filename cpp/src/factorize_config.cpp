@@ -28,7 +28,7 @@ void check_config(const FactorizeConfig& c) {
   require_positive_count(c.parallel, "parallel");
   if (c.parallel > 4096) fail("parallel", "is " + show(c.parallel) + "; at most 4096 initializations per round");
   require_positive_count(c.budget, "budget");
-  if (!(c.deadline > 0)) fail("deadline", "is " + show(c.deadline) + "; must be > 0 seconds (inf for none)");
+  check_deadline(c.deadline);
   if (!(std::isfinite(c.ridge) && c.ridge >= 0)) fail("ridge", "is " + show(c.ridge) + "; must be finite and >= 0");
   require_positive_count(c.polish_candidates, "polish_candidates");
   if (c.polish_candidates > 4096) fail("polish_candidates", "is " + show(c.polish_candidates) + "; at most 4096");

@@ -10,6 +10,12 @@ void fail(const std::string& name, const std::string& what) {
   throw std::invalid_argument(name + ": " + what);
 }
 
+void check_deadline(double seconds, const std::string& what) {
+  if (!(seconds > 0 && (seconds <= kMaxDeadline || std::isinf(seconds))))
+    fail("deadline", "is " + show(seconds) + "; " + what + "must be > 0 seconds, at most " + show(kMaxDeadline) +
+                         " (inf for none)");
+}
+
 void require_positive_count(long long v, const std::string& name) {
   if (v < 1) fail(name, "is " + show(v) + "; must be >= 1");
 }

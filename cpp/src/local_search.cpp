@@ -14,7 +14,7 @@ void check_config(const LocalSearchConfig& c) {
     fail("threshold", "is " + show(c.threshold) + "; must be in (0, 1]");
   require_count(c.max_candidates, kMaxInits, "max_candidates");
   if (c.max_radius < 0 || c.max_radius > 64) fail("max_radius", "is " + show(c.max_radius) + "; must be in 0..64");
-  if (!(c.deadline > 0)) fail("deadline", "is " + show(c.deadline) + "; must be > 0 seconds (inf for none)");
+  check_deadline(c.deadline);
 }
 
 namespace {

@@ -68,7 +68,7 @@ TrackResult Controller::track(const Eigen::Vector2d& target, std::optional<doubl
   const auto called = Clock::now();  // the budget counts from the call (waiting for another thread's reach included)
   const double cpu_start = thread_cpu_seconds();
   const double budget = deadline.value_or(config_.track.deadline);
-  if (!(budget > 0)) fail("deadline", "is " + show(budget) + "; a tick's budget must be > 0 seconds (inf for none)");
+  check_deadline(budget, "a tick's budget ");
   const double tol = tolerance.value_or(config_.tolerance);
   if (!(std::isfinite(tol) && tol > 0)) fail("tolerance", "is " + show(tol) + "; must be finite and > 0");
   const WriteLock lock(this, mutex_);

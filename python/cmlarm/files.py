@@ -31,7 +31,11 @@ _FLOAT_LIMIT = 2 ** 1024
 def _read_text(path: str, name: str, limit: int = MAX_BYTES) -> str:
     """The UTF-8 text of a regular file of at most `limit` bytes; ValueError naming `name` and the file."""
     try:
-        with open(path, "rb") as fh:  # a pipe too (`--scene <(...)`); a device's endless bytes stop at the limit
+        # A pipe too (`--scene <(...)`): opened without waiting for a writer (a named pipe nobody writes reads as
+        # empty instead of hanging), then read as usual; a device's endless bytes stop at the limit.
+        fd = os.open(path, os.O_RDONLY | os.O_NONBLOCK)
+        os.set_blocking(fd, True)
+        with os.fdopen(fd, "rb") as fh:
             raw = fh.read(limit + 1)
     except OSError as err:
         raise ValueError(f"{name}: cannot read {path}: {err.strerror or err}") from None

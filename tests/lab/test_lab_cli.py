@@ -55,3 +55,15 @@ def test_experiment_track_refuses_what_it_would_ignore_or_lose(tmp_path, capsys)
     recs = [json.loads(line) for line in capsys.readouterr().out.splitlines()]
     assert len(recs) == 5 and {r["path"] for r in recs} == {"circle", "eight", "line", "walk", "leave"}
     assert (tmp_path / "t.md").read_text().count("| optimum |") == 5
+
+
+def test_every_experiments_table_is_checked_before_its_work(tmp_path, capsys, monkeypatch):
+    """robots, obstacles and walk wrote --table after all their work (obstacles did not check its folder)."""
+    from cmlarm.lab.experiments import obstacles
+
+    monkeypatch.setattr(obstacles, "obstacle_reaches", lambda *a, **k: (_ for _ in ()).throw(AssertionError("ran")))
+    for name in ("obstacles", "robots", "walk"):
+        assert cli.main(["experiment", name, "--table", str(tmp_path / "no" / "t.md"), "--quiet"]) == 2
+        assert "table: the folder of" in capsys.readouterr().err
+    assert cli.main(["experiment", "obstacles", "--table", str(tmp_path), "--quiet"]) == 2
+    assert "is a folder" in capsys.readouterr().err

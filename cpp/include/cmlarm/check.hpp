@@ -18,8 +18,14 @@ namespace cmlarm {
 /// would overflow.
 constexpr double kMaxTargetDistance = 1e300;
 
+/// The longest finite time budget (seconds, some 11.6 days): a clock's time point of a larger one would overflow.
+constexpr double kMaxDeadline = 1e6;
+
 /// Throws std::invalid_argument("<name>: <what>").
 [[noreturn]] void fail(const std::string& name, const std::string& what);
+
+/// Throws unless `seconds` is a time budget: > 0 and at most kMaxDeadline, or inf for none. `what` says whose.
+void check_deadline(double seconds, const std::string& what = "");
 
 /// Formats a value for an error message.
 template <class V>

@@ -5,7 +5,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
 import sys
 
 import numpy as np
@@ -111,7 +110,10 @@ def _add_compare(sub, text: str) -> None:
 
 
 def _cmd_experiment(args: argparse.Namespace) -> int:
+    from ..files import check_output
+
     show = not args.quiet
+    check_output(getattr(args, "table", None), "table", exists_ok=True)  # a table is replaced, as a picture is
     if args.plots and args.name in ("arm", "segments"):
         require_matplotlib("plots")
     if args.name == "cml":
@@ -148,8 +150,6 @@ def _cmd_experiment(args: argparse.Namespace) -> int:
             raise ValueError("d: the robots experiment runs each model with its own settings (d, tolerance, the "
                              "resonator); --d, --tolerance and --methods are not among its options")
         robots.require_pybullet()
-        if args.table and not os.path.isdir(os.path.dirname(os.path.abspath(args.table))):
-            raise ValueError(f"table: the folder of {args.table} does not exist")
         records = robots.robots_evaluation(args.models, args.targets, args.seed, args.target_seed, show)
         if args.table:
             with open(args.table, "w") as fh:
@@ -181,8 +181,6 @@ def _cmd_experiment(args: argparse.Namespace) -> int:
         if not (np.isfinite(args.seconds) and args.seconds > 0):
             raise ValueError(f"seconds: is {args.seconds!r}; must be finite and > 0")
         require_pybullet()
-        if args.table and not os.path.isdir(os.path.dirname(os.path.abspath(args.table))):
-            raise ValueError(f"table: the folder of {args.table} does not exist")
         records = walk.walk_cases(args.cases or list(walk.DEFAULT_CASES), args.seed, args.seconds, show)
         if args.table:
             with open(args.table, "w") as fh:
