@@ -24,8 +24,12 @@ if [ ! -d "$EIGEN" ]; then
 fi
 mkdir -p build/fuzz/corpus
 echo "== fuzz: building"
-clang++ -std=c++17 -O1 -g -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all -Icpp/include -isystem "$EIGEN" \
-  cpp/src/*.cpp cpp/fuzz/fuzz_core.cpp -o build/fuzz/fuzz_core -lpthread
+flags=(-std=c++17 -O1 -g -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all -Icpp/include -isystem "$EIGEN")
+rm -rf build/fuzz/obj && mkdir -p build/fuzz/obj
+# one object a source, ${JOBS:-2} at a time; then the link
+printf '%s\n' cpp/src/*.cpp cpp/fuzz/fuzz_core.cpp | xargs -P "${JOBS:-2}" -I{} \
+  sh -c 'clang++ "$@" -c "$0" -o "build/fuzz/obj/$(basename "$0" .cpp).o"' {} "${flags[@]}"
+clang++ "${flags[@]}" build/fuzz/obj/*.o -o build/fuzz/fuzz_core -lpthread
 echo "== fuzz: ${SECONDS_TO_RUN} s"
 rc=0
 ASAN_OPTIONS=detect_leaks=1 ./build/fuzz/fuzz_core -max_total_time="$SECONDS_TO_RUN" -max_len=512 -timeout=10 \

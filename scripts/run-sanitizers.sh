@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Sanitizers: an ASan + UBSan build of the C++ tests and of the Python module (a pytest subset runs
-# against it), and a TSan build of the C++ tests (their thread tests included). CI (.ci/run) runs it after
+# against it), and a TSan build of the C++ tests that start threads. CI (.ci/run) runs it after
 # the test command; alone, from anywhere (some 15 minutes on 2 cores):
 #   bash scripts/run-sanitizers.sh
 # Any report fails the run (-fno-sanitize-recover, halt_on_error).
@@ -12,20 +12,26 @@ JOBS=${JOBS:-2}
 "$PY" -m pip install --quiet pybind11 cmeel-eigen pytest
 SITE=$("$PY" -c 'import sysconfig; print(sysconfig.get_paths()["purelib"])')
 PYBIND=$("$PY" -c 'import pybind11; print(pybind11.get_cmake_dir())')
-common=(-DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMLARM_BUILD_TESTS=ON -DCMLARM_NATIVE=OFF -DCMLARM_WERROR=OFF
+common=(-DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMLARM_BUILD_TESTS=ON -DCMLARM_NATIVE=OFF -DCMLARM_WERROR=OFF -DCMAKE_UNITY_BUILD=ON
         "-DCMAKE_PREFIX_PATH=$SITE;$PYBIND" -DPython_EXECUTABLE="$(command -v "$PY")")
 
-build() {  # build DIR FLAGS [more cmake options]
-  local dir=$1 flags=$2
-  shift 2
+build() {  # build DIR FLAGS TARGETS [more cmake options]: TARGETS "all" or a space-separated list
+  local dir=$1 flags=$2 targets=$3
+  shift 3
   cmake -S . -B "$dir" "${common[@]}" "$@" -DCMAKE_CXX_FLAGS="$flags" -DCMAKE_EXE_LINKER_FLAGS="$flags" \
     -DCMAKE_SHARED_LINKER_FLAGS="$flags" -DCMAKE_MODULE_LINKER_FLAGS="$flags" >/dev/null
-  cmake --build "$dir" -j "$JOBS" >/dev/null
+  # shellcheck disable=SC2086  # the targets' names, split
+  cmake --build "$dir" -j "$JOBS" --target $targets >/dev/null
 }
+# The C++ tests that start threads of their own or through the library (shared CMLs and controllers, the
+# codebooks' cache, factorize_batch, the tick's deadline): TSan runs these.
+THREADED=(test_arm test_cml test_codebooks test_controller test_batch test_track)
 
 start=$(date +%s)
 echo "== sanitizers: ASan + UBSan (C++ tests and the Python module)"
-build build/asan "-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all" -DCMLARM_BUILD_PYTHON=ON
+t0=$SECONDS
+build build/asan "-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all" all -DCMLARM_BUILD_PYTHON=ON
+echo "== sanitizers: ASan + UBSan built in $(( SECONDS - t0 )) s"
 ASAN_OPTIONS=detect_leaks=1:halt_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
   ctest --test-dir build/asan -j "$JOBS" --output-on-failure
 pkg=build/asan/pkg
@@ -41,7 +47,10 @@ cp build/asan/cpp/bindings/_core*.so "$pkg/cmlarm/"
   PYTHONPATH="$PWD/../$pkg" "$PY" -m pytest -q -p no:cacheprovider -x \
   test_hypervector.py test_fpe.py test_cml.py test_factorize.py test_threads.py test_interrupt.py test_coarse.py \
   test_scene.py)
-echo "== sanitizers: TSan (C++ tests)"
-build build/tsan "-fsanitize=thread"
-TSAN_OPTIONS=halt_on_error=1 ctest --test-dir build/tsan -j "$JOBS" --output-on-failure
+echo "== sanitizers: ASan + UBSan done at $(( $(date +%s) - start )) s"
+echo "== sanitizers: TSan (the C++ tests with threads: ${THREADED[*]})"
+build build/tsan "-fsanitize=thread" "${THREADED[*]}"
+for t in "${THREADED[@]}"; do
+  TSAN_OPTIONS=halt_on_error=1 "build/tsan/cpp/tests/$t" --gtest_brief=1
+done
 echo "== sanitizers: clean in $(( $(date +%s) - start )) s"

@@ -96,18 +96,23 @@ void fuzz_encode_and_plan(Bytes& b) {
   }
 }
 
+/// 1 to 3 segments of fuzzed lengths and states; with `lines`, some of them linear over a fuzzed range.
+ArmSpec fuzz_arm(Bytes& b, bool lines) {
+  ArmSpec spec;
+  for (Index k = b.small(1, 3); k > 0; --k) {
+    Segment s;
+    s.length = 0.25 + static_cast<double>(b.byte()) / 64.0;
+    s.states = b.small(2, 24);
+    s.ring = !lines || (b.byte() & 1);
+    if (!s.ring) s.start = b.real(), s.span = 0.1 + static_cast<double>(b.byte()) / 64.0;
+    spec.segments.push_back(s);
+  }
+  return spec;
+}
+
 void fuzz_reach(Bytes& b) {
   try {
-    ArmSpec spec;
-    const Index n = b.small(1, 3);
-    for (Index k = 0; k < n; ++k) {
-      Segment s;
-      s.length = 0.25 + static_cast<double>(b.byte()) / 64.0;
-      s.states = b.small(2, 24);
-      s.ring = b.byte() & 1;
-      if (!s.ring) s.start = b.real(), s.span = 0.1 + static_cast<double>(b.byte()) / 64.0;
-      spec.segments.push_back(s);
-    }
+    ArmSpec spec = fuzz_arm(b, true);
     spec.d = 64;
     spec.seed = b.byte();
     spec.constrained = b.byte() & 1;
@@ -130,14 +135,7 @@ double fuzz_size(Bytes& b) { return std::ldexp(1.0 + static_cast<double>(b.byte(
 /// Reaches and ticks of a small arm among fuzzed circles, boxes and floors: every pose played is clear.
 void fuzz_scene(Bytes& b) {
   try {
-    ArmSpec spec;
-    const Index n = b.small(1, 3);
-    for (Index k = 0; k < n; ++k) {
-      Segment s;
-      s.length = 0.25 + static_cast<double>(b.byte()) / 64.0;
-      s.states = b.small(2, 24);
-      spec.segments.push_back(s);
-    }
+    ArmSpec spec = fuzz_arm(b, false);
     spec.d = 64;
     spec.seed = b.byte();
     std::vector<Shape> shapes;
@@ -161,9 +159,12 @@ void fuzz_scene(Bytes& b) {
     const Scene scene = ctl.scene();
     for (int tick = 0; tick < 2; ++tick) {
       const Eigen::Vector2d t(b.real(), b.real());
-      const auto r = (b.byte() & 1) ? ctl.reach(t) : ctl.track(t, 0.01);
-      check(std::isfinite(r.displacement));
-      for (const auto& pose : r.trajectory) check(scene.free(ctl.arm().joints(pose)));
+      const auto clear = [&](const auto& r) {
+        check(std::isfinite(r.displacement));
+        for (const auto& pose : r.trajectory) check(scene.free(ctl.arm().joints(pose)));
+      };
+      if (b.byte() & 1) clear(ctl.reach(t));
+      else clear(ctl.track(t, 0.01));
     }
   } catch (const std::invalid_argument&) {
   }
