@@ -1,4 +1,5 @@
 import math
+import os
 import signal
 
 import numpy as np
@@ -36,3 +37,14 @@ def sigint():
     previous = signal.signal(signal.SIGINT, signal.default_int_handler)
     yield
     signal.signal(signal.SIGINT, previous)
+
+
+try:  # hypothesis's profiles for every property-based file: "ci" (default) or CMLARM_HYPOTHESIS=thorough, 10x
+    from hypothesis import HealthCheck, settings
+
+    _SLOW = [HealthCheck.too_slow, HealthCheck.data_too_large]
+    settings.register_profile("ci", max_examples=500, deadline=None, derandomize=True, suppress_health_check=_SLOW)
+    settings.register_profile("thorough", max_examples=5000, deadline=None, suppress_health_check=_SLOW)
+    settings.load_profile(os.environ.get("CMLARM_HYPOTHESIS", "ci"))
+except ImportError:  # the test extra is not installed: the property-based files skip themselves
+    pass

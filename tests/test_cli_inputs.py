@@ -160,3 +160,17 @@ def test_a_deadline_beyond_the_clock_is_refused(capsys):
     with pytest.raises(ValueError, match="^deadline: is 10000000; must be > 0 seconds, at most 1000000"):
         cmlarm.FactorizeConfig(deadline=1e7)
     assert cmlarm.make_controller("paper").track([1.5, 1.2], deadline=float("inf")).success
+
+
+def test_printed_angles_are_directions_and_tolerances_short(capsys):
+    import re
+
+    for x, y in ((1.5, 1.2), (-1.0, 0.5), (0.3, 2.0)):
+        cli.main(["reach", str(x), str(y), "--preset", "constrained"])
+        out = capsys.readouterr().out
+        angles = [float(v) for v in re.findall(r"angle +(-?[0-9.]+) deg", out)]
+        assert len(angles) == 3 and all(-180 <= a <= 180 for a in angles), out
+    data = os.path.join(os.path.dirname(__file__), "data", "arm3.urdf")
+    cli.main(["reach", "0.5", "0.6", "1.2", "--urdf", data, "--tip", "tool", "--lock", "wrist=0", "--states", "48"])
+    tol = re.search(r"the tolerance (\S+) is judged", capsys.readouterr().out).group(1)
+    assert len(tol.replace("0.", "").lstrip("0")) <= 4, tol

@@ -6,23 +6,18 @@ Examples per run: the "ci" profile (default) runs 2,000 in all; CMLARM_HYPOTHESI
 """
 
 import math
-import os
 import re
 
 import numpy as np
 import pytest
 
 hypothesis = pytest.importorskip("hypothesis")
-from hypothesis import HealthCheck, event, given, settings  # noqa: E402
+from hypothesis import event, given, settings  # noqa: E402
 from hypothesis import strategies as st  # noqa: E402
 
 import cmlarm  # noqa: E402
 
-settings.register_profile("ci", max_examples=500, deadline=None, derandomize=True,
-                          suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
-settings.register_profile("thorough", max_examples=5000, deadline=None,
-                          suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
-settings.load_profile(os.environ.get("CMLARM_HYPOTHESIS", "ci"))
+# the profiles ("ci", "thorough": CMLARM_HYPOTHESIS) are conftest.py's
 
 # Hostile inputs on purpose: huge complex128 values cast to complex64 (the library then refuses the infinities).
 pytestmark = pytest.mark.filterwarnings("ignore:overflow encountered in cast:RuntimeWarning")

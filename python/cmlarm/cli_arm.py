@@ -267,6 +267,11 @@ def reacher(args: argparse.Namespace, dims: int):
     return one, lambda: arm.set_current(start)
 
 
+def degrees(rad: float) -> float:
+    """An angle in degrees within [-180, 180] (a direction: a linear range's 370 degrees is 10)."""
+    return math.remainder(math.degrees(rad), 360.0)
+
+
 def print_reach(rec: dict) -> None:
     """A reach record as text: the arm (3D: its base), the status, each segment, both distances in 3D."""
     dims = len(rec["target"])
@@ -277,13 +282,13 @@ def print_reach(rec: dict) -> None:
     if "joint_positions" in rec:  # an arm from URDF: its joints by name, in the URDF's own convention
         names = rec["joint_names"]
         for name, i, a, j in zip(names, rec["indices"], rec["angles_rad"], rec["joint_positions"]):
-            print(f"  {name:<20} state {i:4d}  link angle {np.degrees(a):8.2f} deg  joint {np.degrees(j):8.2f} deg (URDF)")
+            print(f"  {name:<20} state {i:4d}  link angle {degrees(a):8.2f} deg  joint {np.degrees(j):8.2f} deg (URDF)")
     else:
         for name, i, a, j in zip(names, rec["indices"], rec["angles_rad"], rec["joint_rad"]):
-            print(f"  {name:<10} state {i:3d}  angle {np.degrees(a):8.2f} deg  joint {np.degrees(j):8.2f} deg")
+            print(f"  {name:<10} state {i:3d}  angle {degrees(a):8.2f} deg  joint {degrees(j):8.2f} deg")
     print(f"end effector {tuple(round(v, 4) for v in rec['end_effector'])}")
     print(f"displacement {rec['displacement']:.4f} from the target{' in 3D' if dims == 3 else ''} "
-          f"(the tolerance {rec['tolerance']:g} is judged on it)")
+          f"(the tolerance {rec['tolerance']:.4g} is judged on it)")
     if dims == 3:
         print(f"  in the arm's plane {rec['plane_displacement']:.4f} from the plane point "
               f"{tuple(round(v, 4) for v in rec['plane_target'])} "
