@@ -6,9 +6,11 @@
 # Uses the python3 on PATH (a virtual environment if one is active). Needs GoogleTest: Debian's
 # libgtest-dev is installed with apt-get when missing and we are root.
 #
-# After the install, two lanes run at once: pytest (one core, mostly) and the C++ lane (the ctest build, ctest,
-# the quick start, then $CMLARM_ALSO if set: CI's sanitizers and fuzzing). Each lane's output goes to a log
-# under build/lanes/, printed whole when both are done; the run fails if either does. Each step prints its time.
+# After the install, two lanes run at once, one core each: the Python lane (pytest, then the README's C++ quick
+# start, then $CMLARM_AFTER_PYTEST if set) and the C++ lane (the ctest build, ctest, the example against the
+# installed package, then $CMLARM_AFTER_CTEST if set); CI sets the two to the fuzzing and the sanitizers. Each
+# lane's output goes to a log under build/lanes/, printed whole when both are done; the run fails if either
+# does. Each step prints its time.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 PY=${PYTHON:-python3}
@@ -61,16 +63,19 @@ cpp_lane() {
   # the example program against the installed Python package: the same configurations
   (cd tests && export CMLARM_EXAMPLE="$ROOT/build/ctest/cpp/examples/reach_example" &&
     step "C++ and Python: the example agrees" "$PY" -m pytest -q -p no:cacheprovider "$AGREE")
-  step "C++: the README's quick start, as it stands (scripts/cpp-quickstart.sh)" env PYTHON="$PY" bash scripts/cpp-quickstart.sh
-  if [ -n "${CMLARM_ALSO:-}" ]; then
-    step "$CMLARM_ALSO" bash -c "$CMLARM_ALSO"
+  if [ -n "${CMLARM_AFTER_CTEST:-}" ]; then
+    step "$CMLARM_AFTER_CTEST" bash -c "$CMLARM_AFTER_CTEST"
   fi
 }
 
 python_lane() {
   # Run from outside the source tree so that the installed package (with its compiled _core) is tested; the
   # test of the C++ example runs in the C++ lane, once the example is built.
-  (cd tests && step "Python: pytest" "$PY" -m pytest -q -p no:cacheprovider . --deselect "$AGREE")
+  (cd tests && step "Python: pytest" "$PY" -m pytest -q -p no:cacheprovider --durations=25 . --deselect "$AGREE")
+  step "C++: the README's quick start, as it stands (scripts/cpp-quickstart.sh)" env PYTHON="$PY" bash scripts/cpp-quickstart.sh
+  if [ -n "${CMLARM_AFTER_PYTEST:-}" ]; then
+    step "$CMLARM_AFTER_PYTEST" bash -c "$CMLARM_AFTER_PYTEST"
+  fi
 }
 
 step "pip install .[test,sweep,robots,sim,planners] (builds the extension)" install

@@ -174,3 +174,9 @@ def test_printed_angles_are_directions_and_tolerances_short(capsys):
     cli.main(["reach", "0.5", "0.6", "1.2", "--urdf", data, "--tip", "tool", "--lock", "wrist=0", "--states", "48"])
     tol = re.search(r"the tolerance (\S+) is judged", capsys.readouterr().out).group(1)
     assert len(tol.replace("0.", "").lstrip("0")) <= 4, tol
+
+
+def test_indistinguishable_states_name_the_segment(tmp_path, capsys):
+    spec = {"segments": [{"length": 1.0, "states": 19}, {"length": 1e-300, "states": 19}]}
+    fails(capsys, ["reach", "1", "0", "--spec", write(tmp_path, "tiny.json", spec)],
+          "segments[1].states: nodes 0 and 1 are indistinguishable")

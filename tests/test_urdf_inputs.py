@@ -232,7 +232,8 @@ def test_a_link_the_core_refuses_after_the_check_is_still_named(monkeypatch):
     too (the check's threshold raised here to let 700 states through)."""
     monkeypatch.setattr(U, "MAX_NODE_SIMILARITY", 0.99995)
     with pytest.raises(ValueError, match=r"arm3\.urdf: joint 'shoulder': its link's states are at the edge of what the "
-                                         r"encoder tells apart \(states: nodes \d+ and \d+ are indistinguishable"):
+                                         r"encoder tells apart \((segments\[\d+\]\.)?states: nodes \d+ and \d+ are "
+                                         r"indistinguishable"):
         cmlarm.from_urdf(ARM3, "tool", states=[700, 8, 8], base_states=8, d=64)
 
 

@@ -49,9 +49,14 @@ struct Arm::Table {
 Arm::Arm(ArmSpec spec)
     : spec_(checked(spec)), encoder_(spec_.d, 2, spec_.seed, spec_.bandwidth), books_([&] {
         std::vector<Matrix<c64>> states;
-        for (const Segment& g : spec_.segments) {
-          cmls_.push_back(g.ring ? ring_cml<c64>(encoder_, g.states, g.length, g.start)
-                                 : linear_cml<c64>(encoder_, g.states, g.length, g.start, g.start + g.span));
+        for (std::size_t k = 0; k < spec_.segments.size(); ++k) {
+          const Segment& g = spec_.segments[k];
+          try {
+            cmls_.push_back(g.ring ? ring_cml<c64>(encoder_, g.states, g.length, g.start)
+                                   : linear_cml<c64>(encoder_, g.states, g.length, g.start, g.start + g.span));
+          } catch (const std::invalid_argument& err) {  // the CML's "states: ..." said of this segment
+            throw std::invalid_argument("segments[" + show(k) + "]." + err.what());
+          }
           states.push_back(cmls_.back().states());
         }
         return Codebooks<c64>(std::move(states));

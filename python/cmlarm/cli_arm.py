@@ -426,8 +426,9 @@ def _tracker(args: argparse.Namespace, dims: int):
 
 def _print_track(figures: dict, tolerance: float) -> None:
     found = ", ".join(f"{name} {count}" for name, count in sorted(figures["search"].items(), key=lambda kv: -kv[1]))
+    mean = figures["displacement_mean"]
     print(f"{figures['reached']}/{figures['ticks']} ticks reached within the tolerance {tolerance:.4g}; "
-          f"mean displacement {figures['displacement_mean']:.4f}")
+          f"mean displacement {mean:.4f}" + (f" ({mean:.4g})" if mean >= 1e6 else ""))
     print(f"state steps per tick {figures['state_steps_per_tick']:.3f}; ticks with a jump of more than 2 states "
           f"{figures['jump_ticks']}; found by {found}")
     print(f"latency per tick p50 {figures['latency_ms_p50']:.3f} ms, p99 {figures['latency_ms_p99']:.3f} ms, "

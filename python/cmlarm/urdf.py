@@ -25,6 +25,7 @@ import os
 import re
 import reprlib
 import xml.etree.ElementTree as ET
+from types import SimpleNamespace
 from typing import Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
@@ -508,6 +509,16 @@ def _start(path: str, plane: List[Joint], limits, signs: List[int], segs: List[d
         q = 0.0 if lower <= 0.0 <= upper or upper - lower >= _TWO_PI else lower + 0.5 * (upper - lower)
         wanted.append(sign * q)
     frames = [node_angles(s) - s["bend"] for s in segs]
+    # First the rule of earlier versions, kept where it holds (the same start, the same records): each link's
+    # state nearest its absolute angle on its own (the bends plus the signed joint positions).
+    nearest, frame = [], 0.0
+    for q, seg in zip(wanted, segs):
+        frame += q
+        nearest.append(nearest_state(SimpleNamespace(ring=seg["ring"], start=seg["start"], states=seg["states"],
+                                                     span=seg.get("span", 0.0)), frame + seg["bend"]))
+    previous = np.concatenate([[0.0], [frames[k][i] for k, i in enumerate(nearest[:-1])]])
+    if all(_joint_ok(seg, np.array([frames[k][i] - previous[k]]))[0] for k, (seg, i) in enumerate(zip(segs, nearest))):
+        return nearest
     dead = [np.zeros(s["states"], dtype=bool) for s in segs]
 
     def candidates(k: int, previous: float):
@@ -771,10 +782,12 @@ def from_urdf(path, tip: str, lock: Optional[Dict[str, float]] = None, states=No
     except TypeError as err:  # a setting of the wrong type, named by the bindings
         raise ValueError(" ".join(str(err).split())) from None
     except ValueError as err:
-        found = re.match(r"states: nodes (\d+) and (\d+) are indistinguishable \(similarity ([^ )]+)", str(err))
+        found = re.match(r"(?:segments\[(\d+)\]\.)?states: nodes (\d+) and (\d+) are indistinguishable \(similarity "
+                         r"([^ )]+)", str(err))
         if not found:
             raise
-        link = _refused_link(segs, spec, int(found.group(1)), int(found.group(2)), float(found.group(3)))
+        link = (int(found.group(1)) if found.group(1) is not None else  # the plane arm's segment, or the base's codes
+                _refused_link(segs, spec, int(found.group(2)), int(found.group(3)), float(found.group(4))))
         if link is None:  # no link's states are that pair: the base's circular codes
             raise ValueError(f"base_states: the base's {base_states} states (joint '{bj.name}') at d {spec.d}: {err}; "
                              "a larger d or fewer base states") from None
