@@ -72,7 +72,7 @@ def test_far_targets_give_finite_records_or_a_named_error(tmp_path, capsys):
     assert cli.main(["reach", "1e200", "0", "0", "--json"]) == 1
     rec = json.loads(capsys.readouterr().out)
     assert np.isfinite(rec["displacement"]) and rec["displacement"] > 1e199
-    fails(capsys, ["reach", "1e301", "0", "0"], "farther than 1e+300 from the base")
+    fails(capsys, ["reach", "1e301", "0", "0"], "farther than 1e300 from the base")
     targets = write(tmp_path, "t.csv", "x,y,z\n1,0,0.5\n1e301,0,0\n0,1,0.5\n")
     out = str(tmp_path / "o.jsonl")
     fails(capsys, ["reach", "--targets", targets, "--out", out], "line 3")

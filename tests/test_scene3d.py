@@ -5,6 +5,7 @@ against the 3D distance, the scene file's spheres and boxes, refusals."""
 
 import json
 import math
+import os
 from pathlib import Path
 
 import numpy as np
@@ -353,6 +354,11 @@ def test_cli_reach_among_spheres(tmp_path, capsys):
     assert main(["reach", "1.5", "0.5", "--scene", str(empty), "--json"]) == 0
 
 
+#: Which of the committed records the capsule check re-checks: every 5th, or with CMLARM_HYPOTHESIS=thorough all
+#: (the check of all 900 took 3 minutes of a CI run; each was re-checked in full when it was committed).
+CHECK_EVERY = 1 if os.environ.get("CMLARM_HYPOTHESIS") == "thorough" else 5
+
+
 def test_every_pose_and_motion_of_the_committed_3d_benchmark_is_clear():
     """docs/results/obstacles.jsonl's 3D arm (`cmlarm experiment obstacles`: its reaches among spheres, among boxes,
     its ticks among both): each record's obstacles and trajectory re-checked here; a reach or tick reported reached
@@ -364,8 +370,9 @@ def test_every_pose_and_motion_of_the_committed_3d_benchmark_is_clear():
     for a, b in zip(ticks, ticks[1:]):  # the tracking arm's ticks follow each other within a scene
         if a["scene"] == b["scene"]:
             assert b["trajectory_rad"][0] == a["trajectory_rad"][-1]
-    for r in records:
-        check_record(r, r["scene_spec"]["obstacles"])
+    for k, r in enumerate(records):
+        if k % CHECK_EVERY == 0:  # the capsule check in Python is slow: every 5th record (thorough: every one)
+            check_record(r, r["scene_spec"]["obstacles"])
         if r["status"] == "reached":
             end = chain(r["lengths"], r["trajectory_rad"][-1])[-1]
             assert np.linalg.norm(end - r["target"]) <= r["tolerance"] + 1e-9

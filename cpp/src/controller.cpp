@@ -165,7 +165,7 @@ void Controller::check_target(const Eigen::Vector2d& target) {
   if (!target.allFinite())
     fail("target", "is (" + show(target.x()) + ", " + show(target.y()) + "); coordinates must be finite");
   if (std::hypot(target.x(), target.y()) > kMaxTargetDistance)
-    fail("target", "is (" + show(target.x()) + ", " + show(target.y()) + "); farther than " + show(kMaxTargetDistance) +
+    fail("target", "is (" + show(target.x()) + ", " + show(target.y()) + "); farther than " + kMaxTargetDistanceText +
                        " from the base");
 }
 

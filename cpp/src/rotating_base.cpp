@@ -109,7 +109,7 @@ BaseSplit base_split(const RotatingBase& base, const Eigen::Vector3d& target) {
   const BaseFrame f = base_frame(base);
   const Eigen::Vector3d r = target - base.origin;
   if (!(r.cwiseAbs().maxCoeff() <= kMaxTargetDistance))
-    fail("target", "is " + show_entries(target) + "; farther than " + show(kMaxTargetDistance) + " from the base");
+    fail("target", "is " + show_entries(target) + "; farther than " + kMaxTargetDistanceText + " from the base");
   const double x = r.dot(f.e), y = r.dot(f.n), d = base.offset;
   BaseSplit out;
   out.rho = std::hypot(x, y);

@@ -358,7 +358,7 @@ def cmd_reach(args: argparse.Namespace) -> int:
     if not np.all(np.isfinite(args.point)):
         raise ValueError(f"target: coordinates must be finite, got {' '.join(map(str, args.point))}")
     if np.max(np.abs(args.point)) > MAX_TARGET_DISTANCE:
-        raise ValueError(f"target: is {' '.join(map(str, args.point))}; farther than {MAX_TARGET_DISTANCE:g} from the base")
+        raise ValueError(f"target: is {' '.join(map(str, args.point))}; farther than 1e300 from the base")
     check_figures(args, [args.spec, args.scene])
     one, _ = reacher(args, len(args.point))
     rec = one(np.array(args.point, float))

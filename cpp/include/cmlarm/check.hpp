@@ -17,6 +17,8 @@ namespace cmlarm {
 /// The farthest a target may lie from the base (any coordinate, 2D or 3D): displacements near the largest double
 /// would overflow.
 constexpr double kMaxTargetDistance = 1e300;
+/// kMaxTargetDistance as the messages write it.
+constexpr const char* kMaxTargetDistanceText = "1e300";
 
 /// The longest finite time budget (seconds, some 11.6 days): a clock's time point of a larger one would overflow.
 constexpr double kMaxDeadline = 1e6;
