@@ -18,7 +18,7 @@ from .cli_arm import (CLI_BASE_STATES, D, EXIT_BAD_INPUT, EXIT_INTERRUPTED, EXIT
 from .cli_walk import add_walk
 from .spec import PRESET_NAMES, preset_record
 
-__all__ = ["CLI_BASE_STATES", "D", "EXIT_BAD_INPUT", "EXIT_INTERRUPTED", "EXIT_MISSED", "EXIT_OK", "LAB_COMMANDS",
+__all__ = ["CLI_BASE_STATES", "D", "EXIT_BAD_INPUT", "EXIT_BROKEN_PIPE", "EXIT_INTERRUPTED", "EXIT_MISSED", "EXIT_OK", "LAB_COMMANDS",
            "TOLERANCE", "build_parser", "main", "positive_int", "seed_arg"]
 
 #: The lab's commands (:mod:`cmlarm.lab.cli`), with their help lines: imported only when one of them runs.
