@@ -81,6 +81,8 @@ def test_far_targets_give_finite_records_or_a_named_error(tmp_path, capsys):
 
 def test_a_long_csv_field_is_named(tmp_path, capsys):
     path = write(tmp_path, "p.csv", "t,x,y\n0," + "1" * 200_000 + ",0\n")
+    fails(capsys, ["track", "--path", path], "line 2 is longer than 10000 characters")
+    path = write(tmp_path, "q.csv", "t,x,y\n0," + "1" * 5_000 + ",0\n")
     fails(capsys, ["track", "--path", path], "line 2: field larger than field limit")
 
 
@@ -180,3 +182,47 @@ def test_indistinguishable_states_name_the_segment(tmp_path, capsys):
     spec = {"segments": [{"length": 1.0, "states": 19}, {"length": 1e-300, "states": 19}]}
     fails(capsys, ["reach", "1", "0", "--spec", write(tmp_path, "tiny.json", spec)],
           "segments[1].states: nodes 0 and 1 are indistinguishable")
+
+
+def test_endless_and_huge_inputs_are_refused(capsys, tmp_path):
+    """--targets /dev/zero read one endless line (8 GB in 15 s); 2,001 --offsets asked for 4 million points."""
+    fails(capsys, ["reach", "--targets", "/dev/zero", "--out", str(tmp_path / "z.jsonl")], "targets: /dev/zero line 1 is longer")
+    fails(capsys, ["track", "--path", "/dev/zero"], "path: /dev/zero line 1 is longer")
+    fails(capsys, ["encode", "0", "0", "--offsets"] + [str(k / 1000) for k in range(2001)], "offsets: 2001 given")
+    import cmlarm
+
+    for args, name in (((0, 0), "reach"), ((float("nan"), 1), "link_radius"), ((1, float("inf")), "reach")):
+        with pytest.raises(ValueError, match=f"^{name}: "):
+            cmlarm.sample_step(*args)
+    with pytest.raises(TypeError, match=r"^obstacles\[1\]: is 2; must be a cmlarm.Shape"):
+        cmlarm.Scene(0.1, [cmlarm.Shape("circle", [0, 2], radius=0.1), 2])
+    with pytest.raises(TypeError, match="^obstacles: must be a list"):
+        cmlarm.Scene(0.1, None)
+    with pytest.raises(ValueError, match="^stop: is start"):
+        cmlarm.paths.line((0, 0), (0, 0))
+
+
+def test_options_that_do_nothing_alone_are_refused(capsys, tmp_path):
+    fails(capsys, ["reach", "1", "1", "--out", str(tmp_path / "o.jsonl")], "out: goes with --targets")
+    fails(capsys, ["reach", "1", "1", "--chain"], "chain: goes with --targets")
+    gif = str(tmp_path / "same.gif")
+    fails(capsys, ["reach", "1", "1", "--plot", gif, "--animate", gif], "animate: " + gif + " is --plot's file too")
+
+
+def test_negative_exponents_are_numbers(capsys):
+    assert cli.main(["reach", "-1e-1", "1.5", "--json"]) in (0, 1)
+    assert json.loads(capsys.readouterr().out)["target"] == [-0.1, 1.5]
+    fails(capsys, ["reach", "-inf", "1"], "target: coordinates must be finite")
+
+
+def test_a_closed_pipe_as_out_is_quiet(tmp_path):
+    script = textwrap.dedent("""
+        import os, sys
+        r, w = os.pipe()
+        os.close(r)
+        from cmlarm import cli
+        code = cli.main(["track", "--circle", "0,0,1.2", "--ticks", "3", "--quiet", "--out", "/dev/fd/%d" % w])
+        os.write(2, b"exit %d" % code)
+    """)
+    done = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True)
+    assert "exit 141" in done.stderr and "Traceback" not in done.stderr, done.stderr

@@ -127,7 +127,7 @@ BAD = [
     ("width", lambda: paths.figure_eight(width="a")),
     ("start", lambda: paths.line((0, 0, 0, 0), (1, 1))),
     ("stop", lambda: paths.line((0, 0), (1, 1, 1))),
-    ("length", lambda: paths.line((1, 1), (1, 1))),
+    ("^stop: is start", lambda: paths.line((1, 1), (1, 1))),
     ("start", lambda: paths.random_walk((float("inf"), 0))),
     ("speed", lambda: paths.random_walk((0, 0), speed=0)),
     ("seed", lambda: paths.random_walk((0, 0), seed=-1)),

@@ -304,3 +304,10 @@ def test_odd_cml_settings_are_refused_before_the_legs_are_built(kwargs, message)
 def test_odd_options_exit_2_naming_the_option(argv, message, capsys):
     code, _, err = run(QUICK + argv, capsys)
     assert code == 2 and message in err, err
+
+
+def test_a_pictures_format_is_checked_before_the_walk(capsys, tmp_path):
+    """--plot w.txt failed after the walk with matplotlib's message; --plot /dev/full printed "wrote"."""
+    for path in (str(tmp_path / "w.txt"), "/dev/full"):
+        assert main(["walk", "--sim", "kinematic", "--seconds", "0.05", "--quiet", "--plot", path]) == 2
+        assert "plot: " + path + " is of an unknown format" in capsys.readouterr().err

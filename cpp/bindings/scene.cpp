@@ -2,6 +2,9 @@
 #include <pybind11/eigen.h>
 #include <pybind11/stl.h>
 
+#include <cmath>
+#include <string>
+
 #include "common.hpp"
 
 #include "cmlarm/scene.hpp"
@@ -84,13 +87,30 @@ void init_scene(py::module_& m) {
         return segment_distance(s, point_arg<2>(a, "a"), point_arg<2>(b, "b"));
       }, py::arg("a"), py::arg("b"), "The distance from the segment ab to the shape (0 when they touch).");
 
-  m.def("sample_step", &sample_step, py::arg("link_radius"), py::arg("reach"),
+  m.def("sample_step", [](const py::object& link_radius, const py::object& reach) {
+        const double r = number_arg(link_radius, "link_radius"), l = number_arg(reach, "reach");
+        if (!(std::isfinite(r) && r >= 0)) fail("link_radius", "is " + show(r) + "; must be finite and >= 0");
+        if (!(std::isfinite(l) && l > 0)) fail("reach", "is " + show(l) + "; must be finite and > 0");
+        return sample_step(r, l);
+      }, py::arg("link_radius"), py::arg("reach"),
         "The farthest a point of the arm moves between two poses checked along a motion: the link radius, but at "
         "least 1/1000 of the arm's reach.");
   py::class_<Scene>(m, "Scene", "Obstacles in a planar arm's plane and the thickness of its links (a capsule of "
                                  "link_radius about each segment between joints).")
-      .def(py::init([](const py::object& link_radius, std::vector<Shape> shapes) {
-             return Scene(number_arg(link_radius, "link_radius"), std::move(shapes));
+      .def(py::init([](const py::object& link_radius, const py::object& obstacles) {
+             const double r = number_arg(link_radius, "link_radius");
+             if (!py::isinstance<py::sequence>(obstacles) || py::isinstance<py::str>(obstacles))
+               throw py::type_error("obstacles: must be a list of cmlarm.Shape, got " + std::string(py::repr(obstacles)));
+             std::vector<Shape> shapes;
+             const auto items = obstacles.cast<py::sequence>();
+             for (std::size_t k = 0; k < items.size(); ++k) {
+               const py::object item = items[k];
+               if (!py::isinstance<Shape>(item))
+                 throw py::type_error("obstacles[" + std::to_string(k) + "]: is " + std::string(py::repr(item)) +
+                                      "; must be a cmlarm.Shape");
+               shapes.push_back(item.cast<Shape>());
+             }
+             return Scene(r, std::move(shapes));
            }), py::arg("link_radius"), py::arg("obstacles"))
       .def_property_readonly("link_radius", &Scene::link_radius)
       .def_property_readonly("obstacles", &Scene::shapes)

@@ -6,6 +6,7 @@ import argparse
 import difflib
 import json
 import os
+import re
 import sys
 import textwrap
 from typing import Iterable, Sequence
@@ -29,6 +30,8 @@ LAB_COMMANDS = {
     "sweep": "run a parameter sweep of an experiment (a TOML spec) on local workers or a Dask cluster, resumably",
 }
 BANDWIDTH = _core.Encoder().bandwidth
+#: The most offsets of `cmlarm encode` (each pair of them a point: 10,000 points of d floats).
+MAX_OFFSETS = 100
 #: 128 + SIGPIPE, as a tool that the signal ends.
 EXIT_BROKEN_PIPE = 141
 EPILOG = """exit status:
@@ -48,6 +51,8 @@ class Parser(argparse.ArgumentParser):
     def __init__(self, *args, **kwargs):
         kwargs.setdefault("allow_abbrev", False)
         super().__init__(*args, **kwargs)
+        # `-1e300` and `-inf` are numbers (argparse's own rule knows -1 and -.5 only); no option looks like one
+        self._negative_number_matcher = re.compile(r"^-(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?$|^-(inf|nan)$", re.I)
 
     def unknown(self, extras: Sequence[str]) -> None:
         """Exits 2 naming the arguments this command does not take, with the nearest option of each."""
@@ -69,6 +74,9 @@ class HelpFormatter(argparse.RawDescriptionHelpFormatter):
 
 
 def _cmd_encode(args: argparse.Namespace) -> int:
+    if len(args.offsets) > MAX_OFFSETS:
+        raise ValueError(f"offsets: {len(args.offsets)} given; at most {MAX_OFFSETS} (the points are their pairs: "
+                         f"{MAX_OFFSETS ** 2} at most)")
     enc = _core.Encoder(d=args.d, axes=2, seed=args.seed, bandwidth=args.bandwidth)
     target = np.array([args.x, args.y], dtype=float)
     p = enc.encode(target)

@@ -315,6 +315,8 @@ def check_figures(args: argparse.Namespace, inputs: Sequence[Optional[str]] = ()
         if path is not None:
             plots.check_picture(path, option, animation=option == "animate")
             check_output(path, option, exists_ok=True, inputs=inputs)
+    if args.plot is not None and args.animate is not None and os.path.abspath(args.plot) == os.path.abspath(args.animate):
+        raise ValueError(f"animate: {args.animate} is --plot's file too; give each picture its own")
 
 
 def check_out(path: str, inputs: Sequence[str], force: bool) -> None:
@@ -353,6 +355,10 @@ def cmd_reach(args: argparse.Namespace) -> int:
 
     if args.targets:
         return _reach_batch(args)
+    for option in ("out", "chain", "force"):
+        if getattr(args, option) not in (None, False):
+            raise ValueError(f"{option}: goes with --targets FILE.csv (a batch); one target's record is printed "
+                             "(--json)")
     if len(args.point) not in (2, 3):
         raise ValueError(f"target: give X Y or X Y Z, got {len(args.point)} number{'' if len(args.point) == 1 else 's'}")
     if not np.all(np.isfinite(args.point)):

@@ -116,8 +116,9 @@ def _check_outputs(args: argparse.Namespace) -> None:
         check_output(path, option, args.force, exists_ok=option != "out")
         if any(os.path.abspath(path) == os.path.abspath(p) for _, p in outputs[:k]):
             raise ValueError(f"{option}: {path} is another option's output too; give each its own file")
-    if args.plot or args.video:
-        plots.require_matplotlib("plot" if args.plot else "video")
+    for option, animation in (("plot", False), ("video", True)):  # matplotlib there, a format it writes
+        if getattr(args, option) is not None:
+            plots.check_picture(getattr(args, option), option, animation=animation)
 
 
 def _streams(args: argparse.Namespace, cfg: CpgConfig, block, videos: dict) -> dict:

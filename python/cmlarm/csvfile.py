@@ -15,9 +15,26 @@ import numpy as np
 MAX_FIELD = 1000
 
 
+#: The longest line of a file (a row of four numbers is some 100 characters) and the most rows (a path's ticks).
+MAX_LINE = 10 * MAX_FIELD
+MAX_ROWS = 10 ** 7
+
+
+def _lines(fh, name: str, path: str):
+    """The file's lines, each read with a cap (an endless line, /dev/zero's, is refused, not held)."""
+    for k in range(MAX_ROWS + 2):
+        line = fh.readline(MAX_LINE + 1)
+        if not line:
+            return
+        if len(line) > MAX_LINE:
+            raise ValueError(f"{name}: {path} line {k + 1} is longer than {MAX_LINE} characters")
+        yield line
+    raise ValueError(f"{name}: {path} has more than {MAX_ROWS:,} rows")
+
+
 def _rows(fh, name: str, path: str):
     """(line, row) of the file, a csv.Error (a field over MAX_FIELD characters, a NUL) as a ValueError."""
-    reader = csv.reader(fh)
+    reader = csv.reader(_lines(fh, name, path))
     while True:
         try:
             row = next(reader)

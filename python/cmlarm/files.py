@@ -161,6 +161,8 @@ def open_output(path: Optional[str], option: str, force: bool = False, whole: bo
             if target != path:
                 os.replace(target, path)
             done = True
+        except BrokenPipeError:  # the reader of a pipe stopped reading: the command line ends quietly (141)
+            raise
         except OSError as err:
             raise ValueError(f"{option}: cannot write {path}: {err.strerror or err}") from None
     finally:

@@ -99,6 +99,8 @@ def line(start: Sequence[float], stop: Sequence[float], speed: float = 0.05, tic
     a, b = _point(start, "start"), _point(stop, "stop")
     if a.size != b.size:
         raise ValueError(f"stop: has {b.size} coordinates, start has {a.size}")
+    if np.array_equal(a, b):
+        raise ValueError(f"stop: is start ({', '.join(f'{v:g}' for v in a)}); a line needs two points")
     return along(np.stack([a, b]), speed, ticks, closed=False)
 
 
