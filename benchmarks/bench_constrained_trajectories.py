@@ -18,7 +18,7 @@ import time
 import numpy as np
 
 import cmlarm
-from cmlarm._progress import progress
+from cmlarm.io.progress import progress
 from cmlarm.lab.targets import arm_grid
 
 

@@ -44,7 +44,7 @@ def main() -> int:
     ap.add_argument("--repeat", type=int, default=3)
     args = ap.parse_args()
     from cmlarm.lab.sweep.spec import load_spec
-    from cmlarm.urdf import read_chain
+    from cmlarm.robots.urdf import read_chain
 
     rows = []
     with tempfile.TemporaryDirectory() as tmp:

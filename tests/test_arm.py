@@ -7,10 +7,11 @@ import numpy as np
 import pytest
 
 import cmlarm
-from cmlarm import kinematics
-from cmlarm.arm import Arm3D, make_controller, reach_record
-from cmlarm.kinematics import joints_3d
-from cmlarm.spec import preset_record
+from cmlarm.arm import kinematics
+from cmlarm.arm.arm3d import Arm3D
+from cmlarm.arm.controller import make_controller, reach_record
+from cmlarm.arm.kinematics import joints_3d
+from cmlarm.arm.spec import preset_record
 
 
 def test_presets_match_the_paper():
@@ -340,7 +341,7 @@ def test_3d_errors_are_value_errors():
 
 
 def test_custom_spec_records_round_trip():
-    from cmlarm.spec import spec_from_record, spec_record
+    from cmlarm.arm.spec import spec_from_record, spec_record
 
     rec = spec_record(cmlarm.preset("constrained"))
     spec = spec_from_record(rec)

@@ -4,7 +4,8 @@ import sys
 
 import pytest
 
-from cmlarm import cli, cli_arm
+from cmlarm import cli
+from cmlarm.cli import arm as cli_arm
 
 
 def run(*args):
@@ -148,7 +149,7 @@ def test_reach_csv_3d_resets_base_and_arm(tmp_path):
 def test_progress_bar_draws_final_state_once():
     import io
 
-    from cmlarm._progress import progress
+    from cmlarm.io.progress import progress
 
     buf = io.StringIO()
     assert list(progress(range(3), "x", stream=buf)) == [0, 1, 2]
@@ -198,7 +199,7 @@ def test_progress_off_a_terminal_writes_lines_not_redraws(monkeypatch):
     """A log (a CI job) got a redrawn bar ten times a second: one ever-growing line."""
     import io
 
-    from cmlarm import _progress
+    from cmlarm.io import progress as _progress
 
     clock = iter(range(0, 1000, 10))  # each item 10 s later
     monkeypatch.setattr(_progress.time, "monotonic", lambda: float(next(clock)))

@@ -8,7 +8,8 @@ import sys
 
 import pytest
 
-from cmlarm import _core, cli, cli_arm, plots
+from cmlarm import _core, cli, plots
+from cmlarm.cli import arm as cli_arm
 
 
 def run(*args):

@@ -3,7 +3,6 @@ argument, every output checked before the work, finite records for any finite ta
 
 import json
 import os
-import resource
 import stat
 import subprocess
 import sys
@@ -199,7 +198,7 @@ def test_endless_and_huge_inputs_are_refused(capsys, tmp_path):
     with pytest.raises(TypeError, match="^obstacles: must be a list"):
         cmlarm.Scene(0.1, None)
     with pytest.raises(ValueError, match="^stop: is start"):
-        cmlarm.paths.line((0, 0), (0, 0))
+        cmlarm.io.paths.line((0, 0), (0, 0))
 
 
 def test_options_that_do_nothing_alone_are_refused(capsys, tmp_path):

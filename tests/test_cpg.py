@@ -1,4 +1,4 @@
-"""The Hopf CPG (cmlarm.cpg): amplitudes converge, the gait's phase offsets hold under the coupling, the duty
+"""The Hopf CPG (cmlarm.legged.cpg): amplitudes converge, the gait's phase offsets hold under the coupling, the duty
 factor of the simulated phases is the configured one, foot targets stay in their box; bad parameters named."""
 
 import math
@@ -6,7 +6,7 @@ import math
 import numpy as np
 import pytest
 
-from cmlarm.cpg import GAITS, Cpg, CpgConfig, config_for_duty
+from cmlarm.legged.cpg import GAITS, Cpg, CpgConfig, config_for_duty
 
 
 def run(cfg, seconds=3.0, dt=0.002, perturb=None):

@@ -266,7 +266,7 @@ def test_an_error_in_a_worker_thread_reaches_the_caller(sigint):
     timer.cancel()
     # stopped within a few targets' time per thread, not after the 32 each the whole batch would take (a ratio
     # measured in this run: a fixed bound of 30 s failed at 31.8 s under ASan on a slow day)
-    assert time.perf_counter() - t0 < 0.3 + 4 * one_each + 1.0
+    assert time.perf_counter() - t0 < 0.3 + 8 * one_each
 
 
 @pytest.mark.parametrize("scale", [1e-30, 1e30])

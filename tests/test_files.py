@@ -1,4 +1,4 @@
-"""A user's files (cmlarm.files): JSON and TOML read within limits with errors naming the file and the key, and
+"""A user's files (cmlarm.io.files): JSON and TOML read within limits with errors naming the file and the key, and
 outputs checked before the work and never a device replaced by a file."""
 
 import os
@@ -6,7 +6,7 @@ import stat
 
 import pytest
 
-from cmlarm import files
+from cmlarm.io import files
 
 
 def write(tmp_path, name, data):

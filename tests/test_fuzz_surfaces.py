@@ -16,10 +16,10 @@ from hypothesis import given, settings  # noqa: E402
 from hypothesis import strategies as st  # noqa: E402
 
 from cmlarm import cli  # noqa: E402
-from cmlarm.csvfile import read_points  # noqa: E402
-from cmlarm.files import check_tree  # noqa: E402
-from cmlarm.scene import scene_from_dict  # noqa: E402
-from cmlarm.spec import spec_from_record  # noqa: E402
+from cmlarm.io.csvfile import read_points  # noqa: E402
+from cmlarm.io.files import check_tree  # noqa: E402
+from cmlarm.scenes.planar import scene_from_dict  # noqa: E402
+from cmlarm.arm.spec import spec_from_record  # noqa: E402
 
 HOSTILE_NUMBERS = st.sampled_from([0, -1, 1, 0.05, 1e-12, 1e-300, 1e300, 10 ** 400, -(10 ** 30), True, False,
                                    float("nan"), float("inf"), 2.5, 3, 400])
@@ -123,7 +123,7 @@ URDF = open(os.path.join(os.path.dirname(__file__), "data", "arm3.urdf")).read()
                 max_size=3))
 def test_a_damaged_urdf_is_read_or_refused_by_name(tmp_path_factory, edits):
     pytest.importorskip("urdf_parser_py")
-    from cmlarm.urdf import from_urdf
+    from cmlarm.robots.urdf_arm import from_urdf
 
     text = URDF
     for at, piece in sorted(edits, reverse=True):

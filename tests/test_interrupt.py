@@ -1,8 +1,9 @@
 """Ctrl-C stops long C++ work promptly (KeyboardInterrupt), and the counts that bound work are limited.
 
-The bound on the time to stop (STOPS_WITHIN) is loose: the uninterrupted work takes far longer (the ring5 scan
-many seconds in a Release build, minutes under ASan), so a Ctrl-C that was not honoured still fails it, while a
-slow build on a loaded machine (the ASan stage took 1.53 s once) passes."""
+How promptly is judged against the machine's own pace, measured in the same run: a smaller piece of the same
+work is timed uninterrupted (the unit), and the interrupted call must stop within a quarter of the units the
+whole call would take (at 0.3 s, plus that quarter). A Ctrl-C that was not honoured takes all of them; a slow build
+(ASan) or a loaded machine slows the unit as much as the call."""
 
 import _thread
 import threading
@@ -14,8 +15,16 @@ import pytest
 import cmlarm
 
 
-#: Seconds from the start of the call (the Ctrl-C comes at 0.3 s) within which the work must have stopped.
-STOPS_WITHIN = 3.0
+#: The share of the whole call's work within which an interrupted call must have stopped.
+SHARE = 0.25
+#: When the Ctrl-C comes, in seconds from the start of the call.
+DELAY = 0.3
+
+
+def seconds(call) -> float:
+    t0 = time.perf_counter()
+    call()
+    return time.perf_counter() - t0
 
 
 def interrupted_after(call, delay=0.3):
@@ -32,16 +41,22 @@ def interrupted_after(call, delay=0.3):
 
 
 def test_ctrl_c_stops_the_exhaustive_scan(sigint):
-    arm = cmlarm.Arm(cmlarm.preset("ring5", d=1024))  # 14.5 million configurations: many seconds
+    exhaustive = cmlarm.FactorizeConfig(method="exhaustive")
+    small = cmlarm.Arm(cmlarm.preset("ring4", d=1024))  # 19 * 23 * 29 * 31 = 392,863 configurations: the unit
+    unit = seconds(lambda: cmlarm.factorize(small.codebooks, small.encoder.encode([1.0, 0.5]), exhaustive))
+    arm = cmlarm.Arm(cmlarm.preset("ring5", d=1024))  # 14.5 million configurations: 37 units
     p = arm.encoder.encode([1.0, 0.5])
-    assert interrupted_after(lambda: cmlarm.factorize(arm.codebooks, p, cmlarm.FactorizeConfig(method="exhaustive"))) < STOPS_WITHIN
+    units = arm.spec.segments[4].states
+    assert interrupted_after(lambda: cmlarm.factorize(arm.codebooks, p, exhaustive), DELAY) < DELAY + SHARE * units * unit
 
 
 def test_ctrl_c_stops_many_initializations(sigint):
     books = cmlarm.Codebooks([cmlarm.random_phasors(2048, 50, seed=k) for k in range(4)])
     p = cmlarm.random_phasors(2048, seed=9)  # no exact product: every initialization fails
     cfg = cmlarm.FactorizeConfig(threshold=0.99, threshold_floor=0.99)
-    assert interrupted_after(lambda: cmlarm.factorize_solutions(books, p, 1_000_000, cfg)) < STOPS_WITHIN
+    unit = seconds(lambda: cmlarm.factorize_solutions(books, p, 8, cfg))  # 8 initializations
+    stopped = interrupted_after(lambda: cmlarm.factorize_solutions(books, p, 1_000_000, cfg), DELAY)
+    assert stopped < DELAY + 100 * unit  # 800 initializations: the whole call is 125,000 units
 
 
 def test_work_after_an_interrupt_is_normal():

@@ -14,8 +14,8 @@ from shapely import affinity
 from shapely.geometry import LineString, Point, box as shapely_box
 
 import cmlarm
-from cmlarm import paths
-from cmlarm.arm import reach_record
+from cmlarm.io import paths
+from cmlarm.arm.controller import reach_record
 
 RADIUS = 0.05
 
@@ -81,7 +81,7 @@ def check_motion(poses, lengths, ring, obstacles):
 
 @pytest.mark.parametrize("preset", ["paper", "constrained", "ring6"])
 def test_reaches_among_random_scenes_never_touch_an_obstacle(preset):
-    from cmlarm.scene import scene_from_dict
+    from cmlarm.scenes.planar import scene_from_dict
 
     rng = np.random.default_rng({"paper": 1, "constrained": 2, "ring6": 3}[preset])
     ctl = cmlarm.make_controller(preset, seed=5)
@@ -102,7 +102,7 @@ def test_reaches_among_random_scenes_never_touch_an_obstacle(preset):
             check_motion(rec["trajectory_rad"], rec["lengths"], ring, d["obstacles"])
             if rec["status"] == "reached":
                 assert rec["displacement"] <= rec["tolerance"]
-            assert rec["settings"]["scene"] == cmlarm.scene.scene_to_dict(ctl.scene)
+            assert rec["settings"]["scene"] == cmlarm.scenes.planar.scene_to_dict(ctl.scene)
     assert statuses.get("reached", 0) >= 5, statuses  # the obstacles leave most targets reachable
     print(preset, statuses)
 
@@ -169,7 +169,7 @@ def test_ticks_go_round_obstacles_by_the_cmls():
         if not all(LineString(ctl.arm.joints(ctl.current)).distance(s) > RADIUS for s in shapes) or \
                 any(s.distance(Point(0, 0)) <= 0.4 for s in shapes):
             continue
-        ctl.scene = cmlarm.scene.scene_from_dict(d)
+        ctl.scene = cmlarm.scenes.planar.scene_from_dict(d)
         for t in path:
             r = ctl.track(t)
             poses = [list(ctl.arm.angles(c)) for c in r.trajectory]
@@ -187,7 +187,7 @@ def test_a_floor_keeps_every_joint_above_it_in_reaches_and_ticks(preset, tmp_pat
     """A floor in the scene (the constrained arm's floor, for any arm, with the links' thickness): no joint beyond
     the base comes within the link radius of it in any pose or motion of random reaches and of ticks, checked by
     this file's own kinematics; a target below it is not reached; the file round-trips; the picture draws it."""
-    from cmlarm.scene import load_scene, scene_from_dict, scene_to_dict
+    from cmlarm.scenes.planar import load_scene, scene_from_dict, scene_to_dict
 
     d = {"link_radius": RADIUS, "obstacles": [{"type": "floor", "height": -0.3},
                                               {"type": "circle", "center": [0.8, 1.6], "radius": 0.25}]}
@@ -209,7 +209,7 @@ def test_a_floor_keeps_every_joint_above_it_in_reaches_and_ticks(preset, tmp_pat
     for t in paths.circle((0.0, 0.6), 1.2, 0.05, 40):  # a circle dipping under the floor
         r = ctl.track(t)
         check_motion([list(ctl.arm.angles(c)) for c in r.trajectory], ctl.arm.lengths, ring, d["obstacles"])
-    from cmlarm.plots import plot_reach
+    from cmlarm.plots.arm import plot_reach
 
     plot_reach(rec, rec["lengths"], str(tmp_path / "r.png"))
     assert (tmp_path / "r.png").stat().st_size > 10_000
@@ -250,7 +250,7 @@ def paper_in_random_scenes(rng, tries):
     """Up to `tries` paper arms (seed 11), each in a random scene of 1-8 obstacles (the benchmark's) its start is
     clear of: (controller, scene dict)."""
     from cmlarm.lab.experiments.obstacles import random_scene
-    from cmlarm.scene import scene_from_dict
+    from cmlarm.scenes.planar import scene_from_dict
 
     for _ in range(tries):
         ctl = cmlarm.make_controller("paper", seed=11)
@@ -286,7 +286,7 @@ def test_the_cmls_go_round_the_obstacles_one_segment_after_another():
     where the others stand, plans round them: a clear motion, one segment at a time all the way to its goal, within
     1.2x of the fewest steps any motion could take or no longer than the shortest free path."""
     from cmlarm.lab.experiments.obstacles import free_graph
-    from cmlarm.scene import scene_from_dict
+    from cmlarm.scenes.planar import scene_from_dict
 
     rng = np.random.default_rng(12)
     seen, long_way = 0, 0
@@ -332,7 +332,7 @@ TARGET = [0.759, 2.754]
 
 
 def detour_controller(**config):
-    from cmlarm.scene import scene_from_dict
+    from cmlarm.scenes.planar import scene_from_dict
 
     ctl = cmlarm.make_controller("paper", seed=1, **config)
     ctl.scene = scene_from_dict(DETOUR_SCENE)
@@ -361,7 +361,7 @@ def test_the_detours_budget_is_enforced_and_said():
                           ({"detour_seconds": 1e-9, "detour_nodes": 10 ** 9}, "it ran for detour_seconds = 1")):
         ctl = cmlarm.Controller(cmlarm.Arm(cmlarm.arm_spec("paper", seed=1)),
                                 cmlarm.ReachConfig(factorize=cmlarm.FactorizeConfig(seed=1), **config))
-        from cmlarm.scene import scene_from_dict
+        from cmlarm.scenes.planar import scene_from_dict
 
         ctl.scene = scene_from_dict(DETOUR_SCENE)
         r = ctl.reach(TARGET)

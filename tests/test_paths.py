@@ -1,4 +1,4 @@
-"""The paths a tracked target follows (cmlarm.paths): each moves `speed` per tick in arc length along its
+"""The paths a tracked target follows (cmlarm.io.paths): each moves `speed` per tick in arc length along its
 curve, as its docstring says; bad arguments are refused with a ValueError naming the argument; path files
 are checked whole, naming the file and the line."""
 
@@ -9,7 +9,7 @@ import math
 import numpy as np
 import pytest
 
-from cmlarm import paths
+from cmlarm.io import paths
 
 
 def gaps(points) -> np.ndarray:

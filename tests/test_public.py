@@ -12,7 +12,8 @@ import numpy as np
 import pytest
 
 import cmlarm
-from cmlarm import _core, kinematics, records
+from cmlarm import _core, records
+from cmlarm.arm import kinematics
 
 
 def test_all_names_exist_and_dir_is_all():
@@ -45,7 +46,7 @@ def test_init_names_its_exports():
 
 
 def test_reach_imports_neither_the_lab_nor_matplotlib():
-    code = ("import sys, json; from cmlarm import cli; cli.build_parser(lab=[]).parse_args(['reach', '1.5', '1.2']); "
+    code = ("import sys, json; from cmlarm import cli; cli.build_parser(full=[], helps=False).parse_args(['reach', '1.5', '1.2']); "
             "assert cli.main(['reach', '1.5', '1.2', '--json']) == 0; "
             "bad = [m for m in sys.modules if m.startswith(('cmlarm.lab', 'matplotlib'))]; "
             "print(json.dumps(bad))")

@@ -1,13 +1,13 @@
-"""The four A1 legs (cmlarm.quadruped): the twelve CMLs and the closed-form leg IK behind one tick(feet)."""
+"""The four A1 legs (cmlarm.legged.quadruped): the twelve CMLs and the closed-form leg IK behind one tick(feet)."""
 
 import math
 
 import numpy as np
 import pytest
 
-from cmlarm.cpg import LEGS, Cpg, CpgConfig
-from cmlarm.quadruped import ClosedFormLegs, CmlLegs, HipFrames, leg_ik, legs
-from cmlarm.robots import robot
+from cmlarm.legged.cpg import LEGS, Cpg, CpgConfig
+from cmlarm.legged.quadruped import ClosedFormLegs, CmlLegs, HipFrames, leg_ik, legs
+from cmlarm.robots.models import robot
 
 
 @pytest.fixture(scope="module")

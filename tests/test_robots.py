@@ -1,4 +1,4 @@
-"""Named robot models (cmlarm.robots): the UR5, the Panda and the A1's legs read from the URDFs their wheels ship,
+"""Named robot models (cmlarm.robots.models): the UR5, the Panda and the A1's legs read from the URDFs their wheels ship,
 checked against the geometry their makers publish, their reaches recomputed by PyBullet (an independent parser
 and forward kinematics) from the record's URDF joint positions, the units rule, the command line, bad input."""
 
@@ -12,7 +12,7 @@ import pybullet
 import pytest
 
 import cmlarm
-from cmlarm.robots import LEG_RANGES, MODELS, model, robot
+from cmlarm.robots.models import LEG_RANGES, MODELS, model, robot
 
 #: Small settings: the structure and the joint positions do not depend on the counts.
 SMALL = dict(states=32, base_states=256, tolerance=0.03)
@@ -156,7 +156,7 @@ def test_unknown_model_and_missing_wheel_are_named(monkeypatch):
     with pytest.raises(ValueError, match="unknown model 'ur10'; models: ur5, panda, a1-fr"):
         model("ur10")
     assert set(MODELS) == {"ur5", "panda", "a1-fr", "a1-fl", "a1-rr", "a1-rl"}
-    import cmlarm.robots as robots
+    import cmlarm.robots.models as robots
 
     monkeypatch.setattr(robots, "_data_folder", lambda wheel: None)
     with pytest.raises(ValueError, match=r"robot 'ur5': its URDF ships in the wheel example-robot-data, which is not "

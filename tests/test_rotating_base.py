@@ -12,8 +12,8 @@ import pytest
 
 import cmlarm
 from cmlarm import RotatingBase
-from cmlarm.arm import Arm3D
-from cmlarm.kinematics import lift, split
+from cmlarm.arm.arm3d import Arm3D
+from cmlarm.arm.kinematics import lift, split
 
 
 def rotation(axis, angle):
@@ -157,7 +157,7 @@ def test_base_range():
 def test_a_base_range_plans_every_turn_by_the_shortest_way():
     """A range's states are half a circle of circular codes on a line: no end is nearer the other round the
     circle, so the base's CML plans every turn in |i - j| steps (full-circle codes on a line cycled at an end)."""
-    from cmlarm.rotating_base import base_cml
+    from cmlarm.arm.rotating_base import base_cml
 
     base = RotatingBase(axis="x", reference="-z", offset=0.085, start=-0.8, span=1.6, states=256)
     cml = base_cml(base, 1024, 1)

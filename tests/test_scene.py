@@ -1,4 +1,4 @@
-"""Scenes (cmlarm.Scene, cmlarm.scene): the C++ distances against shapely's (an independent geometry), the capsule
+"""Scenes (cmlarm.Scene, cmlarm.scenes.planar): the C++ distances against shapely's (an independent geometry), the capsule
 test of a pose, the JSON file's shape and its refusals."""
 
 import json
@@ -11,7 +11,7 @@ from shapely import affinity
 from shapely.geometry import LineString, Point, box as shapely_box
 
 import cmlarm
-from cmlarm.scene import load_scene, scene_from_dict, scene_to_dict
+from cmlarm.scenes.planar import load_scene, scene_from_dict, scene_to_dict
 
 
 def shapely_shape(s):

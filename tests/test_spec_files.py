@@ -7,7 +7,7 @@ import json
 import pytest
 
 from cmlarm import cli
-from cmlarm.spec import PRESET_NAMES, SpecError, check_record, spec_from_record, spec_record
+from cmlarm.arm.spec import PRESET_NAMES, SpecError, check_record, spec_from_record, spec_record
 
 
 @pytest.mark.parametrize("name", ["paper", "constrained", "ring5"])

@@ -12,7 +12,7 @@ import urdf_parser_py  # noqa: F401  (the robots extra: scripts/run-tests.sh ins
 import yourdfpy  # the independent check (the test extra)
 
 import cmlarm
-from cmlarm.kinematics import joint_positions
+from cmlarm.arm.kinematics import joint_positions
 
 DATA = Path(__file__).with_name("data")
 ARM3 = DATA / "arm3.urdf"

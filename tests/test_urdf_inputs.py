@@ -15,8 +15,10 @@ import urdf_parser_py.urdf  # noqa: F401  (the robots extra)
 
 import cmlarm
 from cmlarm import cli
-from cmlarm import urdf as U
-from cmlarm.robots import robot
+from cmlarm.robots import urdf as U
+from cmlarm.robots import urdf_arm
+from cmlarm.robots.urdf_arm import STATES
+from cmlarm.robots.models import robot
 
 DATA = Path(__file__).with_name("data")
 ARM3 = DATA / "arm3.urdf"
@@ -143,7 +145,7 @@ def test_none_is_the_default_for_every_keyword(name):
     if name == "base_states":  # the bug: "'>' not supported between instances of 'NoneType' and 'int'"
         assert arm.base_states == 64
     if name == "states":
-        assert [s.states for s in arm.controller.arm.spec.segments] == [U.STATES] * 3
+        assert [s.states for s in arm.controller.arm.spec.segments] == [STATES] * 3
 
 
 @pytest.mark.parametrize("name, value, match", [
@@ -230,7 +232,7 @@ def test_indistinguishable_states_name_the_joint_and_the_option():
 def test_a_link_the_core_refuses_after_the_check_is_still_named(monkeypatch):
     """The core sums in floats: a link at the edge that the check lets through and the core's CML refuses is named
     too (the check's threshold raised here to let 700 states through)."""
-    monkeypatch.setattr(U, "MAX_NODE_SIMILARITY", 0.99995)
+    monkeypatch.setattr(urdf_arm, "MAX_NODE_SIMILARITY", 0.99995)
     with pytest.raises(ValueError, match=r"arm3\.urdf: joint 'shoulder': its link's states are at the edge of what the "
                                          r"encoder tells apart \((segments\[\d+\]\.)?states: nodes \d+ and \d+ are "
                                          r"indistinguishable"):

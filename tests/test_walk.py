@@ -1,4 +1,4 @@
-"""Walks (cmlarm.walk, cmlarm walk): kinematic ones, a short simulated trot in PyBullet (the sim extra, which the
+"""Walks (cmlarm.legged.walk, cmlarm walk): kinematic ones, a short simulated trot in PyBullet (the sim extra, which the
 project's test install brings), the records, the figures, the errors."""
 
 import gc
@@ -12,11 +12,11 @@ import pybullet  # noqa: F401 - the simulator is a test dependency: a missing on
 import pytest
 
 from cmlarm.cli import main
-from cmlarm.cpg import LEGS, CpgConfig
-from cmlarm.quadruped import HipFrames
-from cmlarm.robots import robot
-from cmlarm.simulation import A1World
-from cmlarm.walk import FALL, Block, compare, fell, summary, walk
+from cmlarm.legged.cpg import LEGS, CpgConfig
+from cmlarm.legged.quadruped import HipFrames
+from cmlarm.robots.models import robot
+from cmlarm.legged.simulation import A1World
+from cmlarm.legged.walk import FALL, Block, compare, fell, summary, walk
 
 KEYS = {"t", "phases", "foot_targets", "indices", "joint_targets", "foot_error", "body_position", "body_rpy",
         "latency_s"}

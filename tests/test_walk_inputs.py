@@ -1,4 +1,4 @@
-"""Bad input to a walk (cmlarm.walk, cmlarm.cpg, cmlarm walk) refused by name before any work, the walk's limits,
+"""Bad input to a walk (cmlarm.legged.walk, cmlarm.legged.cpg, cmlarm walk) refused by name before any work, the walk's limits,
 --out written whole (a device or a pipe in place), and a Ctrl-C that leaves no partial file. Every walk here is a
 short kinematic one of the closed form (a CML build takes seconds); refusals come before the legs are built."""
 
@@ -11,13 +11,13 @@ import threading
 import numpy as np
 import pytest
 
-import cmlarm._progress
-import cmlarm.walk
+import cmlarm.io.progress
+import cmlarm.legged.walk
 from cmlarm.cli import main
-from cmlarm.cpg import Cpg, CpgConfig, config_for_duty
-from cmlarm.quadruped import CmlLegs
-from cmlarm.simulation import A1World, write_gif
-from cmlarm.walk import MAX_CONTROL_HZ, MAX_PHYSICS_HZ, MAX_SECONDS, MAX_STEPS, MAX_TICKS, Block, walk
+from cmlarm.legged.cpg import Cpg, CpgConfig, config_for_duty
+from cmlarm.legged.quadruped import CmlLegs
+from cmlarm.legged.simulation import A1World, write_gif
+from cmlarm.legged.walk import MAX_CONTROL_HZ, MAX_PHYSICS_HZ, MAX_SECONDS, MAX_STEPS, MAX_TICKS, Block, walk
 
 #: A walk of two control ticks of the closed form, no physics.
 QUICK = ["walk", "--sim", "kinematic", "--controller", "closed-form", "--seconds", "0.004", "--quiet"]
@@ -39,7 +39,7 @@ def no_walk(monkeypatch):
     def refuse(*args, **kwargs):
         raise AssertionError("the walk started before its input was refused")
 
-    monkeypatch.setattr(cmlarm.walk, "walk", refuse)
+    monkeypatch.setattr(cmlarm.legged.walk, "walk", refuse)
 
 
 # 1. the limits, in walk() itself (the Python API) and so in the CLI: refused before the first tick
@@ -243,7 +243,7 @@ def test_ctrl_c_during_a_walk_leaves_no_partial_out(tmp_path, capsys, monkeypatc
                 raise KeyboardInterrupt
             yield item
 
-    monkeypatch.setattr(cmlarm._progress, "progress", interrupted)
+    monkeypatch.setattr(cmlarm.io.progress, "progress", interrupted)
     out = tmp_path / "w.jsonl"
     code, _, err = run(QUICK + ["--out", str(out)], capsys)
     assert code == 130 and "interrupted" in err

@@ -95,7 +95,12 @@ TEST(Track, ATinyBudgetReturnsTheBestSoFarAndSaysSo) {
   EXPECT_TRUE(r.budget_exhausted);
   EXPECT_NE(r.status, ReachStatus::Reached);
   EXPECT_EQ(r.indices, c.current());
-  EXPECT_LT(r.latency_s, 0.5);
+  // it stopped early: less work than the same tick without a budget (counted, not timed)
+  Controller unbudgeted{Arm(spec)};
+  const auto full = unbudgeted.track(Eigen::Vector2d(-3.0, 2.0));
+  EXPECT_FALSE(full.budget_exhausted);
+  EXPECT_LT(r.inits, full.inits);
+  EXPECT_LT(r.candidates, full.candidates);
 }
 
 TEST(Track, OutOfReachTracksTheNearestPoint) {

@@ -80,12 +80,13 @@ from ._core import (
     state_steps,
     unbind,
 )
-from .arm import FACTORIZE_METHODS, METHODS, Arm3D, make_controller, reach_factorize_config
+from .arm.controller import FACTORIZE_METHODS, METHODS, make_controller, reach_factorize_config
+from .arm.arm3d import Arm3D
 from .records import Reach
-from .scene3d import Box3D, Scene3D, Sphere
-from .spec import arm_spec, preset_record, spec_from_record, spec_record
-from .robots import robot
-from .urdf import from_urdf
+from .scenes.spatial import Box3D, Scene3D, Sphere
+from .arm.spec import arm_spec, preset_record, spec_from_record, spec_record
+from .robots.models import robot
+from .robots.urdf_arm import from_urdf
 
 __version__ = _core.__version__  # the CMake project version, the package metadata's too
 
@@ -172,7 +173,7 @@ __all__ = [
     "RotatingBase",
     "BaseAim",
     "BaseSplit",
-    # obstacles in a planar arm's plane: the capsule test of a pose (cmlarm.scene reads and writes the JSON)
+    # obstacles in a planar arm's plane: the capsule test of a pose (cmlarm.scenes.planar reads and writes the JSON)
     "Scene",
     "Shape",
     "sample_step",

@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 import cmlarm
-from cmlarm import kinematics
+from cmlarm.arm import kinematics
 from cmlarm.lab import experiments
 
 

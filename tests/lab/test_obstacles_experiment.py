@@ -10,7 +10,7 @@ import pytest
 import cmlarm
 from cmlarm.cli import main
 from cmlarm.lab.experiments import obstacles as exp
-from cmlarm.scene import scene_from_dict
+from cmlarm.scenes.planar import scene_from_dict
 
 
 def test_the_enumeration_is_a_breadth_first_search_over_free_configurations_and_moves():
@@ -96,8 +96,8 @@ def test_ompl_plans_the_3d_arm_among_spheres_and_its_snapped_path_is_rechecked()
     states between start and goal, the snapped path re-checked (a bool); the arm did not move."""
     import ompl  # noqa: F401
 
-    from cmlarm.arm import Arm3D
-    from cmlarm.scene3d import Scene3D, Sphere
+    from cmlarm.arm.arm3d import Arm3D
+    from cmlarm.scenes.spatial import Scene3D, Sphere
 
     arm = Arm3D(base_states=120, seed=2)
     arm.scene = Scene3D(0.05, [Sphere([0.9, 0.9, 0.8], 0.3), Sphere([-1.0, 0.4, 0.5], 0.25)])
@@ -183,7 +183,7 @@ def test_ompl_plans_to_a_configuration_and_its_snapped_path_is_rechecked():
 
 
 def test_ompl_on_the_constrained_arm_keeps_its_limits():
-    """The constrained arm's limits as OMPL sees them (_limits_ok: the floor and crossings, from cmlarm.kinematics)
+    """The constrained arm's limits as OMPL sees them (_limits_ok: the floor and crossings, from cmlarm.arm.kinematics)
     agree with the C++ arm's on its configurations, and OMPL plans to the enumeration's farthest configuration
     with them, in its segments' ranges."""
     import ompl  # noqa: F401

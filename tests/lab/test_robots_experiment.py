@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from cmlarm.lab.experiments import robots as exp
-from cmlarm.robots import robot
+from cmlarm.robots.models import robot
 
 
 def test_targets_are_the_trot_box_under_the_hip():

@@ -3,7 +3,7 @@
 import numpy as np
 
 import cmlarm
-from cmlarm import kinematics
+from cmlarm.arm import kinematics
 from cmlarm.lab import targets
 
 

@@ -10,6 +10,8 @@ import shutil
 import tempfile
 from typing import Callable, Sequence
 
+import numpy as np
+
 
 def prepare_output(out: str, force: bool = False) -> str:
     """Checks `out` before any work: creatable, writable, and empty unless `force`. Returns its path."""
@@ -52,3 +54,16 @@ def write_report(stage: str, name: str, report: dict, markdown: str) -> dict:
     with open(os.path.join(stage, name + ".json"), "w") as fh:
         json.dump(report, fh, indent=1, allow_nan=False)
     return report
+
+
+
+
+def json_safe(value):
+    """NaN and infinities (no JSON numbers) as null, everywhere in a record."""
+    if isinstance(value, float) and not np.isfinite(value):
+        return None
+    if isinstance(value, dict):
+        return {k: json_safe(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [json_safe(v) for v in value]
+    return value

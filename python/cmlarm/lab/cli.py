@@ -1,22 +1,19 @@
-"""The lab's commands of the ``cmlarm`` command line: ``experiment``, ``reproduce``, ``compare``
-(registered by :func:`cmlarm.cli.build_parser` only when one of them runs)."""
+"""."""
 
 from __future__ import annotations
-
 import argparse
 import json
 import sys
-
 import numpy as np
-
-from ..arm import METHODS
-from ..cli import D, TOLERANCE, positive_int, seed_arg
-from ..plots import require_matplotlib
+from ..arm.controller import METHODS
+from ..cli.options import D, TOLERANCE, positive_int, seed_arg
+from ..plots.common import require_matplotlib
 from .experiments import sweeps
 from .experiments.sweeps import ARM_PRESETS, TRACK_ARMS, TRACK_SOLVERS, TRACK_TICKS
 from .sweep.command import add_fan_out_options, add_sweep
-from ..robots import MODELS as ROBOT_MODELS
+from ..robots.models import MODELS as ROBOT_MODELS
 from .experiments.walk import CASES as WALK_CASES, DEFAULT_CASES as WALK_DEFAULT_CASES
+from ._output import json_safe
 
 
 def add_command(sub, name: str, text: str) -> None:
@@ -110,7 +107,7 @@ def _add_compare(sub, text: str) -> None:
 
 
 def _cmd_experiment(args: argparse.Namespace) -> int:
-    from ..files import check_output
+    from ..io.files import check_output
 
     show = not args.quiet
     check_output(getattr(args, "table", None), "table", exists_ok=True)  # a table is replaced, as a picture is
@@ -170,7 +167,7 @@ def _cmd_experiment(args: argparse.Namespace) -> int:
                 fh.write(obstacles.table(rows))
             print(f"wrote {args.table}", file=sys.stderr)
     elif args.name == "walk":
-        from ..simulation import require_pybullet
+        from ..legged.simulation import require_pybullet
         from .experiments import walk
 
         for option, off in (("d", args.d != D), ("tolerance", args.tolerance != TOLERANCE),
@@ -192,17 +189,6 @@ def _cmd_experiment(args: argparse.Namespace) -> int:
     for r in records:
         print(json.dumps(json_safe(r.to_dict()), allow_nan=False))
     return 0
-
-
-def json_safe(value):
-    """NaN and infinities (no JSON numbers) as null, everywhere in a record."""
-    if isinstance(value, float) and not np.isfinite(value):
-        return None
-    if isinstance(value, dict):
-        return {k: json_safe(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [json_safe(v) for v in value]
-    return value
 
 
 def _cmd_reproduce(args: argparse.Namespace) -> int:

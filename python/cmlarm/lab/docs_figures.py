@@ -22,7 +22,7 @@ import os
 import sys
 from typing import Callable, Iterator, List, Optional, Sequence
 
-from ..plots import metadata
+from ..plots.common import metadata
 
 MODULE = "python -m cmlarm.lab.docs_figures"
 
@@ -44,7 +44,7 @@ def _read_jsonl(path: str) -> List[dict]:
 
 def _reach(args: Sequence[str]) -> Picture:
     from ..cli import main
-    from ..cli_arm import command_line
+    from ..cli.options import command_line
 
     path = args[list(args).index("--plot") + 1]
     return Picture([path], command_line(args), None, lambda meta: main(list(args)))

@@ -13,8 +13,8 @@ from typing import Dict, List, Optional
 import numpy as np
 
 from .. import _core
-from ..arm import METHODS
-from ..plots import pyplot, save
+from ..arm.controller import METHODS
+from ..plots.common import pyplot, save
 from .plots import coverage_panels
 from .targets import arm_grid, valid_attainable
 

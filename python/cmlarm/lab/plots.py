@@ -6,8 +6,8 @@ from typing import Optional, Sequence
 
 import numpy as np
 
-from ..arm import REACH_DEFAULTS
-from ..plots import pyplot, save
+from ..arm.controller import REACH_DEFAULTS
+from ..plots.common import pyplot, save
 
 
 def coverage_panels(a, b, points, grid, covered, cell: float) -> None:

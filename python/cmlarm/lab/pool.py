@@ -157,7 +157,7 @@ def fan_out(fn: Callable, tasks: Sequence[tuple], workers: Optional[int] = None,
     `show_progress`). The first error is raised."""
     if not scheduler and not workers:
         return [fn(*task) for task in tasks]
-    from .._progress import progress
+    from ..io.progress import progress
 
     results: list = [None] * len(tasks)
     with open_client(workers, scheduler, timeout) as client:

@@ -11,7 +11,7 @@ from typing import Tuple
 
 import numpy as np
 
-from ..kinematics import lift
+from ..arm.kinematics import lift
 
 
 def grid_cells(points: np.ndarray, cell: float = 0.1) -> np.ndarray:

@@ -9,12 +9,12 @@ from typing import TYPE_CHECKING, Any, Dict, List, Optional
 import numpy as np
 
 from .. import _core
-from ..kinematics import relative_joint_angles
-from ..spec import bends, spec_record
+from ..arm.kinematics import relative_joint_angles
+from ..arm.spec import bends, spec_record
 from .base import ABSENT, Record, floats
 
 if TYPE_CHECKING:
-    from ..arm import BaseTurn
+    from ..arm.arm3d import BaseTurn
 
 
 @dataclasses.dataclass
@@ -132,8 +132,8 @@ def played_poses(base: "BaseTurn", poses: List[List[float]], fold: Optional[List
 
 
 def _scene(controller) -> Dict[str, Any]:
-    """{"scene": the controller's obstacles (cmlarm.scene's file shape)} when it has any, else {}."""
-    from ..scene import scene_to_dict
+    """{"scene": the controller's obstacles (cmlarm.scenes.planar's file shape)} when it has any, else {}."""
+    from ..scenes.planar import scene_to_dict
 
     scene = controller.scene
     return {"scene": scene_to_dict(scene)} if scene.obstacles else {}

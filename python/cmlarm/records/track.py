@@ -15,7 +15,7 @@ from .base import ABSENT, Record, floats
 from .reach import _scene, played_poses
 
 if TYPE_CHECKING:
-    from ..arm import BaseTurn
+    from ..arm.arm3d import BaseTurn
 
 
 @dataclasses.dataclass
@@ -57,7 +57,7 @@ class Track(Record):
     base_steps: Optional[int] = ABSENT
     base_states: Optional[int] = ABSENT
     base_order: Optional[str] = ABSENT  #: among obstacles: BaseTurn.order ("turn first", "move first", "held")
-    #: among obstacles: {"scene": the obstacles, cmlarm.scene's file shape}
+    #: among obstacles: {"scene": the obstacles, cmlarm.scenes.planar's file shape}
     settings: Optional[Dict[str, Any]] = ABSENT
     # 3D on a general base only, as in a Reach record: the frame; an arm from URDF its joints' names and positions
     frame: Optional[str] = ABSENT

@@ -10,8 +10,8 @@ from typing import List, Optional, Sequence
 import numpy as np
 
 from ... import _core
-from ...kinematics import plane_angles
-from ...spec import SPEC_DEFAULTS
+from ...arm.kinematics import plane_angles
+from ...arm.spec import SPEC_DEFAULTS
 
 #: Above this many configurations the exhaustive solver and the geometric optimum are not run.
 EXHAUSTIVE_LIMIT = 1_000_000

@@ -6,7 +6,8 @@ from typing import List, Optional
 
 import numpy as np
 
-from ...records import CompareRow, SummaryRow, as_dicts
+from ..records import CompareRow, SummaryRow
+from ...records import as_dicts
 
 #: The IK solvers cmlarm's controller is summarized against.
 PEERS = ("analytic-3r", "rtb-lm", "ikpy", "trac-ik")

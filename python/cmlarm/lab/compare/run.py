@@ -11,8 +11,9 @@ from typing import Callable, List, Optional, Sequence
 import numpy as np
 
 from ... import _core
-from ..._progress import progress
-from ...records import HardRecord, SkippedRecord, SolveRecord, as_dicts
+from ...io.progress import progress
+from ..records import HardRecord, SkippedRecord, SolveRecord
+from ...records import as_dicts
 from .._output import prepare_output, write_folder, write_report
 from ..pool import CONNECT_TIMEOUT, fan_out
 from ..targets import reachable
@@ -131,7 +132,7 @@ def compare(out: str = "cmlarm-compare", solvers: Optional[Sequence[str]] = None
                 fh.write(json.dumps(r, allow_nan=False) + "\n")
         rows = as_dicts(rows_from_records(records))
         timing = torchhd_timing(seed=seed, targets=10 if quick else 100) if TORCHHD in names and not installed(TORCHHD) else None
-        from ...plots import metadata
+        from ...plots.common import metadata
         from ..plots import plot_compare_segments, plot_compare_time_displacement
 
         figures, meta = [], metadata(command, data="compare.json")

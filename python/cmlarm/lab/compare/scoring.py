@@ -1,4 +1,4 @@
-"""Scoring, independent of every solver: displacement by :mod:`cmlarm.kinematics`, the arm's limits (joint
+"""Scoring, independent of every solver: displacement by :mod:`cmlarm.arm.kinematics`, the arm's limits (joint
 ranges, floor, self-crossing) by the same analytic check, continuous solutions scored as they are and
 snapped to the discrete arm's nearest states, the path from the start, and the geometric optimum."""
 
@@ -8,9 +8,9 @@ from typing import List, Optional, Sequence
 
 import numpy as np
 
-from ...arm import REACH_DEFAULTS
-from ...kinematics import below_floor, joint_positions, lift, relative_joint_angles, self_crossing, split
-from ...records import Score
+from ...arm.controller import REACH_DEFAULTS
+from ...arm.kinematics import below_floor, joint_positions, lift, relative_joint_angles, self_crossing, split
+from ..records import Score
 from .cases import EXHAUSTIVE_LIMIT, Case, nearest_base, plane_of, snap_indices, wrap
 from .solve import Solve
 

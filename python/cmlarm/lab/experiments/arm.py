@@ -8,11 +8,12 @@ from typing import Optional, Sequence
 import numpy as np
 
 from ... import _core
-from ..._progress import progress
-from ...arm import make_controller
-from ...kinematics import below_floor, joint_positions, plane_angles, self_crossing
-from ...records import Coverage, Reach, ReachEvaluation
-from ...spec import SPEC_DEFAULTS, preset_record
+from ...io.progress import progress
+from ...arm.controller import make_controller
+from ...arm.kinematics import below_floor, joint_positions, plane_angles, self_crossing
+from ..records import Coverage, ReachEvaluation
+from ...records import Reach
+from ...arm.spec import SPEC_DEFAULTS, preset_record
 from ..targets import arm_grid, draw, valid_attainable
 
 #: The paper's Fig. 6 figures.

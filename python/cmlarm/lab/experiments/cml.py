@@ -8,9 +8,9 @@ from typing import Iterable, List, Optional, Sequence
 import numpy as np
 
 from ... import _core
-from ..._progress import progress
-from ...records import LearnedCmlQuality, LinearRangeCheck, RingPlanOptimality
-from ...spec import SPEC_DEFAULTS
+from ...io.progress import progress
+from ..records import LearnedCmlQuality, LinearRangeCheck, RingPlanOptimality
+from ...arm.spec import SPEC_DEFAULTS
 
 
 def _ring_distance(a: int, b: int, m: int) -> int:

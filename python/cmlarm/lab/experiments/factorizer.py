@@ -9,11 +9,11 @@ from typing import List, Optional, Sequence
 import numpy as np
 
 from ... import _core
-from ..._progress import progress
-from ...arm import reach_factorize_config
-from ...kinematics import end_effector
-from ...records import FactorizerEngine, FactorizerOnArm, RandomCodebookRecovery
-from ...spec import SPEC_DEFAULTS
+from ...io.progress import progress
+from ...arm.controller import reach_factorize_config
+from ...arm.kinematics import end_effector
+from ..records import FactorizerEngine, FactorizerOnArm, RandomCodebookRecovery
+from ...arm.spec import SPEC_DEFAULTS
 from ..targets import accessible_targets, arm_grid, draw
 
 #: The factorizer settings compared in `cmlarm experiment factorize`.

@@ -22,10 +22,11 @@ from typing import Dict, List, Optional, Sequence
 
 import numpy as np
 
-from ... import _core, kinematics
-from ..._progress import progress
-from ...arm import make_controller, reach_record
-from ...scene import scene_from_dict, scene_to_dict
+from ... import _core
+from ...arm import kinematics
+from ...io.progress import progress
+from ...arm.controller import make_controller, reach_record
+from ...scenes.planar import scene_from_dict, scene_to_dict
 
 #: the arms this experiment runs, and those whose every configuration it enumerates (3 segments)
 ARMS = ("paper", "constrained", "ring6", "3d", "3d-boxes", "3d-track", "track")
@@ -37,7 +38,7 @@ OMPL_ARMS = ("paper", "constrained", "ring6", "3d", "3d-boxes")
 
 def require_ompl():
     """OMPL's Python modules, or MissingPackage naming the wheel."""
-    from ...plots import MissingPackage
+    from ...io.packages import MissingPackage
 
     try:
         from ompl import base, geometric, util
@@ -436,7 +437,7 @@ def random_spheres(rng: np.random.Generator, reach: float, n: int, link_radius: 
 def random_boxes(rng: np.random.Generator, reach: float, n: int, link_radius: float = 0.05) -> dict:
     """n boxes (sizes 0.1-0.6 along their axes, turned at random) with their centres above the floor within a 3D
     arm's reach, none within 0.6 of the base (the scene file's shape)."""
-    from ...scene3d import Box3D
+    from ...scenes.spatial import Box3D
 
     out = []
     while len(out) < n:
@@ -452,8 +453,8 @@ def _reaches_3d(rng: np.random.Generator, scene: int, targets: int, seed: int, m
     """One scene of 1-8 spheres (boxes: boxes) about the 3D arm (the constrained arm on a 360-state base),
     `targets` targets uniform in the half ball of its reach above the floor, each from the arm's start; with_ompl:
     RRTConnect (ompl_reach_3d) to the configuration the arm reached, on every target it reached."""
-    from ...arm import Arm3D
-    from ...cli_arm import CLI_BASE_STATES
+    from ...arm.arm3d import Arm3D
+    from ...cli.options import CLI_BASE_STATES
 
     arm = Arm3D(base_states=CLI_BASE_STATES, seed=seed, min_change=min_change)
     reach = arm.controller.arm.reach
@@ -520,8 +521,8 @@ def _ticks_3d(rng: np.random.Generator, scene: int, ticks: int, seed: int, min_c
     of its reach from the axis, 0.1-0.6 of it high), from its start, tick after tick; half the obstacles (rounded
     up) moved to lie by the path (their centres within 0.4 of a point of it along each axis), so that the ticks
     go round them. One record per tick: its latency as `seconds`, its search as `schedule`."""
-    from ...arm import Arm3D
-    from ...cli_arm import CLI_BASE_STATES
+    from ...arm.arm3d import Arm3D
+    from ...cli.options import CLI_BASE_STATES
 
     arm = Arm3D(base_states=CLI_BASE_STATES, seed=seed, min_change=min_change)
     reach = arm.controller.arm.reach

@@ -19,9 +19,9 @@ from typing import Dict, List, Optional, Sequence
 
 import numpy as np
 
-from ..._progress import progress
-from ...quadruped import leg_ik
-from ...robots import MODELS, model, robot
+from ...io.progress import progress
+from ...legged.quadruped import leg_ik
+from ...robots.models import MODELS, model, robot
 
 #: The states per plane joint each model is measured with (the model's own settings last).
 STATES = {"ur5": [48, 64, [96, 96, 64]], "panda": [48, 64, [96, 96, 64]],
@@ -80,7 +80,7 @@ def draw_targets(name: str, n: int, seed: int) -> np.ndarray:
         lo, hi = zip(BOX["forward"], BOX["side"], BOX["height"])
         f, s, h = (rng.uniform(a, b, n) for a, b in zip(lo, hi))
         return o + f[:, None] * axis + (abs(g.offset) + s)[:, None] * side + h[:, None] * up * 1.0
-    from ...urdf import read_chain
+    from ...robots.urdf import read_chain
 
     m = model(name)
     chain = read_chain(m.path(), m.tip)

@@ -12,11 +12,11 @@ from typing import List, Optional, Sequence
 
 import numpy as np
 
-from ..._progress import progress
-from ...arm import METHODS, REACH_DEFAULTS, make_controller
-from ...kinematics import end_effector
-from ...records import Segments
-from ...spec import SPEC_DEFAULTS
+from ...io.progress import progress
+from ...arm.controller import METHODS, REACH_DEFAULTS, make_controller
+from ...arm.kinematics import end_effector
+from ..records import Segments
+from ...arm.spec import SPEC_DEFAULTS
 from ..targets import reachable
 
 

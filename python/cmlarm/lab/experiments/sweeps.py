@@ -8,8 +8,8 @@ from typing import List, Optional, Sequence
 
 import numpy as np
 
-from ..._progress import progress
-from ...files import check_output
+from ...io.progress import progress
+from ...io.files import check_output
 from ...records import Record
 from . import arm, cml, factorizer, segments as segments_, track
 

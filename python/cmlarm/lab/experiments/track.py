@@ -5,7 +5,7 @@ minimum-change optimum (every configuration enumerated, where the arm has at mos
 
 Every follower returns one configuration (state indices; the 3D arm's base first) per tick and the
 tick's latency; the scoring is this module's own: forward kinematics of the states' angles by
-:mod:`cmlarm.kinematics`, state steps counted here, the limits by the comparison's analytic check."""
+:mod:`cmlarm.arm.kinematics`, state steps counted here, the limits by the comparison's analytic check."""
 
 from __future__ import annotations
 
@@ -14,10 +14,11 @@ from typing import Callable, Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 
-from ..._progress import progress
-from ...arm import Arm3D, make_controller
-from ...kinematics import split
-from ...records import TrackEvaluation
+from ...io.progress import progress
+from ...arm.arm3d import Arm3D
+from ...arm.controller import make_controller
+from ...arm.kinematics import split
+from ..records import TrackEvaluation
 from ..compare.cases import Case, make_case
 from ..compare.scoring import TOLERANCE, forward, violation
 from .track_paths import NAMES, TICKS, arm_paths

@@ -9,7 +9,7 @@ from typing import Dict
 
 import numpy as np
 
-from ... import paths
+from ...io import paths
 
 SPEED = 0.05
 TICKS = 300

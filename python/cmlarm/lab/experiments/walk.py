@@ -1,6 +1,6 @@
 """``cmlarm experiment walk``: the A1 in PyBullet walking by a CPG, the twelve CMLs against the closed-form leg IK
 in the same run, over gaits, gait parameters and a blocked shank; one record per case with both walks' figures
-(:func:`cmlarm.walk.summary`) and their comparison.
+(:func:`cmlarm.legged.walk.summary`) and their comparison.
 """
 
 from __future__ import annotations
@@ -10,9 +10,9 @@ from typing import Dict, List, Optional, Sequence
 
 import numpy as np
 
-from ..._progress import progress
-from ...cpg import LEGS, CpgConfig
-from ...walk import Block, compare, summary, walk
+from ...io.progress import progress
+from ...legged.cpg import LEGS, CpgConfig
+from ...legged.walk import Block, compare, summary, walk
 
 #: The cases: a gait and its CPG settings (the defaults: the trot the A1 walks at some 0.5 m/s), and a block.
 CASES: Dict[str, dict] = {

@@ -34,7 +34,7 @@ __all__ = ["BASE_STATES", "D", "LARGE_TARGETS", "PAPER_CONSTRAINED", "PAPER_TARG
 
 
 def _figures(records: List[dict], seed: int, directory: str, command: str) -> Dict[str, str]:
-    from ...plots import metadata
+    from ...plots.common import metadata
     from .. import figures  # matplotlib, only when a report is drawn
 
     return figures.draw_all(records, seed=seed, d=D, directory=directory, meta=metadata(command, data="records.jsonl"))

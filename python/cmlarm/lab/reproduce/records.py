@@ -9,10 +9,12 @@ from typing import List, Optional, Sequence
 import numpy as np
 
 from ... import _core
-from ..._progress import progress
-from ...arm import FACTORIZE_METHODS, METHODS, Arm3D, make_controller
-from ...kinematics import end_effector, lift, split
-from ...records import ABSENT, Coverage, Factorization, Reach, ReachOutcome
+from ...io.progress import progress
+from ...arm.controller import FACTORIZE_METHODS, METHODS, make_controller
+from ...arm.arm3d import Arm3D
+from ...arm.kinematics import end_effector, lift, split
+from ...records import ABSENT, Reach
+from ..records import Coverage, Factorization, ReachOutcome
 from ..experiments import coverage, trajectory_violations
 from ..pool import CONNECT_TIMEOUT, fan_out
 from ..targets import accessible_targets, arm_grid, turned, valid_attainable

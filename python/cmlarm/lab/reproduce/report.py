@@ -5,7 +5,7 @@ from __future__ import annotations
 import math
 from typing import List
 
-from ...arm import METHODS
+from ...arm.controller import METHODS
 from .rows import _quantity
 from .settings import RELAXED_THRESHOLD, SOLUTION_INITS
 

@@ -7,8 +7,9 @@ from typing import Dict, List, Optional, Sequence
 
 import numpy as np
 
-from ...arm import METHODS
-from ...records import ReportRow, as_dicts
+from ...arm.controller import METHODS
+from ..records import ReportRow
+from ...records import as_dicts
 from ..experiments import PAPER_COVERAGE, PAPER_FACTORIZER
 from .settings import _UNITS, PAPER_CONSTRAINED, RELAXED_THRESHOLD
 

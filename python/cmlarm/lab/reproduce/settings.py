@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ...spec import SPEC_DEFAULTS
+from ...arm.spec import SPEC_DEFAULTS
 
 #: The paper's Sec. IV.B figures for the constrained arm (the 3D arm's plane).
 PAPER_CONSTRAINED = {

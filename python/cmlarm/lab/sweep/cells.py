@@ -22,8 +22,8 @@ import traceback
 from typing import Any, Callable, Dict, List, Optional, Tuple
 
 from ... import _core
-from ...arm import FACTORIZE_METHODS, METHODS, REACH_DEFAULTS
-from ...spec import MAX_D, MAX_SEED, SPEC_DEFAULTS
+from ...arm.controller import FACTORIZE_METHODS, METHODS, REACH_DEFAULTS
+from ...arm.spec import MAX_D, MAX_SEED, SPEC_DEFAULTS
 
 #: The most targets of a cell (``targets.count``) and ticks of a path (``targets.ticks``): a cell is one task, and
 #: 10^6 reaches or ticks are hours of it already (a million targets' coordinates: 16 MB); more is a slip of the
@@ -145,7 +145,7 @@ def execute(experiment: str, settings: Dict[str, Any]) -> Dict[str, Any]:
     """Runs one cell here (a Dask worker, or this process) and returns its outcome: ``status`` "done" with
     its ``records``, or "failed" with the ``error`` and its ``traceback``; with its wall time ``elapsed_s``, the
     CPU time of its thread ``cpu_s``, the ``host`` and the ``code_version`` of the code that ran it. Only KeyboardInterrupt and SystemExit pass."""
-    from ..cli import json_safe
+    from .._output import json_safe
     from .store import code_version
 
     started, cpu = time.perf_counter(), time.thread_time()

@@ -8,7 +8,7 @@ import math
 import os
 import sys
 
-from ...cli_arm import _int_in
+from ...cli.options import _int_in
 from ..pool import CONNECT_TIMEOUT
 
 #: The most worker processes of a local cluster (``--workers N``): each is a Python process with cmlarm and numpy

@@ -30,7 +30,7 @@ import os
 from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple
 
 from ... import _core
-from ...files import check_tree, read_toml
+from ...io.files import check_tree, read_toml
 from .cells import EXPERIMENTS, Experiment, Setting, factorize_settings
 
 TOP_KEYS = ("experiment", "description", "grid", "targets", "report")
@@ -70,7 +70,7 @@ class Spec:
 
 
 def load_spec(path: str) -> Spec:
-    """The spec of a TOML file (read by :func:`cmlarm.files.read_toml`: its size, nesting and UTF-8 within the
+    """The spec of a TOML file (read by :func:`cmlarm.io.files.read_toml`: its size, nesting and UTF-8 within the
     limits), checked; ValueError naming the file and the key otherwise."""
     if os.path.exists(path) and not os.path.isfile(path) and not os.path.isdir(path):
         # a pipe or a device: opening it to read would wait for a writer (read_toml checks once it is open)

@@ -9,7 +9,7 @@ run cuts off); appending needs no rewrite of what is there; and it needs no depe
 "traceback", "elapsed_s", "cpu_s", "host", "finished"}``
 
 Reading it back, a line that is not one of these is skipped, whole, and counted (:func:`scan_lines`): no JSON
-object, bad UTF-8, longer than :data:`MAX_LINE_BYTES` or deeper than :data:`cmlarm.files.MAX_DEPTH`, a key that
+object, bad UTF-8, longer than :data:`MAX_LINE_BYTES` or deeper than :data:`cmlarm.io.files.MAX_DEPTH`, a key that
 is no key, an unknown status, a done line without its records (a list of objects) or its settings (an object),
 a failed line without its error. Its cell is not complete, and runs again.
 
@@ -31,7 +31,7 @@ import os
 import re
 from typing import Any, Container, Dict, List, Optional
 
-from ...files import MAX_BYTES, parse_json
+from ...io.files import MAX_BYTES, parse_json
 
 try:
     import fcntl

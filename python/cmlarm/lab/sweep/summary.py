@@ -131,7 +131,7 @@ def markdown(spec: Spec, lines: Sequence[dict], cells: int, figure: str, by: str
 
 def plot(spec: Spec, lines: Sequence[dict], figure: str, by: str, series: Optional[str], path: str) -> None:
     """The figure's mean (bars: its std) against the setting, one line per series value (PNG)."""
-    from ...plots import pyplot
+    from ...plots.common import pyplot
 
     plt = pyplot()
     gs = groups(spec, lines, figure, by, series)

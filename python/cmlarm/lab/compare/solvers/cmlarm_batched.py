@@ -8,7 +8,7 @@ import time
 import numpy as np
 
 from .... import _core
-from ....arm import reach_factorize_config
+from ....arm.controller import reach_factorize_config
 from ..cases import Case, nearest_base
 from ..scoring import TOLERANCE, target_plane
 from ..solve import Solve

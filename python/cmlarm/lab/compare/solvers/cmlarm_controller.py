@@ -6,7 +6,8 @@ import time
 
 import numpy as np
 
-from ....arm import Arm3D, make_controller
+from ....arm.arm3d import Arm3D
+from ....arm.controller import make_controller
 from ..cases import Case, snap_indices
 from ..solve import Solve
 

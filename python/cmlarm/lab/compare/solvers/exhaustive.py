@@ -6,7 +6,7 @@ from __future__ import annotations
 import time
 
 from .... import _core
-from ....arm import reach_factorize_config
+from ....arm.controller import reach_factorize_config
 from ..cases import EXHAUSTIVE_LIMIT, Case, nearest_base
 from ..scoring import TOLERANCE, target_plane
 from ..solve import Solve

@@ -8,7 +8,7 @@ import time
 
 import numpy as np
 
-from ....kinematics import split
+from ....arm.kinematics import split
 from ..cases import Case, plane_of
 from ..scoring import absolute, motor_joints
 from ..solve import Solve

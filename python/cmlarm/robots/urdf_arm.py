@@ -1,305 +1,29 @@
-"""A URDF's serial chain from its root link to a tip link, and its forward kinematics (numpy).
-
-Reading is linear in the file: its text (at most :data:`cmlarm.files.MAX_BYTES`, UTF-8, no entity declarations)
-is parsed by the standard library's ElementTree (expat), the tree's links and joints are indexed by name once
-(every joint's parent and child defined, one parent per link, one root, every link below it: a tree), and the
-chain is walked up from the tip. Only the chain's joints are then read by ``urdf-parser-py`` (the ROS project's
-parser, ``pip install cmlarm[robots]``: a 13 kB pure-Python package, where yourdfpy pulls trimesh with its extras
-and quietly recovers a truncated file), whose errors name the element (``/robot/joint[@name='j']/origin[@xyz]``);
-urdf-parser-py on a whole file is quadratic in its elements (each child it consumes is removed from the front of a
-list), and the rest of the file does not bear on the chain. Every error here is a ValueError that names the file
-and the element.
-
-Forward kinematics follows the URDF specification: a joint's frame is its parent link's frame times the
-joint's origin (xyz, then roll-pitch-yaw about the fixed x, y, z axes), then its motion about (revolute,
-continuous) or along (prismatic) its axis, given in the joint's frame (default x). The tip is the origin of
-the tip link's frame, in the root link's frame.
-"""
+"""An arm built on a URDF's chain (:func:`from_urdf`): the chain's structure checked (a planar arm on a
+rotating base), each joint's range and states, the start, the states told apart, the build."""
 
 from __future__ import annotations
 
 import dataclasses
-import heapq
 import math
-import os
 import re
 import reprlib
-import xml.etree.ElementTree as ET
 from types import SimpleNamespace
-from typing import Dict, List, Optional, Sequence, Tuple
+from typing import Dict, List, NamedTuple, Optional, Sequence, Tuple
 
 import numpy as np
 
-from .files import _read_text
-from .spec import MAX_SEGMENTS, MAX_STATES
-
-#: Joint types a chain may hold; "floating" and "planar" joints are refused (six and three degrees of freedom).
-MOVABLE = ("revolute", "continuous", "prismatic")
-#: The largest coordinate, in metres, of a joint's origin and of every joint and the tip in the root link's frame
-#: (at the checked poses): a robot's own frame. A double keeps 0.2 nm at 1e6 m; beyond it the links' lengths, the
-#: differences of positions, lose their digits (a 1e200 origin made a 0.8 m link "of length 0").
-MAX_COORDINATE = 1e6
-#: The shortest arm (the plane links' lengths summed), in metres: a URDF is in metres, and an arm below a
-#: micrometre is a file in other units (the encoder's bandwidth, the reach over 3, must stay >= 1e-100).
-MIN_REACH = 1e-6
-#: A revolute joint's range must come within this many radians of 0 (a range that holds 0 may reach further:
-#: +-1e16 is some files' way of saying "no limit"): at 1e6 rad a double keeps 1e-10 rad of the turn.
-MAX_ANGLE = 1e6
-#: The children of a <joint> that urdf-parser-py reads (the rest it ignores).
-_JOINT_PARTS = ("parent", "child", "origin", "axis", "limit", "mimic", "calibration", "dynamics", "safety_controller")
-_TWO_PI = 2 * math.pi
-
-
-@dataclasses.dataclass(frozen=True)
-class Joint:
-    """One joint of the chain: its origin (4 x 4, in the parent link's frame), axis (unit, in its own frame),
-    limits (-inf, inf for a continuous joint) and type."""
-
-    name: str
-    type: str
-    parent: str
-    child: str
-    origin: np.ndarray
-    axis: np.ndarray
-    lower: float
-    upper: float
-
-    @property
-    def movable(self) -> bool:
-        return self.type in MOVABLE
-
-
-@dataclasses.dataclass(frozen=True)
-class Chain:
-    """The joints from the root link to the tip link of a URDF, root first."""
-
-    path: str
-    robot: str
-    root: str
-    tip: str
-    joints: Tuple[Joint, ...]
-    all_joints: Tuple[str, ...]  #: every joint the file names (to tell "not in the file" from "not on the chain")
-    _index: Dict[str, Joint] = dataclasses.field(init=False, repr=False, compare=False)
-
-    def __post_init__(self):
-        object.__setattr__(self, "_index", {j.name: j for j in self.joints})
-
-    @property
-    def movable(self) -> List[Joint]:
-        return [j for j in self.joints if j.movable]
-
-    def joint(self, name: str) -> Joint:
-        return self._index[name]
-
-    def transforms(self, q: Dict[str, np.ndarray]) -> List[np.ndarray]:
-        """Each joint's frame (N, 4, 4) after its origin and before its motion, then the tip's, for the
-        positions q[name] (N,) of every movable joint: the frames of N poses at once."""
-        n = len(next(iter(q.values()))) if q else 1
-        t = np.broadcast_to(np.eye(4), (n, 4, 4)).copy()
-        out = []
-        for j in self.joints:
-            t = t @ j.origin
-            out.append(t)
-            if j.movable:
-                t = t @ motion(j, np.asarray(q[j.name], dtype=float))
-        out.append(t)
-        return out
-
-    def tip_positions(self, q: Dict[str, np.ndarray]) -> np.ndarray:
-        """(N, 3): the tip's position in the root link's frame for each of N poses."""
-        return self.transforms(q)[-1][:, :3, 3]
-
-    def axes(self, q: Dict[str, np.ndarray]) -> Dict[str, Tuple[np.ndarray, np.ndarray]]:
-        """Per movable joint, (N, 3) its axis and (N, 3) a point of it, in the root link's frame."""
-        frames = self.transforms(q)
-        return {j.name: (frames[k][:, :3, :3] @ j.axis, frames[k][:, :3, 3])
-                for k, j in enumerate(self.joints) if j.movable}
-
-
-def rpy_matrix(rpy: Sequence[float]) -> np.ndarray:
-    """Rz(yaw) Ry(pitch) Rx(roll): the URDF's roll, pitch, yaw about the fixed x, y, z axes."""
-    r, p, y = rpy
-    cr, sr, cp, sp, cy, sy = math.cos(r), math.sin(r), math.cos(p), math.sin(p), math.cos(y), math.sin(y)
-    return np.array([[cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
-                     [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
-                     [-sp, cp * sr, cp * cr]])
-
-
-def motion(joint: Joint, q: np.ndarray) -> np.ndarray:
-    """(N, 4, 4): a joint's motion by q (N,): a rotation about its axis (Rodrigues) or a translation along it."""
-    m = np.broadcast_to(np.eye(4), (len(q), 4, 4)).copy()
-    a = joint.axis
-    if joint.type == "prismatic":
-        m[:, :3, 3] = q[:, None] * a
-        return m
-    k = np.array([[0, -a[2], a[1]], [a[2], 0, -a[0]], [-a[1], a[0], 0]])
-    s, c = np.sin(q)[:, None, None], np.cos(q)[:, None, None]
-    m[:, :3, :3] = np.eye(3) + s * k + (1 - c) * (k @ k)
-    return m
-
-
-def read_tree(path: str) -> ET.Element:
-    """The <robot> element of the URDF file at `path` (or a pipe's): at most files.MAX_BYTES of UTF-8 XML without
-    entity declarations (a URDF has none; they are how a small file expands to a large one)."""
-    if os.path.isdir(path) or not os.path.exists(path):
-        raise ValueError(f"urdf: {path} is not a file ({'a folder' if os.path.isdir(path) else 'no such file'})")
-    text = _read_text(path, "urdf")  # the size limit and UTF-8, errors that name the file
-    if not text.strip():
-        raise ValueError(f"urdf: {path} is empty; a URDF is an XML file whose root element is <robot>")
-    if "<!ENTITY" in text:
-        raise ValueError(f"urdf: {path} declares XML entities (<!ENTITY>); a URDF has none")
-    try:
-        root = ET.fromstring(text)
-    except ET.ParseError as err:
-        raise ValueError(f"urdf: {path} does not parse as XML: {err}") from None
-    if root.tag != "robot":
-        raise ValueError(f"urdf: {path}: the root element is <{root.tag}>, not <robot>: not a URDF")
-    return root
-
-
-def _named(path: str, root: ET.Element, tag: str) -> Dict[str, ET.Element]:
-    """The <robot>'s children of a tag by name (one pass; a missing or repeated name refused)."""
-    out: Dict[str, ET.Element] = {}
-    for k, el in enumerate(e for e in root if e.tag == tag):
-        name = el.get("name")
-        if not name:
-            raise ValueError(f"urdf: {path}: <{tag}> number {k + 1} has no name")
-        if name in out:
-            raise ValueError(f"urdf: {path}: two <{tag}> elements are named '{name}'; names must be unique")
-        out[name] = el
-    return out
-
-
-def chain_names(path: str, root: ET.Element, tip: str) -> Tuple[str, List[str], Dict[str, ET.Element]]:
-    """(the root link, the names of the joints from it to `tip`, every joint's element by name): the file's
-    links and joints checked to form a tree, in time linear in them (dictionaries, one walk up from the tip)."""
-    links, joints = _named(path, root, "link"), _named(path, root, "joint")
-    if not links:
-        raise ValueError(f"urdf: {path} has no <link>")
-    parent_of: Dict[str, Tuple[str, str]] = {}  # child link -> (joint, parent link)
-    children: Dict[str, List[str]] = {}
-    for name, el in joints.items():
-        ends = []
-        for end in ("parent", "child"):
-            part = el.find(end)
-            link = part.get("link") if part is not None else None
-            if not link:
-                raise ValueError(f"urdf: {path}: joint '{name}' has no <{end} link=\"...\"/>")
-            if link not in links:
-                raise ValueError(f"urdf: {path}: joint '{name}' names the link '{link}', which the file does not define")
-            ends.append(link)
-        parent, child = ends
-        if child in parent_of:
-            raise ValueError(f"urdf: {path}: the link '{child}' is the child of two joints, '{parent_of[child][0]}' "
-                             f"and '{name}': not a tree")
-        parent_of[child] = (name, parent)
-        children.setdefault(parent, []).append(child)
-    roots = [name for name in links if name not in parent_of]
-    if len(roots) != 1:
-        shown = ", ".join(roots[:12]) + (", ..." if len(roots) > 12 else "")
-        raise ValueError(f"urdf: {path} has {len(roots)} root links ({shown or 'none: the joints form a loop'}); "
-                         "a tree has one")
-    seen, todo = {roots[0]}, [roots[0]]
-    while todo:  # every link below the root: else some joints form a loop beside the tree
-        for child in children.get(todo.pop(), ()):
-            if child not in seen:
-                seen.add(child)
-                todo.append(child)
-    if len(seen) != len(links):
-        lost = [name for name in links if name not in seen]
-        raise ValueError(f"urdf: {path}: the links {', '.join(repr(n) for n in lost[:6])}{', ...' if len(lost) > 6 else ''} "
-                         f"are not below the root '{roots[0]}': their joints form a loop")
-    if not isinstance(tip, str) or tip not in links:
-        near = ", ".join(heapq.nsmallest(12, links))
-        raise ValueError(f"urdf: {path}: the tip {tip!r} is not a link of the robot '{root.get('name')}' (its links: "
-                         f"{near}{', ...' if len(links) > 12 else ''})")
-    names, link = [], tip
-    while link in parent_of:
-        joint, link = parent_of[link]
-        names.append(joint)
-    return roots[0], names[::-1], joints
-
-
-def _parse_joints(path: str, root: ET.Element, names: List[str], joints: Dict[str, ET.Element]) -> list:
-    """urdf-parser-py's joints of the chain: a <robot> of only those joints (their parts, without the parts'
-    children) is what it reads; its warnings (unknown tags) are dropped, its errors raised naming the element."""
-    try:
-        from urdf_parser_py import urdf as parser
-        from urdf_parser_py.xml_reflection import core
-    except ImportError:  # pragma: no cover - the extra is installed wherever the robot tests run
-        raise ValueError("urdf: reading a URDF needs urdf-parser-py: pip install 'cmlarm[robots]'") from None
-    robot = ET.Element("robot", {k: v for k, v in root.attrib.items() if k in ("name", "version")})
-    for name in names:
-        el = ET.SubElement(robot, "joint", dict(joints[name].attrib))
-        for part in joints[name]:
-            if part.tag in _JOINT_PARTS:
-                ET.SubElement(el, part.tag, dict(part.attrib))
-    saved = core.on_error
-    core.on_error = lambda message: None
-    try:
-        return list(parser.URDF.from_xml_string(ET.tostring(robot)).joints)
-    except Exception as err:  # the parser's ParseError, ValueError, AssertionError, ...
-        text = " ".join(str(err).split())
-        raise ValueError(f"urdf: {path} does not parse: {text or type(err).__name__}") from None
-    finally:
-        core.on_error = saved
-
-
-def _joint(path: str, j) -> Joint:
-    """A parsed joint as a Joint, checked: a known type, a finite origin within MAX_COORDINATE, a non-zero axis,
-    limits in order (a revolute joint's within MAX_ANGLE of 0)."""
-    where = f"urdf: {path}: joint '{j.name}'"
-    if j.type in ("floating", "planar"):
-        raise ValueError(f"{where} on the chain to the tip is {j.type} ({'six' if j.type == 'floating' else 'three'} "
-                         "degrees of freedom): a chain of revolute, continuous, prismatic and fixed joints is needed")
-    if j.type not in MOVABLE + ("fixed",):
-        raise ValueError(f"{where} has the unknown type {j.type!r}")
-    xyz = list(j.origin.xyz) if j.origin is not None and j.origin.xyz is not None else [0.0, 0.0, 0.0]
-    rpy = list(j.origin.rpy) if j.origin is not None and j.origin.rpy is not None else [0.0, 0.0, 0.0]
-    if len(xyz) != 3 or len(rpy) != 3 or not np.all(np.isfinite(xyz + rpy)):
-        raise ValueError(f"{where}: <origin> must have three finite xyz and rpy, got xyz={xyz} rpy={rpy}")
-    if max(abs(v) for v in xyz) > MAX_COORDINATE:
-        raise ValueError(f"{where}: <origin xyz> {xyz} is more than {MAX_COORDINATE:g} m from its parent link (a URDF "
-                         "is in metres; a robot's joints are within 1,000 km of one another)")
-    origin = np.eye(4)
-    origin[:3, :3], origin[:3, 3] = rpy_matrix(rpy), xyz
-    axis = np.asarray(j.axis if j.axis is not None else [1.0, 0.0, 0.0], dtype=float)
-    if axis.shape != (3,) or not np.all(np.isfinite(axis)) or not np.any(axis != 0):
-        raise ValueError(f"{where}: <axis xyz> must be a non-zero finite vector, got {[float(v) for v in axis.ravel()]}")
-    axis = axis / np.max(np.abs(axis))  # no overflow or underflow in the norm
-    lower, upper = -math.inf, math.inf
-    if j.type in ("revolute", "prismatic"):
-        if j.limit is None or j.limit.lower is None or j.limit.upper is None:
-            raise ValueError(f"{where} is {j.type} without <limit lower upper>")
-        lower, upper = float(j.limit.lower), float(j.limit.upper)
-        if not (math.isfinite(lower) and math.isfinite(upper) and lower <= upper):
-            raise ValueError(f"{where}: <limit> needs finite lower <= upper, got lower={lower} upper={upper}")
-        if j.type == "revolute" and not lower <= 0.0 <= upper and min(abs(lower), abs(upper)) > MAX_ANGLE:
-            raise ValueError(f"{where}: <limit> [{lower!r}, {upper!r}] rad is more than {MAX_ANGLE:g} rad from 0, where "
-                             "a double keeps no fine part of a turn")
-    if getattr(j, "mimic", None) is not None:
-        raise ValueError(f"{where} mimics '{j.mimic.joint}': mimic joints are not supported")
-    return Joint(j.name, j.type, j.parent, j.child, origin, axis / np.linalg.norm(axis), lower, upper)
-
-
-def read_chain(path, tip: str) -> Chain:
-    """The chain of `path` from its root link to the link `tip`, checked (module docstring)."""
-    if not isinstance(path, (str, bytes, os.PathLike)):
-        raise ValueError(f"urdf: the path must be a file's path, got {path!r}")
-    path = os.fsdecode(os.fspath(path))
-    tree = read_tree(path)
-    root, names, joints = chain_names(path, tree, tip)
-    parsed = _parse_joints(path, tree, names, joints)
-    return Chain(path, tree.get("name"), root, tip, tuple(_joint(path, j) for j in parsed), tuple(joints))
-
-
-# ---- The arm of a chain: a base joint, then joints whose axes are parallel and perpendicular to it -----------
+from ..arm.spec import MAX_SEGMENTS, MAX_STATES
+from .urdf import _TWO_PI, MAX_COORDINATE, MIN_REACH, Chain, Joint, read_chain
 
 #: Angles below this count as zero in the structure check (the models' own floats are 1e-15); a link shorter than
 #: this share of the arm's reach is of length 0.
 STRUCTURE_TOL = 1e-7
+
+
 #: Random poses the structure is checked at (and the zero pose).
 CHECK_POSES = 16
+
+
 #: cpp/include/cmlarm/cml.hpp's kMaxNodeSimilarity: a CML refuses two of its states more alike than this.
 MAX_NODE_SIMILARITY = 0.999
 
@@ -419,6 +143,8 @@ def arm_scale(segments) -> float:
 
 
 _REPR = reprlib.Repr()
+
+
 _REPR.maxlong, _REPR.maxstring, _REPR.maxother = 40, 60, 60
 
 
@@ -554,7 +280,7 @@ def _distinguishable(path: str, plane: List[Joint], segs: List[dict], spec, spac
     """Refuses, naming the joint and what to change, a link whose neighbouring states (or a line's two ends) the
     core's CML would refuse as indistinguishable (similarity > MAX_NODE_SIMILARITY), from the encoder's own states;
     returns each link's largest such similarity."""
-    from . import _core
+    from .. import _core
 
     encoder = _core.Encoder(spec.d, 2, spec.seed, spec.bandwidth)
     found = []  # per link: (its largest similarity, the pair's first state, the step, the step it needs)
@@ -605,7 +331,7 @@ def _distinguishable(path: str, plane: List[Joint], segs: List[dict], spec, spac
 
 def _refused_link(segs: List[dict], spec, i: int, j: int, similarity: float) -> Optional[int]:
     """The link whose states i and j have the similarity the core reported (its float sums: to 1e-5), or None."""
-    from . import _core
+    from .. import _core
 
     encoder = _core.Encoder(spec.d, 2, spec.seed, spec.bandwidth)
     for k, seg in enumerate(segs):
@@ -653,26 +379,61 @@ def from_urdf(path, tip: str, lock: Optional[Dict[str, float]] = None, states=No
     the frame of the URDF's root link, in its units (metres). The arm's ``urdf`` (:class:`UrdfArm`) turns a
     record's angles into the URDF's joint positions. Every refusal is a ValueError naming the keyword, or the
     file and its joint or link."""
-    from . import _core
-    from .arm import BASE_STATES, Arm3D
+    from ..arm.arm3d import Arm3D
+    from ..arm.controller import BASE_STATES
 
     settings = {k: v for k, v in settings.items() if v is not None}  # None: the default, as if not given
     base_states = _integer("base_states", BASE_STATES if base_states is None else base_states, 2, MAX_STATES)
+    spacing = _check_arguments(settings, lock, ranges, states, spacing)
+    chain = read_chain(path, tip)
+    lock = _locks(chain, tip, lock or {})
+    moving = [j for j in chain.movable if j.name not in lock]
+    for j in moving:
+        if j.upper - j.lower < 1e-9:
+            raise ValueError(f"urdf: {chain.path}: joint '{j.name}' has no range (lower {j.lower} = upper {j.upper}): "
+                             f"lock it (lock={{'{j.name}': {j.lower}}})")
+    _structure(chain, moving, lock)
+    plane = moving[1:]
+    counts = _counts(plane, 2 if spacing is not None else states)  # with a spacing: a placeholder, set per link
+    frame = _plane_frame(chain, moving, lock)
+    limits = _ranges(chain, moving, ranges or {})
+    segs, reach = _segments(chain, tip, plane, frame, limits, counts, spacing)
+    base = _base(moving[0], frame, base_states)
+    spec = _arm_spec(chain, tip, segs, settings)
+    worst = _distinguishable(chain.path, plane, segs, spec, spacing, reach)
+    _starts(chain, plane, moving[0], frame, limits, segs, base, settings)
+    try:
+        arm3 = Arm3D(spec, base=base, **settings)
+    except TypeError as err:  # a setting of the wrong type, named by the bindings
+        raise ValueError(" ".join(str(err).split())) from None
+    except ValueError as err:
+        raise _indistinguishable(err, chain, plane, moving[0], segs, spec, base_states, worst) or err from None
+    arm3.urdf = UrdfArm(chain, [j.name for j in moving], frame.signs, base, spec, lock)
+    arm3.frame = f"the URDF's root link '{chain.root}' ({chain.path}), metres"
+    return arm3
+
+
+def _check_arguments(settings: dict, lock, ranges, states, spacing) -> Optional[float]:
+    """from_urdf's keywords checked before the file is read; the spacing as a float (or None)."""
     _check_settings(settings)
     if lock is not None and not isinstance(lock, dict):
         raise ValueError(f"lock: must be a dict {{joint: position}}, got {lock!r}")
     if ranges is not None and not isinstance(ranges, dict):
         raise ValueError(f"ranges: must be a dict {{joint: (lower, upper)}}, got {ranges!r}")
-    if spacing is not None:
-        if states is not None:
-            raise ValueError("spacing: give either states (counts) or spacing (an angle), not both")
-        if not (isinstance(spacing, (int, float, np.integer, np.floating)) and not isinstance(spacing, (bool, np.bool_))
-                and math.isfinite(spacing) and 0 < spacing <= math.pi):
-            raise ValueError(f"spacing: is {spacing!r}; the angle between neighbouring states must be in (0, pi] radians")
-        spacing = float(spacing)
-    chain = read_chain(path, tip)
-    lock = dict(lock or {})
+    if spacing is None:
+        return None
+    if states is not None:
+        raise ValueError("spacing: give either states (counts) or spacing (an angle), not both")
+    if not (isinstance(spacing, (int, float, np.integer, np.floating)) and not isinstance(spacing, (bool, np.bool_))
+            and math.isfinite(spacing) and 0 < spacing <= math.pi):
+        raise ValueError(f"spacing: is {spacing!r}; the angle between neighbouring states must be in (0, pi] radians")
+    return float(spacing)
+
+
+def _locks(chain: Chain, tip: str, lock: Dict[str, float]) -> Dict[str, float]:
+    """The locked joints' positions, each a movable joint of the chain within its limits."""
     movable = {j.name: j for j in chain.movable}
+    out = {}
     for name, v in lock.items():
         if name not in movable:
             what = "is not on the chain to '" + tip + "'" if name in chain.all_joints else "is not a joint of the file"
@@ -686,23 +447,36 @@ def from_urdf(path, tip: str, lock: Optional[Dict[str, float]] = None, states=No
             raise ValueError(f"urdf: {chain.path}: lock: joint '{name}' at {_short(v)}: a position must be a finite number") from None
         if not j.lower - 1e-12 <= v <= j.upper + 1e-12:
             raise ValueError(f"urdf: {chain.path}: lock: joint '{name}' at {v!r} is outside its limits [{j.lower}, {j.upper}]")
-        lock[name] = v
-    moving = [j for j in chain.movable if j.name not in lock]
-    for j in moving:
-        if j.upper - j.lower < 1e-9:
-            raise ValueError(f"urdf: {chain.path}: joint '{j.name}' has no range (lower {j.lower} = upper {j.upper}): "
-                             f"lock it (lock={{'{j.name}': {j.lower}}})")
-    _structure(chain, moving, lock)
-    plane = moving[1:]
-    if spacing is not None:
-        states = 2  # a placeholder count, replaced per link below
+        out[name] = v
+    return out
+
+
+def _counts(plane: List[Joint], states) -> List[int]:
+    """The states of each plane joint: `states` (a count, or one per joint; default STATES), checked."""
     states = STATES if states is None else states
     counts = list(states) if isinstance(states, (list, tuple, np.ndarray)) else [states] * len(plane)
     if len(counts) != len(plane):
         raise ValueError(f"states: has {len(counts)} counts; the chain's plane has {len(plane)} joints")
     for j, m in zip(plane, counts):
         _integer("states", m, 2, MAX_STATES, f" for joint '{j.name}'")
+    return counts
 
+
+class _Frame(NamedTuple):
+    """The chain at its zero pose: the base's axis b and origin o, the plane's reference e and normal n, its offset
+    d from the axis, each plane joint's point and the tip in the plane's (u, v), each joint's sign about n."""
+
+    b: np.ndarray
+    o: np.ndarray
+    e: np.ndarray
+    d: float
+    uv: np.ndarray
+    signs: List[int]
+
+
+def _plane_frame(chain: Chain, moving: List[Joint], lock: Dict[str, float]) -> _Frame:
+    """The base and the plane from the model's own forward kinematics at the zero pose of the moving joints."""
+    plane = moving[1:]
     q0 = {name: v[:1] for name, v in _poses(chain, moving, lock, 1).items()}
     q0.update({j.name: np.zeros(1) for j in moving})  # the zero pose of the moving joints
     axes = chain.axes(q0)
@@ -717,7 +491,14 @@ def from_urdf(path, tip: str, lock: Optional[Dict[str, float]] = None, states=No
     uv = np.array([[(p - o) @ e, (p - o) @ b] for p in pts])
     w = np.cross(e, b)
     signs = [int(round(float(axes[j.name][0][0] @ w))) for j in plane]
-    limits = _ranges(chain, moving, ranges or {})
+    return _Frame(b, o, e, d, uv, signs)
+
+
+def _segments(chain: Chain, tip: str, plane: List[Joint], frame: _Frame, limits, counts: List[int],
+              spacing: Optional[float]) -> Tuple[List[dict], float]:
+    """Each plane link's segment settings (length, bend, its states on a ring or on a line over its span, its
+    joint's range) and the arm's reach."""
+    uv, signs = frame.uv, frame.signs
     lengths = [math.hypot(*(uv[k + 1] - uv[k])) for k in range(len(plane))]
     reach = sum(lengths)
     if not reach >= MIN_REACH:
@@ -748,23 +529,47 @@ def from_urdf(path, tip: str, lock: Optional[Dict[str, float]] = None, states=No
                 raise ValueError(f"spacing: {spacing:g} rad gives joint '{j.name}' {seg['states']} states; at most "
                                  f"{MAX_STATES} (a CML's node limit): a larger spacing")
         segs.append(seg)
-    segments = [_core.Segment(**seg) for seg in segs]
-    bj = moving[0]
-    full = not math.isfinite(bj.lower) or bj.upper - bj.lower >= _TWO_PI
+    return segs, reach
+
+
+def _base(bj: Joint, frame: _Frame, base_states: int):
+    """The rotating base of the chain's first moving joint: its axis, origin, plane and range."""
+    from .. import _core
+
+    full = _full_turn(bj)
     if not full and base_states > MAX_STATES // 2:
         raise ValueError(f"base_states: is {base_states}; a base with a range (joint '{bj.name}') holds at most "
                          f"{MAX_STATES // 2} (its states are half a circle of twice as many circular codes, at most "
                          f"{MAX_STATES})")
-    base = _core.RotatingBase(axis=tuple(b / np.linalg.norm(b)), origin=tuple(o), reference=tuple(e / np.linalg.norm(e)),
-                              offset=d, shoulder=tuple(uv[0]), start=0.0 if full else bj.lower,
+    b, o, e = frame.b, frame.o, frame.e
+    return _core.RotatingBase(axis=tuple(b / np.linalg.norm(b)), origin=tuple(o), reference=tuple(e / np.linalg.norm(e)),
+                              offset=frame.d, shoulder=tuple(frame.uv[0]), start=0.0 if full else bj.lower,
                               span=_TWO_PI if full else bj.upper - bj.lower, states=base_states)
+
+
+def _full_turn(bj: Joint) -> bool:
+    return not math.isfinite(bj.lower) or bj.upper - bj.lower >= _TWO_PI
+
+
+def _arm_spec(chain: Chain, tip: str, segs: List[dict], settings: dict):
+    """The plane arm's ArmSpec: its segments, the bandwidth by the units rule (arm_scale), d and the seed of
+    `settings` (which keep the Arm3D's own; the default tolerance set there too)."""
+    from .. import _core
+
+    segments = [_core.Segment(**seg) for seg in segs]
     scale = arm_scale(segments)
     spec = _core.ArmSpec(segments=segments, name=f"{chain.robot}:{tip}", bandwidth=float(settings.pop("bandwidth", scale)))
     if "d" in settings:
         spec.d = int(settings["d"])
     spec.seed = int(settings.get("seed", 0))  # the FPE basis: the arm's seed, as a preset's
-    worst = _distinguishable(chain.path, plane, segs, spec, spacing, reach)
     settings.setdefault("tolerance", PAPER_TOLERANCE * scale)
+    return spec
+
+
+def _starts(chain: Chain, plane: List[Joint], bj: Joint, frame: _Frame, limits, segs: List[dict], base,
+            settings: dict) -> None:
+    """The plane arm's start (checked, or the default of _start) and the base's (its joint at 0, or its range's
+    middle when 0 is outside it), set in `settings`."""
     if "start" in settings:
         start = settings["start"]
         if not (isinstance(start, (list, tuple, np.ndarray)) and len(start) == len(plane)):
@@ -772,28 +577,26 @@ def from_urdf(path, tip: str, lock: Optional[Dict[str, float]] = None, states=No
         settings["start"] = [_integer("start", v, 0, s["states"] - 1, f" for joint '{j.name}'", " (its link's states)")
                              for v, s, j in zip(start, segs, plane)]
     else:
-        settings["start"] = _start(chain.path, plane, limits, signs, segs)
-    if "base_start" not in settings:  # the base joint at 0 too (a range's middle when 0 is outside it)
-        zero = 0.0 if full or bj.lower <= 0.0 <= bj.upper else bj.lower + 0.5 * (bj.upper - bj.lower)
+        settings["start"] = _start(chain.path, plane, limits, frame.signs, segs)
+    if "base_start" not in settings:
+        zero = 0.0 if _full_turn(bj) or bj.lower <= 0.0 <= bj.upper else bj.lower + 0.5 * (bj.upper - bj.lower)
         turns = np.array([math.remainder(a - zero, _TWO_PI) for a in base.angles])
         settings["base_start"] = int(np.argmin(np.abs(turns)))
-    try:
-        arm3 = Arm3D(spec, base=base, **settings)
-    except TypeError as err:  # a setting of the wrong type, named by the bindings
-        raise ValueError(" ".join(str(err).split())) from None
-    except ValueError as err:
-        found = re.match(r"(?:segments\[(\d+)\]\.)?states: nodes (\d+) and (\d+) are indistinguishable \(similarity "
-                         r"([^ )]+)", str(err))
-        if not found:
-            raise
-        link = (int(found.group(1)) if found.group(1) is not None else  # the plane arm's segment, or the base's codes
-                _refused_link(segs, spec, int(found.group(2)), int(found.group(3)), float(found.group(4))))
-        if link is None:  # no link's states are that pair: the base's circular codes
-            raise ValueError(f"base_states: the base's {base_states} states (joint '{bj.name}') at d {spec.d}: {err}; "
-                             "a larger d or fewer base states") from None
-        raise ValueError(f"urdf: {chain.path}: joint '{plane[link].name}': its link's states are at the edge of what the "
-                         f"encoder tells apart ({err}; the check before the build found {worst[link]:.6f}): fewer states "
-                         "(--states) or a larger --spacing, or a smaller bandwidth") from None
-    arm3.urdf = UrdfArm(chain, [j.name for j in moving], signs, base, spec, lock)
-    arm3.frame = f"the URDF's root link '{chain.root}' ({chain.path}), metres"
-    return arm3
+
+
+def _indistinguishable(err: ValueError, chain: Chain, plane: List[Joint], bj: Joint, segs: List[dict], spec,
+                       base_states: int, worst) -> Optional[ValueError]:
+    """The core's refusal of states it cannot tell apart, said of the joint whose link (or of the base) they are;
+    None for another error."""
+    found = re.match(r"(?:segments\[(\d+)\]\.)?states: nodes (\d+) and (\d+) are indistinguishable \(similarity "
+                     r"([^ )]+)", str(err))
+    if not found:
+        return None
+    link = (int(found.group(1)) if found.group(1) is not None else  # the plane arm's segment, or the base's codes
+            _refused_link(segs, spec, int(found.group(2)), int(found.group(3)), float(found.group(4))))
+    if link is None:  # no link's states are that pair: the base's circular codes
+        return ValueError(f"base_states: the base's {base_states} states (joint '{bj.name}') at d {spec.d}: {err}; "
+                          "a larger d or fewer base states")
+    return ValueError(f"urdf: {chain.path}: joint '{plane[link].name}': its link's states are at the edge of what the "
+                      f"encoder tells apart ({err}; the check before the build found {worst[link]:.6f}): fewer states "
+                      "(--states) or a larger --spacing, or a smaller bandwidth")

@@ -23,7 +23,7 @@ MAX_FRAME_SIDE = 4096  #: pixels, a frame's width or height (the tiny renderer's
 
 def require_pybullet():
     """The pybullet module, or MissingPackage (a ValueError) naming the package and its install command."""
-    from .plots import MissingPackage
+    from ..io.packages import MissingPackage
 
     try:
         import pybullet

@@ -101,7 +101,7 @@ def robot(name: str, **settings):
     """The named model's arm (:class:`cmlarm.Arm3D` from :func:`cmlarm.from_urdf`), its settings overridden by
     the keywords given (``states``, ``base_states``, ``tolerance``, ``d``, ``seed``, ``method``, ...). A
     tolerance given without ``coarse`` keeps the model's ratio of the two (``coarse=0``: no coarse step)."""
-    from .urdf import _real, from_urdf
+    from .urdf_arm import _real, from_urdf
 
     m = model(name)
     if "lock" in settings or "tip" in settings:

@@ -1,5 +1,5 @@
-"""A walk: a CPG's foot targets (:mod:`cmlarm.cpg`), a leg controller (:mod:`cmlarm.quadruped`: the twelve CMLs or
-the closed-form IK) and, with ``sim="pybullet"``, the A1 in PyBullet (:mod:`cmlarm.simulation`); one JSON-able
+"""A walk: a CPG's foot targets (:mod:`cmlarm.legged.cpg`), a leg controller (:mod:`cmlarm.legged.quadruped`: the twelve CMLs or
+the closed-form IK) and, with ``sim="pybullet"``, the A1 in PyBullet (:mod:`cmlarm.legged.simulation`); one JSON-able
 record per control tick, and a summary of a walk's records.
 
 A walk starts with the legs at a configuration of the CPG's first foot targets (the CMLs: a full reach per leg,
@@ -14,7 +14,7 @@ import dataclasses
 import gc
 import math
 import time
-from typing import Dict, Iterator, List, Optional, Sequence
+from typing import Dict, Iterator, Optional, Sequence
 
 import numpy as np
 
@@ -58,7 +58,7 @@ FALL = {"tilt_rad": math.radians(30.0), "height_m": 0.15}
 @dataclasses.dataclass(frozen=True)
 class Block:
     """A leg's link whose states outside [low, high] radians are blocked from time `at` (seconds) on
-    (:meth:`cmlarm.quadruped.CmlLegs.block_link`)."""
+    (:meth:`cmlarm.legged.quadruped.CmlLegs.block_link`)."""
 
     leg: str
     link: str

@@ -25,7 +25,7 @@ import math
 import numbers
 from typing import Any, Dict, List
 
-from . import _core
+from .. import _core
 
 #: Each shape's fields: required, then optional with its default.
 FIELDS = {"circle": ({"center", "radius"}, {}), "box": ({"center", "size"}, {"angle": 0.0}),
@@ -85,7 +85,7 @@ def shape_from_dict(d: Any, name: str = "obstacle"):
     if missing:
         raise ValueError(f"{name}: a {kind} needs {', '.join(sorted(missing))}")
     if kind == "box" and _is_3d(d):
-        from .scene3d import Box3D
+        from .spatial import Box3D
 
         center3 = _triple(d["center"], f"{name}.center", "a 3D box's centre")
         size = _triple(d["size"], f"{name}.size", "a 3D box's size (along its axes)")
@@ -94,7 +94,7 @@ def shape_from_dict(d: Any, name: str = "obstacle"):
         rotation = _triple(d.get("rotation", [0.0, 0.0, 0.0]), f"{name}.rotation", "a box's rotation [roll, pitch, yaw]")
         return Box3D(center3, size, rotation)
     if kind == "sphere":
-        from .scene3d import Sphere
+        from .spatial import Sphere
 
         center3 = _triple(d["center"], f"{name}.center", "a sphere's centre [x, y, z]")
         radius = _number(d["radius"], f"{name}.radius")
@@ -140,7 +140,7 @@ def scene_from_dict(d: Any):
         raise ValueError(f"obstacles[{first}]: {what[0]} beside {what[1]}: a scene is a planar arm's (circles, boxes "
                          f"of two coordinates, floors) or a 3D arm's (spheres, boxes of three), not both")
     if any(solid):
-        from .scene3d import Scene3D
+        from .spatial import Scene3D
 
         if radius <= 0:
             raise ValueError("link_radius: is 0 with obstacles; must be > 0 (the motion check samples by it)")
@@ -150,7 +150,7 @@ def scene_from_dict(d: Any):
 
 def load_scene(path: str):
     """A scene from a JSON file; ValueError naming the file and what is wrong in it."""
-    from .files import read_json
+    from ..io.files import read_json
 
     data = read_json(path, "scene")
     try:

@@ -1,5 +1,5 @@
 """``cmlarm walk``: the A1 walks by a CPG's foot targets, its legs moved by twelve CMLs and, in the same run, by
-the closed-form leg IK (:mod:`cmlarm.walk`)."""
+the closed-form leg IK (:mod:`cmlarm.legged.walk`)."""
 
 from __future__ import annotations
 
@@ -12,10 +12,10 @@ import textwrap
 
 import numpy as np
 
-from .cli_arm import EXIT_MISSED, EXIT_OK, command_line, seed_arg
-from .cpg import GAITS, CpgConfig, config_for_duty
-from .files import check_output, open_output
-from .walk import MAX_CONTROL_HZ, MAX_PHYSICS_HZ, MAX_SECONDS, MAX_TICKS
+from .options import EXIT_MISSED, EXIT_OK, command_line, seed_arg
+from ..legged.cpg import GAITS, CpgConfig, config_for_duty
+from ..io.files import check_output, open_output
+from ..legged.walk import MAX_CONTROL_HZ, MAX_PHYSICS_HZ, MAX_SECONDS, MAX_TICKS
 
 EPILOG = """exit status:
   0    the walk ran (simulated: no controller's robot fell)
@@ -24,7 +24,7 @@ EPILOG = """exit status:
   130  interrupted (Ctrl-C)
 
 docs/guide/walking.md describes the controllers, the records and the figures."""
-#: The video's frames a second (or the nearest rate that divides the control rate: cmlarm.walk.frame_every).
+#: The video's frames a second (or the nearest rate that divides the control rate: cmlarm.legged.walk.frame_every).
 VIDEO_FPS = 25.0
 
 
@@ -107,7 +107,7 @@ def cpg_config(args: argparse.Namespace) -> CpgConfig:
 def _check_outputs(args: argparse.Namespace) -> None:
     """--out, --plot and --video, before any work: each a file's path in a folder that exists, none the same file
     as another; --out not replacing a file without --force (pictures are replaced as before)."""
-    from . import plots
+    from .. import plots
 
     outputs = [(o, getattr(args, o)) for o in ("out", "plot", "video") if getattr(args, o) is not None]
     for k, (option, path) in enumerate(outputs):
@@ -123,7 +123,7 @@ def _check_outputs(args: argparse.Namespace) -> None:
 
 def _streams(args: argparse.Namespace, cfg: CpgConfig, block, videos: dict) -> dict:
     """Every walk, checked and built before anything is written (a bad block or rate refused here)."""
-    from .walk import check_video, walk
+    from ..legged.walk import check_video, walk
 
     controllers = list(videos)
     settings = {k: v for k, v in (("tolerance", args.tolerance), ("deadline", args.deadline)) if v is not None}
@@ -140,7 +140,7 @@ def _streams(args: argparse.Namespace, cfg: CpgConfig, block, videos: dict) -> d
 def _run(args: argparse.Namespace, streams: dict) -> dict:
     """Each controller's records, written to --out as they come (the file is complete only at the end: an
     interrupted or failed walk leaves none); a device or a pipe is written in place."""
-    from ._progress import progress
+    from ..io.progress import progress
 
     walks = {}
     ticks = int(round(args.seconds * args.control_hz))
@@ -158,7 +158,7 @@ def _run(args: argparse.Namespace, streams: dict) -> dict:
 
 
 def cmd_walk(args: argparse.Namespace) -> int:
-    from .walk import Block, compare, summary
+    from ..legged.walk import Block, compare, summary
 
     cfg = cpg_config(args)
     if args.block_at is not None and args.block is None:
@@ -189,9 +189,9 @@ def cmd_walk(args: argparse.Namespace) -> int:
 
 def _figures(args: argparse.Namespace, walks: dict, videos: dict) -> None:
     """--plot and --video, after the walks."""
-    from . import plots
-    from .simulation import write_gif
-    from .walk import frame_every
+    from .. import plots
+    from ..legged.simulation import write_gif
+    from ..legged.walk import frame_every
 
     meta = plots.metadata(command_line(args.argv))
     if args.plot:

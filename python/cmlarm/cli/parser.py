@@ -1,4 +1,4 @@
-"""The ``cmlarm`` command line: move a robot arm to a target point by cognitive map learners (CMLs)."""
+"""."""
 
 from __future__ import annotations
 
@@ -9,31 +9,34 @@ import os
 import re
 import sys
 import textwrap
-from typing import Iterable, Sequence
+from typing import Any, Dict, Iterable, Optional, Sequence
 
 import numpy as np
 
-from . import _core
-from .cli_arm import (CLI_BASE_STATES, D, EXIT_BAD_INPUT, EXIT_INTERRUPTED, EXIT_MISSED, EXIT_OK, TOLERANCE,
-                      arm_options, cmd_reach, cmd_track, positive_int, seed_arg)
-from .cli_walk import add_walk
-from .spec import PRESET_NAMES, preset_record
+from .. import _core
+from ..arm.spec import PRESET_NAMES, preset_record
+from .arm import arm_options, cmd_reach, cmd_track
+from .options import (
+    CLI_BASE_STATES,
+    EXIT_BAD_INPUT,
+    EXIT_BROKEN_PIPE,
+    EXIT_INTERRUPTED,
+    EXIT_OK,
+    D,
+    positive_int,
+    seed_arg,
+)
+from .walk import add_walk
 
-__all__ = ["CLI_BASE_STATES", "D", "EXIT_BAD_INPUT", "EXIT_BROKEN_PIPE", "EXIT_INTERRUPTED", "EXIT_MISSED", "EXIT_OK", "LAB_COMMANDS",
-           "TOLERANCE", "build_parser", "main", "positive_int", "seed_arg"]
-
-#: The lab's commands (:mod:`cmlarm.lab.cli`), with their help lines: imported only when one of them runs.
-LAB_COMMANDS = {
-    "experiment": "run an experiment and print one JSON record per line",
-    "reproduce": "regenerate the paper's Sec. IV (tables and Figs. 3-8) into a folder",
-    "compare": "cmlarm against IK solvers, exhaustive search and torchhd, 3 to 12 segments",
-    "sweep": "run a parameter sweep of an experiment (a TOML spec) on local workers or a Dask cluster, resumably",
-}
 BANDWIDTH = _core.Encoder().bandwidth
+#: The commands of the library's own.
+OWN_COMMANDS = ("reach", "track", "presets", "encode", "walk")
+
+
 #: The most offsets of `cmlarm encode` (each pair of them a point: 10,000 points of d floats).
 MAX_OFFSETS = 100
-#: 128 + SIGPIPE, as a tool that the signal ends.
-EXIT_BROKEN_PIPE = 141
+
+
 EPILOG = """exit status:
   0    success: the target reached within the tolerance (a batch, a track: every target, every tick)
   1    a reach (or a batch's target, a track's tick) that did not reach; its record says why
@@ -126,7 +129,7 @@ def _cmd_presets(args: argparse.Namespace) -> int:
         print("ring<N>: N = 1..12 unit ring segments with m = 19, 23, 29, 31, 37, 41, 43, 47, 53, 59, 61, 67 states, "
               "no limits (`cmlarm presets ring6`)")
         print("A spec file for --spec: `cmlarm presets NAME --json > my_arm.json`, then edit it.")
-        from .robots import MODELS
+        from ..robots.models import MODELS
 
         print("Robots from URDF (`cmlarm reach X Y Z --robot NAME`, metres; pip install 'cmlarm[robots]'): " +
               "; ".join(f"{m.name}: {m.title}" for m in MODELS.values()))
@@ -197,10 +200,28 @@ def _add_presets(sub) -> None:
     pre.set_defaults(func=_cmd_presets)
 
 
-def build_parser(lab: Iterable[str] = tuple(LAB_COMMANDS)) -> argparse.ArgumentParser:
-    """The command line. The lab's commands named in `lab` (default: all) come with their options, which
-    imports the lab; the others are a name and a help line, so that `cmlarm reach` imports no lab."""
-    lab = set(lab)
+#: The entry points that add commands to ``cmlarm`` (pyproject.toml: the lab's experiment, reproduce, compare,
+#: sweep): each a name and an object with ``help`` (a line) and ``add(subparsers, name, help)``.
+COMMAND_GROUP = "cmlarm.commands"
+
+
+def added_commands() -> Dict[str, Any]:
+    """The commands other packages add (the entry points of COMMAND_GROUP), by name, in name order; a command of
+    the library's own is not replaced. An installed cmlarm has the lab's four; a source tree on PYTHONPATH with no
+    installed metadata has none."""
+    from importlib.metadata import entry_points
+
+    found = {}
+    for ep in sorted(entry_points(group=COMMAND_GROUP), key=lambda e: e.name):
+        if ep.name not in OWN_COMMANDS:
+            found.setdefault(ep.name, ep)
+    return found
+
+
+def build_parser(full: Optional[Iterable[str]] = None, helps: bool = True) -> argparse.ArgumentParser:
+    """The command line. The added commands (added_commands) named in `full` (default: all) come with their
+    options, which imports their package; the others are a name, and their help line with `helps` (which loads
+    their entry points: `cmlarm reach` parses with neither, and so imports no lab)."""
     parser = Parser(
         prog="cmlarm", formatter_class=HelpFormatter, epilog=EPILOG,
         description=textwrap.fill("Move a multi-jointed robot arm to a target point by the method of \"Robot Arm "
@@ -212,20 +233,24 @@ def build_parser(lab: Iterable[str] = tuple(LAB_COMMANDS)) -> argparse.ArgumentP
     for add in (_add_reach, _add_track, _add_presets, _add_encode):
         add(sub)
     add_walk(sub, HelpFormatter)
-    for name, text in LAB_COMMANDS.items():
-        if name in lab:
-            from .lab.cli import add_command  # the lab, only for its own commands
-
-            add_command(sub, name, text)
+    added = added_commands()
+    full = set(added if full is None else full)
+    for name, ep in added.items():
+        if name in full:
+            command = ep.load()
+            command.add(sub, name, command.help)
+        elif helps:
+            sub.add_parser(name, help=ep.load().help)  # named in the help; its options come with its package
         else:
-            sub.add_parser(name, help=text)  # named in the help; its options come with the lab
+            sub.add_parser(name)
     return parser
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
     command = next((a for a in argv if not a.startswith("-")), None)
-    parser = build_parser(lab=[command] if command in LAB_COMMANDS else [])
+    own = command in OWN_COMMANDS
+    parser = build_parser(full=[] if own else [command], helps=not own)
     args, extras = parser.parse_known_args(argv)
     if extras:
         sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))

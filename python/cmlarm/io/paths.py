@@ -135,7 +135,7 @@ def read_path(path: str) -> np.ndarray:
     then one row per tick with strictly increasing t. Returns (ticks, 2 or 3)."""
     from .csvfile import read_points
 
-    from . import _core
+    from .. import _core
 
     _, rows, lines = read_points(path, "path", (("t", "x", "y"), ("t", "x", "y", "z")), max_abs=_core.MAX_TARGET_DISTANCE)
     steps = np.diff(rows[:, 0])

@@ -13,7 +13,7 @@ is checked by :meth:`Scene3D.first_contact` of sampled poses (also C++).
 The file's shape: ``{"link_radius": r, "obstacles": [{"type": "sphere", "center": [x, y, z], "radius": R},
 {"type": "box", "center": [x, y, z], "size": [a, b, c], "rotation": [roll, pitch, yaw]}]}`` (a box's sizes along
 its own axes, its rotation in radians about the fixed x, y, z axes in that order, as a URDF's ``rpy``: default no
-rotation; :func:`cmlarm.scene.load_scene` reads it; planar and 3D shapes do not mix).
+rotation; :func:`cmlarm.scenes.planar.load_scene` reads it; planar and 3D shapes do not mix).
 """
 
 from __future__ import annotations
@@ -24,7 +24,7 @@ from typing import Dict, Sequence
 
 import numpy as np
 
-from . import _core
+from .. import _core
 
 #: The radius of a sphere's circle in a plane it only grazes (see the module's text).
 GRAZE = _core._GRAZE

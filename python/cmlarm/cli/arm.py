@@ -1,5 +1,5 @@
 """The arm commands of the ``cmlarm`` command line: ``reach`` and ``track`` (their options, the arm they
-choose, the text they print, their exit status). :mod:`cmlarm.cli` builds the parser and runs them."""
+choose, the text they print, their exit status). :mod:`cmlarm.cli.parser` builds the parser and runs them."""
 
 from __future__ import annotations
 
@@ -13,47 +13,25 @@ from typing import Any, Optional, Sequence
 
 import numpy as np
 
-from . import _core
-from ._progress import progress
-from .arm import METHODS, REACH_DEFAULTS
-from .csvfile import read_points
-from .files import check_output, open_output, read_json
-from .robots import MODELS as _ROBOTS
-from .spec import SPEC_DEFAULTS, arm_name, spec_from_record
-
-#: Exit statuses of every command (README: exit status).
-EXIT_OK, EXIT_MISSED, EXIT_BAD_INPUT, EXIT_INTERRUPTED = 0, 1, 2, 130
-#: The defaults of the options, from the C++ structs; the 3D arm's base as in the README's 3D results.
-D = SPEC_DEFAULTS.d
-SEED = SPEC_DEFAULTS.seed
-TOLERANCE = REACH_DEFAULTS.tolerance
-CLI_BASE_STATES = 360
-ROBOT_NAMES = list(_ROBOTS)
-MAX_TARGET_DISTANCE = _core.MAX_TARGET_DISTANCE
-
-
-def _int_in(text: str, low: int, high: Optional[int] = None) -> int:
-    """An argparse integer in low..high (high None: no upper bound)."""
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"must be an integer, got {text!r}") from None
-    if value < low or (high is not None and value > high):
-        raise argparse.ArgumentTypeError(f"must be in {low}..{high}, got {value}" if high is not None
-                                         else f"must be >= {low}, got {value}")
-    return value
-
-
-def seed_arg(text: str) -> int:
-    return _int_in(text, 0, 2 ** 32 - 2)
-
-
-def positive_int(text: str) -> int:
-    return _int_in(text, 1)
-
-
-def non_negative_int(text: str) -> int:
-    return _int_in(text, 0)
+from ..arm.controller import METHODS, REACH_DEFAULTS
+from ..arm.spec import arm_name, spec_from_record
+from ..io.csvfile import read_points
+from ..io.files import check_output, open_output, read_json
+from ..io.progress import progress
+from .options import (
+    CLI_BASE_STATES,
+    EXIT_MISSED,
+    EXIT_OK,
+    MAX_TARGET_DISTANCE,
+    ROBOT_NAMES,
+    SEED,
+    TOLERANCE,
+    D,
+    _int_in,
+    command_line,
+    positive_int,
+    seed_arg,
+)
 
 
 def arm_options(parser: argparse.ArgumentParser) -> None:
@@ -173,10 +151,10 @@ def _robot_arm(args: argparse.Namespace, dims: int):
         if value is not None:
             settings[key] = value
     if args.robot:
-        from .robots import robot
+        from ..robots.models import robot
 
         return robot(args.robot, **settings)
-    from .urdf import from_urdf
+    from ..robots.urdf_arm import from_urdf
 
     return from_urdf(args.urdf, args.tip, lock=_locks(args.lock), **settings)
 
@@ -194,8 +172,8 @@ def _check_arm_args(args: argparse.Namespace, dims: int) -> None:
 def _set_3d_scene(arm3d, path: str, scene=None) -> None:
     """Sets a 3D arm's scene from the file at `path` (or `scene`, read from it); ValueError when it holds a planar
     arm's shapes or touches the arm where it starts."""
-    from .scene import load_scene
-    from .scene3d import Scene3D
+    from ..scenes.planar import load_scene
+    from ..scenes.spatial import Scene3D
 
     scene = load_scene(path) if scene is None else scene
     if not scene.obstacles:
@@ -211,7 +189,8 @@ def _set_3d_scene(arm3d, path: str, scene=None) -> None:
 
 def make_arm(args: argparse.Namespace, dims: int):
     """(the controller of a 2D target or the Arm3D of a 3D one, the arm's choice)."""
-    from .arm import Arm3D, make_controller
+    from ..arm.arm3d import Arm3D
+    from ..arm.controller import make_controller
 
     if args.tolerance is not None and not (np.isfinite(args.tolerance) and args.tolerance > 0):
         raise ValueError(f"tolerance: is {args.tolerance}; must be finite and > 0")
@@ -226,12 +205,12 @@ def make_arm(args: argparse.Namespace, dims: int):
     settings = dict(method=args.method, seed=choice.seed, d=choice.d, tolerance=args.tolerance)
     scene = None
     if getattr(args, "scene", None) is not None:
-        from .scene import load_scene
-        from .scene3d import Scene3D
+        from ..scenes.planar import load_scene
+        from ..scenes.spatial import Scene3D
 
         scene = load_scene(args.scene)
         if not scene.obstacles:  # an empty scene is either arm's
-            from . import _core
+            from .. import _core
 
             scene = Scene3D(scene.link_radius) if dims == 3 else _core.Scene(scene.link_radius, [])
         if dims == 2 and isinstance(scene, Scene3D):
@@ -254,7 +233,7 @@ def make_arm(args: argparse.Namespace, dims: int):
 
 def reacher(args: argparse.Namespace, dims: int):
     """(reach one target -> record dict, reset to the start) for the arm of the arguments."""
-    from .records import Reach
+    from ..records import Reach
 
     arm, choice = make_arm(args, dims)
     if dims == 3:
@@ -308,7 +287,7 @@ def read_targets(path: str) -> np.ndarray:
 def check_figures(args: argparse.Namespace, inputs: Sequence[Optional[str]] = ()) -> None:
     """--plot and --animate, before any work: matplotlib installed, a format it writes, the file's folder there,
     not a folder nor an input (a picture that exists is replaced)."""
-    from . import plots
+    from .. import plots
 
     for option in ("plot", "animate"):
         path = getattr(args, option)
@@ -320,7 +299,7 @@ def check_figures(args: argparse.Namespace, inputs: Sequence[Optional[str]] = ()
 
 
 def check_out(path: str, inputs: Sequence[str], force: bool) -> None:
-    """--out, before any work (cmlarm.files.check_output)."""
+    """--out, before any work (cmlarm.io.files.check_output)."""
     check_output(path, "out", force, inputs)
 
 
@@ -351,7 +330,7 @@ def _reach_batch(args: argparse.Namespace) -> int:
 
 def cmd_reach(args: argparse.Namespace) -> int:
     """Exit status 0 when the target is reached within the tolerance, 1 when not (the record says why)."""
-    from . import plots
+    from .. import plots
 
     if args.targets:
         return _reach_batch(args)
@@ -380,15 +359,10 @@ def cmd_reach(args: argparse.Namespace) -> int:
     return EXIT_OK if rec["success"] else EXIT_MISSED
 
 
-def command_line(argv: Sequence[str]) -> str:
-    """The command as a user types it: cmlarm and its arguments (quoted where the shell needs it)."""
-    import shlex
-
-    return " ".join(["cmlarm"] + [shlex.quote(a) for a in argv])
-
-
 #: The most ticks `track --plot` / `--animate` draws: their records are kept for the picture (some 5 KB a tick).
 MAX_DRAWN_TICKS = 100_000
+
+
 #: A --circle is made this many ticks at a time, so that a long one is never held whole.
 CIRCLE_PIECE = 10_000
 
@@ -396,7 +370,7 @@ CIRCLE_PIECE = 10_000
 def _track_path(args: argparse.Namespace):
     """(the targets of `cmlarm track`, an iterable of points; their count; their coordinates): --path FILE.csv,
     or --circle with --speed and --ticks (made piece by piece)."""
-    from . import paths
+    from ..io import paths
 
     if (args.path is None) == (args.circle is None):
         raise ValueError("path: give either --path FILE.csv or --circle CX,CY,R[,Z]")
@@ -420,7 +394,7 @@ def _track_path(args: argparse.Namespace):
 
 def _tracker(args: argparse.Namespace, dims: int):
     """(follow targets -> iterator of Track records, the arm's lengths) for the arm of the arguments."""
-    from .records import Track
+    from ..records import Track
 
     if args.deadline is not None and not args.deadline > 0:
         raise ValueError(f"deadline: is {args.deadline}; a tick's budget must be > 0 seconds")
@@ -443,8 +417,8 @@ def _print_track(figures: dict, tolerance: float) -> None:
 
 def cmd_track(args: argparse.Namespace) -> int:
     """Exit status 0 when every tick reached within the tolerance, 1 otherwise."""
-    from . import plots
-    from .records.track import TrackFigures
+    from .. import plots
+    from ..records.track import TrackFigures
 
     inputs = [args.path, args.spec, args.scene, args.urdf]
     if args.out is not None:
@@ -473,7 +447,7 @@ def cmd_track(args: argparse.Namespace) -> int:
     meta = plots.metadata(command_line(args.argv))
     scene = None
     if args.scene is not None:
-        from .scene import load_scene, scene_to_dict
+        from ..scenes.planar import load_scene, scene_to_dict
 
         scene = scene_to_dict(load_scene(args.scene))
     for option, draw in (("plot", plots.plot_track), ("animate", plots.animate_track)):

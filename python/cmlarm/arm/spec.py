@@ -13,7 +13,7 @@ import math
 import numbers
 from typing import Any, Dict, List, Optional, Union
 
-from . import _core
+from .. import _core
 
 #: A preset name ("paper", "ring6", ...), an ArmSpec, or a spec record (the JSON of ``cmlarm presets NAME --json``).
 ArmLike = Union[str, _core.ArmSpec, Dict[str, Any]]

@@ -1,76 +1,22 @@
-"""The arm from Python: the controller of a preset, a spec record or an ArmSpec, the thresholds it
-factorizes with, and the 3D arm.
-
-The 2D arm, its kinematics, limits, bounds and controller are C++ (``cmlarm._core.Arm``,
-``Controller``); this module adds the 3D rotating base (Sec. III.E), which is orchestration: split the
-target into an azimuth and a point in the arm's vertical plane (:func:`cmlarm.kinematics.split`), drive
-the base's circular-coded CML to the azimuth and the 2D pipeline to the in-plane point.
-
-Frames. 2D: segment k's absolute orientation a_k (radians, counter-clockwise from +x) is what
-``angles_rad`` lists, base segment first; joint k+1 = joint k + length_k (cos a_k, sin a_k) from the base
-at the origin. ``joint_rad`` lists the relative angles a motor is driven to: a_0, then a_k - a_{k-1}
-wrapped to (-pi, pi]. 3D: the base turns the arm's vertical plane to azimuth phi about +z; a point (u, v)
-of that plane (u horizontal distance from the z axis, v height) is (u cos phi, u sin phi, v). Records
-then list the base first: ``indices[0]`` is the base's state, ``angles_rad[0]`` = phi.
-"""
+"""The 3D arm (Sec. III.E): a planar arm in the plane a rotating base turns to, its CMLs planning in parallel with
+the base's circular CML, among spheres and boxes (the turn, the fold) and tick by tick."""
 
 from __future__ import annotations
 
 import dataclasses
 import math
-import re
 import time
-from typing import Callable, Iterable, Iterator, List, NamedTuple, Optional, Sequence
+from typing import Iterable, Iterator, List, NamedTuple, Optional, Sequence
 
 import numpy as np
 
-from . import _core
+from .. import _core
+from ..records import Reach, Track
+from .controller import BASE_STATES, make_controller
+from .obstacles3d import AmongObstacles
 from .kinematics import lift, split
-from .records import Reach, Track
 from .rotating_base import Aim3D, RotatingBase, aims, base_cml, is_paper
-from .scene3d import Sphere
-
-#: The FactorizeConfig a controller of `arm` with `config` factorizes with (C++: the thresholds from the tolerance).
-reach_factorize_config = _core.reach_factorize_config
-from .spec import SPEC_DEFAULTS, ArmLike, arm_name, arm_spec
-
-#: Every method FactorizeConfig takes, in the core's order (the enum's name table in the bindings).
-FACTORIZE_METHODS = _core.METHODS
-#: The factorizers a controller runs: every method but the exhaustive search, a reference.
-METHODS = tuple(m for m in FACTORIZE_METHODS if m != "exhaustive")
-#: The C++ defaults of a reach (tolerance, aim, retries, and the factorizer's and planner's settings).
-REACH_DEFAULTS = _core.ReachConfig()
-#: States of the 3D arm's rotating base, unless told.
-BASE_STATES = 64
-
-
-def make_controller(arm: ArmLike = "paper", method: str = "resonator", seed: int = 0, d: int = SPEC_DEFAULTS.d,
-                    tolerance: Optional[float] = None, start: Optional[Sequence[int]] = None,
-                    retries: Optional[int] = None, aim: Optional[float] = None, coarse: Optional[float] = None,
-                    track=None, min_change: Optional[bool] = None, **factorize) -> _core.Controller:
-    """A controller for a preset name, a spec record or an ArmSpec. `seed` seeds both the FPE basis (unless
-    an ArmSpec brings its own) and the factorizer's restarts; settings left None keep the C++ defaults
-    (`coarse`: ReachConfig.coarse, factorize to it and refine locally to the tolerance; `track`: the tracking
-    tick's TrackConfig, or a dict of its settings; `min_change`: ReachConfig.min_change, a reach takes the
-    accepted configuration that changes the arm least)."""
-    if method not in METHODS:
-        raise ValueError(f"method: is '{method}'; use one of {', '.join(METHODS)}")
-    reach = {k: v for k, v in (("tolerance", tolerance), ("retries", retries), ("aim", aim), ("coarse", coarse),
-                               ("track", track), ("min_change", min_change)) if v is not None}
-    config = _core.ReachConfig(factorize=_core.FactorizeConfig(method=method, seed=seed, **factorize), **reach)
-    return _core.Controller(_core.Arm(arm_spec(arm, d=d, seed=seed)), config, start=list(start or []))
-
-
-def reach_record(controller: _core.Controller, result: _core.ReachResult, preset: str = "custom",
-                 method: Optional[str] = None, seed: Optional[int] = None) -> dict:
-    """One 2D reach as a JSON-able record (``Reach.planar(...).to_dict()``)."""
-    return Reach.planar(controller, result, preset, method, seed).to_dict()
-
-
-#: Where a fold puts the hand (:meth:`Arm3D._fold`): over the base's axis at these shares of the arm's reach,
-#: tried in turn (higher first: the straighter the arm, the nearer the axis its joints).
-FOLD_HEIGHTS = (0.9, 0.6, 0.3)
-
+from .spec import SPEC_DEFAULTS, ArmLike, arm_name
 
 @dataclasses.dataclass
 class BaseTurn:
@@ -101,7 +47,6 @@ class BaseTurn:
     fold: Optional[List[List[int]]] = None
 
 
-
 class Tick3D(NamedTuple):
     """What one tick of :meth:`Arm3D.tick` did: the target, the base's aim, its start and plan, and the
     plane's TrackResult (the base then stands at ``plan.nodes[-1]``, unless the tick was held); among obstacles,
@@ -122,7 +67,7 @@ class Tick3D(NamedTuple):
     fold: Optional[List[List[int]]] = None  #: "fold first": the fold's configurations, played before the turn
 
 
-class Arm3D:
+class Arm3D(AmongObstacles):
     """A 2D arm in a plane on a rotating base (Sec. III.E), the base stated generally (:class:`RotatingBase`).
 
     The base is a circular-coded CML (Eq. 21-24) of ``base_states`` states with its index-to-angle
@@ -176,30 +121,10 @@ class Arm3D:
         self.base_index = self._base_start = int(base_start)
         #: The frame targets and end effectors are in (a reach record's `frame` on a general base).
         self.frame = "the frame the base's axis and origin are given in"
-        #: An arm read from URDF: its cmlarm.urdf.UrdfArm (from_urdf sets it).
+        #: An arm read from URDF: its cmlarm.robots.urdf_arm.UrdfArm (from_urdf sets it).
         self.urdf = None
         self._start = list(self.controller.current)
         self._scene = None
-
-    @property
-    def scene(self):
-        """The spheres and boxes about the arm (:class:`cmlarm.Scene3D`), or None. A reach then keeps every pose
-        clear: the plane arm's configurations and motions are checked in the plane the base turns to (each
-        obstacle a shape of that plane's scene, :meth:`cmlarm.Scene3D.plane_scene`), and the base's turn with the
-        arm as it stands, sampled so that no point moves more than sample_step (the link radius, at least 1/1000 of the
-        reach) between checks; when that turn
-        touches an obstacle, the arm moves first (in its plane as it stands) and turns after, if that is clear; else
-        the reach is blocked and nothing moves. Ticks (:meth:`tick`) do not take a scene yet."""
-        return self._scene
-
-    @scene.setter
-    def scene(self, scene) -> None:
-        from .scene3d import Scene3D
-
-        if scene is not None and not isinstance(scene, Scene3D):
-            extra = "; a cmlarm.Scene is a planar arm's (circles and boxes)" if isinstance(scene, _core.Scene) else ""
-            raise TypeError(f"scene: a 3D arm takes a cmlarm.Scene3D (spheres, boxes) or None, got {type(scene).__name__}{extra}")
-        self._scene = scene if scene is not None and scene.obstacles else None
 
     def _plane_frame(self, phi: float):
         """(origin, u axis, v axis) in 3D of the chain's plane at base angle `phi`."""
@@ -209,104 +134,6 @@ class Arm3D:
     def pose(self, indices, phi: float) -> np.ndarray:
         """(segments + 1, 3): the joints in 3D of the plane arm at `indices` with the base at angle `phi`."""
         return self.geometry.lift(np.asarray(self.controller.arm.joints(list(indices)), float), float(phi))
-
-    def _turn_contact(self, indices, path: Sequence[float]) -> Optional[tuple]:
-        """(obstacle, angle) of the first contact of the base's turn along `path` (angles, neighbouring states)
-        with the arm standing at `indices`, sampled so that no point moves more than `_core.sample_step` between
-        checks (a point at rho from the axis moves rho x the turn); None when clear."""
-        axis = np.asarray(self.geometry.axis, float)
-        axis = axis / np.linalg.norm(axis)
-        origin = np.asarray(self.geometry.origin, float)
-        r = _core.sample_step(self._scene.link_radius, float(np.sum(self.controller.arm.lengths)))
-        for k, phi in enumerate(path):
-            p = self.pose(indices, phi)
-            hit = self._scene.first_contact(p)
-            if hit >= 0:
-                return hit, float(phi)
-            if k + 1 == len(path):
-                break
-            w = p - origin
-            rho = float(np.max(np.linalg.norm(w - np.outer(w @ axis, axis), axis=1)))
-            turn = path[k + 1] - phi
-            if self.geometry.full_circle:  # a ring of states turns the short way; a range the way it can
-                turn = math.remainder(turn, 2 * math.pi)
-            n = max(1, math.ceil(rho * abs(turn) / r))
-            for j in range(1, n):
-                a = phi + turn * j / n
-                hit = self._scene.first_contact(self.pose(indices, a))
-                if hit >= 0:
-                    return hit, float(a)
-        return None
-
-    def _plane_scene(self, phi: float) -> List[int]:
-        """Sets the plane controller's scene to the obstacles' traces at base angle `phi`; returns the obstacle of
-        each shape, or raises ValueError naming the obstacle whose trace the planar controller refuses (within the
-        link radius of the plane's base: a sphere grazing the plane near the shoulder, whose circle is more
-        cautious than the sphere, or a box by the shoulder out of the plane)."""
-        scene, which = self._scene.plane_scene(*self._plane_frame(phi))
-        try:
-            self.controller.scene = scene
-        except ValueError as err:
-            m = re.search(r"obstacles\[(\d+)\]", str(err))
-            k = which[int(m.group(1))] if m else "?"
-            sphere = isinstance(self._scene.obstacles[k], Sphere) if isinstance(k, int) else False
-            raise ValueError(f"obstacles[{k}]'s trace in the plane at {phi:.4g} rad comes within the link radius "
-                             "of the arm's base there" + (" (the plane's check of a sphere near the shoulder is "
-                                                          "cautious)" if sphere else "")) from None
-        return which
-
-    @staticmethod
-    def _named(reason: str, which: List[int]) -> str:
-        """A plane controller's reason with its shapes' indices turned into the scene's (obstacles[k])."""
-        return re.sub(r"obstacles\[(\d+)\]", lambda m: f"obstacles[{which[int(m.group(1))]}]", reason)
-
-    def _among(self, base_plan, plane: Callable[[], object]):
-        """A reach or tick with a scene, the plane's motion planned by `plane()` (its ReachResult or TrackResult)
-        in the plane the base turns to: (the plane's result or None, order, the reason of a hold or None, the
-        obstacle of each shape of the final plane, the fold's configurations or None)."""
-        phis = self.base.node_angles
-        path = [float(phis[n]) for n in base_plan.nodes]
-        start = list(self.controller.current)
-        before = self.controller.scene  # a scene of the user's on the plane controller, put back after
-        hit = self._scene.first_contact(self.pose(start, path[0]))
-        if hit >= 0:
-            return None, "held", f"the arm touches obstacles[{hit}] where it stands", [], None
-        try:
-            which = self._plane_scene(path[-1])
-            result = plane()
-            turn = self._turn_contact(start, path)
-            if turn is None:
-                return result, "turn first", None, which, None
-            # the turn with the arm as it stands touches an obstacle: the plane's motion first, in the old plane
-            why = f"the base's turn touches obstacles[{turn[0]}] at {turn[1]:.4g} rad with the arm as it stands, and "
-            if str(result.status) == "blocked":
-                self.controller.set_current(start)
-                why += "in the plane it turns to: " + self._named(result.reason, which)
-            else:
-                goal, trajectory = list(result.indices), [list(c) for c in result.trajectory]
-                try:
-                    self._plane_scene(path[0])
-                    moved = all(self.controller.scene.free(self.controller.arm.joints(c)) for c in trajectory) and \
-                        all(self.controller.free_motion(a, b) for a, b in zip(trajectory, trajectory[1:]))
-                    after = self._turn_contact(goal, path) if moved else None
-                except ValueError as err:  # the plane it stands in refused (see _plane_scene): on to a fold
-                    moved, after, refused = False, None, str(err)
-                else:
-                    refused = None
-                if moved and after is None:
-                    return result, "move first", None, which, None
-                self.controller.set_current(start)
-                why += (refused if refused else f"obstacles[{after[0]}] at {after[1]:.4g} rad with the arm at its goal"
-                        if moved else "the arm's motion to its goal is not clear in the plane it stands in")
-            folded, failures = self._fold(start, path, plane)
-            if folded is not None:
-                return folded[0], "fold first", None, folded[1], folded[2]
-            return result, "held", f"{why}; no fold toward the axis cleared ({'; '.join(failures)})", which, None
-        except ValueError as err:  # a trace the planar controller refuses (see _plane_scene)
-            self.controller.set_current(start)
-            return None, "held", str(err), [], None
-        finally:
-            self.controller.scene = before
 
     @property
     def tolerance(self) -> float:
@@ -320,12 +147,12 @@ class Arm3D:
 
     @staticmethod
     def split(target) -> tuple:
-        """(azimuth, (horizontal distance, height)) of a 3D target for the paper's base (:func:`cmlarm.kinematics.split`)."""
+        """(azimuth, (horizontal distance, height)) of a 3D target for the paper's base (:func:`cmlarm.arm.kinematics.split`)."""
         return split(target)
 
     @staticmethod
     def lift(plane_points, azimuth: float) -> np.ndarray:
-        """Points (..., 2) of the paper base's vertical plane at `azimuth` to 3D (..., 3) (:func:`cmlarm.kinematics.lift`)."""
+        """Points (..., 2) of the paper base's vertical plane at `azimuth` to 3D (..., 3) (:func:`cmlarm.arm.kinematics.lift`)."""
         return lift(plane_points, azimuth)
 
     @staticmethod
@@ -410,54 +237,6 @@ class Arm3D:
             rec.joint_positions = self.urdf.joint_positions(rec.angles_rad)
         return rec
 
-    def _fold(self, start: List[int], path: List[float], plane: Callable[[], object]) -> tuple:
-        """The last resort of a turn that touches an obstacle in either order: the arm folds toward the base's axis
-        in the plane it stands in (a reach to the chain's point over the axis at each of FOLD_HEIGHTS of its reach,
-        in turn), the turn is checked with the arm folded, and the plane's motion planned from there in the plane
-        the base turns to. ((the plane's result, the obstacle of each shape of the final plane, the fold's
-        configurations) of the first that clears all three, or None with the arm back where it stood; why each
-        height failed)."""
-        arm = self.controller.arm
-        x = -float(self.geometry.shoulder[0])  # the chain's x of the axis (its plane point u = 0)
-        failures = []
-        for h in FOLD_HEIGHTS:
-            self.controller.set_current(start)
-            at = f"at {h:g} of the reach"
-            try:
-                self._plane_scene(path[0])
-                folding = self.controller.reach([x, h * arm.reach])
-                tucked = list(folding.indices)
-                if str(folding.status) == "blocked" or tucked == start:
-                    failures.append(f"{at} the fold did not move: {folding.reason}" if tucked == start else
-                                    f"{at} the fold was blocked")
-                    continue
-                turn = self._turn_contact(tucked, path)
-                if turn is not None:
-                    failures.append(f"{at} the turn touches obstacles[{turn[0]}] at {turn[1]:.4g} rad folded")
-                    continue
-                which = self._plane_scene(path[-1])
-                result = plane()
-            except ValueError as err:  # a plane's trace refused (see _plane_scene)
-                failures.append(f"{at} {err}")
-                continue
-            if str(result.status) != "blocked":
-                return (result, which, [list(c) for c in folding.trajectory]), failures
-            failures.append(f"{at} the motion from the fold was blocked in the plane it turns to")
-        self.controller.set_current(start)
-        return None, failures or ["no fold heights (FOLD_HEIGHTS) to try"]
-
-    def _stand_in(self, plane: Callable[[np.ndarray], object]):
-        """The plane's result of a motion to where the arm stands (`plane(point)`, no obstacles): the record of a
-        reach or tick held before anything could be tried. The arm does not move."""
-        before = self.controller.scene
-        self.controller.scene = _core.Scene(0.0, [])
-        try:
-            result = plane(self.controller.arm.end_effector(list(self.controller.current)))
-            self.controller.set_current(list(result.start))
-        finally:
-            self.controller.scene = before
-        return result
-
     def _judged(self, t: np.ndarray, aim: Aim3D, base_start: int, base_plan, result, order: str,
                 held: Optional[str], which, fold=None) -> BaseTurn:
         """The BaseTurn of a reach or tick (:meth:`_base_turn`), its order (and fold), its reasons naming the
@@ -487,7 +266,7 @@ class Arm3D:
         return tol - chord if chord < tol else tol
 
     def tick(self, target, deadline: Optional[float] = None) -> Tick3D:
-        """The tracking tick without its record (a controller of many arms, such as :class:`cmlarm.quadruped.CmlLegs`,
+        """The tracking tick without its record (a controller of many arms, such as :class:`cmlarm.legged.quadruped.CmlLegs`,
         ticks so): the base turns to the state nearest the target's azimuth, and the plane is tracked within
         what leaves the 3D end effector within the tolerance (:meth:`_plane_tolerance`). Among obstacles
         (:attr:`scene`) the tick keeps every pose clear as a reach does: the plane tracked in the plane the base

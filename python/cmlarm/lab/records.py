@@ -5,7 +5,7 @@ from __future__ import annotations
 import dataclasses
 from typing import Any, Dict, List, Optional
 
-from .base import ABSENT, Record, flat, key
+from ..records.base import ABSENT, Record, flat, key
 
 # ---- Experiment records (``cmlarm experiment``) ---------------------------------------------------------
 

@@ -1,87 +1,15 @@
-"""Pictures of reaches and tracks: the arm's path as a still image, or as an animated GIF (matplotlib).
-
-Every PNG carries, as PNG text, the command that drew it and cmlarm's version (:func:`metadata`); a reach's
-picture also the figures it shows (status, displacement, steps, state indices), so that a test can re-run
-the command and compare (tests/test_docs_figures.py)."""
+"""Pictures of reaches and tracks: the arm's path as a still image, or as an animated GIF (matplotlib)."""
 
 from __future__ import annotations
 
-import importlib.util
 import json
-import os
-from typing import Dict, List, Optional, Sequence
+from typing import Dict, Optional, Sequence
 
 import numpy as np
 
-from .kinematics import joint_positions, plane_angles
-
-#: The PNG text keys cmlarm writes.
-KEY_COMMAND, KEY_VERSION, KEY_FIGURES, KEY_DATA = "cmlarm:command", "cmlarm:version", "cmlarm:figures", "cmlarm:data"
-
-
-class MissingPackage(ValueError):
-    """An option needs a package that is not installed; the message says what to install."""
-
-
-def require_matplotlib(option: str = "plot") -> None:
-    """Raises MissingPackage (before any work) unless matplotlib can be imported."""
-    if importlib.util.find_spec("matplotlib") is None:
-        raise MissingPackage(f"{option}: needs matplotlib, which is not installed here; install it with "
-                             "`python3 -m pip install matplotlib` (it is one of cmlarm's dependencies: "
-                             "`pip install .` brings it)")
-
-
-#: The formats of an animation (Pillow's writer: the file's extension picks it).
-ANIMATION_FORMATS = ("gif", "webp", "png", "apng")
-
-
-def check_picture(path: str, option: str, animation: bool = False) -> None:
-    """Before any work: matplotlib there, and `path`'s extension a format it (or, for an animation, Pillow)
-    writes; ValueError naming `option` otherwise. The path itself is checked by cmlarm.files.check_output."""
-    require_matplotlib(option)
-    ext = os.path.splitext(path)[1].lower().lstrip(".")
-    if animation:
-        known = ANIMATION_FORMATS
-    else:
-        from matplotlib.backend_bases import FigureCanvasBase
-
-        known = tuple(sorted(FigureCanvasBase.get_supported_filetypes()))
-    if ext not in known:
-        raise ValueError(f"{option}: {path} is of an unknown format {('.' + ext) if ext else '(no extension)'}; "
-                         f"use one of {', '.join('.' + k for k in known)}")
-
-
-def pyplot():
-    """matplotlib's pyplot on the Agg backend (files only), imported when a picture is drawn."""
-    require_matplotlib()
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt
-
-
-def metadata(command: str, figures: Optional[dict] = None, data: Optional[str] = None) -> Dict[str, str]:
-    """The PNG text of a picture: the command that drew it, cmlarm's version, the figures it shows, its data."""
-    from . import _core
-
-    meta = {KEY_COMMAND: command, KEY_VERSION: _core.__version__, "Software": f"cmlarm {_core.__version__}"}
-    if figures is not None:
-        meta[KEY_FIGURES] = json.dumps(figures, sort_keys=True)
-    if data is not None:
-        meta[KEY_DATA] = data
-    return meta
-
-
-def save(fig, path: str, dpi: int, meta: Optional[Dict[str, str]] = None) -> None:
-    """Saves and closes a figure; a PNG gets `meta` as its text (cmlarm's version at least)."""
-    meta = dict(meta or metadata(""))
-    if not meta.get(KEY_COMMAND):
-        meta.pop(KEY_COMMAND, None)
-    is_png = str(path).lower().endswith(".png")
-    fig.savefig(path, dpi=dpi, **({"metadata": meta} if is_png else {}))
-    pyplot().close(fig)
+from ..arm.kinematics import joint_positions, plane_angles
+from ..scenes.sections import box_corners, hull, plane_scene
+from .common import KEY_FIGURES, _base_meta, pyplot, save
 
 
 def reach_figures(record: dict) -> dict:
@@ -116,65 +44,8 @@ def _draw_plane(ax, record: dict, frames: np.ndarray, reach: float, target) -> N
     ax.set_ylim(-reach - pad, reach + pad)
 
 
-def plane_scene(record: dict) -> Optional[dict]:
-    """The record's scene as drawn in its plane: a planar arm's as it is; a 3D arm's spheres and boxes as their
-    sections by the plane the arm moved in (the final one; the start's when it moved before turning), as circles
-    and polygons (an obstacle the plane misses is not drawn)."""
-    scene = record.get("settings", {}).get("scene")
-    if not scene or len(record["target"]) != 3:
-        return scene
-    # the plane the arm moved in: the final one, or where it stood when it moved before turning
-    phi = float(record["trajectory_rad"][0][0] if record.get("base_order") == "move first" else record["angles_rad"][0])
-    if "base" in record["settings"]:  # a base about any axis
-        from . import _core
-
-        o, u, v = _core.RotatingBase(**record["settings"]["base"]).lift(np.array([[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]]), phi)
-        eu, ev = u - o, v - o
-    else:  # the paper's base: the vertical plane at the azimuth
-        o, eu, ev = np.zeros(3), np.array([np.cos(phi), np.sin(phi), 0.0]), np.array([0.0, 0.0, 1.0])
-    out = []
-    for s in scene["obstacles"]:
-        if s["type"] == "box":
-            section = _box_section(s, o, eu, ev)
-            if section is not None:
-                out.append({"type": "polygon", "points": section.tolist()})
-            continue
-        w = np.asarray(s["center"], float) - o
-        a, b = float(w @ eu), float(w @ ev)
-        dp = float(np.linalg.norm(w - a * eu - b * ev))
-        if dp < s["radius"]:
-            out.append({"type": "circle", "center": [a, b], "radius": float(np.sqrt(s["radius"] ** 2 - dp ** 2))})
-    return {"link_radius": scene["link_radius"], "obstacles": out}
-
-
-def _box_corners(o: dict) -> np.ndarray:
-    """(8, 3): the corners of a 3D box of the file's shape."""
-    from .scene3d import Box3D
-
-    return Box3D(o["center"], o["size"], o.get("rotation", (0.0, 0.0, 0.0))).corners()
-
-
-def _box_section(o: dict, origin, eu, ev) -> Optional[np.ndarray]:
-    """The polygon (k, 2) in which the plane origin + x eu + y ev cuts a 3D box, or None where it misses it: the
-    points where the box's twelve edges cross the plane."""
-    corners = _box_corners(o) - origin
-    n = np.cross(eu, ev)
-    h = corners @ n  # each corner's height above the plane
-    cut = []
-    for i in range(8):
-        for j in range(i + 1, 8):
-            if bin(i ^ j).count("1") != 1 or (h[i] > 0) == (h[j] > 0):  # an edge (one axis apart) crossing the plane
-                continue
-            p = corners[i] + (corners[j] - corners[i]) * (h[i] / (h[i] - h[j]))
-            cut.append([p @ eu, p @ ev])
-    if len(cut) < 3:
-        return None
-    cut = np.array(cut)
-    return cut[_hull(cut)]
-
-
 def draw_scene(ax, scene: Optional[dict]) -> None:
-    """A scene's obstacles (cmlarm.scene's file shape) as grey shapes; nothing for None."""
+    """A scene's obstacles (cmlarm.scenes.planar's file shape) as grey shapes; nothing for None."""
     if not scene:
         return
     import matplotlib.patches as patches
@@ -185,8 +56,8 @@ def draw_scene(ax, scene: Optional[dict]) -> None:
         if o["type"] == "sphere":  # seen from above
             ax.add_patch(patches.Circle(o["center"][:2], o["radius"], color="0.55", alpha=0.6, label=label, zorder=1))
         elif o["type"] == "box" and len(o["center"]) == 3:  # seen from above: the outline of its corners
-            corners = _box_corners(o)[:, :2]
-            outline = corners[_hull(corners)]
+            corners = box_corners(o)[:, :2]
+            outline = corners[hull(corners)]
             ax.add_patch(patches.Polygon(outline, closed=True, color="0.55", alpha=0.6, label=label, zorder=1))
         elif o["type"] == "polygon":  # a 3D box's section by the arm's plane
             ax.add_patch(patches.Polygon(o["points"], closed=True, color="0.55", alpha=0.6, label=label, zorder=1))
@@ -199,25 +70,6 @@ def draw_scene(ax, scene: Optional[dict]) -> None:
             box = patches.Rectangle((x - w / 2, y - h / 2), w, h, color="0.55", alpha=0.6, label=label, zorder=1)
             box.set_transform(Affine2D().rotate_around(x, y, o.get("angle", 0.0)) + ax.transData)
             ax.add_patch(box)
-
-
-def _hull(points: np.ndarray) -> List[int]:
-    """The indices of the convex hull of points (k, 2), in order round it (Andrew's monotone chain)."""
-    order = sorted(range(len(points)), key=lambda i: (points[i, 0], points[i, 1]))
-
-    def half(idx):
-        out: List[int] = []
-        for i in idx:
-            while len(out) >= 2:
-                (ax, ay), (bx, by) = points[out[-1]] - points[out[-2]], points[i] - points[out[-2]]
-                if ax * by - ay * bx > 0:
-                    break
-                out.pop()
-            out.append(i)
-        return out
-
-    lower, upper = half(order), half(order[::-1])
-    return lower[:-1] + upper[:-1]
 
 
 def _draw_top(ax, record: dict, reach: float) -> None:
@@ -243,7 +95,7 @@ def _draw_top(ax, record: dict, reach: float) -> None:
 def _draw_along_axis(ax, record: dict, reach: float) -> None:
     """A reach on a general base (a URDF arm's) seen along the base's axis: the arm's plane at the base's angle
     (offset from the axis), the target and the end effector, in the base's reference and normal directions."""
-    from . import _core
+    from .. import _core
 
     base = _core.RotatingBase(**record["settings"]["base"])
     plt = pyplot()
@@ -301,10 +153,6 @@ def plot_reach(record: dict, lengths: Sequence[float], path: str, metadata: Opti
     meta = dict(metadata or {})
     meta.setdefault(KEY_FIGURES, json.dumps(reach_figures(record), sort_keys=True))
     save(fig, path, 110, {**_base_meta(), **meta})
-
-
-def _base_meta() -> Dict[str, str]:
-    return metadata("")
 
 
 def animate_reach(record: dict, lengths: Sequence[float], path: str, fps: int = 6,
@@ -428,53 +276,3 @@ def animate_track(records: Sequence[dict], lengths: Sequence[float], path: str, 
     anim = FuncAnimation(fig, draw, frames=len(records), blit=False)
     anim.save(path, writer=PillowWriter(fps=fps))
     plt.close(fig)
-
-
-def plot_walk(walks: Dict[str, Sequence[dict]], path: str, metadata: Optional[Dict[str, str]] = None) -> None:
-    """Walks of the quadruped (:mod:`cmlarm.walk`), one per controller: the trunk's height, roll and pitch and
-    forward speed against time, and the front-right foot's targets against where it went (in its hip's frame:
-    the simulator's foot, or a kinematic walk's commanded configuration's)."""
-    plt = pyplot()
-    simulated = any(recs and recs[0]["body_position"] is not None for recs in walks.values())
-    fig, axes = plt.subplots(2, 2, figsize=(11, 7))
-    (hx, tx), (sx, fx) = axes
-    colours = {"cml": "tab:blue", "closed-form": "tab:orange"}
-    for name, recs in walks.items():
-        if not recs:
-            continue
-        t = np.array([r["t"] for r in recs])
-        c = colours.get(name, None)
-        if simulated:
-            pos = np.array([r["body_position"] for r in recs])
-            rpy = np.degrees(np.array([r["body_rpy"] for r in recs]))
-            hx.plot(t, pos[:, 2], color=c, lw=1, label=name)
-            tx.plot(t, rpy[:, 0], color=c, lw=1, label=f"{name} roll")
-            tx.plot(t, rpy[:, 1], color=c, lw=1, ls="--", label=f"{name} pitch")
-            window = max(1, int(round(0.2 / max(t[1] - t[0], 1e-9)))) if len(t) > 1 else 1
-            if len(t) > window:  # the forward speed over 0.2 s windows
-                sx.plot(t[window:], (pos[window:, 0] - pos[:-window, 0]) / (t[window:] - t[:-window]), color=c, lw=1,
-                        label=name)
-        feet = np.array([r["foot_positions"] if simulated else r["foot_commanded"] for r in recs])[:, 0]
-        fx.plot(feet[:, 0], feet[:, 2], color=c, lw=0.8, alpha=0.8, label=f"{name}: foot")
-        blocked = [r["t"] for r in recs if "blocked_states" in r]
-        for ax in (hx, tx, sx):
-            for b in blocked:
-                ax.axvline(b, color="tab:red", ls=":", lw=1)
-    first = next(iter(walks.values()))
-    targets = np.array([r["foot_targets"][0] for r in first])
-    fx.plot(targets[:, 0], targets[:, 2], color="k", lw=1.5, ls=":", label="target")
-    if not simulated:
-        for ax, text in ((hx, "body height"), (tx, "roll and pitch"), (sx, "forward speed")):
-            ax.text(0.5, 0.5, f"{text}: a simulated walk's (--sim pybullet)", ha="center", va="center",
-                    transform=ax.transAxes, fontsize=9, color="0.4")
-    hx.axhline(0.15, color="tab:red", lw=0.8, ls=":")
-    hx.set(xlabel="t (s)", ylabel="trunk height (m)", title="trunk height (red: fall line, 0.15 m)")
-    tx.set(xlabel="t (s)", ylabel="degrees", title="roll (solid) and pitch (dashed)")
-    sx.set(xlabel="t (s)", ylabel="m/s", title="forward speed (0.2 s windows)")
-    fx.set(xlabel="x forward (m)", ylabel="z up (m)", title="front-right foot in its hip's frame")
-    for ax in (hx, tx, sx, fx):
-        ax.grid(alpha=0.3)
-        if ax.get_legend_handles_labels()[0]:
-            ax.legend(fontsize=7, loc="best")
-    fig.tight_layout()
-    save(fig, path, 100, {**_base_meta(), **(metadata or {})})

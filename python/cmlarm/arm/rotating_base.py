@@ -19,7 +19,7 @@ from typing import Callable, List, Tuple
 
 import numpy as np
 
-from . import _core
+from .. import _core
 
 #: The base (C++ struct; keyword settings, ``to_dict``).
 RotatingBase = _core.RotatingBase

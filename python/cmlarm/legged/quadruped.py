@@ -26,7 +26,7 @@ from .cpg import LEGS, name_in, number
 #: The joints of a leg, in the URDF's order.
 JOINTS = ("hip", "upper", "lower")
 #: The walking tolerance (metres): a tick takes a configuration whose foot is within it, and the nearest it
-#: finds near the current one when none is. 2 mm is the leg model's reach tolerance (cmlarm.robots).
+#: finds near the current one when none is. 2 mm is the leg model's reach tolerance (cmlarm.robots.models).
 WALK_TOLERANCE = 0.002
 #: The largest walking tolerance (metres): the A1's leg is 0.4 m long, so that a tolerance of a metre takes any
 #: configuration (a larger one is no foot placement; near 1e308 the leg model's coarse step overflowed).
@@ -108,7 +108,7 @@ class CmlLegs:
 
     def __init__(self, seed: int = 0, tolerance: float = WALK_TOLERANCE, deadline: Optional[float] = None,
                  track: Optional[dict] = None, **settings):
-        from .robots import robot
+        from ..robots.models import robot
 
         # a leg's budget per tick (None: none) and the walking tolerance (None: the leg model's, 2 mm)
         self.deadline = None if deadline is None else number(deadline, "deadline", high=MAX_DEADLINE_S, unit=" s")
@@ -211,7 +211,7 @@ class ClosedFormLegs:
     name = "closed-form"
 
     def __init__(self, **settings):
-        from .robots import robot
+        from ..robots.models import robot
 
         self.legs = {leg: robot(f"a1-{leg.lower()}", states=[2, 2], base_states=2, **settings) for leg in LEGS}
         self.hips = HipFrames(self.legs)
