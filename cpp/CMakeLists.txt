@@ -1,51 +1,53 @@
 include(GNUInstallDirs)
 add_library(cmlarm
-  src/hypervector.cpp
-  src/fpe.cpp
-  src/cml.cpp
-  src/cml_graphs.cpp
-  src/cml_builders.cpp
-  src/cml_learning.cpp
-  src/codebooks.cpp
-  src/factorize_config.cpp
-  src/target.cpp
-  src/method.cpp
-  src/resonator.cpp
-  src/hopfield.cpp
-  src/engine.cpp
-  src/round.cpp
-  src/pair_ascent.cpp
-  src/factorize.cpp
-  src/batch.cpp
-  src/solutions.cpp
-  src/exhaustive.cpp
-  src/arm_spec.cpp
-  src/preset.cpp
-  src/bounds.cpp
-  src/local_search.cpp
-  src/arm.cpp
-  src/rotating_base.cpp
-  src/scene.cpp
-  src/scene3d.cpp
-  src/reach_config.cpp
-  src/track_config.cpp
-  src/reach_result.cpp
-  src/controller.cpp
-  src/controller_detour.cpp
-  src/track.cpp
-  src/interrupt.cpp
+  src/hypervector/hypervector.cpp
+  src/hypervector/fpe.cpp
+  src/cml/cml.cpp
+  src/cml/cml_graphs.cpp
+  src/cml/cml_builders.cpp
+  src/cml/cml_learning.cpp
+  src/factorize/codebooks.cpp
+  src/factorize/factorize_config.cpp
+  src/factorize/target.cpp
+  src/factorize/method.cpp
+  src/factorize/resonator.cpp
+  src/factorize/hopfield.cpp
+  src/factorize/engine.cpp
+  src/factorize/round.cpp
+  src/factorize/pair_ascent.cpp
+  src/factorize/factorize.cpp
+  src/factorize/batch.cpp
+  src/factorize/solutions.cpp
+  src/factorize/exhaustive.cpp
+  src/arm/arm_spec.cpp
+  src/arm/preset.cpp
+  src/geometry/bounds.cpp
+  src/factorize/local_search.cpp
+  src/arm/arm.cpp
+  src/geometry/rotating_base.cpp
+  src/geometry/scene.cpp
+  src/geometry/scene3d.cpp
+  src/controller/reach_config.cpp
+  src/controller/track_config.cpp
+  src/controller/reach_result.cpp
+  src/controller/controller.cpp
+  src/controller/controller_detour.cpp
+  src/controller/track.cpp
+  src/common/interrupt.cpp
 )
 add_library(cmlarm::cmlarm ALIAS cmlarm)
 target_include_directories(cmlarm PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+# The sources include each other's internal headers by folder ("factorize/engine.hpp"); those are not installed.
+target_include_directories(cmlarm PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(cmlarm PUBLIC Eigen3::Eigen Threads::Threads)
 set_target_properties(cmlarm PROPERTIES POSITION_INDEPENDENT_CODE ON)
 # A unity build (-DCMAKE_UNITY_BUILD=ON, which the Python module's build sets) compiles the sources in two
 # batches instead of one by one: Eigen's headers are read twice instead of 30 times. The pseudo-inverse's SVD
 # (hypervector.cpp), the longest file to compile by far, stays alone, so that it builds beside the batches.
 set_target_properties(cmlarm PROPERTIES UNITY_BUILD_BATCH_SIZE 15)
-set_source_files_properties(src/hypervector.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
+set_source_files_properties(src/hypervector/hypervector.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
 if(NOT CMLARM_COMPLEX128)
   target_compile_definitions(cmlarm PUBLIC CMLARM_COMPLEX128=0)
 endif()

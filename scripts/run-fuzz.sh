@@ -24,11 +24,12 @@ if [ ! -d "$EIGEN" ]; then
 fi
 mkdir -p build/fuzz/corpus
 echo "== fuzz: building"
-flags=(-std=c++17 -O1 -g -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all -Icpp/include -isystem "$EIGEN")
+flags=(-std=c++17 -O1 -g -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all -Icpp/include -Icpp/src -isystem "$EIGEN")
 rm -rf build/fuzz/obj && mkdir -p build/fuzz/obj
-# one object a source, ${JOBS:-2} at a time; then the link
-printf '%s\n' cpp/src/*.cpp cpp/fuzz/fuzz_core.cpp | xargs -P "${JOBS:-2}" -I{} \
-  sh -c 'clang++ "$@" -c "$0" -o "build/fuzz/obj/$(basename "$0" .cpp).o"' {} "${flags[@]}"
+# one object a source (the library's, in folders under cpp/src, named by their path: src/factorize/round.cpp is
+# src_factorize_round.o), ${JOBS:-2} at a time; then the link
+{ find cpp/src -name '*.cpp' | sort; echo cpp/fuzz/fuzz_core.cpp; } | xargs -P "${JOBS:-2}" -I{} \
+  sh -c 'o=${0#cpp/}; o=$(echo "${o%.cpp}" | tr / _); clang++ "$@" -c "$0" -o "build/fuzz/obj/$o.o"' {} "${flags[@]}"
 clang++ "${flags[@]}" build/fuzz/obj/*.o -o build/fuzz/fuzz_core -lpthread
 echo "== fuzz: ${SECONDS_TO_RUN} s"
 rc=0

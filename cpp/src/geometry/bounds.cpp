@@ -4,7 +4,7 @@
 #include <cmath>
 #include <vector>
 
-#include "pi.hpp"
+#include "common/pi.hpp"
 
 namespace cmlarm {
 

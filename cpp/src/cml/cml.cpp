@@ -7,7 +7,7 @@
 
 #include <Eigen/Eigenvalues>
 
-#include "pi.hpp"
+#include "common/pi.hpp"
 
 namespace cmlarm {
 

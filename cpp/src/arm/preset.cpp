@@ -1,6 +1,6 @@
 #include "cmlarm/preset.hpp"
 
-#include "pi.hpp"
+#include "common/pi.hpp"
 
 namespace cmlarm {
 

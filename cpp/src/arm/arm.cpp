@@ -5,7 +5,7 @@
 #include <mutex>
 
 #include "cmlarm/interrupt.hpp"
-#include "pi.hpp"
+#include "common/pi.hpp"
 
 namespace cmlarm {
 

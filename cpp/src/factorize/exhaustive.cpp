@@ -5,8 +5,8 @@
 #include <cmath>
 
 #include "cmlarm/interrupt.hpp"
-#include "exhaustive_method.hpp"
-#include "target.hpp"
+#include "factorize/exhaustive_method.hpp"
+#include "factorize/target.hpp"
 
 namespace cmlarm {
 

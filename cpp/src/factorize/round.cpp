@@ -1,4 +1,4 @@
-#include "round.hpp"
+#include "factorize/round.hpp"
 
 #include <utility>
 

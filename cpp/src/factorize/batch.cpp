@@ -8,7 +8,7 @@
 
 #include "cmlarm/factorize.hpp"
 #include "cmlarm/interrupt.hpp"
-#include "target.hpp"
+#include "factorize/target.hpp"
 
 namespace cmlarm {
 

@@ -1,4 +1,4 @@
-#include "target.hpp"
+#include "factorize/target.hpp"
 
 #include <cmath>
 

@@ -5,7 +5,7 @@
 
 #include "cmlarm/check.hpp"
 #include "cmlarm/cml.hpp"  // kMaxNodes
-#include "pi.hpp"
+#include "common/pi.hpp"
 
 namespace cmlarm {
 

@@ -1,4 +1,4 @@
-#include "method.hpp"
+#include "factorize/method.hpp"
 
 namespace cmlarm {
 

@@ -2,7 +2,7 @@
 
 #include <cmath>
 
-#include "pi.hpp"
+#include "common/pi.hpp"
 
 namespace cmlarm {
 

@@ -1,4 +1,4 @@
-#include "pair_ascent.hpp"
+#include "factorize/pair_ascent.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -1,6 +1,6 @@
 #include "cmlarm/local_search.hpp"
 #include "cmlarm/interrupt.hpp"
-#include "target.hpp"
+#include "factorize/target.hpp"
 
 #include <algorithm>
 #include <chrono>

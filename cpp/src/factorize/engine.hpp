@@ -13,8 +13,8 @@
 
 #include "cmlarm/codebooks.hpp"
 #include "cmlarm/factorize_config.hpp"
-#include "method.hpp"
-#include "target.hpp"
+#include "factorize/method.hpp"
+#include "factorize/target.hpp"
 
 namespace cmlarm {
 

@@ -7,11 +7,11 @@
 #include <algorithm>
 #include <map>
 
-#include "engine.hpp"
-#include "exhaustive_method.hpp"
-#include "pair_ascent.hpp"
-#include "round.hpp"
-#include "target.hpp"
+#include "factorize/engine.hpp"
+#include "factorize/exhaustive_method.hpp"
+#include "factorize/pair_ascent.hpp"
+#include "factorize/round.hpp"
+#include "factorize/target.hpp"
 
 namespace cmlarm {
 

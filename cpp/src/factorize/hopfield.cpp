@@ -2,8 +2,8 @@
 // from beta_start to beta over the first anneal_iterations of every initialization.
 #include <algorithm>
 
-#include "engine.hpp"
-#include "method.hpp"
+#include "factorize/engine.hpp"
+#include "factorize/method.hpp"
 
 namespace cmlarm {
 

@@ -1,7 +1,7 @@
 #include "cmlarm/controller.hpp"
 #include "cmlarm/interrupt.hpp"
 #include "cmlarm/local_search.hpp"
-#include "target.hpp"
+#include "factorize/target.hpp"
 
 #include <algorithm>
 #include <chrono>

@@ -1,4 +1,4 @@
-#include "engine.hpp"
+#include "factorize/engine.hpp"
 
 #include <algorithm>
 

@@ -2,7 +2,7 @@
 #include <cmath>
 
 #include "cmlarm/cml.hpp"
-#include "pi.hpp"
+#include "common/pi.hpp"
 
 namespace cmlarm {
 

@@ -7,7 +7,7 @@
 #include <functional>
 #include <vector>
 
-#include "engine.hpp"
+#include "factorize/engine.hpp"
 
 namespace cmlarm {
 

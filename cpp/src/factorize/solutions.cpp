@@ -4,9 +4,9 @@
 #include <cmath>
 #include <map>
 
-#include "engine.hpp"
-#include "round.hpp"
-#include "target.hpp"
+#include "factorize/engine.hpp"
+#include "factorize/round.hpp"
+#include "factorize/target.hpp"
 
 namespace cmlarm {
 

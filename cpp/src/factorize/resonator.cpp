@@ -1,7 +1,7 @@
 // The resonator network (paper Eq. 16): x_k <- f( B_k B_k^H u ), f = elementwise x/|x|, with the cleanup
 // through the adjoint (as printed) or a (ridge-regularized) least-squares projection (Projection::Pinv).
-#include "engine.hpp"
-#include "method.hpp"
+#include "factorize/engine.hpp"
+#include "factorize/method.hpp"
 
 namespace cmlarm {
 

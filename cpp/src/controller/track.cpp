@@ -2,7 +2,7 @@
 // the current configuration first (controller.hpp).
 #include "cmlarm/controller.hpp"
 #include "cmlarm/local_search.hpp"
-#include "target.hpp"
+#include "factorize/target.hpp"
 
 #include <chrono>
 #include <cmath>

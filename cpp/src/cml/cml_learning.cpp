@@ -3,7 +3,7 @@
 
 #include "cmlarm/cml.hpp"
 #include "cmlarm/interrupt.hpp"
-#include "pi.hpp"
+#include "common/pi.hpp"
 
 namespace cmlarm {
 
