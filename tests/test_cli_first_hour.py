@@ -10,6 +10,7 @@ import pytest
 
 from cmlarm import _core, cli, plots
 from cmlarm.cli import arm as cli_arm
+from cmlarm.io.packages import MissingPackage
 
 
 def run(*args):
@@ -134,5 +135,5 @@ def test_a_missing_matplotlib_is_named_before_any_work(monkeypatch, capsys, tmp_
     assert "compare: needs matplotlib" in capsys.readouterr().err and not out.exists()
     assert cli.main(["track", "--circle", "1,1,0.5", "--ticks", "3", "--plot", str(tmp_path / "t.png")]) == 2
     assert "plot: needs matplotlib" in capsys.readouterr().err
-    with pytest.raises(plots.MissingPackage):
+    with pytest.raises(MissingPackage):
         plots.pyplot()

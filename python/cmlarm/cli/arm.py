@@ -126,10 +126,29 @@ def _locks(items: Sequence[str]) -> dict:
     return out
 
 
-def _robot_arm(args: argparse.Namespace, dims: int):
-    """The Arm3D of --robot NAME or --urdf FILE --tip LINK, or None when neither is given."""
-    if not (args.robot or args.urdf or args.tip or args.lock or args.states is not None or args.spacing is not None):
-        return None
+@dataclasses.dataclass
+class ArmRequest:
+    """What the options ask for, every option checked and every file read (the spec, the scene): a robot
+    (`robot`, or `urdf` with `tip` and `lock`) or a preset or spec arm (`choice`), planar or on a rotating base
+    (`dims`), its settings for the builder, and its scene (or None)."""
+
+    dims: int
+    settings: dict
+    choice: Optional[ArmChoice] = None
+    robot: Optional[str] = None
+    urdf: Optional[str] = None
+    tip: Optional[str] = None
+    lock: dict = dataclasses.field(default_factory=dict)
+    scene: Any = None
+    scene_path: Optional[str] = None
+
+
+def _is_robot(args: argparse.Namespace) -> bool:
+    return bool(args.robot or args.urdf or args.tip or args.lock or args.states is not None or args.spacing is not None)
+
+
+def _check_robot_args(args: argparse.Namespace, dims: int) -> None:
+    """--robot NAME or --urdf FILE --tip LINK, with the options only such an arm takes."""
     if args.robot and args.urdf:
         raise ValueError("robot: give either --robot NAME or --urdf FILE --tip LINK, not both")
     if not (args.robot or args.urdf):
@@ -145,90 +164,95 @@ def _robot_arm(args: argparse.Namespace, dims: int):
         raise ValueError(f"robot: '{args.robot}' has its own tip and locks; for others give --urdf FILE --tip LINK")
     if dims != 3:
         raise ValueError("target: an arm from URDF reaches a point X Y Z (three coordinates)")
-    settings = dict(method=args.method)
-    for key, value in (("seed", args.seed), ("d", args.d), ("tolerance", args.tolerance),
-                       ("base_states", args.base_states), ("states", args.states), ("spacing", args.spacing)):
-        if value is not None:
-            settings[key] = value
-    if args.robot:
-        from ..robots.models import robot
-
-        return robot(args.robot, **settings)
-    from ..robots.urdf_arm import from_urdf
-
-    return from_urdf(args.urdf, args.tip, lock=_locks(args.lock), **settings)
 
 
-def _check_arm_args(args: argparse.Namespace, dims: int) -> None:
-    if args.tolerance is None:
-        args.tolerance = TOLERANCE
-    if not (np.isfinite(args.tolerance) and args.tolerance > 0):
-        raise ValueError(f"tolerance: is {args.tolerance}; must be finite and > 0")
-    if dims == 2 and args.base_states is not None:
-        raise ValueError("base-states: is for the 3D arm, which a target of three coordinates (X Y Z) asks for; "
-                         "this target is 2D")
-
-
-def _set_3d_scene(arm3d, path: str, scene=None) -> None:
-    """Sets a 3D arm's scene from the file at `path` (or `scene`, read from it); ValueError when it holds a planar
-    arm's shapes or touches the arm where it starts."""
+def _read_scene(path: str, dims: int):
+    """The scene file for an arm of `dims`: an empty one either arm's, a planar one only a planar arm's."""
+    from .. import _core
     from ..scenes.planar import load_scene
     from ..scenes.spatial import Scene3D
 
-    scene = load_scene(path) if scene is None else scene
+    scene = load_scene(path)
     if not scene.obstacles:
-        scene = Scene3D(scene.link_radius)
-    if not isinstance(scene, Scene3D):
+        return Scene3D(scene.link_radius) if dims == 3 else _core.Scene(scene.link_radius, [])
+    if dims == 2 and isinstance(scene, Scene3D):
+        raise ValueError(f"scene: {path} holds spheres or boxes of three coordinates, a 3D arm's "
+                         "obstacles; a planar target (X Y) takes circles and boxes of two")
+    if dims == 3 and not isinstance(scene, Scene3D):
         raise ValueError(f"scene: {path} holds circles or boxes of two coordinates, a planar arm's obstacles; a 3D "
                          "target (X Y Z) takes spheres and boxes of three")
-    arm3d.scene = scene
-    why = scene.first_contact(arm3d.pose(arm3d.controller.current, arm3d.base.node_angles[arm3d.base_index]))
-    if why >= 0:
-        raise ValueError(f"scene: obstacles[{why}] of {path} touches the arm where it starts")
+    return scene
+
+
+def describe_arm(args: argparse.Namespace, dims: int) -> ArmRequest:
+    """The one place that turns the options into an arm's description (ArmRequest); ValueError naming the option."""
+    if args.tolerance is not None and not (np.isfinite(args.tolerance) and args.tolerance > 0):
+        raise ValueError(f"tolerance: is {args.tolerance}; must be finite and > 0")
+    scene_path = getattr(args, "scene", None)
+    if _is_robot(args):
+        _check_robot_args(args, dims)
+        settings = dict(method=args.method)
+        for key, value in (("seed", args.seed), ("d", args.d), ("tolerance", args.tolerance),
+                           ("base_states", args.base_states), ("states", args.states), ("spacing", args.spacing)):
+            if value is not None:
+                settings[key] = value
+        lock = _locks(args.lock) if args.urdf else {}
+        scene = _read_scene(scene_path, 3) if scene_path is not None else None
+        return ArmRequest(3, settings, robot=args.robot, urdf=args.urdf, tip=args.tip, lock=lock, scene=scene,
+                          scene_path=scene_path)
+    if args.tolerance is None:
+        args.tolerance = TOLERANCE
+    if dims == 2 and args.base_states is not None:
+        raise ValueError("base-states: is for the 3D arm, which a target of three coordinates (X Y Z) asks for; "
+                         "this target is 2D")
+    choice = arm_choice(args)
+    settings = dict(method=args.method, seed=choice.seed, d=choice.d, tolerance=args.tolerance)
+    if dims == 3:
+        settings["base_states"] = CLI_BASE_STATES if args.base_states is None else args.base_states
+    scene = _read_scene(scene_path, dims) if scene_path is not None else None
+    return ArmRequest(dims, settings, choice=choice, scene=scene, scene_path=scene_path)
+
+
+def build_arm(request: ArmRequest):
+    """The one place that builds the arm a request describes: (the controller of a planar arm or the Arm3D,
+    the arm's choice); ValueError when the scene touches the arm where it starts."""
+    if request.robot or request.urdf:
+        if request.robot:
+            from ..robots.models import robot
+
+            arm = robot(request.robot, **request.settings)
+        else:
+            from ..robots.urdf_arm import from_urdf
+
+            arm = from_urdf(request.urdf, request.tip, lock=request.lock, **request.settings)
+        choice = ArmChoice(arm.urdf.spec, arm.preset, arm.controller.arm.spec.d, arm.seed)
+    elif request.dims == 3:
+        from ..arm.arm3d import Arm3D
+
+        arm, choice = Arm3D(request.choice.arm, **request.settings), request.choice
+    else:
+        from ..arm.controller import make_controller
+
+        arm, choice = make_controller(request.choice.arm, **request.settings), request.choice
+    if request.scene is not None:
+        if request.dims == 3:
+            arm.scene = request.scene
+            why = request.scene.first_contact(arm.pose(arm.controller.current, arm.base.node_angles[arm.base_index]))
+        else:
+            arm.scene = request.scene
+            why = arm.scene.first_contact(arm.arm.joints(arm.current))
+        if why >= 0:
+            raise ValueError(f"scene: obstacles[{why}] of {request.scene_path} touches the arm where it starts")
+    return arm, choice
 
 
 def make_arm(args: argparse.Namespace, dims: int):
-    """(the controller of a 2D target or the Arm3D of a 3D one, the arm's choice)."""
-    from ..arm.arm3d import Arm3D
-    from ..arm.controller import make_controller
-
-    if args.tolerance is not None and not (np.isfinite(args.tolerance) and args.tolerance > 0):
-        raise ValueError(f"tolerance: is {args.tolerance}; must be finite and > 0")
-    robot = _robot_arm(args, dims)
-    if robot is not None:
-        args.tolerance = robot.tolerance
-        if getattr(args, "scene", None) is not None:
-            _set_3d_scene(robot, args.scene)
-        return robot, ArmChoice(robot.urdf.spec, robot.preset, robot.controller.arm.spec.d, robot.seed)
-    _check_arm_args(args, dims)
-    choice = arm_choice(args)
-    settings = dict(method=args.method, seed=choice.seed, d=choice.d, tolerance=args.tolerance)
-    scene = None
-    if getattr(args, "scene", None) is not None:
-        from ..scenes.planar import load_scene
-        from ..scenes.spatial import Scene3D
-
-        scene = load_scene(args.scene)
-        if not scene.obstacles:  # an empty scene is either arm's
-            from .. import _core
-
-            scene = Scene3D(scene.link_radius) if dims == 3 else _core.Scene(scene.link_radius, [])
-        if dims == 2 and isinstance(scene, Scene3D):
-            raise ValueError(f"scene: {args.scene} holds spheres or boxes of three coordinates, a 3D arm's "
-                             "obstacles; a planar target (X Y) takes circles and boxes of two")
-    if dims == 3:
-        base = CLI_BASE_STATES if args.base_states is None else args.base_states
-        arm3d = Arm3D(choice.arm, base_states=base, **settings)
-        if scene is not None:
-            _set_3d_scene(arm3d, args.scene, scene)
-        return arm3d, choice
-    controller = make_controller(choice.arm, **settings)
-    if scene is not None:
-        controller.scene = scene
-        why = controller.scene.first_contact(controller.arm.joints(controller.current))
-        if why >= 0:
-            raise ValueError(f"scene: obstacles[{why}] of {args.scene} touches the arm where it starts")
-    return controller, choice
+    """(the controller of a 2D target or the Arm3D of a 3D one, the arm's choice); a robot's tolerance becomes
+    the options' (the figures and the exit status judge by it)."""
+    arm, choice = build_arm(describe_arm(args, dims))
+    if args.tolerance is None:
+        args.tolerance = arm.tolerance
+    return arm, choice
 
 
 def reacher(args: argparse.Namespace, dims: int):
