@@ -10,6 +10,7 @@ import pytest
 import cmlarm
 from cmlarm.cli import main
 from cmlarm.lab.experiments import obstacles as exp
+from cmlarm.lab.experiments import obstacles_ompl
 from cmlarm.scenes.planar import scene_from_dict
 
 
@@ -195,7 +196,7 @@ def test_ompl_on_the_constrained_arm_keeps_its_limits():
     for _ in range(400):
         cfg = [int(rng.integers(0, m)) for m in arm.sizes]
         q = np.array(arm.angles(cfg))
-        assert exp._limits_ok(arm, q, np.asarray(arm.joints(cfg))) == arm.valid(cfg), (cfg, arm.violation(cfg))
+        assert obstacles_ompl._limits_ok(arm, q, np.asarray(arm.joints(cfg))) == arm.valid(cfg), (cfg, arm.violation(cfg))
         agree += not arm.valid(cfg)
     assert agree > 40  # invalid ones were among them
     d = exp.random_scene(rng, arm.reach, 3)
