@@ -103,6 +103,20 @@ def test_split_and_lift_one_target_and_many():
     assert ee[0] == pytest.approx(u * math.cos(0.4)) and ee[1] == pytest.approx(u * math.sin(0.4))
 
 
+def test_the_paper_bases_split_and_lift_are_the_general_bases():
+    """kinematics.split and lift, the paper's base for arrays (numpy), are the C++ rule of every base
+    (RotatingBase's split and lift) at its default settings: the same azimuth and height, the same lifted point,
+    the distance from the axis within a rounding (the C++ projects; numpy takes hypot)."""
+    base = _core.RotatingBase()
+    for t in np.random.default_rng(5).uniform(-2, 2, (500, 3)):
+        azimuth, (rho, height) = kinematics.split(t)
+        s = base.split(t)
+        assert azimuth in [a.angle for a in s.aims] and s.height == height
+        assert s.rho == pytest.approx(rho, rel=4e-16, abs=0)
+        np.testing.assert_array_equal(base.lift(np.array([[rho, height]]), azimuth)[0],
+                                      kinematics.lift(np.array([rho, height]), azimuth))
+
+
 def test_records_write_in_field_order_without_absent_keys():
     @dataclasses.dataclass
     class Row(records.Record):

@@ -72,7 +72,9 @@ def below_floor(joints, tol: float = 1e-9) -> bool:
 #
 # The base turns the arm's plane to azimuth phi about +z; a point (u, v) of that plane (u the horizontal
 # distance from the z axis, v the height) is (u cos phi, u sin phi, v). Angles of a 3D pose list the base's
-# azimuth first, then the plane arm's absolute orientations.
+# azimuth first, then the plane arm's absolute orientations. The rule of every base (any axis, origin, offset)
+# is the C++ RotatingBase's (rotating_base.hpp); split and lift below are its paper's base for arrays of targets,
+# as the lab's records were made (tests/test_public.py checks the two agree).
 
 def split(target):
     """(azimuth, (horizontal distance, height)) of a 3D target (3,); (azimuths (N,), plane points (N, 2))
