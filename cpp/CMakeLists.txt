@@ -31,7 +31,12 @@ add_library(cmlarm
   src/controller/track_config.cpp
   src/controller/reach_result.cpp
   src/controller/controller.cpp
-  src/controller/controller_detour.cpp
+  src/controller/aim.cpp
+  src/controller/motion.cpp
+  src/controller/around.cpp
+  src/controller/detour.cpp
+  src/controller/least_change.cpp
+  src/controller/reach.cpp
   src/controller/track.cpp
   src/common/interrupt.cpp
 )

@@ -8,6 +8,7 @@
 #include "common.hpp"
 
 #include "cmlarm/arm.hpp"
+#include "cmlarm/controller.hpp"
 
 namespace cmlarm::py_bind {
 

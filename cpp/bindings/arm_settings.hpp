@@ -1,4 +1,5 @@
-// The tables of arm.hpp's settings: Segment, ArmSpec and ReachConfig, one line per member.
+// The tables of the arm's and the controller's settings: Segment, ArmSpec (arm_spec.hpp), TrackConfig and
+// ReachConfig (reach_config.hpp), one line per member.
 #pragma once
 
 #include "cml_settings.hpp"
@@ -6,6 +7,7 @@
 #include "settings.hpp"
 
 #include "cmlarm/arm.hpp"
+#include "cmlarm/reach_config.hpp"
 
 namespace cmlarm::py_bind {
 

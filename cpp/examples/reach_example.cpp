@@ -4,7 +4,7 @@
 #include <cstdio>
 #include <cstdlib>
 
-#include "cmlarm/arm.hpp"
+#include "cmlarm/controller.hpp"
 
 int main(int argc, char** argv) {
   const double x = argc > 2 ? std::atof(argv[1]) : 1.5;

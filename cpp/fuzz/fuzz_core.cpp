@@ -13,6 +13,7 @@
 
 #include "cmlarm/arm.hpp"
 #include "cmlarm/cml.hpp"
+#include "cmlarm/controller.hpp"
 #include "cmlarm/factorize.hpp"
 #include "cmlarm/fpe.hpp"
 #include "cmlarm/rotating_base.hpp"

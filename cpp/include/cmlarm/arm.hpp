@@ -7,9 +7,8 @@
 // segments does not change it (Sec. III.E). The relative joint angle a motor is driven to is
 // a_0 for the first joint and a_k - a_{k-1} for the others.
 //
-// This header also gives what it declared before the arm was split by concern: the specification and
-// presets (arm_spec.hpp, preset.hpp), the bounds (bounds.hpp) and, at its end, the controller
-// (controller.hpp, reach_config.hpp, reach_result.hpp).
+// This header also gives the arm's specification and presets (arm_spec.hpp, preset.hpp) and its bounds
+// (bounds.hpp); the controller that moves it is controller.hpp's.
 #pragma once
 
 #include <Eigen/Core>
@@ -94,6 +93,3 @@ class Arm {
 };
 
 }  // namespace cmlarm
-
-// The controller, for code that includes this header for it (controller.hpp includes this one first).
-#include "cmlarm/controller.hpp"

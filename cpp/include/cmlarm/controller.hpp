@@ -13,6 +13,9 @@
 // local factorization around the current configuration (local_search.hpp) and only when that finds
 // nothing by the global factorizer, warm from the current configuration; then the same plan, schedule
 // and play as a reach.
+//
+// This header gives the whole controller: the arm (arm.hpp), its settings and results (reach_config.hpp,
+// reach_result.hpp, track_result.hpp) and the scene (scene.hpp).
 #pragma once
 
 #include <Eigen/Core>
@@ -30,6 +33,11 @@
 #include "cmlarm/track_result.hpp"
 
 namespace cmlarm {
+
+namespace detail {
+class Reaching;      // controller/reach.hpp
+class TrackingTick;  // controller/track.hpp
+}  // namespace detail
 
 /// The factorizer settings a controller uses for `config` on `arm`: config.factorize with the thresholds
 /// that follow from the tolerance, threshold = arm.similarity_at(aim * tolerance) and threshold_floor =
@@ -83,103 +91,12 @@ class Controller {
                     std::optional<double> tolerance = std::nullopt);
 
  private:
-  /// Where a target leads: the point to factorize, and the status that follows from the bounds alone.
-  struct Aim {
-    Eigen::Vector2d point = Eigen::Vector2d::Zero();
-    bool used_nearest = false;
-    ReachStatus status = ReachStatus::Reached;  ///< provisional when Reached: decided by the configuration found
-    std::string reason;
-  };
-  /// The motion from the current configuration to a goal: each segment's plan and the schedule played.
-  struct Motion {
-    std::vector<std::vector<Index>> segment_paths, trajectory;
-    std::string schedule;
-    std::string failure;  ///< why there is no motion ("" when there is one)
-  };
-  struct Tick;
-  /// Copies what the bounds tell of a target into a reach's or a tick's result.
-  template <class Result>
-  static void take_aim(Result& r, const Aim& a) {
-    r.aim = a.point;
-    r.used_nearest = a.used_nearest;
-    r.status = a.status;
-    r.reason = a.reason;
-  }
-  /// A sequence of configurations played together, and its name ("parallel", "sequential 2 0 1", "none").
-  struct Schedule {
-    std::vector<std::vector<Index>> trajectory;
-    std::string name;
-  };
-  static void check_target(const Eigen::Vector2d& target);
-  Aim classify(const Eigen::Vector2d& target) const;
-  /// Configurations the factorizer may accept now: valid, and every state reachable by its CML.
-  Admissible admissible() const;
-  void factorize_with_retries(ReachResult& r);
-  /// Factorizations of p from `base` (1 + up to `retries` while the closest lands beyond `good_enough` of
-  /// r.aim), the closest kept in r with every count added; its distance from r.aim.
-  double factorize_attempts(ReachResult& r, const Vector<c64>& p, const Admissible& ok, const FactorizeConfig& base,
-                            double good_enough);
-  /// Coarse to fine: the configuration within the tolerance nearest r.aim among those the local search finds
-  /// around r's factorization (true, and best its distance), or false.
-  bool refine(ReachResult& r, const Vector<c64>& p, const Admissible& ok, double& best) const;
-  /// Of the candidates `within` accepts, the one fewest state steps from the current configuration (ties:
-  /// the nearest to `goal`); `otherwise` when there is none.
-  std::vector<Index> least_change(const std::vector<std::vector<Index>>& candidates, const Admissible& within,
-                                  const Eigen::Vector2d& goal, const std::vector<Index>& otherwise) const;
-  /// min_change: from r's configuration (within the tolerance), a descent on the state steps from the current
-  /// configuration: the neighbourhood of radius 2 searched for an admissible configuration `within` the
-  /// tolerance that changes the arm less, repeated until none does.
-  void descend_change(ReachResult& r, const Vector<c64>& p, const Admissible& ok, const Admissible& within) const;
-  /// Says why a factorization gave no configuration, or whether it reached the tolerance.
-  void explain_factorization(ReachResult& r, double distance) const;
-  /// around()'s working state, kept across the calls of one tick (its candidates' checks and its motion): the
-  /// CMLs' copies, and per segment and configuration of the others, the states and moves that collide.
-  struct Rounds;
-  static std::shared_ptr<Rounds> make_rounds();  // (Rounds is complete where around() is)
-  /// How far move_to goes round obstacles when no schedule of the plans is clear: not at all, by the CMLs
-  /// (around(): a tick's), or by the CMLs and then the search (detour(): a reach's).
-  enum class Round { None, Cmls, CmlsAndSearch };
-  /// Plans every segment to goal and schedules the plans (failure set when a plan or a schedule fails); with
-  /// obstacles, a schedule that collides is replaced as `round` says.
-  Motion move_to(const std::vector<Index>& goal, Round round = Round::None, const Admissible& alternative = {},
-                 Rounds* rounds = nullptr) const;
-  /// With obstacles, when no schedule of the plans is free: each segment in turn plans to its goal state in a
-  /// copy of its CML whose states and moves that collide, given where the others stand, are blocked (so its
-  /// plan goes round them as a CML does round any block), one segment after another until all are there
-  /// (segments tried from the base out, then from the tip in), within config().detour_seconds; failure says
-  /// why none could move on. Every pose and move of the motion is free by construction.
-  /// `rounds`: what an earlier call in the same scene found (the blocks depend on the others' states only).
-  Motion around(const std::vector<Index>& goal, Rounds* rounds = nullptr) const;
-  /// With obstacles, when neither a schedule of the plans nor around() is free, or around()'s motion is more
-  /// than 1.2x the fewest steps (each segment's hops, the obstacles ignored): the fewest single-state steps (one segment along
-  /// one available edge of its CML's graph at a time) from the current configuration to goal through free
-  /// poses and free motions, by A* over the product of the segments' graphs (the heuristic: the sum of each
-  /// segment's hops to its goal state, so the path found is a shortest), within config().detour_seconds and
-  /// config().detour_nodes expansions; failure says why when there is none within them. A configuration that
-  /// `alternative` accepts (another within the tolerance) ends the search too, where the goal cannot be got to.
-  Motion detour(const std::vector<Index>& goal, const Admissible& alternative = {}) const;
-  /// A schedule of the plans whose every configuration is valid (and, with obstacles, every motion between
-  /// two of them free); an empty trajectory when none is found.
-  Schedule schedule(const std::vector<std::vector<Index>>& paths) const;
-  /// With obstacles: are the poses from configuration a (not included) to b (included) free, sampled as
-  /// set_scene says?
-  bool motion_free(const std::vector<Index>& a, const std::vector<Index>& b) const;
-  void play(ReachResult& r);
-  // The tracking tick's steps (track.cpp).
-  Tick begin_tick(const Eigen::Vector2d& target, const Eigen::Vector2d& aim, double tolerance);
-  void search_tick(Tick& tick, TrackResult& r, const Aim& aim);
-  /// Has the tick's budget run out? (It says so in r.)
-  bool spent(const Tick& tick, TrackResult& r) const;
-  void track_locally(Tick& tick, TrackResult& r, bool screen_first = false) const;
-  void track_globally(Tick& tick, TrackResult& r);
-  /// Moves a configuration within the tolerance to neighbours (radius 2) that change the arm less while
-  /// they stay within it; true when the deadline cut it short.
-  bool pull_towards_current(Tick& tick, std::vector<Index>& indices) const;
-  /// The change from the current configuration the rule minimizes: state steps, or with blocks the steps
-  /// each CML needs.
-  Index change(const Tick& tick, const std::vector<Index>& indices) const;
-  void finish_tick(Tick& tick, TrackResult& r);
-  void explain_tick(const Tick& tick, TrackResult& r, bool found) const;
+  // The steps of a reach and of a tick, each a part of its own under cpp/src/controller/ (not installed): the aim
+  // (aim.hpp), the admissibility rule, the plans and their schedule (motion.hpp), the motions round the obstacles
+  // (around.hpp: the CMLs blocked where the arm would collide; detour.hpp: the search), the minimum-change rule
+  // (least_change.hpp), the reach's factorization and play (reach.hpp), the tracking tick (track.hpp).
+  friend class detail::Reaching;
+  friend class detail::TrackingTick;
 
   std::shared_ptr<Arm> arm_;
   ReachConfig config_;
