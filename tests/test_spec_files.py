@@ -6,6 +6,7 @@ import json
 
 import pytest
 
+import cmlarm
 from cmlarm import cli
 from cmlarm.arm.spec import PRESET_NAMES, SpecError, check_record, spec_from_record, spec_record
 
@@ -34,7 +35,7 @@ def test_a_segment_length_edited_in_the_presets_file_is_used(tmp_path, capsys):
 
 def test_every_preset_record_round_trips():
     for name in PRESET_NAMES:
-        rec = json.loads(json.dumps(cli.preset_record(name)))
+        rec = json.loads(json.dumps(cmlarm.preset_record(name)))
         assert spec_record(spec_from_record(rec)) == rec
 
 
