@@ -29,7 +29,7 @@ add_library(cmlarm
   src/geometry/scene3d.cpp
   src/controller/reach_config.cpp
   src/controller/track_config.cpp
-  src/controller/reach_result.cpp
+  src/controller/motion_result.cpp
   src/controller/controller.cpp
   src/controller/aim.cpp
   src/controller/motion.cpp
@@ -48,8 +48,8 @@ target_include_directories(cmlarm PUBLIC
 target_include_directories(cmlarm PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(cmlarm PUBLIC Eigen3::Eigen Threads::Threads)
 set_target_properties(cmlarm PROPERTIES POSITION_INDEPENDENT_CODE ON)
-# A unity build (-DCMAKE_UNITY_BUILD=ON, which the Python module's build sets) compiles the sources in two
-# batches instead of one by one: Eigen's headers are read twice instead of 30 times. The pseudo-inverse's SVD
+# A unity build (-DCMAKE_UNITY_BUILD=ON, which the Python module's build sets) compiles the sources in batches of
+# 15 instead of one by one: Eigen's headers are read three times instead of 38 times. The pseudo-inverse's SVD
 # (hypervector.cpp), the longest file to compile by far, stays alone, so that it builds beside the batches.
 set_target_properties(cmlarm PROPERTIES UNITY_BUILD_BATCH_SIZE 15)
 set_source_files_properties(src/hypervector/hypervector.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)

@@ -56,9 +56,15 @@ def _settings_classes():
     return {name: cls for name, cls in vars(_core).items() if isinstance(cls, type) and hasattr(cls, "_settings")}
 
 
+def _stub_only(node) -> bool:
+    """A stub class of a leading underscore is the stubs' own base of module classes that share its members
+    (``_MotionResult``: ReachResult's and TrackResult's); the module has no such class."""
+    return isinstance(node, ast.ClassDef) and node.name.startswith("_")
+
+
 def test_stub_names_match_module():
     tree = _stub_tree()
-    stub_names = {n.name for n in tree.body if isinstance(n, (ast.FunctionDef, ast.ClassDef))}
+    stub_names = {n.name for n in tree.body if isinstance(n, (ast.FunctionDef, ast.ClassDef)) and not _stub_only(n)}
     stub_names |= {n.target.id for n in tree.body if isinstance(n, ast.AnnAssign)}  # METHODS, ...
     module_names = {n for n in dir(_core) if not n.startswith("_")}
     assert stub_names == module_names
@@ -69,6 +75,8 @@ def test_stub_signatures_match_module():
     for node in tree.body:
         if isinstance(node, ast.FunctionDef):
             assert _params(node) in _doc_params(getattr(_core, node.name), node.name), node.name
+        elif _stub_only(node):  # checked through the classes that derive from it
+            assert not hasattr(_core, node.name), node.name
         elif isinstance(node, ast.ClassDef):
             cls = getattr(_core, node.name)
             members = {n for n in dir(cls) if not n.startswith("_")}

@@ -5,7 +5,7 @@ find_package(pybind11 CONFIG REQUIRED)
 if(NOT DEFINED CMAKE_INTERPROCEDURAL_OPTIMIZATION)
   set(CMAKE_INTERPROCEDURAL_OPTIMIZATION OFF)
 endif()
-# In this order so that a unity build's two batches of four take about as long each (arm.cpp and
+# In this order so that a unity build's batches of four (4, 4 and 3 files) take about as long each (arm.cpp and
 # factorize.cpp are the longest files, the module, common and settings the shortest).
 pybind11_add_module(_core MODULE
   module.cpp
@@ -21,7 +21,7 @@ pybind11_add_module(_core MODULE
   scene3d.cpp
 )
 target_link_libraries(_core PRIVATE cmlarm::cmlarm)
-# With -DCMAKE_UNITY_BUILD=ON (the wheel's build): two batches of four files, which build side by side.
+# With -DCMAKE_UNITY_BUILD=ON (the wheel's build): batches of four files (three), which build side by side.
 set_target_properties(_core PROPERTIES UNITY_BUILD_BATCH_SIZE 4)
 # The one version number is the CMake project's; pyproject reads it from CMakeLists.txt.
 target_compile_definitions(_core PRIVATE CMLARM_VERSION="${PROJECT_VERSION}")

@@ -1,4 +1,4 @@
-// Binding section for arm.hpp.
+// Binding section for arm.hpp and controller.hpp (the controller, its settings and results).
 #include <pybind11/eigen.h>
 #include <pybind11/stl.h>
 
@@ -81,18 +81,28 @@ std::optional<double> optional_float(const py::object& value, const char* name) 
   return value.cast<double>();
 }
 
+/// MotionResult's fields, which ReachResult and TrackResult share: defined once, on each of the two classes (the
+/// module has no class for the base; the stubs' _MotionResult stands for it).
+template <class Result>
+void def_motion_fields(py::class_<Result>& c, const char* aim) {
+  c.def_readonly("success", &Result::success)
+      .def_readonly("status", &Result::status)
+      .def_readonly("reason", &Result::reason)
+      .def_property_readonly("target", [](const Result& r) { return to_numpy(Eigen::VectorXd(r.target)); })
+      .def_property_readonly("aim", [](const Result& r) { return to_numpy(Eigen::VectorXd(r.aim)); }, aim)
+      .def_readonly("used_nearest", &Result::used_nearest)
+      .def_readonly("start", &Result::start)
+      .def_readonly("indices", &Result::indices)
+      .def_readonly("trajectory", &Result::trajectory)
+      .def_readonly("schedule", &Result::schedule)
+      .def_property_readonly("end_effector", [](const Result& r) { return to_numpy(Eigen::VectorXd(r.end_effector)); })
+      .def_readonly("displacement", &Result::displacement);
+}
+
 void bind_track_result(py::module_& m) {
-  py::class_<TrackResult>(m, "TrackResult", "What one tracking tick did.")
-      .def_readonly("success", &TrackResult::success)
-      .def_readonly("status", &TrackResult::status)
-      .def_readonly("reason", &TrackResult::reason)
-      .def_property_readonly("target", [](const TrackResult& r) { return to_numpy(Eigen::VectorXd(r.target)); })
-      .def_property_readonly("aim", [](const TrackResult& r) { return to_numpy(Eigen::VectorXd(r.aim)); },
-                             "The point tracked: the target, or the nearest point within the bounds.")
-      .def_readonly("used_nearest", &TrackResult::used_nearest)
-      .def_readonly("tolerance", &TrackResult::tolerance)
-      .def_readonly("start", &TrackResult::start)
-      .def_readonly("indices", &TrackResult::indices)
+  py::class_<TrackResult> c(m, "TrackResult", "What one tracking tick did.");
+  def_motion_fields(c, "The point tracked: the target, or the nearest point within the bounds.");
+  c.def_readonly("tolerance", &TrackResult::tolerance)
       .def_readonly("similarity", &TrackResult::similarity)
       .def_readonly("threshold", &TrackResult::threshold)
       .def_readonly("search", &TrackResult::search, "'local', 'global', 'nearest' (nothing within the tolerance) or 'none' (blocked).")
@@ -102,10 +112,6 @@ void bind_track_result(py::module_& m) {
       .def_readonly("budget_exhausted", &TrackResult::budget_exhausted)
       .def_readonly("state_steps", &TrackResult::state_steps)
       .def_readonly("max_jump", &TrackResult::max_jump)
-      .def_readonly("trajectory", &TrackResult::trajectory)
-      .def_readonly("schedule", &TrackResult::schedule)
-      .def_property_readonly("end_effector", [](const TrackResult& r) { return to_numpy(Eigen::VectorXd(r.end_effector)); })
-      .def_readonly("displacement", &TrackResult::displacement)
       .def_readonly("latency_s", &TrackResult::latency_s)
       .def_readonly("cpu_s", &TrackResult::cpu_s, "CPU time of the calling thread in the tick (0 where unknown).")
       .def_readonly("tick", &TrackResult::tick)
@@ -151,28 +157,16 @@ void bind_reach(py::module_& m) {
   bind_settings<TrackConfig>(m);
   bind_settings<ReachConfig>(m);
 
-  py::class_<ReachResult>(m, "ReachResult", "What one reach did.")
-      .def_readonly("success", &ReachResult::success)
-      .def_readonly("status", &ReachResult::status)
-      .def_readonly("reason", &ReachResult::reason)
-      .def_property_readonly("target", [](const ReachResult& r) { return to_numpy(Eigen::VectorXd(r.target)); })
-      .def_property_readonly("aim", [](const ReachResult& r) { return to_numpy(Eigen::VectorXd(r.aim)); },
-                             "The point factorized: the target, or the nearest point within the bounds.")
-      .def_readonly("used_nearest", &ReachResult::used_nearest)
-      .def_readonly("lengths", &ReachResult::lengths)
+  py::class_<ReachResult> reach(m, "ReachResult", "What one reach did.");
+  def_motion_fields(reach, "The point factorized: the target, or the nearest point within the bounds.");
+  reach.def_readonly("lengths", &ReachResult::lengths)
       .def_property_readonly("config", [](const ReachResult& r) { return r.config; }, "A copy of the settings used.")
       .def_readonly("threshold_start", &ReachResult::threshold_start)
       .def_readonly("threshold_floor", &ReachResult::threshold_floor)
-      .def_readonly("start", &ReachResult::start)
-      .def_readonly("indices", &ReachResult::indices)
       .def_readonly("factorization", &ReachResult::factorization)
       .def_readonly("attempts", &ReachResult::attempts)
       .def_readonly("segment_paths", &ReachResult::segment_paths)
-      .def_readonly("trajectory", &ReachResult::trajectory)
-      .def_readonly("schedule", &ReachResult::schedule)
-      .def_property_readonly("end_effector_path", [](const ReachResult& r) { return points_rows(r.end_effector_path); })
-      .def_property_readonly("end_effector", [](const ReachResult& r) { return to_numpy(Eigen::VectorXd(r.end_effector)); })
-      .def_readonly("displacement", &ReachResult::displacement);
+      .def_property_readonly("end_effector_path", [](const ReachResult& r) { return points_rows(r.end_effector_path); });
 
   bind_track_result(m);
   py::class_<Follow>(m, "Follow", "The ticks of Controller.follow, one TrackResult per target.")

@@ -1,28 +1,18 @@
-// What one tracking tick did (Controller::track): the configuration chosen by the minimum-change rule,
-// how it was found, what moved and how long the tick took.
+// What one tracking tick did (Controller::track): the motion's fields (motion_result.hpp), and the tick's own:
+// how the configuration the minimum-change rule chose was found, what moved and how long the tick took.
 #pragma once
 
-#include <Eigen/Core>
 #include <string>
-#include <vector>
 
-#include "cmlarm/reach_result.hpp"
+#include "cmlarm/motion_result.hpp"
 
 namespace cmlarm {
 
-struct TrackResult {
+/// What one tick did. Its status: Reached (within the tolerance), BeyondTolerance, OutOfReach / BelowFloor (the
+/// aim is the nearest point within the bounds), Blocked (nothing admissible: the arm stays).
+struct TrackResult : MotionResult {
   Index tick = 0;               ///< the controller's ticks before this one
-  bool success = false;
-  /// Reached (within the tolerance), BeyondTolerance, OutOfReach / BelowFloor (the aim is the nearest
-  /// point within the bounds), Blocked (nothing admissible: the arm stays).
-  ReachStatus status = ReachStatus::Blocked;
-  std::string reason;
-  Eigen::Vector2d target = Eigen::Vector2d::Zero();
-  Eigen::Vector2d aim = Eigen::Vector2d::Zero();  ///< the point tracked: the target, or the nearest point within the bounds
-  bool used_nearest = false;
   double tolerance = 0.0;       ///< the distance from the aim a configuration had to be within
-  std::vector<Index> start;     ///< the configuration before the tick
-  std::vector<Index> indices;   ///< after it
   double similarity = 0.0;      ///< of the chosen configuration's product with the encoded aim
   double threshold = 0.0;       ///< the similarity the local search accepted at
   /// How the configuration was found: "local" (near the current configuration), "global" (by the
@@ -35,10 +25,6 @@ struct TrackResult {
   bool budget_exhausted = false;  ///< the deadline ended the search: the best found so far
   Index state_steps = 0;        ///< state steps from start to indices, summed over segments
   Index max_jump = 0;           ///< the largest of them
-  std::vector<std::vector<Index>> trajectory;  ///< configurations played, from start to indices
-  std::string schedule;
-  Eigen::Vector2d end_effector = Eigen::Vector2d::Zero();
-  double displacement = 0.0;    ///< from the target
   double latency_s = 0.0;       ///< the tick's wall time, from the call to its return
   /// The CPU time the calling thread spent in the tick (the compute, without time the thread waited or was
   /// descheduled: on a shared machine wall times carry the scheduler's quanta); 0 where the platform has no

@@ -38,4 +38,11 @@ Aim classify(const Arm& arm, const Eigen::Vector2d& t) {
   return a;
 }
 
+void take_aim(MotionResult& r, const Aim& a) {
+  r.aim = a.point;
+  r.used_nearest = a.used_nearest;
+  r.status = a.status;
+  r.reason = a.reason;
+}
+
 }  // namespace cmlarm::detail

@@ -7,7 +7,7 @@
 #include <string>
 
 #include "cmlarm/arm.hpp"
-#include "cmlarm/reach_result.hpp"
+#include "cmlarm/motion_result.hpp"
 
 namespace cmlarm::detail {
 
@@ -26,12 +26,6 @@ void check_target_point(const Eigen::Vector2d& target);
 Aim classify(const Arm& arm, const Eigen::Vector2d& target);
 
 /// Copies what the bounds tell of a target into a reach's or a tick's result.
-template <class Result>
-void take_aim(Result& r, const Aim& a) {
-  r.aim = a.point;
-  r.used_nearest = a.used_nearest;
-  r.status = a.status;
-  r.reason = a.reason;
-}
+void take_aim(MotionResult& r, const Aim& a);
 
 }  // namespace cmlarm::detail

@@ -1,6 +1,7 @@
 """The record machinery: a dataclass whose ``to_dict()`` is the JSON record, keys in field order; a field
 whose value is ``ABSENT`` is left out (None is a JSON null), a field marked ``flat`` (a dict of settings)
-is spread in place, and ``key`` names a JSON key that is no identifier ("within_0.1").
+is spread in place, and ``key`` names a JSON key that is no identifier ("within_0.1"). And the fields a reach's
+record and a tick's share (:func:`motion_fields`), read once from the C++ results' shared part (MotionResult).
 """
 
 from __future__ import annotations
@@ -8,7 +9,7 @@ from __future__ import annotations
 import copy
 import dataclasses
 import json
-from typing import Any, ClassVar, List, Optional, Tuple
+from typing import Any, ClassVar, Dict, List, Optional, Tuple
 
 
 #: The value of a field left out of the record (pickled by name: still ABSENT in another process).
@@ -65,3 +66,21 @@ def as_dicts(records) -> List[dict]:
 def floats(values) -> List[float]:
     """Plain floats of any sequence of numbers (numpy scalars included)."""
     return [float(v) for v in values]
+
+
+#: The fields a reach's record (Reach) and a tick's (Track) take from the C++ result's MotionResult part, or in 3D
+#: from the base turn (cmlarm.arm.BaseTurn's attributes of the same names). Each record declares them in its own
+#: place: the records' keys keep their order.
+OUTCOME = ("target", "success", "status", "reason", "end_effector", "displacement")
+
+
+def motion_fields(result, base=None) -> Dict[str, Any]:
+    """The fields of a reach's or a tick's record read from its result (a ReachResult or a TrackResult): the
+    OUTCOME fields (with `base`, a 3D motion's base turn, the base turn's), the aim and used_nearest."""
+    if base is None:
+        outcome = {"target": floats(result.target), "success": bool(result.success), "status": str(result.status),
+                   "reason": result.reason, "end_effector": floats(result.end_effector),
+                   "displacement": float(result.displacement)}
+    else:
+        outcome = {k: getattr(base, k) for k in OUTCOME}
+    return {**outcome, "aim": floats(result.aim), "used_nearest": bool(result.used_nearest)}

@@ -11,7 +11,7 @@ import numpy as np
 from .. import _core
 from ..arm.kinematics import relative_joint_angles
 from ..arm.spec import bends, spec_record
-from .base import ABSENT, Record, floats
+from .base import ABSENT, Record, floats, motion_fields
 
 if TYPE_CHECKING:
     from ..arm.arm3d import BaseTurn
@@ -77,13 +77,8 @@ class Reach(Record):
         angles = floats(arm.angles(indices))
         poses = [floats(arm.angles(c)) for c in ([result.start] if held else result.trajectory)]
         extra: Dict[str, Any] = {}
-        if base is None:
-            outcome = {"target": floats(result.target), "success": bool(result.success), "status": str(result.status),
-                       "reason": result.reason, "end_effector": floats(result.end_effector),
-                       "displacement": float(result.displacement)}
-        else:  # the base's state first, and each pose padded with the last of the shorter plan
-            outcome = {k: getattr(base, k) for k in ("target", "success", "status", "reason", "end_effector",
-                                                     "displacement")}
+        shared = motion_fields(result, base)
+        if base is not None:  # the base's state first, and each pose padded with the last of the shorter plan
             poses = played_poses(base, poses, [floats(arm.angles(c)) for c in fold] if fold else None)
             # a held reach's plane displacement is the standing arm's from the plane point (its plan was not played)
             plane_gap = (math.hypot(*(arm.end_effector(list(result.start)) - np.asarray(base.plane_target)))
@@ -98,7 +93,6 @@ class Reach(Record):
 
         return cls(
             preset=preset, method=method or cfg.factorize.method, seed=int(cfg.factorize.seed if seed is None else seed),
-            aim=floats(result.aim), used_nearest=bool(result.used_nearest),
             start=first(list(fold[0] if fold else result.start), "start"), indices=first(indices, "index"),
             angles_rad=first(angles, "azimuth"),
             joint_rad=first(floats(relative_joint_angles(np.subtract(angles, bends(arm.spec)))), "azimuth"),
@@ -107,7 +101,7 @@ class Reach(Record):
             inits=int(f.inits), iterations=int(f.iterations), attempts=int(result.attempts), steps=len(poses) - 1,
             schedule="held" if held else result.schedule, trajectory_rad=poses, lengths=floats(result.lengths),
             tolerance=float(cfg.tolerance if base is None or base.tolerance is None else base.tolerance), settings={**cfg.to_dict(), "arm": spec_record(arm.spec), **_scene(controller)},
-            **outcome, **extra)
+            **shared, **extra)
 
     @classmethod
     def planar(cls, controller: _core.Controller, result: _core.ReachResult, preset: str = "custom",

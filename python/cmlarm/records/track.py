@@ -11,7 +11,7 @@ from typing import TYPE_CHECKING, Any, Dict, Iterable, List, Optional
 import numpy as np
 
 from .. import _core
-from .base import ABSENT, Record, floats
+from .base import ABSENT, Record, floats, motion_fields
 from .reach import _scene, played_poses
 
 if TYPE_CHECKING:
@@ -71,9 +71,6 @@ class Track(Record):
         `latency_s` (3D: the whole tick's) replaces the controller's own."""
         arm = controller.arm
         poses = [floats(arm.angles(c)) for c in result.trajectory]
-        outcome = {"target": floats(result.target), "success": bool(result.success), "status": str(result.status),
-                   "reason": result.reason, "end_effector": floats(result.end_effector),
-                   "displacement": float(result.displacement)}
         steps, jump, extra = int(result.state_steps), int(result.max_jump), dict(_scene(controller))
         extra = {"settings": extra} if extra else {}
         start, indices, angles = list(result.start), list(result.indices), floats(arm.angles(result.indices))
@@ -88,7 +85,6 @@ class Track(Record):
                 moves = np.abs(np.diff(np.asarray(base.fold), axis=0)) > 0
                 steps, jump, start = steps + int(moves.sum()), max(jump, int(moves.sum(axis=0).max())), list(base.fold[0])
                 fold = [floats(arm.angles(c)) for c in base.fold]
-            outcome = {k: getattr(base, k) for k in outcome}
             poses = played_poses(base, poses, fold)
             start, indices, angles = [base.start] + start, [base.index] + indices, [base.azimuth] + angles
             steps, jump = steps + base.steps, max(jump, base.steps)
@@ -96,8 +92,7 @@ class Track(Record):
                      "plane_displacement": plane_gap, "base_steps": base.steps, "base_states": base.states}
             if base.order != "parallel":
                 extra["base_order"] = base.order
-        return cls(tick=int(result.tick), aim=floats(result.aim), used_nearest=bool(result.used_nearest),
-                   search=result.search, radius=int(result.radius), candidates=int(result.candidates),
+        return cls(tick=int(result.tick), search=result.search, radius=int(result.radius), candidates=int(result.candidates),
                    inits=int(result.inits), budget_exhausted=bool(result.budget_exhausted), start=start,
                    indices=indices, angles_rad=angles, state_steps=steps, max_jump=jump, steps=len(poses) - 1,
                    schedule="" if base is not None and base.order == "held" else str(result.schedule),
@@ -105,7 +100,7 @@ class Track(Record):
                    tolerance=float(controller.config.tolerance),
                    latency_s=float(result.latency_s if latency_s is None else latency_s), cpu_s=float(result.cpu_s),
                    trajectory_rad=poses,
-                   **outcome, **extra)
+                   **motion_fields(result, base), **extra)
 
 
 class TrackFigures:

@@ -1,4 +1,4 @@
-#include "cmlarm/reach_result.hpp"
+#include "cmlarm/motion_result.hpp"
 
 namespace cmlarm {
 
