@@ -57,6 +57,21 @@ def test_experiment_track_refuses_what_it_would_ignore_or_lose(tmp_path, capsys)
     assert (tmp_path / "t.md").read_text().count("| optimum |") == 5
 
 
+def test_experiment_track_names_a_missing_roboticstoolbox_before_any_work(capsys, monkeypatch):
+    """rtb-lm, a default follower, needs the compare extra: without it the run stops at once, exit 2, saying what
+    to install (a traceback after the other followers had run, before)."""
+    import importlib.util
+
+    from cmlarm.lab.experiments import sweeps
+
+    real = importlib.util.find_spec
+    monkeypatch.setattr(importlib.util, "find_spec", lambda name, *a: None if name == "roboticstoolbox" else real(name, *a))
+    monkeypatch.setattr(sweeps, "track_sweep", lambda *a, **k: (_ for _ in ()).throw(AssertionError("ran")))
+    assert cli.main(["experiment", "track", "--ticks", "3", "--quiet"]) == 2
+    err = capsys.readouterr().err
+    assert "solvers: rtb-lm needs roboticstoolbox-python" in err and "pip install 'cmlarm[compare]'" in err
+
+
 def test_every_experiments_table_is_checked_before_its_work(tmp_path, capsys, monkeypatch):
     """robots, obstacles and walk wrote --table after all their work (obstacles did not check its folder)."""
     from cmlarm.lab.experiments import obstacles

@@ -1,19 +1,25 @@
 """."""
 
 from __future__ import annotations
+
 import argparse
+import importlib.util
 import json
 import sys
+
 import numpy as np
+
 from ..arm.controller import METHODS
-from ..cli.options import D, TOLERANCE, positive_int, seed_arg
+from ..cli.options import TOLERANCE, D, positive_int, seed_arg
+from ..io.packages import MissingPackage
 from ..plots.common import require_matplotlib
+from ..robots.models import MODELS as ROBOT_MODELS
+from ._output import json_safe
 from .experiments import sweeps
 from .experiments.sweeps import ARM_PRESETS, TRACK_ARMS, TRACK_SOLVERS, TRACK_TICKS
+from .experiments.walk import CASES as WALK_CASES
+from .experiments.walk import DEFAULT_CASES as WALK_DEFAULT_CASES
 from .sweep.command import add_fan_out_options, add_sweep
-from ..robots.models import MODELS as ROBOT_MODELS
-from .experiments.walk import CASES as WALK_CASES, DEFAULT_CASES as WALK_DEFAULT_CASES
-from ._output import json_safe
 
 
 def add_command(sub, name: str, text: str) -> None:
@@ -113,6 +119,9 @@ def _cmd_experiment(args: argparse.Namespace) -> int:
     check_output(getattr(args, "table", None), "table", exists_ok=True)  # a table is replaced, as a picture is
     if args.plots and args.name in ("arm", "segments"):
         require_matplotlib("plots")
+    if args.name == "track" and "rtb-lm" in args.solvers and importlib.util.find_spec("roboticstoolbox") is None:
+        raise MissingPackage("solvers: rtb-lm needs roboticstoolbox-python, which is not installed: pip install "
+                             "'cmlarm[compare]', or leave it out (--solvers track reach optimum)")
     if args.name == "cml":
         records = sweeps.cml_sweep(args.m, args.d, args.seed, args.pairs, args.graphs, show)
     elif args.name == "factorize":
