@@ -45,8 +45,8 @@ cp build/asan/cpp/bindings/_core*.so "$pkg/cmlarm/"
 (cd tests && LD_PRELOAD="$(gcc -print-file-name=libasan.so) $(gcc -print-file-name=libstdc++.so)" PYTHONMALLOC=malloc \
   ASAN_OPTIONS=detect_leaks=0:halt_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
   PYTHONPATH="$PWD/../$pkg" "$PY" -m pytest -q -p no:cacheprovider -x \
-  test_hypervector.py test_fpe.py test_cml.py test_factorize.py test_threads.py test_interrupt.py test_coarse.py \
-  test_scene.py)
+  core/test_hypervector.py core/test_fpe.py core/test_cml.py core/test_factorize.py core/test_threads.py core/test_interrupt.py \
+  core/test_coarse.py scenes/test_scene.py)
 echo "== sanitizers: ASan + UBSan done at $(( $(date +%s) - start )) s"
 echo "== sanitizers: TSan (the C++ tests with threads: ${THREADED[*]})"
 build build/tsan "-fsanitize=thread" "${THREADED[*]}"

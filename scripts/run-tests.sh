@@ -16,7 +16,7 @@ cd "$(dirname "$0")/.."
 PY=${PYTHON:-python3}
 JOBS=${JOBS:-2}
 ROOT=$PWD
-AGREE=test_arm.py::test_python_and_cpp_example_agree  # needs the C++ lane's example program
+AGREE=arm/test_arm.py::test_python_and_cpp_example_agree  # needs the C++ lane's example program
 
 step() {  # step NAME COMMAND...: runs it, then prints its time
   local name=$1 t0=$SECONDS

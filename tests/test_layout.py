@@ -138,3 +138,18 @@ def test_a_command_is_added_by_an_entry_point(monkeypatch, capsys):
     with pytest.raises(SystemExit):
         cli_main(["--help"])
     assert "say hello" in capsys.readouterr().out
+
+
+#: The longest a test file may be (split one by concern beyond it).
+MAX_TEST_LINES = 600
+
+
+def test_tests_are_laid_out_like_the_code():
+    """tests/<room>/ for the library's rooms (core: the compiled core's functions), tests/lab/ for the lab; at the
+    top only what spans them (the public face, this layout, the fuzzing of every surface)."""
+    tests = Path(__file__).resolve().parent
+    folders = {p.name for p in tests.iterdir() if p.is_dir() and any(p.glob("test_*.py"))}
+    assert folders <= ROOMS | {"core"}, folders - (ROOMS | {"core"})
+    assert {p.name for p in tests.glob("test_*.py")} == {"test_public.py", "test_layout.py", "test_fuzz_surfaces.py"}
+    long = {str(p.relative_to(tests)): n for p in tests.rglob("*.py") if (n := len(p.read_text().splitlines())) > MAX_TEST_LINES}
+    assert long == {}

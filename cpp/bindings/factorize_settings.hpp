@@ -1,6 +1,6 @@
 // The tables of factorize.hpp's settings: the names of its enums and one line per FactorizeConfig member.
 // Adding a setting: its member (with its comment) in cmlarm/factorize.hpp, one line here, its range in
-// check_config if it has one, and its attribute and keyword in _core.pyi (tests/test_stubs.py insists).
+// check_config if it has one, and its attribute and keyword in _core.pyi (tests/core/test_stubs.py insists).
 #pragma once
 
 #include "settings.hpp"

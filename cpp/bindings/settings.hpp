@@ -8,7 +8,7 @@
 //   one property per setting  get and set (a set that fails the check leaves the value as it was);
 //   to_dict()                 the JSON-able record, keys in table order;
 //   __repr__                  S(name=value, ...), which evaluates back to an equal struct;
-//   _settings                 ((name, attribute type, argument type, doc, positional), ...), which tests/test_stubs.py
+//   _settings                 ((name, attribute type, argument type, doc, positional), ...), which tests/core/test_stubs.py
 //                             holds _core.pyi to.
 // An enum's names are a table too (EnumNames<E>): parse_name / name_of read it, and the module exports it as a
 // tuple (METHODS, ...). How a member's type crosses the boundary is Convert<M> below, one specialization a type.

@@ -1,6 +1,6 @@
 // A minimal controller that embeds cmlarm through find_package(cmlarm): the paper's default arm
 // reaches a target. Usage: reach_example [X Y [SEED]]. Prints the configuration on one line
-// ("indices i j k"), then a summary; tests/test_arm.py checks that Python gives the same configuration.
+// ("indices i j k"), then a summary; tests/arm/test_arm.py checks that Python gives the same configuration.
 #include <cstdio>
 #include <cstdlib>
 

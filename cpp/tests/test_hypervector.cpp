@@ -8,7 +8,7 @@
 using namespace cmlarm;
 
 TEST(Rng, SameSeedSameSequence) {
-  // The sequence itself is checked against an independent Python xoshiro256** in tests/test_hypervector.py.
+  // The sequence itself is checked against an independent Python xoshiro256** in tests/core/test_hypervector.py.
   Rng a(0), b(0), c(1);
   for (int i = 0; i < 100; ++i) EXPECT_EQ(a.next(), b.next());
   EXPECT_NE(Rng(0).next(), c.next());

@@ -1,4 +1,4 @@
-"""Type stubs for cmlarm._core (the compiled core). Kept true by tests/test_stubs.py."""
+"""Type stubs for cmlarm._core (the compiled core). Kept true by tests/core/test_stubs.py."""
 
 from typing import Any, Callable, Dict, Iterable, List, Optional, Sequence, Tuple, Union
 

@@ -8,7 +8,7 @@ A reach picture is drawn by the command it shows (``cmlarm reach 1.5 1.2 --plot 
 others by this module from the committed records beside them (docs/results/...): Figs. 7 and 8, the
 comparison's plots and the segments' plot are redrawn from their records, nothing recomputed; Figs. 3-6 and
 the coverage pictures are computed (seconds). Each PNG carries that command, its data file and cmlarm's
-version as PNG text (:func:`cmlarm.plots.metadata`); tests/test_docs_figures.py re-runs every reach
+version as PNG text (:func:`cmlarm.plots.metadata`); tests/cli/test_docs_figures.py re-runs every reach
 picture's command and compares the figures its PNG text records.
 """
 

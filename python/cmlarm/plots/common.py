@@ -3,7 +3,7 @@ command that drew it, cmlarm's version, its figures) and the saving.
 
 Every PNG carries, as PNG text, the command that drew it and cmlarm's version (:func:`metadata`); a reach's
 picture also the figures it shows (status, displacement, steps, state indices), so that a test can re-run
-the command and compare (tests/test_docs_figures.py)."""
+the command and compare (tests/cli/test_docs_figures.py)."""
 
 from __future__ import annotations
 

@@ -171,7 +171,7 @@ def test_printed_angles_are_directions_and_tolerances_short(capsys):
         out = capsys.readouterr().out
         angles = [float(v) for v in re.findall(r"angle +(-?[0-9.]+) deg", out)]
         assert len(angles) == 3 and all(-180 <= a <= 180 for a in angles), out
-    data = os.path.join(os.path.dirname(__file__), "data", "arm3.urdf")
+    data = os.path.join(os.path.dirname(__file__), "..", "data", "arm3.urdf")
     cli.main(["reach", "0.5", "0.6", "1.2", "--urdf", data, "--tip", "tool", "--lock", "wrist=0", "--states", "48"])
     tol = re.search(r"the tolerance (\S+) is judged", capsys.readouterr().out).group(1)
     assert len(tol.replace("0.", "").lstrip("0")) <= 4, tol

@@ -107,7 +107,7 @@ def test_reaches_among_random_scenes_never_touch_an_obstacle(preset):
     print(preset, statuses)
 
 
-BENCHMARK = Path(__file__).resolve().parents[1] / "docs" / "results" / "obstacles.jsonl"
+BENCHMARK = Path(__file__).resolve().parents[2] / "docs" / "results" / "obstacles.jsonl"
 
 
 def test_every_pose_and_motion_of_the_committed_benchmark_is_clear():
@@ -120,7 +120,7 @@ def test_every_pose_and_motion_of_the_committed_benchmark_is_clear():
             assert b["trajectory_rad"][0] == a["trajectory_rad"][-1]
     for r in records:
         if r["arm"].startswith("3d"):
-            continue  # spheres and boxes: tests/test_scene3d.py
+            continue  # spheres and boxes: tests/scenes/test_scene3d.py
         ring = np.array([r["arm"] != "constrained"] * len(r["lengths"]))
         check_motion(r["trajectory_rad"], r["lengths"], ring, r["scene_spec"]["obstacles"])
         if r["status"] == "reached":

@@ -132,14 +132,14 @@ def test_a_scaled_copy_reaches_the_same_configurations(tmp_path):
     import re
     from pathlib import Path
 
-    text = (Path(__file__).with_name("data") / "arm3.urdf").read_text()
+    text = (Path(__file__).resolve().parents[1] / "data" / "arm3.urdf").read_text()
 
     def scaled(m):
         return 'xyz="' + " ".join(f"{0.3 * float(v):.17g}" for v in m.group(1).split()) + '"'
 
     small = tmp_path / "arm3_small.urdf"
     small.write_text(re.sub(r'(?<=<origin )xyz="([^"]*)"', scaled, text))
-    big = cmlarm.from_urdf(Path(__file__).with_name("data") / "arm3.urdf", "tool", states=32, base_states=64)
+    big = cmlarm.from_urdf(Path(__file__).resolve().parents[1] / "data" / "arm3.urdf", "tool", states=32, base_states=64)
     little = cmlarm.from_urdf(small, "tool", states=32, base_states=64)
     assert little.tolerance == pytest.approx(0.3 * big.tolerance)
     rng = np.random.default_rng(2)

@@ -14,7 +14,7 @@ import yourdfpy  # the independent check (the test extra)
 import cmlarm
 from cmlarm.arm.kinematics import joint_positions
 
-DATA = Path(__file__).with_name("data")
+DATA = Path(__file__).resolve().parents[1] / "data"
 ARM3 = DATA / "arm3.urdf"
 
 

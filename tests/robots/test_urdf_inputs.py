@@ -20,7 +20,7 @@ from cmlarm.robots import urdf_arm
 from cmlarm.robots.urdf_arm import STATES
 from cmlarm.robots.models import robot
 
-DATA = Path(__file__).with_name("data")
+DATA = Path(__file__).resolve().parents[1] / "data"
 ARM3 = DATA / "arm3.urdf"
 TEXT = ARM3.read_text()
 #: Small settings: a build in some 20 ms.

@@ -267,7 +267,7 @@ def test_every_pose_and_motion_of_the_committed_3d_benchmark_is_clear():
     """docs/results/obstacles.jsonl's 3D arm (`cmlarm experiment obstacles`: its reaches among spheres, among boxes,
     its ticks among both): each record's obstacles and trajectory re-checked here; a reach or tick reported reached
     ends within its tolerance by this file's kinematics."""
-    path = Path(__file__).resolve().parents[1] / "docs" / "results" / "obstacles.jsonl"
+    path = Path(__file__).resolve().parents[2] / "docs" / "results" / "obstacles.jsonl"
     records = [r for r in map(json.loads, path.read_text().splitlines()) if r["arm"] in ("3d", "3d-boxes", "3d-track")]
     assert all(sum(r["arm"] == a for r in records) >= 100 for a in ("3d", "3d-boxes", "3d-track"))
     ticks = [r for r in records if r["arm"] == "3d-track"]
@@ -287,13 +287,13 @@ def test_the_guides_example_scene_and_command(capsys):
     the same among boxes-small.json, and the 3D tick's circle among the spheres."""
     from cmlarm.cli import main
 
-    path = Path(__file__).resolve().parents[1] / "docs" / "examples" / "spheres-small.json"
+    path = Path(__file__).resolve().parents[2] / "docs" / "examples" / "spheres-small.json"
     assert isinstance(load_scene(str(path)), cmlarm.Scene3D)
     assert main(["reach", "1.5", "0.5", "1.0", "--scene", str(path), "--json"]) == 0
     rec = json.loads(capsys.readouterr().out)
     assert rec["status"] == "reached" and rec["base_order"] == "turn first"
     check_record(rec)
-    boxes = Path(__file__).resolve().parents[1] / "docs" / "examples" / "boxes-small.json"
+    boxes = Path(__file__).resolve().parents[2] / "docs" / "examples" / "boxes-small.json"
     assert [type(o).__name__ for o in load_scene(str(boxes)).obstacles] == ["Box3D", "Box3D", "Sphere"]
     assert main(["reach", "1.5", "0.5", "1.0", "--scene", str(boxes), "--json"]) == 0
     rec = json.loads(capsys.readouterr().out)

@@ -360,7 +360,7 @@ def test_one_version_number():
     from pathlib import Path
 
     assert cmlarm.__version__ == importlib.metadata.version("cmlarm")
-    cmake = Path(__file__).resolve().parents[1] / "CMakeLists.txt"
+    cmake = Path(__file__).resolve().parents[2] / "CMakeLists.txt"
     if cmake.is_file():
         assert re.search(r"project\(cmlarm VERSION ([0-9.]+)", cmake.read_text()).group(1) == cmlarm.__version__
 

@@ -12,7 +12,7 @@ import pytest
 from cmlarm import cli, plots
 from cmlarm.lab import docs_figures
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 pytestmark = pytest.mark.skipif(not (ROOT / "docs").is_dir(), reason="needs the repository's docs/")
 
 
