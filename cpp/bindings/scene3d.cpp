@@ -30,7 +30,7 @@ void init_scene3d(py::module_& m) {
              if (s.kind == SolidKind::Sphere) {
                if (!size.is_none() || !rotation.is_none()) fail("size", "and rotation are a box's; a sphere has a radius");
                if (radius.is_none()) fail("radius", "is needed for a sphere");
-               s.radius = radius.cast<double>();
+               s.radius = number_arg(radius, "radius");
              } else {
                if (!radius.is_none()) fail("radius", "is a sphere's; a box has a size (three numbers)");
                if (size.is_none()) fail("size", "is needed for a box: three numbers");
@@ -42,7 +42,7 @@ void init_scene3d(py::module_& m) {
                    for (int j = 0; j < 3; ++j) s.rotation(i, j) = r.at(i, j);
                }
              }
-             check_solid(s, "solid");
+             check_solid(s, "");
              return s;
            }),
            py::arg("type"), py::arg("center"), py::arg("radius") = py::none(), py::arg("size") = py::none(),

@@ -141,7 +141,7 @@ def test_the_scene_file_reads_spheres_and_refuses_what_is_wrong(tmp_path):
     bad = [
         ({"type": "sphere", "center": [1, 1], "radius": 0.3}, r"obstacles\[0\]\.center: .* three numbers"),
         ({"type": "sphere", "center": [1, 1, float("nan")], "radius": 0.3}, r"obstacles\[0\]\.center\[2\]: .* finite"),
-        ({"type": "sphere", "center": [1, 1, 1], "radius": 0}, r"obstacles\[0\]\.radius: is 0; must be > 0"),
+        ({"type": "sphere", "center": [1, 1, 1], "radius": 0}, r"obstacles\[0\]\.radius: is 0; must be finite and > 0"),
         ({"type": "sphere", "center": [1, 1, 1], "radius": 0.2, "size": [1, 1]}, r"unknown keys \['size'\]"),
     ]
     for shape, message in bad:
@@ -152,7 +152,7 @@ def test_the_scene_file_reads_spheres_and_refuses_what_is_wrong(tmp_path):
                                                             {"type": "circle", "center": [1, 1], "radius": 0.2}]})
     with pytest.raises(ValueError, match="link_radius: is 0 with obstacles"):
         scene_from_dict({"link_radius": 0, "obstacles": d["obstacles"]})
-    with pytest.raises(ValueError, match="center: is"):
+    with pytest.raises(ValueError, match="center: must be a point"):
         cmlarm.Sphere([0, 0], 1.0)
     with pytest.raises(ValueError, match="radius: is -1"):
         cmlarm.Sphere([0, 0, 0], -1)

@@ -62,7 +62,7 @@ def test_the_scene_file_reads_boxes_and_refuses_what_is_wrong(tmp_path):
     box = {"type": "box", "center": [1, 1, 1], "size": [0.2, 0.3, 0.4]}
     bad = [
         (dict(box, size=[0.2, 0.3]), r"obstacles\[0\]\.size: .* three numbers"),
-        (dict(box, size=[0.2, 0, 0.3]), r"obstacles\[0\]\.size: .* all three must be > 0"),
+        (dict(box, size=[0.2, 0, 0.3]), r"obstacles\[0\]\.size: .* all three must be finite and > 0"),
         (dict(box, center=[1, 1, float("inf")]), r"obstacles\[0\]\.center\[2\]: .* finite"),
         (dict(box, rotation=[0, 0]), r"obstacles\[0\]\.rotation: .* three numbers"),
         (dict(box, rotation=[0, "a", 0]), r"obstacles\[0\]\.rotation\[1\]: .* must be a number"),
@@ -73,11 +73,11 @@ def test_the_scene_file_reads_boxes_and_refuses_what_is_wrong(tmp_path):
             scene_from_dict({"link_radius": 0.05, "obstacles": [shape]})
     with pytest.raises(ValueError, match=r"obstacles\[1\]: a planar box beside a 3D box"):
         scene_from_dict({"link_radius": 0.05, "obstacles": [box, {"type": "box", "center": [1, 1], "size": [1, 1]}]})
-    with pytest.raises(ValueError, match=r"size: .* three finite numbers > 0"):
+    with pytest.raises(ValueError, match=r"size: is \(1, -1, 1\); all three must be finite and > 0"):
         cmlarm.Box3D([0, 0, 0], [1, -1, 1])
     with pytest.raises(ValueError, match=r"rotation: .* three finite angles"):
         cmlarm.Box3D([0, 0, 0], [1, 1, 1], [0, math.nan, 0])
-    with pytest.raises(ValueError, match=r"center: .* three finite numbers"):
+    with pytest.raises(ValueError, match=r"center: must be a point \(x, y, z\)"):
         cmlarm.Box3D([0, 0], [1, 1, 1])
     plane, _ = scene.plane_scene(np.array([0, 1.0, 0]), np.array([1.0, 0, 0]), np.array([0, 0, 1.0]))  # through two boxes
     with pytest.raises(ValueError, match="a 3D box's trace in a plane"):

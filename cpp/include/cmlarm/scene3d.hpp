@@ -32,8 +32,9 @@ struct Solid {
   Eigen::Matrix3d rotation = Eigen::Matrix3d::Identity();  ///< a box's axes (columns) in the scene's frame
 };
 
-/// Throws std::invalid_argument naming `name` and the field unless the centre is finite, the radius or sizes
-/// finite and > 0, and a box's rotation a rotation (is_rotation).
+/// Throws std::invalid_argument naming `name` and the field (`name.center`; the field alone for an empty name)
+/// unless the centre is finite, the radius or sizes finite and > 0, and a box's rotation a rotation (is_rotation):
+/// the one check of a solid, the Python Sphere's and Box3D's too.
 void check_solid(const Solid& s, const std::string& name);
 /// The distance from the segment ab to the solid (0 when they touch or overlap).
 double segment_distance(const Solid& s, const Eigen::Vector3d& a, const Eigen::Vector3d& b);

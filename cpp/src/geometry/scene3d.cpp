@@ -11,14 +11,15 @@
 namespace cmlarm {
 
 void check_solid(const Solid& s, const std::string& name) {
-  if (!s.center.allFinite()) fail(name + ".center", "is " + show_entries(s.center) + "; must be finite");
+  const auto field = [&name](const char* f) { return name.empty() ? std::string(f) : name + "." + f; };
+  if (!s.center.allFinite()) fail(field("center"), "is " + show_entries(s.center) + "; must be finite");
   if (s.kind == SolidKind::Sphere) {
-    if (!(std::isfinite(s.radius) && s.radius > 0)) fail(name + ".radius", "is " + show(s.radius) + "; must be finite and > 0");
+    if (!(std::isfinite(s.radius) && s.radius > 0)) fail(field("radius"), "is " + show(s.radius) + "; must be finite and > 0");
     return;
   }
   if (!(s.size.allFinite() && s.size.minCoeff() > 0))
-    fail(name + ".size", "is " + show_entries(s.size) + "; all three must be finite and > 0");
-  if (!is_rotation(s.rotation)) fail(name + ".rotation", "must be a rotation (orthonormal columns, determinant 1)");
+    fail(field("size"), "is " + show_entries(s.size) + "; all three must be finite and > 0");
+  if (!is_rotation(s.rotation)) fail(field("rotation"), "must be a rotation (orthonormal columns, determinant 1)");
 }
 
 double segment_distance(const Solid& s, const Eigen::Vector3d& a, const Eigen::Vector3d& b) {

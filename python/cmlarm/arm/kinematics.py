@@ -9,6 +9,7 @@ segment k runs from joint k to joint k+1 along (cos a_k, sin a_k) * length_k, st
 from __future__ import annotations
 
 import math
+from typing import Sequence
 
 import numpy as np
 
@@ -111,3 +112,13 @@ def joints_3d(lengths, angles_rad) -> np.ndarray:
 def end_effector_3d(lengths, angles_rad) -> np.ndarray:
     """(3,) end point of a 3D pose (base azimuth first)."""
     return lift(end_effector(lengths, plane_angles(angles_rad, 3)), angles_rad[0])
+
+
+def rpy_matrix(rpy: Sequence[float]) -> np.ndarray:
+    """The rotation of roll, pitch, yaw about the fixed x, y, z axes in that order, Rz(yaw) Ry(pitch) Rx(roll): a
+    URDF's ``rpy`` and a 3D box's rotation."""
+    r, p, y = (float(v) for v in rpy)
+    cr, sr, cp, sp, cy, sy = math.cos(r), math.sin(r), math.cos(p), math.sin(p), math.cos(y), math.sin(y)
+    return np.array([[cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
+                     [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
+                     [-sp, cp * sr, cp * cr]])

@@ -7,10 +7,11 @@ import heapq
 import math
 import os
 import xml.etree.ElementTree as ET
-from typing import Dict, List, Sequence, Tuple
+from typing import Dict, List, Tuple
 
 import numpy as np
 
+from ..arm.kinematics import rpy_matrix
 from ..io.files import _read_text
 
 #: Joint types a chain may hold; "floating" and "planar" joints are refused (six and three degrees of freedom).
@@ -104,15 +105,6 @@ class Chain:
         frames = self.transforms(q)
         return {j.name: (frames[k][:, :3, :3] @ j.axis, frames[k][:, :3, 3])
                 for k, j in enumerate(self.joints) if j.movable}
-
-
-def rpy_matrix(rpy: Sequence[float]) -> np.ndarray:
-    """Rz(yaw) Ry(pitch) Rx(roll): the URDF's roll, pitch, yaw about the fixed x, y, z axes."""
-    r, p, y = rpy
-    cr, sr, cp, sp, cy, sy = math.cos(r), math.sin(r), math.cos(p), math.sin(p), math.cos(y), math.sin(y)
-    return np.array([[cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
-                     [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
-                     [-sp, cp * sr, cp * cr]])
 
 
 def motion(joint: Joint, q: np.ndarray) -> np.ndarray:

@@ -68,6 +68,15 @@ def _pair(value: Any, name: str) -> List[float]:
     return [_number(v, f"{name}[{k}]") for k, v in enumerate(value)]
 
 
+def _solid(name: str, make, *args):
+    """A 3D obstacle of the file made by its class (whose values the C++ check of a solid judges), its error
+    named by `name` (obstacles[k].radius: ...)."""
+    try:
+        return make(*args)
+    except ValueError as err:
+        raise ValueError(f"{name}.{err}") from None
+
+
 def shape_from_dict(d: Any, name: str = "obstacle"):
     """One obstacle of the file's shape (a cmlarm.Shape, or a cmlarm.Sphere for a 3D scene); ValueError naming
     `name` and the field when it is wrong."""
@@ -89,18 +98,13 @@ def shape_from_dict(d: Any, name: str = "obstacle"):
 
         center3 = _triple(d["center"], f"{name}.center", "a 3D box's centre")
         size = _triple(d["size"], f"{name}.size", "a 3D box's size (along its axes)")
-        if min(size) <= 0:
-            raise ValueError(f"{name}.size: is {size}; all three must be > 0")
         rotation = _triple(d.get("rotation", [0.0, 0.0, 0.0]), f"{name}.rotation", "a box's rotation [roll, pitch, yaw]")
-        return Box3D(center3, size, rotation)
+        return _solid(name, Box3D, center3, size, rotation)
     if kind == "sphere":
         from .spatial import Sphere
 
         center3 = _triple(d["center"], f"{name}.center", "a sphere's centre [x, y, z]")
-        radius = _number(d["radius"], f"{name}.radius")
-        if radius <= 0:
-            raise ValueError(f"{name}.radius: is {radius:g}; must be > 0")
-        return Sphere(center3, radius)
+        return _solid(name, Sphere, center3, _number(d["radius"], f"{name}.radius"))
     if kind == "floor":
         return _core.Shape("floor", height=_number(d["height"], f"{name}.height"))
     center = _pair(d["center"], f"{name}.center")

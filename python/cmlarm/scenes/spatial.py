@@ -25,37 +25,27 @@ from typing import Dict, Sequence
 import numpy as np
 
 from .. import _core
+from ..arm.kinematics import rpy_matrix
 
 #: The radius of a sphere's circle in a plane it only grazes (see the module's text).
 GRAZE = _core._GRAZE
 
 
-def rpy_matrix(rpy: Sequence[float]) -> np.ndarray:
-    """The rotation of roll, pitch, yaw about the fixed x, y, z axes in that order (Rz(yaw) Ry(pitch) Rx(roll))."""
-    r, p, y = (float(v) for v in rpy)
-    cr, sr, cp, sp, cy, sy = math.cos(r), math.sin(r), math.cos(p), math.sin(p), math.cos(y), math.sin(y)
-    return np.array([[cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
-                     [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
-                     [-sp, cp * sr, cp * cr]])
-
-
 class Sphere:
-    """A ball: centre (3 finite numbers) and radius (> 0)."""
+    """A ball: centre (3 finite numbers) and radius (> 0), checked by the C++ solid it holds (check_solid)."""
 
-    __slots__ = ("center", "radius")
+    __slots__ = ("center", "radius", "_solid")
 
     def __init__(self, center: Sequence[float], radius: float):
-        c = np.asarray(center, float)
-        if c.shape != (3,) or not np.all(np.isfinite(c)):
-            raise ValueError(f"center: is {center!r}; a sphere's centre is three finite numbers [x, y, z]")
-        if isinstance(radius, (bool, np.bool_)) or not isinstance(radius, numbers.Real) or not math.isfinite(radius) \
-                or radius <= 0:
-            raise ValueError(f"radius: is {radius!r}; a sphere's radius must be a finite number > 0")
-        self.center, self.radius = c, float(radius)
+        self._solid = _core._Solid("sphere", center, radius=radius)
+        self.center, self.radius = np.asarray(self._solid.center, float), float(self._solid.radius)
+
+    def __reduce__(self):
+        return Sphere, (self.center.tolist(), self.radius)
 
     def solid(self):
         """The C++ obstacle (cmlarm._core._Solid)."""
-        return _core._Solid("sphere", self.center, radius=self.radius)
+        return self._solid
 
     def to_dict(self) -> Dict:
         return {"type": "sphere", "center": self.center.tolist(), "radius": self.radius}
@@ -66,24 +56,25 @@ class Sphere:
 
 class Box3D:
     """A box: centre (3 finite numbers), sizes along its own axes (3 numbers > 0), rotation (roll, pitch, yaw in
-    radians about the fixed x, y, z axes, :func:`rpy_matrix`; default none)."""
+    radians about the fixed x, y, z axes, :func:`cmlarm.arm.kinematics.rpy_matrix`; default none). The centre and
+    sizes are checked by the C++ solid it holds (check_solid); the angles, its own form, here."""
 
-    __slots__ = ("center", "size", "rotation")
+    __slots__ = ("center", "size", "rotation", "_solid")
 
     def __init__(self, center: Sequence[float], size: Sequence[float], rotation: Sequence[float] = (0.0, 0.0, 0.0)):
-        named = {"center": "a box's centre is three finite numbers [x, y, z]",
-                 "size": "a box's size is three finite numbers > 0 [a, b, c]",
-                 "rotation": "a box's rotation is three finite angles [roll, pitch, yaw] in radians"}
-        values = {}
-        for key, value in (("center", center), ("size", size), ("rotation", rotation)):
-            try:
-                v = np.asarray(value, float)
-            except (TypeError, ValueError):
-                raise ValueError(f"{key}: is {value!r}; {named[key]}") from None
-            if v.shape != (3,) or not np.all(np.isfinite(v)) or (key == "size" and v.min() <= 0):
-                raise ValueError(f"{key}: is {value!r}; {named[key]}")
-            values[key] = v
-        self.center, self.size, self.rotation = values["center"], values["size"], values["rotation"]
+        try:
+            angles = np.asarray(rotation, float)
+        except (TypeError, ValueError):
+            angles = None
+        if angles is None or angles.shape != (3,) or not np.all(np.isfinite(angles)):
+            raise ValueError(f"rotation: is {rotation!r}; a box's rotation is three finite angles [roll, pitch, yaw] "
+                             "in radians")
+        self._solid = _core._Solid("box", center, size=size, rotation=rpy_matrix(angles))
+        self.center, self.size, self.rotation = (np.asarray(self._solid.center, float),
+                                                 np.asarray(self._solid.size, float), angles)
+
+    def __reduce__(self):
+        return Box3D, (self.center.tolist(), self.size.tolist(), self.rotation.tolist())
 
     def matrix(self) -> np.ndarray:
         """Its axes as the columns of a rotation."""
@@ -96,7 +87,7 @@ class Box3D:
 
     def solid(self):
         """The C++ obstacle (cmlarm._core._Solid)."""
-        return _core._Solid("box", self.center, size=self.size, rotation=self.matrix())
+        return self._solid
 
     def to_dict(self) -> Dict:
         return {"type": "box", "center": self.center.tolist(), "size": self.size.tolist(),
