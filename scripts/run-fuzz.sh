@@ -24,12 +24,20 @@ if [ ! -d "$EIGEN" ]; then
 fi
 mkdir -p build/fuzz/corpus
 echo "== fuzz: building"
-flags=(-std=c++17 -O1 -g -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all -Icpp/include -Icpp/src -isystem "$EIGEN")
-rm -rf build/fuzz/obj && mkdir -p build/fuzz/obj
-# one object a source (the library's, in folders under cpp/src, named by their path: src/factorize/round.cpp is
-# src_factorize_round.o), ${JOBS:-2} at a time; then the link
-{ find cpp/src -name '*.cpp' | sort; echo cpp/fuzz/fuzz_core.cpp; } | xargs -P "${JOBS:-2}" -I{} \
-  sh -c 'o=${0#cpp/}; o=$(echo "${o%.cpp}" | tr / _); clang++ "$@" -c "$0" -o "build/fuzz/obj/$o.o"' {} "${flags[@]}"
+flags=(-std=c++17 -O1 -g1 -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all -Icpp/include -Icpp/src -isystem "$EIGEN")
+rm -rf build/fuzz/obj build/fuzz/cfg && mkdir -p build/fuzz/obj
+# The library's sources in the batches of its unity build (CMake writes them when it configures, so Eigen's headers
+# are read a few times instead of once a source), the sources those leave out, and the fuzz target: ${JOBS:-2} at
+# a time; then the link.
+SITE=$("$PY" -c 'import sysconfig; print(sysconfig.get_paths()["purelib"])')
+cmake -S . -B build/fuzz/cfg -DCMAKE_UNITY_BUILD=ON -DCMLARM_BUILD_TESTS=OFF -DCMLARM_BUILD_EXAMPLES=OFF \
+  -DCMLARM_BUILD_PYTHON=OFF "-DCMAKE_PREFIX_PATH=$SITE" >/dev/null
+units=(build/fuzz/cfg/cpp/CMakeFiles/cmlarm.dir/Unity/unity_*_cxx.cxx)
+batched=$(sed -n 's|^#include "\(.*\)"$|\1|p' "${units[@]}" | sort)
+alone=$(find "$PWD/cpp/src" -name '*.cpp' | sort | comm -23 - <(echo "$batched"))
+# shellcheck disable=SC2086  # the lists, split
+printf '%s\n' "${units[@]}" $alone "$PWD/cpp/fuzz/fuzz_core.cpp" | xargs -P "${JOBS:-2}" -I{} \
+  sh -c 'clang++ "$@" -c "$0" -o "build/fuzz/obj/$(basename "$0" | tr . _).o"' {} "${flags[@]}"
 clang++ "${flags[@]}" build/fuzz/obj/*.o -o build/fuzz/fuzz_core -lpthread
 echo "== fuzz: ${SECONDS_TO_RUN} s"
 rc=0

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Sanitizers: an ASan + UBSan build of the C++ tests and of the Python module (a pytest subset runs
 # against it), and a TSan build of the C++ tests that start threads. CI (.ci/run) runs it after
-# the test command; alone, from anywhere (some 15 minutes on 2 cores):
+# the test command; alone, from anywhere:
 #   bash scripts/run-sanitizers.sh
 # Any report fails the run (-fno-sanitize-recover, halt_on_error).
 set -euo pipefail
@@ -12,7 +12,9 @@ JOBS=${JOBS:-2}
 "$PY" -m pip install --quiet pybind11 cmeel-eigen pytest
 SITE=$("$PY" -c 'import sysconfig; print(sysconfig.get_paths()["purelib"])')
 PYBIND=$("$PY" -c 'import pybind11; print(pybind11.get_cmake_dir())')
-common=(-DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMLARM_BUILD_TESTS=ON -DCMLARM_NATIVE=OFF -DCMLARM_WERROR=OFF -DCMAKE_UNITY_BUILD=ON
+# -O1 -g1 (line tables: the reports' stack traces name file and line): half the compile time of -O2 -g, and the
+# optimization the sanitizers' documentation advises
+common=(-DCMAKE_BUILD_TYPE=RelWithDebInfo "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g1 -DNDEBUG" -DCMLARM_BUILD_TESTS=ON -DCMLARM_NATIVE=OFF -DCMLARM_WERROR=OFF -DCMAKE_UNITY_BUILD=ON
         "-DCMAKE_PREFIX_PATH=$SITE;$PYBIND" -DPython_EXECUTABLE="$(command -v "$PY")")
 
 build() {  # build DIR FLAGS TARGETS [more cmake options]: TARGETS "all" or a space-separated list
@@ -50,7 +52,7 @@ cp build/asan/cpp/bindings/_core*.so "$pkg/cmlarm/"
 echo "== sanitizers: ASan + UBSan done at $(( $(date +%s) - start )) s"
 echo "== sanitizers: TSan (the C++ tests with threads: ${THREADED[*]})"
 build build/tsan "-fsanitize=thread" "${THREADED[*]}"
-for t in "${THREADED[@]}"; do
-  TSAN_OPTIONS=halt_on_error=1 "build/tsan/cpp/tests/$t" --gtest_brief=1
-done
+echo "== sanitizers: TSan built at $(( $(date +%s) - start )) s"
+# two at a time (most of their work is one thread's; each program fails the run on its first report)
+printf '%s\n' "${THREADED[@]}" | TSAN_OPTIONS=halt_on_error=1 xargs -P "$JOBS" -I{} build/tsan/cpp/tests/{} --gtest_brief=1
 echo "== sanitizers: clean in $(( $(date +%s) - start )) s"
