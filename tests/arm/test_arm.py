@@ -137,6 +137,13 @@ def test_bad_arm_specifications():
         make_controller("paper", method="newton")
     with pytest.raises(ValueError, match="^start: "):
         make_controller("constrained", start=[0, 0, 14])
+    for arm in (None, 3, ["paper"]):  # not a preset's name, a spec record or an ArmSpec: said so, not 'preset: None'
+        with pytest.raises(TypeError, match=r"^arm: is .*; an arm is a preset's name, a spec record"):
+            make_controller(arm)
+        with pytest.raises(TypeError, match=r"^arm: is "):
+            cmlarm.Arm3D(arm)
+    with pytest.raises(ValueError, match=r"^plane_tolerance: is -1; must be finite and > 0"):
+        cmlarm.Arm3D("paper", plane_tolerance=-1)
     arm = cmlarm.Arm(cmlarm.preset("paper", d=256))
     with pytest.raises(ValueError, match="^k: "):
         arm.cml(3)

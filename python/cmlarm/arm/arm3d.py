@@ -109,6 +109,10 @@ class Arm3D(AmongObstacles):
         self.geometry = base
         self.preset = arm_name(arm)
         self.method, self.seed, self.base_states = method, seed, base.states
+        if plane_tolerance is not None and not (isinstance(plane_tolerance, (int, float, np.integer, np.floating))
+                                                and not isinstance(plane_tolerance, (bool, np.bool_))
+                                                and math.isfinite(plane_tolerance) and plane_tolerance > 0):
+            raise ValueError(f"plane_tolerance: is {plane_tolerance!r}; must be finite and > 0")
         self.controller = make_controller(arm, method=method, seed=seed, d=d, start=start,
                                           tolerance=plane_tolerance if plane_tolerance is not None else tolerance, **settings)
         self._tolerance = tolerance if tolerance is not None else self.controller.config.tolerance

@@ -161,7 +161,9 @@ def arm_spec(arm: ArmLike = "paper", d: Optional[int] = None, seed: Optional[int
         return arm
     if isinstance(arm, dict):
         return spec_from_record(arm, d=d, seed=seed)
-    return _core.preset(str(arm), **{k: v for k, v in (("d", d), ("seed", seed)) if v is not None})
+    if not isinstance(arm, str):
+        raise TypeError(f"arm: is {arm!r}; an arm is a preset's name, a spec record (a dict) or a cmlarm.ArmSpec")
+    return _core.preset(arm, **{k: v for k, v in (("d", d), ("seed", seed)) if v is not None})
 
 
 def arm_name(arm: ArmLike) -> str:
@@ -170,6 +172,8 @@ def arm_name(arm: ArmLike) -> str:
         return arm
     if isinstance(arm, _core.ArmSpec):
         return arm.name
+    if not isinstance(arm, dict):
+        raise TypeError(f"arm: is {arm!r}; an arm is a preset's name, a spec record (a dict) or a cmlarm.ArmSpec")
     return str(arm.get("name", SPEC_DEFAULTS.name))
 
 
