@@ -25,6 +25,7 @@ def test_json_within_the_limits_is_read(tmp_path):
     ('{"segments": [{"length": ' + "9" * 400 + "}]}", r"segments\[0\]\.length is an integer of 400 digits"),
     ('{"link_radius": ' + "9" * 5000 + "}", "digits"),
     ("{", "is not JSON"),
+    ('{"link_radius": 0.1, "obstacles": [{"type": "circle", "radius": 1, "radius": 2}]}', "the key 'radius' is given twice"),
 ])
 def test_json_beyond_the_limits_names_the_file_and_the_key(tmp_path, text, match):
     path = write(tmp_path, "s.json", text)

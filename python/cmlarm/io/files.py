@@ -66,12 +66,28 @@ def check_tree(value: Any, name: str, where: str) -> None:
                              "too large for a number")
 
 
+class _DuplicateKey(Exception):
+    pass
+
+
+def _unique_keys(pairs) -> dict:
+    """An object's pairs as a dict; _DuplicateKey when a key comes twice."""
+    out = {}
+    for k, v in pairs:
+        if k in out:
+            raise _DuplicateKey(k)
+        out[k] = v
+    return out
+
+
 def parse_json(text: str, name: str, where: str) -> Any:
     """The value of JSON text, checked by :func:`check_tree`; ValueError naming `name` and `where` otherwise."""
     try:
-        value = json.loads(text)
+        value = json.loads(text, object_pairs_hook=_unique_keys)
     except json.JSONDecodeError as err:
         raise ValueError(f"{name}: {where} is not JSON: {err}") from None
+    except _DuplicateKey as err:  # one value a key: a file that says two is ambiguous, not the last one's
+        raise ValueError(f"{name}: {where}: the key {err.args[0]!r} is given twice in one object") from None
     except RecursionError:
         raise ValueError(f"{name}: {where} nests lists and objects more than {MAX_DEPTH} deep") from None
     except ValueError as err:  # Python's limit on an integer's digits (4,300)
