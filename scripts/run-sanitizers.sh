@@ -54,5 +54,5 @@ echo "== sanitizers: TSan (the C++ tests with threads: ${THREADED[*]})"
 build build/tsan "-fsanitize=thread" "${THREADED[*]}"
 echo "== sanitizers: TSan built at $(( $(date +%s) - start )) s"
 # two at a time (most of their work is one thread's; each program fails the run on its first report)
-printf '%s\n' "${THREADED[@]}" | TSAN_OPTIONS=halt_on_error=1 xargs -P "$JOBS" -I{} build/tsan/cpp/tests/{} --gtest_brief=1
+printf '%s\n' "${THREADED[@]}" | xargs -P "$JOBS" -I{} env TSAN_OPTIONS=halt_on_error=1 build/tsan/cpp/tests/{} --gtest_brief=1
 echo "== sanitizers: clean in $(( $(date +%s) - start )) s"
