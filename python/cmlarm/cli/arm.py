@@ -235,11 +235,10 @@ def build_arm(request: ArmRequest):
 
         arm, choice = make_controller(request.choice.arm, **request.settings), request.choice
     if request.scene is not None:
+        arm.scene = request.scene
         if request.dims == 3:
-            arm.scene = request.scene
             why = request.scene.first_contact(arm.pose(arm.controller.current, arm.base.node_angles[arm.base_index]))
         else:
-            arm.scene = request.scene
             why = arm.scene.first_contact(arm.arm.joints(arm.current))
         if why >= 0:
             raise ValueError(f"scene: obstacles[{why}] of {request.scene_path} touches the arm where it starts")

@@ -15,23 +15,17 @@ class Command(NamedTuple):
     add: object
 
 
-def _adder(name: str):
-    def add(sub, command: str, text: str) -> None:
-        from .cli import (
-            add_command,  # the lab's options: imported only when the command runs
-        )
+def _add(sub, command: str, text: str) -> None:
+    from .cli import add_command  # the lab's options: imported only when the command runs
 
-        add_command(sub, command, text)
-
-    add.__qualname__ = f"add_{name}"
-    return add
+    add_command(sub, command, text)
 
 
-experiment = Command("run an experiment and print one JSON record per line", _adder("experiment"))
-reproduce = Command("regenerate the paper's Sec. IV (tables and Figs. 3-8) into a folder", _adder("reproduce"))
-compare = Command("cmlarm against IK solvers, exhaustive search and torchhd, 3 to 12 segments", _adder("compare"))
+experiment = Command("run an experiment and print one JSON record per line", _add)
+reproduce = Command("regenerate the paper's Sec. IV (tables and Figs. 3-8) into a folder", _add)
+compare = Command("cmlarm against IK solvers, exhaustive search and torchhd, 3 to 12 segments", _add)
 sweep = Command("run a parameter sweep of an experiment (a TOML spec) on local workers or a Dask cluster, resumably",
-                _adder("sweep"))
+                _add)
 
 #: The lab's commands by name, as pyproject.toml's entry points name them.
 LAB_COMMANDS = {"experiment": experiment, "reproduce": reproduce, "compare": compare, "sweep": sweep}
