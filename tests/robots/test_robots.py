@@ -44,7 +44,7 @@ class Bullet:
 
 @pytest.fixture(scope="module")
 def ur5():
-    return robot("ur5", **SMALL)
+    return robot("ur5-wrist", **SMALL)
 
 
 @pytest.fixture(scope="module")
@@ -75,7 +75,7 @@ def test_a1_leg_geometry_is_the_published_one(leg):
     assert spec.segments[0].span == pytest.approx(LEG_RANGES["upper"][1] - LEG_RANGES["upper"][0])
 
 
-@pytest.mark.parametrize("name", ["ur5", "panda", "a1-fr", "a1-rl"])
+@pytest.mark.parametrize("name", ["ur5-wrist", "panda-4", "a1-fr", "a1-rl"])
 def test_reached_joint_positions_put_pybullet_tip_at_the_record(name):
     """The record's joint positions, set in PyBullet, put its tip at the record's end effector (PyBullet's floats:
     1e-7 m), and the reach is judged within the tolerance on that end effector."""
@@ -100,7 +100,7 @@ def test_reached_joint_positions_put_pybullet_tip_at_the_record(name):
             assert np.linalg.norm(tip - np.array(rec.end_effector)) < 1e-7
             assert rec.success == (rec.displacement <= arm.tolerance)
             # the Panda's joint ranges may block a move (docs/results/robots.md); the others reach
-            assert rec.success or (name == "panda" and rec.status == "blocked"), rec.reason
+            assert rec.success or (name == "panda-4" and rec.status == "blocked"), rec.reason
     finally:
         bullet.close()
 
@@ -121,7 +121,7 @@ def test_units_rule_scales_bandwidth_and_tolerance(ur5):
     spec = ur5.controller.arm.spec
     reach = sum(s.length for s in spec.segments)
     assert spec.bandwidth == pytest.approx(reach / 3)
-    default = cmlarm.from_urdf(model("ur5").path(), "wrist_3_link", lock=dict(model("ur5").lock), states=32,
+    default = cmlarm.from_urdf(model("ur5-wrist").path(), "wrist_3_link", lock=dict(model("ur5-wrist").lock), states=32,
                                base_states=64)
     assert default.tolerance == pytest.approx(0.1 * reach / 3)
 
@@ -153,9 +153,9 @@ def test_a_scaled_copy_reaches_the_same_configurations(tmp_path):
 
 
 def test_unknown_model_and_missing_wheel_are_named(monkeypatch):
-    with pytest.raises(ValueError, match="unknown model 'ur10'; models: ur5, panda, a1-fr"):
+    with pytest.raises(ValueError, match="unknown model 'ur10'; models: ur5, ur5-wrist, panda-4, a1-fr"):
         model("ur10")
-    assert set(MODELS) == {"ur5", "panda", "a1-fr", "a1-fl", "a1-rr", "a1-rl"}
+    assert set(MODELS) == {"ur5", "ur5-wrist", "panda-4", "a1-fr", "a1-fl", "a1-rr", "a1-rl"}
     import cmlarm.robots.models as robots
 
     monkeypatch.setattr(robots, "_data_folder", lambda wheel: None)
@@ -174,9 +174,9 @@ def test_model_settings_and_their_overrides():
     assert wide.controller.config.coarse == pytest.approx(0.012)
     assert abs(leg.base.node_angles[leg.base_index]) < leg.geometry.span / leg.geometry.states
     with pytest.raises(ValueError, match="has its own tip and locks"):
-        robot("ur5", lock={"wrist_2_joint": 0.1})
+        robot("ur5-wrist", lock={"wrist_2_joint": 0.1})
     with pytest.raises(ValueError, match=r"base_states: is 3000; a base with a range \(joint 'panda_joint1'\) holds at most 2048"):
-        robot("panda", base_states=3000)
+        robot("panda-4", base_states=3000)
 
 
 def test_cli_prints_the_urdf_joints():

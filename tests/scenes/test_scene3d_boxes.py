@@ -233,7 +233,7 @@ def test_a_general_base_among_random_obstacles_never_touches_one():
 
 
 def test_cli_a_robot_among_obstacles(tmp_path, capsys):
-    """`cmlarm reach X Y Z --robot ur5 --scene FILE`: the UR5's chain kept clear of a sphere and a box, checked by
+    """`cmlarm reach X Y Z --robot ur5-wrist --scene FILE`: the UR5's chain kept clear of a sphere and a box, checked by
     this file's kinematics of the base the record gives; a planar scene with a robot is refused."""
     from cmlarm.cli import main
 
@@ -242,13 +242,13 @@ def test_cli_a_robot_among_obstacles(tmp_path, capsys):
         {"type": "sphere", "center": [0.3, -0.3, 0.5], "radius": 0.08},
         {"type": "box", "center": [-0.3, 0.3, 0.2], "size": [0.1, 0.2, 0.15], "rotation": [0, 0, 0.4]}]}))
     for target in (["0.4", "0.2", "0.3"], ["-0.35", "0.35", "0.45"]):
-        assert main(["reach", *target, "--robot", "ur5", "--scene", str(path), "--json"]) == 0, target
+        assert main(["reach", *target, "--robot", "ur5-wrist", "--scene", str(path), "--json"]) == 0, target
         rec = json.loads(capsys.readouterr().out)
         assert rec["settings"]["scene"]["link_radius"] == 0.03 and rec["joint_names"]
         check_general(rec)
     planar = tmp_path / "planar.json"
     planar.write_text(json.dumps({"link_radius": 0.03, "obstacles": [{"type": "circle", "center": [0.3, 0.3], "radius": 0.1}]}))
-    assert main(["reach", "0.4", "0.2", "0.3", "--robot", "ur5", "--scene", str(planar)]) == 2
+    assert main(["reach", "0.4", "0.2", "0.3", "--robot", "ur5-wrist", "--scene", str(planar)]) == 2
     assert "a planar arm's obstacles" in capsys.readouterr().err
 
 

@@ -38,16 +38,16 @@ class Codebooks {
   Index max_size() const { return max_size_; }
   const Matrix<T>& operator[](Index k) const { return books_[static_cast<std::size_t>(k)]; }
   const std::vector<Matrix<T>>& books() const { return books_; }
-  /// (B_k^+)^T (d x m_k), computed once at construction, for the resonator's Projection::Pinv.
+  /// (B_k^+)^T (d x m_k), for the resonator's Projection::Pinv with no ridge (computed on first use).
   /// Stored transposed so that B^+ u runs as m_k dot products of length d.
-  const Matrix<T>& pinv_transposed(Index k) const { return pinv_->coefficients_transposed[static_cast<std::size_t>(k)]; }
+  const Matrix<T>& pinv_transposed(Index k) const { return projection(0)->coefficients_transposed[static_cast<std::size_t>(k)]; }
   /// The Gram matrix B_k^H B_k (m_k x m_k): B^H u = (B^H B) (B^+ u) for any u, so the resonator decodes
   /// from its cleanup's coefficients without a further product with the codebook.
-  const Matrix<T>& gram(Index k) const { return pinv_->gram[static_cast<std::size_t>(k)]; }
+  const Matrix<T>& gram(Index k) const { return grams_[static_cast<std::size_t>(k)]; }
   /// The projection with ridge factor `ridge` >= 0: lambda = ridge times the mean of diag(B_k^H B_k)
   /// (FactorizeConfig::ridge). They depend only on the codebooks and the ridge, so they are computed
-  /// once: at construction for 0 (the pseudo-inverse) and for the default ridge, on first use (and
-  /// cached, thread-safely, for the last few values) for any other.
+  /// once: at construction for the default ridge, on first use for 0 (the pseudo-inverse: an SVD per
+  /// codebook, which a ridge needs not; kept) and for any other (cached, thread-safely, for the last few values).
   std::shared_ptr<const ProjectionMatrices<T>> projection(double ridge) const;
   /// Column norms of codebook k.
   const Eigen::VectorXd& norms(Index k) const { return norms_[static_cast<std::size_t>(k)]; }
@@ -63,6 +63,7 @@ class Codebooks {
   /// Ridge projections of values other than 0 and the default, filled on first use.
   struct RidgeCache {
     std::mutex lock;
+    std::shared_ptr<const ProjectionMatrices<T>> pinv;  // ridge 0, on first use
     std::map<double, std::shared_ptr<const ProjectionMatrices<T>>> by_ridge;
     std::vector<double> order;  // insertion order, for evicting the oldest
   };
@@ -70,7 +71,8 @@ class Codebooks {
   std::shared_ptr<const ProjectionMatrices<T>> ridge_projection(double ridge) const;
 
   std::vector<Matrix<T>> books_;
-  std::shared_ptr<const ProjectionMatrices<T>> pinv_, default_ridge_;
+  std::vector<Matrix<T>> grams_;  // B_k^H B_k
+  std::shared_ptr<const ProjectionMatrices<T>> default_ridge_;
   double default_ridge_value_ = 0;
   Index max_size_ = 0;
   std::shared_ptr<RidgeCache> cache_;

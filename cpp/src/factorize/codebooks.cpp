@@ -16,23 +16,22 @@ constexpr std::size_t kRidgeCacheSize = 8;
 
 /// The pseudo-inverse projection: (B^+)^T and B^H B per codebook.
 template <class T>
-std::shared_ptr<const ProjectionMatrices<T>> pinv_projection(const std::vector<Matrix<T>>& books) {
+std::shared_ptr<const ProjectionMatrices<T>> pinv_projection(const std::vector<Matrix<T>>& books,
+                                                             const std::vector<Matrix<T>>& grams) {
   auto m = std::make_shared<ProjectionMatrices<T>>();
-  for (const Matrix<T>& b : books) {
-    m->coefficients_transposed.push_back(pseudo_inverse<T>(b).transpose());
-    m->gram.push_back(b.adjoint() * b);
-  }
+  for (const Matrix<T>& b : books) m->coefficients_transposed.push_back(pseudo_inverse<T>(b).transpose());
+  m->gram = grams;
   return m;
 }
 
-/// The ridge projection of factor `ridge` > 0, from the Gram matrices of `pinv`: per codebook,
+/// The ridge projection of factor `ridge` > 0, from the Gram matrices: per codebook,
 /// ((G + lambda I)^-1 B^H)^T (one GEMM) and G + lambda I, lambda = ridge * mean(diag G).
 template <class T>
 std::shared_ptr<const ProjectionMatrices<T>> ridge_matrices(const std::vector<Matrix<T>>& books,
-                                                            const ProjectionMatrices<T>& pinv, double ridge) {
+                                                            const std::vector<Matrix<T>>& grams, double ridge) {
   auto m = std::make_shared<ProjectionMatrices<T>>();
   for (std::size_t k = 0; k < books.size(); ++k) {
-    Matrix<T> g = pinv.gram[k];
+    Matrix<T> g = grams[k];
     g.diagonal().array() += static_cast<RealOf<T>>(ridge) * g.diagonal().real().mean();
     const Matrix<T> g_inv = g.ldlt().solve(Matrix<T>::Identity(g.rows(), g.cols()));
     m->coefficients_transposed.push_back(books[k].conjugate() * g_inv.transpose());
@@ -53,9 +52,9 @@ Codebooks<T>::Codebooks(std::vector<Matrix<T>> books) : books_(std::move(books))
     norms_.push_back(b.colwise().norm().transpose().template cast<double>());
     unit_modulus_ = unit_modulus_ && ((b.cwiseAbs().array() - RealOf<T>(1)).abs() < RealOf<T>(1e-4)).all();
   }
-  pinv_ = pinv_projection<T>(books_);
+  for (const Matrix<T>& b : books_) grams_.push_back(b.adjoint() * b);
   default_ridge_value_ = FactorizeConfig{}.ridge;
-  if (default_ridge_value_ > 0) default_ridge_ = ridge_matrices<T>(books_, *pinv_, default_ridge_value_);
+  if (default_ridge_value_ > 0) default_ridge_ = ridge_matrices<T>(books_, grams_, default_ridge_value_);
 }
 
 template <class T>
@@ -79,8 +78,12 @@ void Codebooks<T>::check_entries(Index k) const {
 template <class T>
 std::shared_ptr<const ProjectionMatrices<T>> Codebooks<T>::projection(double ridge) const {
   if (!(std::isfinite(ridge) && ridge >= 0)) fail("ridge", "is " + show(ridge) + "; must be finite and >= 0");
-  if (ridge == 0) return pinv_;
   if (ridge == default_ridge_value_) return default_ridge_;
+  if (ridge == 0) {  // the pseudo-inverse (an SVD per codebook): on first use, once
+    const std::lock_guard<std::mutex> hold(cache_->lock);
+    if (!cache_->pinv) cache_->pinv = pinv_projection<T>(books_, grams_);
+    return cache_->pinv;
+  }
   return ridge_projection(ridge);
 }
 
@@ -93,7 +96,7 @@ std::shared_ptr<const ProjectionMatrices<T>> Codebooks<T>::ridge_projection(doub
     cache_->by_ridge.erase(cache_->order.front());
     cache_->order.erase(cache_->order.begin());
   }
-  auto m = ridge_matrices<T>(books_, *pinv_, ridge);
+  auto m = ridge_matrices<T>(books_, grams_, ridge);
   cache_->by_ridge.emplace(ridge, m);
   cache_->order.push_back(ridge);
   return m;

@@ -122,3 +122,44 @@ def rpy_matrix(rpy: Sequence[float]) -> np.ndarray:
     return np.array([[cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
                      [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
                      [-sp, cp * sr, cp * cr]])
+
+
+def quaternion_matrix(q: Sequence[float]) -> np.ndarray:
+    """The rotation of a quaternion (x, y, z, w): Hamilton's, the order of ROS, TRAC-IK and PyBullet; normalized
+    here. ValueError for one that is not four finite numbers or whose norm is 0."""
+    try:
+        v = np.asarray(q, dtype=float)
+    except (TypeError, ValueError):
+        raise ValueError(f"orientation: must be a quaternion (x, y, z, w) of four finite numbers, got {q!r}") from None
+    if v.shape != (4,) or not np.all(np.isfinite(v)):
+        raise ValueError(f"orientation: must be a quaternion (x, y, z, w) of four finite numbers, got {q!r}")
+    n = float(np.linalg.norm(v))
+    if not n > 1e-9:
+        raise ValueError(f"orientation: the quaternion {v.tolist()} has norm {n:.3g}; a rotation's is 1")
+    x, y, z, w = v / n
+    return np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+                     [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+                     [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
+
+
+def matrix_quaternion(r) -> list:
+    """The quaternion (x, y, z, w) of a rotation matrix, w >= 0 (Shepperd's choice of the largest component)."""
+    r = np.asarray(r, dtype=float)
+    t = float(np.trace(r))
+    if t > 0:
+        s = 2.0 * math.sqrt(t + 1.0)
+        q = np.array([r[2, 1] - r[1, 2], r[0, 2] - r[2, 0], r[1, 0] - r[0, 1], s * s / 4]) / s
+    else:
+        i = int(np.argmax(np.diag(r)))
+        j, k = (i + 1) % 3, (i + 2) % 3
+        s = 2.0 * math.sqrt(max(1.0 + r[i, i] - r[j, j] - r[k, k], 1e-300))
+        q = np.zeros(4)
+        q[i], q[j], q[k], q[3] = s / 4, (r[j, i] + r[i, j]) / s, (r[k, i] + r[i, k]) / s, (r[k, j] - r[j, k]) / s
+    q = q / np.linalg.norm(q)
+    return [float(v) for v in (q if q[3] >= 0 else -q)]
+
+
+def rotation_angle(a, b) -> float:
+    """The angle (radians, in [0, pi]) of the rotation a^T b that takes orientation a to b."""
+    c = (float(np.trace(np.asarray(a, float).T @ np.asarray(b, float))) - 1.0) / 2.0
+    return math.acos(min(1.0, max(-1.0, c)))

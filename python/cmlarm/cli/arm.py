@@ -354,7 +354,10 @@ def _reach_batch(args: argparse.Namespace) -> int:
 def cmd_reach(args: argparse.Namespace) -> int:
     """Exit status 0 when the target is reached within the tolerance, 1 when not (the record says why)."""
     from .. import plots
+    from .pose import cmd_reach_pose, is_pose_request
 
+    if is_pose_request(args):
+        return cmd_reach_pose(args)
     if args.targets:
         return _reach_batch(args)
     for option in ("out", "chain", "force"):
@@ -442,7 +445,10 @@ def cmd_track(args: argparse.Namespace) -> int:
     """Exit status 0 when every tick reached within the tolerance, 1 otherwise."""
     from .. import plots
     from ..records.track import TrackFigures
+    from .pose import cmd_track_pose, is_pose_request
 
+    if is_pose_request(args):
+        return cmd_track_pose(args)
     inputs = [args.path, args.spec, args.scene, args.urdf]
     if args.out is not None:
         check_out(args.out, inputs, args.force)

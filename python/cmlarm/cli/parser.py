@@ -16,6 +16,7 @@ import numpy as np
 from .. import _core
 from ..arm.spec import PRESET_NAMES, preset_record
 from .arm import arm_options, cmd_reach, cmd_track
+from .pose import pose_options
 from .options import (
     CLI_BASE_STATES,
     EXIT_BAD_INPUT,
@@ -168,6 +169,7 @@ def _add_reach(sub) -> None:
     rch.add_argument("--chain", action="store_true", help="with --targets: start each reach where the last ended")
     rch.add_argument("--force", action="store_true", help="with --out: overwrite an existing file")
     rch.add_argument("--quiet", action="store_true", help="no progress bar")
+    pose_options(rch)
     rch.set_defaults(func=cmd_reach)
 
 
@@ -188,6 +190,7 @@ def _add_track(sub) -> None:
                                                         "steps per tick")
     trk.add_argument("--animate", metavar="FILE.gif", help="write an animation of the arm following the target")
     trk.add_argument("--quiet", action="store_true", help="no progress bar")
+    pose_options(trk)
     trk.set_defaults(func=cmd_track)
 
 

@@ -70,8 +70,8 @@ def _add_experiment(sub, text: str) -> None:
     exp.add_argument("--ticks", type=positive_int, default=TRACK_TICKS, help=f"track: ticks per path (default {TRACK_TICKS})")
     exp.add_argument("--path-seed", type=seed_arg, default=1, help="track: seed of the paths' geometry (default 1)")
     exp.add_argument("--table", metavar="FILE.md", help="track, robots, walk: also write the summary table (markdown)")
-    exp.add_argument("--models", nargs="+", choices=list(ROBOT_MODELS), default=["ur5", "panda", "a1-fr"],
-                     help="robots: the models (default ur5 panda a1-fr)")
+    exp.add_argument("--models", nargs="+", choices=list(ROBOT_MODELS), default=["ur5-wrist", "panda-4", "a1-fr"],
+                     help="robots: the models (default ur5-wrist panda-4 a1-fr; the pose models: experiment pose)")
     exp.add_argument("--cases", nargs="+", metavar="CASE", help="walk: the cases (default: "
                      + " ".join(WALK_DEFAULT_CASES) + "; also " + " ".join(sorted(set(WALK_CASES) - set(WALK_DEFAULT_CASES))) + ")")
     exp.add_argument("--seconds", type=float, default=10.0, help="walk: each walk's duration (default 10)")

@@ -2,8 +2,9 @@
 
 | name | model | file (wheel) | chain | locked |
 |---|---|---|---|---|
-| ``ur5`` | Universal Robots UR5, its wrist centre | ``ur_description/urdf/ur5_robot.urdf`` (example-robot-data) | base to ``wrist_3_link`` | wrist 2, wrist 3 at 0 |
-| ``panda`` | Franka Panda, joints 1, 2, 4, 6 | ``panda_description/urdf/panda.urdf`` (example-robot-data) | base to ``panda_link8`` | joints 3, 5, 7 at 0 |
+| ``ur5`` | Universal Robots UR5, the tool's full pose (:class:`cmlarm.robots.pose_arm.PoseArm`) | ``ur_description/urdf/ur5_robot.urdf`` (example-robot-data) | base to ``tool0`` | none |
+| ``ur5-wrist`` | Universal Robots UR5, its wrist centre (position only) | ``ur_description/urdf/ur5_robot.urdf`` (example-robot-data) | base to ``wrist_3_link`` | wrist 2, wrist 3 at 0 |
+| ``panda-4`` | Franka Panda, joints 1, 2, 4, 6 (position only) | ``panda_description/urdf/panda.urdf`` (example-robot-data) | base to ``panda_link8`` | joints 3, 5, 7 at 0 |
 | ``a1-fr``, ``a1-fl``, ``a1-rr``, ``a1-rl`` | Unitree A1, one leg's foot over a trot's hip and knee ranges | ``a1/a1.urdf`` (pybullet's pybullet_data) | trunk to ``<leg>_toe`` | none |
 
 ``pip install 'cmlarm[robots]'`` brings the parser and both wheels. Each model's settings (states per joint,
@@ -30,6 +31,8 @@ class RobotModel:
     tip: str
     lock: Tuple[Tuple[str, float], ...]
     settings: Tuple[Tuple[str, object], ...]
+    #: A pose model's tool link (its arm a PoseArm: `tip` is then the wrist centre, `lock` its wrist); None: a point's
+    pose_tip: Optional[str] = None
 
     def path(self) -> str:
         """The URDF's path on this machine; ValueError with the install command when the wheel is missing."""
@@ -67,6 +70,10 @@ def _data_folder(wheel: str) -> Optional[str]:
 #: d = 512 with 96 states on the long links to 4.4 ms (100 % within 5 mm on the tuning targets).
 _ARM = (("states", [96, 96, 64]), ("base_states", 1024), ("tolerance", 0.005), ("coarse", 0.03), ("polish", False),
         ("d", 512))
+#: A pose model's settings (docs/guide/pose.md): the wrist centre's arm with its plane's last link fixed by the
+#: orientation, so the two links before it hold 96 states each; factorized coarse to fine (three levels of 17
+#: finer states) to 1 mm and 0.5 degrees.
+_POSE = (("states", [96, 96, 64]), ("base_states", 1024), ("tolerance", 0.001), ("polish", False), ("d", 512))
 #: A leg's hip and knee ranges (URDF radians) that hold a trot's feet, the box x in [-0.08, 0.08] m, height
 #: in [-0.34, -0.20] m in the leg's plane below the hip (hip 0.29-1.38, knee -2.09..-1.02 rad, by the
 #: closed-form leg IK), with a margin; over them, 128 hip and 256 knee states on lines, and a bandwidth of
@@ -77,11 +84,13 @@ _LEG = (("states", [128, 256]), ("base_states", 256), ("tolerance", 0.002), ("co
         ("polish", False), ("d", 512))
 
 MODELS: Dict[str, RobotModel] = {m.name: m for m in [
-    RobotModel("ur5", "Universal Robots UR5 (wrist centre)", "example-robot-data", "ur_description/urdf/ur5_robot.urdf",
-               "wrist_3_link", (("wrist_2_joint", 0.0), ("wrist_3_joint", 0.0)), _ARM),
+    RobotModel("ur5", "Universal Robots UR5 (the tool's pose, six joints)", "example-robot-data",
+               "ur_description/urdf/ur5_robot.urdf", "wrist_3_link", (), _POSE, pose_tip="tool0"),
+    RobotModel("ur5-wrist", "Universal Robots UR5 (wrist centre, position only)", "example-robot-data",
+               "ur_description/urdf/ur5_robot.urdf", "wrist_3_link", (("wrist_2_joint", 0.0), ("wrist_3_joint", 0.0)), _ARM),
     # the Panda's base spans 5.8 rad: its states on a line (768: every turn of 400 random ones arrived, by the
     # shortest way; at 1,024, 5 of 400 did not arrive)
-    RobotModel("panda", "Franka Panda (joints 1, 2, 4, 6)", "example-robot-data", "panda_description/urdf/panda.urdf",
+    RobotModel("panda-4", "Franka Panda (joints 1, 2, 4, 6, position only)", "example-robot-data", "panda_description/urdf/panda.urdf",
                "panda_link8", (("panda_joint3", 0.0), ("panda_joint5", 0.0), ("panda_joint7", 0.0)),
                _ARM + (("base_states", 768),)),
 ] + [RobotModel(f"a1-{leg.lower()}", f"Unitree A1, {leg} leg (foot), a trot's ranges", "pybullet", "a1/a1.urdf",
@@ -104,6 +113,14 @@ def robot(name: str, **settings):
     from .urdf_arm import _real, from_urdf
 
     m = model(name)
+    if m.pose_tip is not None:
+        from .pose_arm import pose_arm
+
+        if "lock" in settings or "tip" in settings:
+            raise ValueError(f"robot: '{name}' has its own tool and wrist; for others use cmlarm.robots.pose_arm.pose_arm")
+        kw = dict(m.settings)
+        kw.update({k: v for k, v in settings.items() if v is not None})
+        return pose_arm(m.path(), m.pose_tip, wrist_centre=m.tip, name=m.name, **kw)
     if "lock" in settings or "tip" in settings:
         raise ValueError(f"robot: '{name}' has its own tip and locks; for others use cmlarm.from_urdf(path, tip, lock=...)")
     settings = {k: v for k, v in settings.items() if v is not None}  # None: the model's own

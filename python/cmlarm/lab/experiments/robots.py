@@ -24,7 +24,7 @@ from ...legged.quadruped import leg_ik
 from ...robots.models import MODELS, model, robot
 
 #: The states per plane joint each model is measured with (the model's own settings last).
-STATES = {"ur5": [48, 64, [96, 96, 64]], "panda": [48, 64, [96, 96, 64]],
+STATES = {"ur5-wrist": [48, 64, [96, 96, 64]], "panda-4": [48, 64, [96, 96, 64]],
           **{f"a1-{leg}": [[64, 128], [96, 192], [128, 256]] for leg in ("fr", "fl", "rr", "rl")}}
 #: The trot box under a hip: forward, sideways about the leg's plane, height below the hip axis (metres).
 BOX = {"forward": (-0.06, 0.06), "side": (-0.05, 0.05), "height": (-0.32, -0.22)}
@@ -253,7 +253,7 @@ def robots_evaluation(models: Sequence[str], targets: int, seed: int, target_see
             rows.append(evaluate_cml(name, states, pts, seed, target_seed, show))
         if name.startswith("a1-"):
             rows.append(evaluate_leg_ik(name, pts, seed, target_seed))
-        elif name == "panda":
+        elif name == "panda-4":
             peer = evaluate_ik_lm(name, pts, seed, target_seed)
             if peer is not None:
                 rows.append(peer)
