@@ -10,12 +10,13 @@ import sys
 import numpy as np
 
 from ..arm.controller import METHODS
-from ..cli.options import TOLERANCE, D, positive_int, seed_arg
+from ..cli.options import TOLERANCE, D, non_negative_int, positive_int, seed_arg
 from ..io.packages import MissingPackage
 from ..plots.common import require_matplotlib
 from ..robots.models import MODELS as ROBOT_MODELS
 from ._output import json_safe
 from .experiments import sweeps
+from .experiments.pose import SOLVERS as POSE_SOLVERS
 from .experiments.sweeps import ARM_PRESETS, TRACK_ARMS, TRACK_SOLVERS, TRACK_TICKS
 from .experiments.walk import CASES as WALK_CASES
 from .experiments.walk import DEFAULT_CASES as WALK_DEFAULT_CASES
@@ -29,7 +30,7 @@ def add_command(sub, name: str, text: str) -> None:
 
 def _add_experiment(sub, text: str) -> None:
     exp = sub.add_parser("experiment", help=text)
-    exp.add_argument("name", choices=["cml", "factorize", "arm", "segments", "engine", "track", "robots", "walk", "obstacles"],
+    exp.add_argument("name", choices=["cml", "factorize", "arm", "segments", "engine", "track", "robots", "pose", "walk", "obstacles"],
                      help="cml: ring optimality, linear ranges, learned CMLs; "
                           "factorize: random codebooks and the arm's codebooks, beside the paper; "
                           "arm: coverage (Fig. 6) and reaching with every preset; "
@@ -38,6 +39,8 @@ def _add_experiment(sub, text: str) -> None:
                           "track: arms following paths, tick by tick, against a reach per tick, ik_LM and the optimum; "
                           "robots: the URDF models reaching random targets, FK by PyBullet and Pinocchio, against "
                           "their continuous IK (pip install .[robots]); "
+                          "pose: the UR5's full poses (the TRAC-IK protocol) against TRAC-IK, ik_LM and EAIK, and a pose "
+                          "path (pip install .[robots,pose]); "
                           "walk: the A1 in PyBullet, the CMLs against the closed-form leg IK, per gait (pip install .[sim]); "
                           "obstacles: reaches among random scenes against the enumerated free configurations (3 segments)")
     exp.add_argument("--d", type=positive_int, default=D, help=f"hypervector dimension (default {D})")
@@ -79,6 +82,10 @@ def _add_experiment(sub, text: str) -> None:
     exp.add_argument("--min-change", action="store_true",
                      help="obstacles: the reaches take the accepted configuration that changes the arm least "
                           "(ReachConfig.min_change)")
+    exp.add_argument("--pose-solvers", nargs="+", choices=list(POSE_SOLVERS), default=list(POSE_SOLVERS),
+                     help="pose: the solvers (default all: " + " ".join(POSE_SOLVERS) + ")")
+    exp.add_argument("--path-ticks", type=non_negative_int, default=1000,
+                     help="pose: the pose path's ticks (default 1000; 0: no path)")
     exp.add_argument("--quiet", action="store_true", help="no progress bar")
     exp.set_defaults(func=_cmd_experiment)
 
@@ -160,6 +167,18 @@ def _cmd_experiment(args: argparse.Namespace) -> int:
         if args.table:
             with open(args.table, "w") as fh:
                 fh.write(robots.table([r.to_dict() for r in records]))
+            print(f"wrote {args.table}", file=sys.stderr)
+    elif args.name == "pose":
+        from .experiments import pose
+
+        if args.d != D or args.tolerance != TOLERANCE or args.methods != list(METHODS):
+            raise ValueError("d: the pose experiment runs the ur5 model with its own settings; --d, --tolerance and "
+                             "--methods are not among its options")
+        records = pose.pose_evaluation(args.targets, args.seed, args.target_seed, args.pose_solvers, args.path_ticks,
+                                       show)
+        if args.table:
+            with open(args.table, "w") as fh:
+                fh.write(pose.table([r.to_dict() for r in records]))
             print(f"wrote {args.table}", file=sys.stderr)
     elif args.name == "obstacles":
         from .experiments import obstacles

@@ -203,7 +203,7 @@ class PoseSolver:
         if warm is not None and math.hypot(float(lengths @ np.cos(warm)) - point[0, 0],
                                            float(lengths @ np.sin(warm)) - point[0, 1]) <= chord:
             angles = np.asarray(warm, float)
-            levels, sims, its = [angles.tolist()], [math.nan], 0
+            levels, sims, its = [angles.tolist()], [None], 0  # no coarse factorization: no similarity (JSON null)
         else:
             res = _core.factorize(books, self._encoder.encode(point)[0], cfg, list(current[:k_f]))
             angles = np.array([self._node_angles[k][i] for k, i in enumerate(res.indices)])
@@ -232,11 +232,18 @@ class PoseSolver:
         return angles, levels, sims, its, False
 
     def polish(self, point, angles: np.ndarray, step: float) -> np.ndarray:
-        """The refinement by forward kinematics alone: a pattern search over the plane links' angles (each moved
-        by +-step while the miss falls, the step grown by half after a move and halved when no move helps), for
-        at most POLISH_MOVES trials, until the miss is below 1e-9 of the reach or the step below 1e-13 rad."""
+        """The refinement by forward kinematics alone: a pattern search over the plane links' angles (moves of
+        +-step in one angle, or in two at once, the same way or opposite ways: a near-straight elbow's valley
+        runs along those; the first move that lowers the miss is taken, the step grown by half after a move and
+        halved when none helps), for at most POLISH_MOVES trials, until the miss is below 1e-9 of the reach or the
+        step below 1e-13 rad."""
         lengths = [float(s.length) for s in self.segments[: len(angles)]]
         px, py = float(point[0]), float(point[1])
+        n = len(lengths)
+        moves = [tuple(float(i == k) for i in range(n)) for k in range(n)]
+        moves += [tuple(float(i in (k, l)) * (1.0 if i == k or sign > 0 else -1.0) for i in range(n))
+                  for k in range(n) for l in range(k + 1, n) for sign in (1, -1)]
+        moves = [m for v in moves for m in (v, tuple(-x for x in v))]
 
         def miss(a):  # forward kinematics of the plane links: the sum of their vectors
             return math.hypot(sum(l * math.cos(x) for l, x in zip(lengths, a)) - px,
@@ -248,14 +255,12 @@ class PoseSolver:
             if step < 1e-13 or best <= floor:
                 break
             moved = False
-            for k in range(len(a)):
-                for s in (step, -step):
-                    b = list(a)
-                    b[k] += s
-                    m = miss(b)
-                    if m < best:
-                        a, best, moved = b, m, True
-                        break
+            for m in moves:
+                b = [x + step * d for x, d in zip(a, m)]
+                e = miss(b)
+                if e < best:
+                    a, best, moved = b, e, True
+                    break
             step = step * 1.5 if moved else step / 2
         return np.array(a)
 
