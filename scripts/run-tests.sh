@@ -45,7 +45,7 @@ install() {
     fi
   fi
   "$PY" -m pip install --quiet --upgrade pip
-  "$PY" -m pip install --quiet ".[test,sweep,robots,sim,planners]" cmeel-eigen
+  "$PY" -m pip install --quiet ".[test,sweep,robots,sim,planners,pose]" cmeel-eigen
 }
 
 ctest_build() {
@@ -78,7 +78,7 @@ python_lane() {
   fi
 }
 
-step "pip install .[test,sweep,robots,sim,planners] (builds the extension)" install
+step "pip install .[test,sweep,robots,sim,planners,pose] (builds the extension)" install
 lanes=build/lanes
 mkdir -p "$lanes"
 cpp_lane > "$lanes/cpp.log" 2>&1 &

@@ -25,7 +25,7 @@ from __future__ import annotations
 import dataclasses
 import math
 import time
-from typing import Dict, List, Optional, Sequence, Tuple
+from typing import Dict, List, Sequence, Tuple
 
 import numpy as np
 
@@ -130,7 +130,6 @@ class PoseSolver:
         #: middle, the level before's decoding), and their iterations at most
         self.parallel, self.fine_parallel, self.iterations = 16, 4, 20
         self.names = [j.name for j in chain.movable]
-        ua = arm.urdf
         self.w5, self.w6 = chain.joint(self.names[-2]), chain.joint(self.names[-1])
         zero = {n: np.zeros(1) for n in self.names}
         tip0 = chain.transforms(zero)[-1][0]
@@ -155,11 +154,35 @@ class PoseSolver:
         a5 = axes[self.w5.name][0][0]
         self._alpha0 = math.atan2(float(a5 @ v), float(a5 @ u))
         self._limits = [(chain.joint(n).lower, chain.joint(n).upper) for n in self.names]
+        self._joints = []  # each joint with its axis's cross-product matrix K and K^2 (Rodrigues), None if fixed
+        for j in chain.joints:
+            a = j.axis
+            k = np.array([[0, -a[2], a[1]], [a[2], 0, -a[0]], [-a[1], a[0], 0]])
+            self._joints.append((j, (k, k @ k) if j.movable else None))
 
     # -- forward kinematics (the chain's own, from its URDF) --------------------------------------------------
+    def frames(self, q: Sequence[float]):
+        """({movable joint: its frame (4, 4) before its motion}, the tip's frame) at joint positions q (the
+        movable joints in order): the chain's forward kinematics for one pose (Chain.transforms' for many)."""
+        t, out, k = np.eye(4), {}, 0
+        for j, kk in self._joints:
+            t = t @ j.origin
+            if kk is not None:
+                out[j.name] = t
+                x = float(q[k])
+                k += 1
+                m = np.eye(4)
+                m[:3, :3] += math.sin(x) * kk[0] + (1.0 - math.cos(x)) * kk[1]
+                t = t @ m
+        return out, t
+
     def fk(self, q: Sequence[float]) -> np.ndarray:
         """(4, 4): the tip's pose at joint positions q (the movable joints in order)."""
-        return self.chain.transforms({n: np.array([float(v)]) for n, v in zip(self.names, q)})[-1][0]
+        return self.frames(q)[1]
+
+    def axis(self, frames: dict, name: str) -> np.ndarray:
+        """A joint's axis in the root's frame, from :meth:`frames`."""
+        return frames[name][:3, :3] @ self.chain.joint(name).axis
 
     # -- the factorizations -------------------------------------------------------------------------------------
     def _config(self, encoder, chord: float, coarse: bool) -> _core.FactorizeConfig:
@@ -234,35 +257,34 @@ class PoseSolver:
     def polish(self, point, angles: np.ndarray, step: float) -> np.ndarray:
         """The refinement by forward kinematics alone: a pattern search over the plane links' angles (moves of
         +-step in one angle, or in two at once, the same way or opposite ways: a near-straight elbow's valley
-        runs along those; the first move that lowers the miss is taken, the step grown by half after a move and
-        halved when none helps), for at most POLISH_MOVES trials, until the miss is below 1e-9 of the reach or the
-        step below 1e-13 rad."""
-        lengths = [float(s.length) for s in self.segments[: len(angles)]]
-        px, py = float(point[0]), float(point[1])
+        runs along those; all tried at once, the one that lowers the miss most taken, the step grown by half
+        after a move and halved when none helps), for at most POLISH_MOVES trials, until the miss is below 1e-9
+        of the reach or the step below 1e-13 rad."""
+        lengths = np.array([s.length for s in self.segments[: len(angles)]])
+        target = np.asarray(point, float)
         n = len(lengths)
-        moves = [tuple(float(i == k) for i in range(n)) for k in range(n)]
-        moves += [tuple(float(i in (k, l)) * (1.0 if i == k or sign > 0 else -1.0) for i in range(n))
-                  for k in range(n) for l in range(k + 1, n) for sign in (1, -1)]
-        moves = [m for v in moves for m in (v, tuple(-x for x in v))]
+        eye = np.eye(n)
+        moves = [eye[k] for k in range(n)] + [eye[k] + sign * eye[l] for k in range(n) for l in range(k + 1, n)
+                                              for sign in (1.0, -1.0)]
+        moves = np.array([m for v in moves for m in (v, -v)])
 
-        def miss(a):  # forward kinematics of the plane links: the sum of their vectors
-            return math.hypot(sum(l * math.cos(x) for l, x in zip(lengths, a)) - px,
-                              sum(l * math.sin(x) for l, x in zip(lengths, a)) - py)
+        def misses(a):  # forward kinematics of the plane links (rows of angles): the sum of their vectors
+            return np.hypot(np.cos(a) @ lengths - target[0], np.sin(a) @ lengths - target[1])
 
-        a = [float(v) for v in angles]
-        best, floor = miss(a), 1e-9 * sum(lengths)
+        a = np.array(angles, float)
+        best, floor = float(misses(a[None, :])[0]), 1e-9 * float(lengths.sum())
         for _ in range(POLISH_MOVES):
             if step < 1e-13 or best <= floor:
                 break
-            moved = False
-            for m in moves:
-                b = [x + step * d for x, d in zip(a, m)]
-                e = miss(b)
-                if e < best:
-                    a, best, moved = b, e, True
-                    break
-            step = step * 1.5 if moved else step / 2
-        return np.array(a)
+            trial = a + step * moves
+            e = misses(trial)
+            k = int(np.argmin(e))
+            if e[k] < best:
+                a, best = trial[k], float(e[k])
+                step *= 1.5
+            else:
+                step /= 2
+        return a
 
     # -- a pose's branches ----------------------------------------------------------------------------------------
     def branches(self, position, rotation, current_q: Sequence[float]) -> List[Tuple[object, float, int]]:
@@ -273,8 +295,7 @@ class PoseSolver:
         arm = self.arm
         found = aims(arm.geometry, c, arm.base.nearest_node, arm.base.node_angles)
         q0 = np.asarray(current_q, float)
-        axes = self.chain.axes({n: np.array([v]) for n, v in zip(self.names, q0)})
-        z5_now = axes[self.w5.name][0][0]
+        z5_now = self.axis(self.frames(q0)[0], self.w5.name)
         out = []
         for bi, aim in enumerate(found):
             turn = abs(math.remainder(float(aim.azimuth) - float(q0[0]), _TWO_PI))
@@ -319,8 +340,8 @@ class PoseSolver:
         """The joint positions of a branch's base and plane angles, its wrist's from the orientation left: z6's
         angle about z5, then the tip's about z6 (each wrapped into its joint's limits where it can be)."""
         q = np.array(self.arm.urdf.joint_positions([phi] + list(angles) + [theta]) + [0.0, 0.0])
-        axes = self.chain.axes({n: np.array([v]) for n, v in zip(self.names, q)})
-        a5, a6 = axes[self.w5.name][0][0], axes[self.w6.name][0][0]
+        frames, _ = self.frames(q)
+        a5, a6 = self.axis(frames, self.w5.name), self.axis(frames, self.w6.name)
         q[-2] = _signed_angle(a6, z6, a5)
         left = self.fk(q)[:3, :3].T @ r  # a turn about the last axis, in the tip's frame
         q[-1] = _signed_angle(self._ref, left @ self._ref, self.a6_tip)
