@@ -13,8 +13,8 @@ from .. import _core
 from ..arm.kinematics import matrix_quaternion, quaternion_matrix, rpy_matrix
 from ..records.pose import Pose
 from .pose_solver import PoseSolver, check_wrist
-from .urdf import _TWO_PI, read_chain
-from .urdf_arm import _real, nearest_state
+from .urdf import read_chain
+from .urdf_arm import _real
 
 #: The pose tolerance unless told: 1 mm and 0.5 degrees.
 POSITION_TOLERANCE, ORIENTATION_TOLERANCE_DEG = 0.001, 0.5
@@ -31,25 +31,21 @@ def orientation_matrix(orientation) -> np.ndarray:
 
 
 class PoseArm:
-    """A URDF arm of the UR family that reaches poses (docs/guide/pose.md). Built by :func:`pose_arm` (or
-    :func:`cmlarm.robot` for a pose model): `arm` the :class:`cmlarm.Arm3D` of the chain to the wrist centre,
-    `chain` the chain to the tool, `wrist_states` each wrist joint's CML states."""
+    """A URDF arm that reaches poses (docs/guide/pose.md). Built by :func:`pose_arm` (or :func:`cmlarm.robot` for a
+    pose model): `chain` the chain to the tool, `solver` its pose's factorization (:class:`PoseSolver` for the UR
+    family, :class:`cmlarm.robots.pose_seven.SevenSolver` for the Panda's), which also holds the joints' CMLs."""
 
-    def __init__(self, chain, arm, name: str, wrist_states: int = 256, tolerance: float = POSITION_TOLERANCE,
-                 angle_tolerance: float = ORIENTATION_TOLERANCE_DEG, levels: int = 3, refine: bool = True,
-                 start: Optional[Sequence[float]] = None):
-        self.chain, self.arm, self.preset = chain, arm, name
+    def __init__(self, chain, solver, name: str, tolerance: float = POSITION_TOLERANCE,
+                 angle_tolerance: float = ORIENTATION_TOLERANCE_DEG, start: Optional[Sequence[float]] = None):
+        self.chain, self.solver, self.preset = chain, solver, name
         self.tolerance = _real("tolerance", tolerance)
         self.angle_tolerance = _real("angle_tolerance", angle_tolerance)
         if not (self.tolerance > 0 and self.angle_tolerance > 0):
             raise ValueError(f"tolerance: {tolerance!r} m and angle_tolerance {angle_tolerance!r} degrees must be > 0")
-        self.solver = PoseSolver(chain, arm, levels=levels, refine=refine)
         self.joint_names = list(self.solver.names)
-        spec = arm.controller.arm.spec
-        self.wrist = [_core.circular_cml(spec.d, int(wrist_states), seed=spec.seed + 2 + k) for k in range(2)]
-        self._plan = _core.PlanConfig(max_steps=max(_core.PlanConfig().max_steps, 2 * int(wrist_states),
-                                                    2 * arm.base_states))
-        zero = [0.0] * len(self.joint_names)
+        self._plan = _core.PlanConfig(max_steps=max(_core.PlanConfig().max_steps,
+                                                    *(2 * len(c.node_angles) for c in solver.cmls)))
+        zero = [min(max(0.0, lo), hi) for lo, hi in solver._limits]
         self._start = self._check_q(start if start is not None else zero, "start")
         self.reset()
 
@@ -57,7 +53,7 @@ class PoseArm:
     def reset(self) -> None:
         """Back to the start configuration."""
         self.q = self._start.copy()
-        self.nodes = self._nodes_of(self.q)
+        self.nodes = self.solver.nodes_of(self.q)
 
     def _check_q(self, q, name: str) -> np.ndarray:
         try:
@@ -71,16 +67,6 @@ class PoseArm:
             bad = [n for n, x, (lo, hi) in zip(self.joint_names, v, self.solver._limits) if not lo - 1e-9 <= x <= hi + 1e-9]
             raise ValueError(f"{name}: joint '{bad[0]}' is outside its limits")
         return v
-
-    def _nodes_of(self, q: np.ndarray):
-        """Each joint's CML state nearest joint positions q: the base's, the plane links' (their absolute
-        angles), the wrist's."""
-        arm = self.arm
-        phi, absolute = arm.urdf.angles(dict(zip(self.joint_names, q)))
-        segs = arm.controller.arm.spec.segments
-        return ([int(arm.base.nearest_node(math.remainder(phi, _TWO_PI)))]
-                + [nearest_state(s, a) for s, a in zip(segs, absolute)]
-                + [int(c.nearest_node(math.remainder(float(v), _TWO_PI))) for c, v in zip(self.wrist, q[-2:])])
 
     def fk(self, q: Optional[Sequence[float]] = None):
         """(position, quaternion (x, y, z, w)) of the tip at joint positions q (default: where the arm stands), by
@@ -109,7 +95,7 @@ class PoseArm:
 
     def _pose(self, kind: str, position, orientation, branches: str, deadline: Optional[float]) -> Pose:
         started = time.perf_counter()
-        p = self.arm._target(position)
+        p = _target(position)
         r = orientation_matrix(orientation)
         if branches not in ("nearest", "all"):
             raise ValueError(f"branches: is {branches!r}; nearest or all")
@@ -117,14 +103,8 @@ class PoseArm:
                                          and 0 < deadline <= 1e6):
             raise ValueError(f"deadline: is {deadline!r}; a budget in seconds, > 0 and at most 1e6")
         until = started + deadline if deadline is not None else math.inf
-        cands = self.solver.branches(p, r, self.q)
         best, tried = None, 0
-        warm = None
-        if kind == "track_pose":  # warm: the plane links' angles as they stand, where the coarse level would start
-            warm = self.arm.urdf.angles(dict(zip(self.joint_names, self.q)))[1][:-1]
-        for aim, z5, bi in cands:
-            sol = self.solver.solve_branch(p, r, aim, z5, (bi, 1 if z5 @ cands[0][1] >= 0 else -1), self.nodes[1:],
-                                           until, warm=warm if tried == 0 else None)
+        for sol in self.solver.candidates(p, r, self.q, self.nodes, until, warm=kind == "track_pose"):
             tried += 1
             if best is None or self._better(sol, best):
                 best = sol
@@ -153,17 +133,15 @@ class PoseArm:
     def _move(self, kind: str, p, r, s, tried: int, solve_s: float, started: float) -> Pose:
         """Plans every joint's CML to its goal state, moves the arm there (the last, within-state step to the
         solved positions) and writes the record."""
-        goal = self._nodes_of(s.q)
-        cmls = [self.arm.base] + [self.arm.controller.arm.cml(k) for k in range(len(goal) - 3)] + self.wrist
-        plans = [c.plan(a, b, self._plan) for c, a, b in zip(cmls, self.nodes, goal)]
+        goal = self.solver.nodes_of(s.q)
+        plans = [c.plan(a, b, self._plan) for c, a, b in zip(self.solver.cmls, self.nodes, goal)]
         arrived = all(pl.arrived for pl in plans)
         start_q = self.q.copy()
         ok = self._within(s)
         if not s.within_limits:
             status, reason = "blocked", "the pose's configurations put a joint outside its limits"
         elif not s.reachable:
-            status, reason = "out_of_reach", ("no configuration reaches the pose: the wrist centre is beyond the "
-                                              "arm's links (the nearest pose found)")
+            status, reason = "out_of_reach", f"no configuration reaches the pose: {s.why} (the nearest pose found)"
         elif not arrived:
             status, ok = "blocked", False
             reason = "a joint's CML did not arrive: " + "; ".join(pl.reason for pl in plans if not pl.arrived)
@@ -179,22 +157,28 @@ class PoseArm:
         if status in ("reached", "beyond_tolerance", "out_of_reach") and s.within_limits and arrived:
             self.q, self.nodes = s.q.copy(), goal
         pos, quat = self.fk(s.q)
-        return Pose(kind=kind, robot=self.preset, tip=self.chain.tip, method=self.arm.method, seed=int(self.arm.seed),
+        return Pose(kind=kind, robot=self.preset, tip=self.chain.tip, method=self.solver.method, seed=int(self.solver.seed),
                     target_position=[float(v) for v in p], target_orientation=matrix_quaternion(r), success=bool(ok),
                     status=status, reason=reason, position=pos, orientation=quat, position_error=s.position_error,
                     orientation_error_deg=math.degrees(s.orientation_error),
                     factorized_position_error=s.factorized_error, position_tolerance=self.tolerance,
                     orientation_tolerance_deg=self.angle_tolerance, joint_names=list(self.joint_names),
                     start_positions=[float(v) for v in start_q], joint_positions=[float(v) for v in s.q],
-                    within_limits=bool(s.within_limits), branch={"base": int(s.branch[0]), "wrist": int(s.branch[1])},
+                    within_limits=bool(s.within_limits), branch=dict(s.branch),
                     branches_tried=tried, levels=s.levels, similarities=s.similarities, iterations=s.iterations,
                     refined=self.solver.refine, states=[int(v) for v in goal], steps=[int(pl.steps) for pl in plans],
                     arrived=bool(arrived), solve_s=solve_s, latency_s=time.perf_counter() - started,
-                    settings={"d": int(self.arm.controller.arm.spec.d), "levels": self.solver.levels,
-                              "window": self.solver.window, "wrist_states": int(self.wrist[0].num_nodes)
-                              if hasattr(self.wrist[0], "num_nodes") else len(self.wrist[0].node_angles),
-                              "base_states": int(self.arm.base_states),
-                              "states": [int(sg.states) for sg in self.arm.controller.arm.spec.segments]})
+                    settings=self.solver.settings())
+
+
+def _target(position) -> np.ndarray:
+    try:
+        t = np.asarray(position, float)
+    except (TypeError, ValueError):
+        raise ValueError(f"target: must be three finite coordinates, got {position!r}") from None
+    if t.shape != (3,) or not np.all(np.isfinite(t)) or np.max(np.abs(t)) > _core.MAX_TARGET_DISTANCE:
+        raise ValueError(f"target: must be three finite coordinates (at most 1e300), got {position!r}")
+    return t
 
 
 def _rpy(rpy) -> list:
@@ -234,5 +218,5 @@ def pose_arm(path, tip: str, wrist_centre: Optional[str] = None, name: str = "cu
         raise ValueError(f"urdf: {chain.path}: the chain to '{tip}' must pass through '{centre}' after the arm's "
                          "joints and before the wrist's two")
     check_wrist(chain, [j.name for j in moving], arm.urdf.joint_names[1], sum(s.length for s in arm.urdf.spec.segments))
-    return PoseArm(chain, arm, name, wrist_states=wrist_states, tolerance=tolerance, angle_tolerance=angle_tolerance,
-                   levels=levels, refine=refine, start=start)
+    solver = PoseSolver(chain, arm, levels=levels, refine=refine, wrist_states=wrist_states)
+    return PoseArm(chain, solver, name, tolerance=tolerance, angle_tolerance=angle_tolerance, start=start)

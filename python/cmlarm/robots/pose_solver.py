@@ -24,8 +24,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
-import time
-from typing import Dict, List, Sequence, Tuple
+from typing import List, Sequence, Tuple
 
 import numpy as np
 
@@ -33,14 +32,12 @@ from .. import _core
 from ..arm.kinematics import rotation_angle
 from ..arm.rotating_base import aims
 from .urdf import _TWO_PI, Chain
-from .urdf_arm import _wrap_into
+from .multiscale import MultiscaleFactorizer
+from .urdf_arm import _wrap_into, nearest_state
 
 #: Axes within this (the sine of their angle, or their distance over the arm's reach) are parallel, perpendicular
 #: or meeting, in the structure check.
 POSE_STRUCTURE_TOL = 1e-6
-
-#: The refinement's trials at most (each a move of every plane angle by +-step).
-POLISH_MOVES = 200
 
 #: Poses (random, within the limits) the wrist's structure is checked at, besides the zero pose.
 CHECK_POSES = 16
@@ -57,7 +54,7 @@ class PoseSolution:
     q: np.ndarray
     position_error: float
     orientation_error: float
-    branch: Tuple[int, int]
+    branch: dict
     within_limits: bool
     levels: List[List[float]]
     similarities: List[float]
@@ -65,6 +62,7 @@ class PoseSolution:
     factorized_error: float
     reachable: bool
     deadline_hit: bool = False
+    why: str = ""  #: why the pose is out of reach (reachable False)
 
 
 def _unit(v: np.ndarray) -> np.ndarray:
@@ -118,17 +116,11 @@ class PoseSolver:
     joints the base, the plane joints and the two wrist joints) and `arm`, the :class:`cmlarm.Arm3D` that
     :func:`cmlarm.from_urdf` built of the same chain to the wrist centre (the wrist joints locked)."""
 
-    def __init__(self, chain: Chain, arm, levels: int = 3, window: int = 8, refine: bool = True):
+    def __init__(self, chain: Chain, arm, levels: int = 3, window: int = 8, refine: bool = True,
+                 wrist_states: int = 256):
         self.chain, self.arm = chain, arm
-        self.levels, self.window, self.refine = int(levels), int(window), bool(refine)
-        self.recentre = 3  #: window moves per level, for a decoding at its edge
-        self.span = 1.5  #: a window's half width, in the level before's steps
-        self.zoom = 2.0  #: a fine level's bandwidth over its window's half width (the longer link's)
-        self.accept = 0.25  #: a fine level's threshold: the similarity at this share of its chord
-        self.fine_d = 256  #: the fine levels' dimension (their codebooks hold 17 states; None: the arm's)
-        #: the coarse and the fine factorizations' initializations per round (the fine start at their window's
-        #: middle, the level before's decoding), and their iterations at most
-        self.parallel, self.fine_parallel, self.iterations = 16, 4, 20
+        self.method, self.seed = arm.method, int(arm.seed)
+        self.refine = bool(refine)
         self.names = [j.name for j in chain.movable]
         self.w5, self.w6 = chain.joint(self.names[-2]), chain.joint(self.names[-1])
         zero = {n: np.zeros(1) for n in self.names}
@@ -141,19 +133,22 @@ class PoseSolver:
         self._ref = _unit(ref - (ref @ self.a6_tip) * self.a6_tip)
         plane_arm = arm.controller.arm
         self.segments = list(plane_arm.spec.segments)
-        self._encoder, self._books = plane_arm.encoder, plane_arm.codebooks
-        self._node_angles = [np.asarray(plane_arm.cml(k).node_angles) for k in range(len(self.segments) - 1)]
-        spec = plane_arm.spec
-        self._d, self._seed = spec.d, spec.seed
-        self._fconfig = arm.controller.factorize_config
-        inner = [s.length for s in self.segments[:-1]]
-        self._annulus = (max(0.0, 2 * max(inner) - sum(inner)), sum(inner))
-        self._coarse = None
-        self._levels: Dict[int, tuple] = {}
+        inner = self.segments[:-1]
+        self.plane = MultiscaleFactorizer(
+            [s.length for s in inner], [(_TWO_PI / s.states) if s.ring else s.span / (s.states - 1) for s in inner],
+            _core.Codebooks([plane_arm.codebooks.book(k) for k in range(len(inner))]), plane_arm.encoder,
+            [np.asarray(plane_arm.cml(k).node_angles) for k in range(len(inner))], arm.controller.factorize_config,
+            plane_arm.spec.seed, levels=levels, window=window)
+        self._annulus = (max(0.0, 2 * max(s.length for s in inner) - sum(s.length for s in inner)),
+                         sum(s.length for s in inner))
         o, u, v = arm._plane_frame(0.0)  # z5 at the zero pose, in the plane's (u, v): the plane joints' sum turns it
         a5 = axes[self.w5.name][0][0]
         self._alpha0 = math.atan2(float(a5 @ v), float(a5 @ u))
         self._limits = [(chain.joint(n).lower, chain.joint(n).upper) for n in self.names]
+        spec = plane_arm.spec
+        #: each joint's CML: the base's, the plane links' (their absolute angles), a circular-coded ring per wrist joint
+        self.wrist = [_core.circular_cml(spec.d, int(wrist_states), seed=spec.seed + 2 + k) for k in range(2)]
+        self.cmls = [arm.base] + [plane_arm.cml(k) for k in range(len(self.segments))] + self.wrist
         self._joints = []  # each joint with its axis's cross-product matrix K and K^2 (Rodrigues), None if fixed
         for j in chain.joints:
             a = j.axis
@@ -185,107 +180,6 @@ class PoseSolver:
         return frames[name][:3, :3] @ self.chain.joint(name).axis
 
     # -- the factorizations -------------------------------------------------------------------------------------
-    def _config(self, encoder, chord: float, coarse: bool) -> _core.FactorizeConfig:
-        """A level's settings: the arm's, the threshold the similarity at the level's chord (the largest miss its
-        states leave) down to that at twice it, one round of initializations per threshold (two at the coarse)."""
-        cfg = _core.FactorizeConfig(**{k: v for k, v in self._fconfig.to_dict().items() if k != "deadline"})
-        top = float(encoder.kernel(np.array([chord, 0.0])))
-        cfg.threshold_floor = 1e-3
-        cfg.threshold = top
-        cfg.threshold_floor = max(1e-3, min(top, float(encoder.kernel(np.array([2.0 * chord, 0.0])))))
-        cfg.threshold_step = max(1e-9, (top - cfg.threshold_floor) / 2.0)
-        cfg.parallel = cfg.max_inits = self.parallel if coarse else self.fine_parallel
-        cfg.budget = 2 * cfg.parallel
-        cfg.max_iterations = self.iterations
-        return cfg
-
-    def _level(self, level: int, bandwidth: float, chord: float):
-        """A fine level's encoder and settings (kept: they depend on the arm and the level only)."""
-        got = self._levels.get(level)
-        if got is None:
-            enc = _core.Encoder(self.fine_d or self._d, 2, self._seed, bandwidth)
-            got = self._levels[level] = (enc, self._config(enc, chord, False))
-        return got
-
-    def factorize_plane(self, point, current: Sequence[int], deadline: float = math.inf, warm=None):
-        """The absolute angles of the plane links before the last whose vectors sum to `point` (the chain's 2D
-        frame): (angles, their decodings per level, the similarities, the iterations, deadline reached). `warm`
-        (a tick's: the angles as they stand) replaces the coarse level when their links end within its chord of
-        the point (the fine levels' windows then move from them)."""
-        k_f = len(self.segments) - 1
-        segs = self.segments[:k_f]
-        steps = np.array([(_TWO_PI / s.states) if s.ring else s.span / (s.states - 1) for s in segs])
-        lengths = np.array([s.length for s in segs])
-        point = np.asarray(point, float)[None, :]
-        if self._coarse is None:
-            chord = float(np.sum(lengths * steps)) / 2.0
-            self._coarse = (_core.Codebooks([self._books.book(k) for k in range(k_f)]),
-                            self._config(self._encoder, chord, True))
-        books, cfg = self._coarse
-        chord = float(np.sum(lengths * steps)) / 2.0
-        if warm is not None and math.hypot(float(lengths @ np.cos(warm)) - point[0, 0],
-                                           float(lengths @ np.sin(warm)) - point[0, 1]) <= chord:
-            angles = np.asarray(warm, float)
-            levels, sims, its = [angles.tolist()], [None], 0  # no coarse factorization: no similarity (JSON null)
-        else:
-            res = _core.factorize(books, self._encoder.encode(point)[0], cfg, list(current[:k_f]))
-            angles = np.array([self._node_angles[k][i] for k, i in enumerate(res.indices)])
-            levels, sims, its = [angles.tolist()], [float(res.similarity)], int(res.iterations)
-        w = self.window
-        offsets = np.arange(-w, w + 1) / w
-        for level in range(self.levels):
-            span = steps * self.span  # the window: +-span steps of the level before, in 2w steps
-            enc, cfg = self._level(level, float(np.max(lengths * span)) * self.zoom,
-                                   float(np.sum(lengths * span)) / (2.0 * w) * self.accept)
-            p = enc.encode(point)[0]
-            for _ in range(self.recentre + 1):
-                if time.perf_counter() > deadline:
-                    return angles, levels, sims, its, True
-                cands = [angles[k] + span[k] * offsets for k in range(k_f)]
-                cb = _core.Codebooks([enc.encode(lengths[k] * np.stack([np.cos(a), np.sin(a)], 1))
-                                      for k, a in enumerate(cands)])
-                res = _core.factorize(cb, p, cfg, [w] * k_f)
-                angles = np.array([cands[k][i] for k, i in enumerate(res.indices)])
-                its += int(res.iterations)
-                if all(0 < i < 2 * w for i in res.indices):
-                    break
-            levels.append(angles.tolist())
-            sims.append(float(res.similarity))
-            steps = span / w
-        return angles, levels, sims, its, False
-
-    def polish(self, point, angles: np.ndarray, step: float) -> np.ndarray:
-        """The refinement by forward kinematics alone: a pattern search over the plane links' angles (moves of
-        +-step in one angle, or in two at once, the same way or opposite ways: a near-straight elbow's valley
-        runs along those; all tried at once, the one that lowers the miss most taken, the step grown by half
-        after a move and halved when none helps), for at most POLISH_MOVES trials, until the miss is below 1e-9
-        of the reach or the step below 1e-13 rad."""
-        lengths = np.array([s.length for s in self.segments[: len(angles)]])
-        target = np.asarray(point, float)
-        n = len(lengths)
-        eye = np.eye(n)
-        moves = [eye[k] for k in range(n)] + [eye[k] + sign * eye[l] for k in range(n) for l in range(k + 1, n)
-                                              for sign in (1.0, -1.0)]
-        moves = np.array([m for v in moves for m in (v, -v)])
-
-        def misses(a):  # forward kinematics of the plane links (rows of angles): the sum of their vectors
-            return np.hypot(np.cos(a) @ lengths - target[0], np.sin(a) @ lengths - target[1])
-
-        a = np.array(angles, float)
-        best, floor = float(misses(a[None, :])[0]), 1e-9 * float(lengths.sum())
-        for _ in range(POLISH_MOVES):
-            if step < 1e-13 or best <= floor:
-                break
-            trial = a + step * moves
-            e = misses(trial)
-            k = int(np.argmin(e))
-            if e[k] < best:
-                a, best = trial[k], float(e[k])
-                step *= 1.5
-            else:
-                step /= 2
-        return a
-
     # -- a pose's branches ----------------------------------------------------------------------------------------
     def branches(self, position, rotation, current_q: Sequence[float]) -> List[Tuple[object, float, int]]:
         """The (aim, wrist sign) branches of a pose, the nearest to the current configuration first: the base's
@@ -322,19 +216,18 @@ class PoseSolver:
         reachable = bool(aim.in_plane) and self._annulus[0] - 1e-12 <= radius <= self._annulus[1] + 1e-12
         if not reachable and radius > 0:  # the nearest point the links reach: its pose is the nearest found
             pt = pt * min(max(radius, self._annulus[0]), self._annulus[1]) / radius
-        angles, levels, sims, its, late = self.factorize_plane(pt, current_nodes, deadline, warm)
+        angles, levels, sims, its, late = self.plane.factorize(pt, current_nodes, deadline, warm)
         if reachable:  # the wrist's angles turn the tip exactly: it misses the pose by the wrist centre's miss
-            lengths = np.array([s.length for s in self.segments[:-1]])
-            factorized = math.hypot(float(lengths @ np.cos(angles)) - pt[0], float(lengths @ np.sin(angles)) - pt[1])
+            factorized = self.plane.miss(pt, angles)
         if self.refine and not late:
-            step = (_TWO_PI / self.segments[0].states) / self.window ** self.levels
-            angles = self.polish(pt, angles, step)
+            angles = self.plane.polish(pt, angles)
         q = self._wrist(phi, angles, theta, z6, r)
         tip = self.fk(q)
         if not reachable:
             factorized = float(np.linalg.norm(tip[:3, 3] - p))
-        return PoseSolution(q, float(np.linalg.norm(tip[:3, 3] - p)), rotation_angle(tip[:3, :3], r), branch,
-                            self.within_limits(q), levels, sims, its, factorized, reachable, late)
+        return PoseSolution(q, float(np.linalg.norm(tip[:3, 3] - p)), rotation_angle(tip[:3, :3], r),
+                            {"base": int(branch[0]), "wrist": int(branch[1])}, self.within_limits(q), levels, sims, its,
+                            factorized, reachable, late, "" if reachable else "the wrist centre is beyond the arm's links")
 
     def _wrist(self, phi: float, angles, theta: float, z6: np.ndarray, r: np.ndarray) -> np.ndarray:
         """The joint positions of a branch's base and plane angles, its wrist's from the orientation left: z6's
@@ -349,6 +242,36 @@ class PoseSolver:
             lo, hi = self._limits[i]
             q[i] = _wrap_into(math.remainder(float(q[i]), _TWO_PI), lo, hi) if math.isfinite(lo) else q[i]
         return q
+
+    def nodes_of(self, q: Sequence[float]) -> List[int]:
+        """Each joint's CML state nearest joint positions q (the plane links' by their absolute angles)."""
+        arm = self.arm
+        phi, absolute = arm.urdf.angles(dict(zip(self.names, q)))
+        return ([int(arm.base.nearest_node(math.remainder(phi, _TWO_PI)))]
+                + [nearest_state(s, a) for s, a in zip(self.segments, absolute)]
+                + [int(c.nearest_node(math.remainder(float(v), _TWO_PI))) for c, v in zip(self.wrist, q[-2:])])
+
+    def candidates(self, position, rotation, q, nodes, deadline: float = math.inf, warm: bool = False):
+        """The branches' solutions, nearest the current configuration q (states `nodes`) first, each solved when
+        asked for; `warm` (a tick): the first from the plane links' angles as they stand."""
+        cands = self.branches(position, rotation, q)
+        start = self.arm.urdf.angles(dict(zip(self.names, q)))[1][:-1] if warm else None
+        for k, (aim, z5, bi) in enumerate(cands):
+            yield self.solve_branch(position, rotation, aim, z5, (bi, 1 if z5 @ cands[0][1] >= 0 else -1), nodes[1:],
+                                    deadline, warm=start if k == 0 else None)
+
+    def settings(self) -> dict:
+        """The record's settings: the FPE's d, the levels, the states of each joint's CML."""
+        return {"d": int(self.arm.controller.arm.spec.d), "levels": self.levels, "window": self.window,
+                "states": [len(c.node_angles) for c in self.cmls]}
+
+    @property
+    def levels(self) -> int:
+        return self.plane.levels
+
+    @property
+    def window(self) -> int:
+        return self.plane.window
 
     def within_limits(self, q: Sequence[float]) -> bool:
         return all(lo - 1e-9 <= float(v) <= hi + 1e-9 for (lo, hi), v in zip(self._limits, q))
