@@ -35,7 +35,7 @@ def test_every_solver_has_its_row_and_the_shares_are_fractions(rows):
 
 def test_the_protocol_targets_are_pybullet_poses_of_configurations_within_the_limits():
     arm = robot("ur5")
-    bullet = exp.BulletPose(model("ur5").path(), arm.joint_names, exp.TIP)
+    bullet = exp.BulletPose(model("ur5").path(), arm.joint_names, "tool0")
     try:
         qs, targets = exp.draw_poses(arm.solver._limits, 20, 3, bullet)
         lo, hi = np.array(arm.solver._limits).T
@@ -63,13 +63,31 @@ def test_the_pose_path_is_followed_without_a_flip_near_the_optimum(rows):
 def test_table_lists_every_row(rows):
     text = exp.table(rows)
     for name in exp.SOLVERS:
-        assert f"| {name} | 8 |" in text
-    assert "| cmlarm track_pose | 15 | 15 | 0 |" in text
+        assert f"| ur5 | {name} | 8 |" in text
+    assert "| ur5 | cmlarm track_pose | 15 | 15 | 0 |" in text
+
+
+def test_the_panda_rows_and_its_path():
+    """The 7-joint Panda: cmlarm and the two peers that take 7 joints (EAIK takes 6: no row), every answer within
+    the joints' limits, the path followed without a flip (no analytic optimum: its motion only)."""
+    rows = [r.to_dict() for r in exp.pose_evaluation(6, seed=7, target_seed=8, solvers=list(exp.SOLVERS), ticks=12,
+                                                      models=["panda"])]
+    protocol = {r["solver"]: r for r in rows if r["experiment"] == "pose"}
+    assert set(protocol) == {"cmlarm", "cmlarm-factorized", "trac-ik", "rtb-ik_lm"}
+    assert all(r["robot"] == "panda" and r["limit_violations"] == 0 for r in protocol.values())
+    assert protocol["cmlarm"]["within"]["1mm_0.5deg"] == 1.0
+    path = [r for r in rows if r["experiment"] == "pose_path"][0]
+    assert path["within"] == 12 and path["branch_flips"] == 0 and path["optimum_motion"] is None
+    assert path["motion"] > 0.05  # the tool moved 0.36 m and turned 90 degrees
+    json.dumps(rows, allow_nan=False)
+    assert "| panda | cmlarm track_pose | 12 | 12 | 0 |" in exp.table(rows)
 
 
 def test_unknown_or_missing_solvers_are_named(monkeypatch):
     with pytest.raises(ValueError, match="solvers: unknown 'kdl'"):
         exp.pose_evaluation(2, 0, 1, ["kdl"], 0)
+    with pytest.raises(ValueError, match="models: 'ur5-wrist' is not a pose model"):
+        exp.pose_evaluation(2, 0, 1, ["cmlarm"], 0, models=["ur5-wrist"])
     import importlib.util
 
     real = importlib.util.find_spec

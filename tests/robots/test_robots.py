@@ -153,9 +153,9 @@ def test_a_scaled_copy_reaches_the_same_configurations(tmp_path):
 
 
 def test_unknown_model_and_missing_wheel_are_named(monkeypatch):
-    with pytest.raises(ValueError, match="unknown model 'ur10'; models: ur5, ur5-wrist, panda-4, a1-fr"):
+    with pytest.raises(ValueError, match="unknown model 'ur10'; models: ur5, ur5-wrist, panda, panda-4, a1-fr"):
         model("ur10")
-    assert set(MODELS) == {"ur5", "ur5-wrist", "panda-4", "a1-fr", "a1-fl", "a1-rr", "a1-rl"}
+    assert set(MODELS) == {"ur5", "ur5-wrist", "panda", "panda-4", "a1-fr", "a1-fl", "a1-rr", "a1-rl"}
     import cmlarm.robots.models as robots
 
     monkeypatch.setattr(robots, "_data_folder", lambda wheel: None)

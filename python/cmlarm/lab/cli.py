@@ -28,6 +28,10 @@ def add_command(sub, name: str, text: str) -> None:
     {"experiment": _add_experiment, "reproduce": _add_reproduce, "compare": _add_compare, "sweep": add_sweep}[name](sub, text)
 
 
+#: `experiment robots`'s models unless told (`experiment pose` takes the pose models then).
+DEFAULT_MODELS = ["ur5-wrist", "panda-4", "a1-fr"]
+
+
 def _add_experiment(sub, text: str) -> None:
     exp = sub.add_parser("experiment", help=text)
     exp.add_argument("name", choices=["cml", "factorize", "arm", "segments", "engine", "track", "robots", "pose", "walk", "obstacles"],
@@ -39,8 +43,8 @@ def _add_experiment(sub, text: str) -> None:
                           "track: arms following paths, tick by tick, against a reach per tick, ik_LM and the optimum; "
                           "robots: the URDF models reaching random targets, FK by PyBullet and Pinocchio, against "
                           "their continuous IK (pip install .[robots]); "
-                          "pose: the UR5's full poses (the TRAC-IK protocol) against TRAC-IK, ik_LM and EAIK, and a pose "
-                          "path (pip install .[robots,pose]); "
+                          "pose: the UR5's and the Panda's full poses (the TRAC-IK protocol) against TRAC-IK, ik_LM and "
+                          "EAIK, and a pose path (pip install .[robots,pose]); "
                           "walk: the A1 in PyBullet, the CMLs against the closed-form leg IK, per gait (pip install .[sim]); "
                           "obstacles: reaches among random scenes against the enumerated free configurations (3 segments)")
     exp.add_argument("--d", type=positive_int, default=D, help=f"hypervector dimension (default {D})")
@@ -73,8 +77,8 @@ def _add_experiment(sub, text: str) -> None:
     exp.add_argument("--ticks", type=positive_int, default=TRACK_TICKS, help=f"track: ticks per path (default {TRACK_TICKS})")
     exp.add_argument("--path-seed", type=seed_arg, default=1, help="track: seed of the paths' geometry (default 1)")
     exp.add_argument("--table", metavar="FILE.md", help="track, robots, walk: also write the summary table (markdown)")
-    exp.add_argument("--models", nargs="+", choices=list(ROBOT_MODELS), default=["ur5-wrist", "panda-4", "a1-fr"],
-                     help="robots: the models (default ur5-wrist panda-4 a1-fr; the pose models: experiment pose)")
+    exp.add_argument("--models", nargs="+", choices=list(ROBOT_MODELS), default=DEFAULT_MODELS,
+                     help="robots: the models (default ur5-wrist panda-4 a1-fr); pose: the pose models (default ur5 panda)")
     exp.add_argument("--cases", nargs="+", metavar="CASE", help="walk: the cases (default: "
                      + " ".join(WALK_DEFAULT_CASES) + "; also " + " ".join(sorted(set(WALK_CASES) - set(WALK_DEFAULT_CASES))) + ")")
     exp.add_argument("--seconds", type=float, default=10.0, help="walk: each walk's duration (default 10)")
@@ -174,8 +178,11 @@ def _cmd_experiment(args: argparse.Namespace) -> int:
         if args.d != D or args.tolerance != TOLERANCE or args.methods != list(METHODS):
             raise ValueError("d: the pose experiment runs the ur5 model with its own settings; --d, --tolerance and "
                              "--methods are not among its options")
+        models = [m for m in args.models if m in pose.MODELS] if args.models != DEFAULT_MODELS else list(pose.MODELS)
+        if args.models != DEFAULT_MODELS and len(models) != len(args.models):
+            raise ValueError(f"models: the pose experiment's are {', '.join(pose.MODELS)}")
         records = pose.pose_evaluation(args.targets, args.seed, args.target_seed, args.pose_solvers, args.path_ticks,
-                                       show)
+                                       show, models=models)
         if args.table:
             with open(args.table, "w") as fh:
                 fh.write(pose.table([r.to_dict() for r in records]))

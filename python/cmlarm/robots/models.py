@@ -3,6 +3,7 @@
 | name | model | file (wheel) | chain | locked |
 |---|---|---|---|---|
 | ``ur5`` | Universal Robots UR5, the tool's full pose (:class:`cmlarm.robots.pose_arm.PoseArm`) | ``ur_description/urdf/ur5_robot.urdf`` (example-robot-data) | base to ``tool0`` | none |
+| ``panda`` | Franka Panda, the flange's full pose, seven joints (:mod:`cmlarm.robots.pose_seven`) | ``panda_description/urdf/panda.urdf`` (example-robot-data) | base to ``panda_link8`` | none |
 | ``ur5-wrist`` | Universal Robots UR5, its wrist centre (position only) | ``ur_description/urdf/ur5_robot.urdf`` (example-robot-data) | base to ``wrist_3_link`` | wrist 2, wrist 3 at 0 |
 | ``panda-4`` | Franka Panda, joints 1, 2, 4, 6 (position only) | ``panda_description/urdf/panda.urdf`` (example-robot-data) | base to ``panda_link8`` | joints 3, 5, 7 at 0 |
 | ``a1-fr``, ``a1-fl``, ``a1-rr``, ``a1-rl`` | Unitree A1, one leg's foot over a trot's hip and knee ranges | ``a1/a1.urdf`` (pybullet's pybullet_data) | trunk to ``<leg>_toe`` | none |
@@ -33,6 +34,8 @@ class RobotModel:
     settings: Tuple[Tuple[str, object], ...]
     #: A pose model's tool link (its arm a PoseArm: `tip` is then the wrist centre, `lock` its wrist); None: a point's
     pose_tip: Optional[str] = None
+    #: A pose model's solver: "ur" (cmlarm.robots.pose_solver) or "seven" (cmlarm.robots.pose_seven)
+    family: str = "ur"
 
     def path(self) -> str:
         """The URDF's path on this machine; ValueError with the install command when the wheel is missing."""
@@ -90,6 +93,9 @@ MODELS: Dict[str, RobotModel] = {m.name: m for m in [
                "ur_description/urdf/ur5_robot.urdf", "wrist_3_link", (("wrist_2_joint", 0.0), ("wrist_3_joint", 0.0)), _ARM),
     # the Panda's base spans 5.8 rad: its states on a line (768: every turn of 400 random ones arrived, by the
     # shortest way; at 1,024, 5 of 400 did not arrive)
+    RobotModel("panda", "Franka Panda (the flange's pose, seven joints)", "example-robot-data",
+               "panda_description/urdf/panda.urdf", "panda_link8", (), (("d", 512),), pose_tip="panda_link8",
+               family="seven"),
     RobotModel("panda-4", "Franka Panda (joints 1, 2, 4, 6, position only)", "example-robot-data", "panda_description/urdf/panda.urdf",
                "panda_link8", (("panda_joint3", 0.0), ("panda_joint5", 0.0), ("panda_joint7", 0.0)),
                _ARM + (("base_states", 768),)),
@@ -120,6 +126,10 @@ def robot(name: str, **settings):
             raise ValueError(f"robot: '{name}' has its own tool and wrist; for others use cmlarm.robots.pose_arm.pose_arm")
         kw = dict(m.settings)
         kw.update({k: v for k, v in settings.items() if v is not None})
+        if m.family == "seven":
+            from .pose_arm import seven_arm
+
+            return seven_arm(m.path(), m.pose_tip, name=m.name, **kw)
         return pose_arm(m.path(), m.pose_tip, wrist_centre=m.tip, name=m.name, **kw)
     if "lock" in settings or "tip" in settings:
         raise ValueError(f"robot: '{name}' has its own tip and locks; for others use cmlarm.from_urdf(path, tip, lock=...)")

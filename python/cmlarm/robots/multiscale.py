@@ -79,10 +79,12 @@ class MultiscaleFactorizer:
         return math.hypot(float(self.lengths @ np.cos(angles)) - float(point[0]),
                           float(self.lengths @ np.sin(angles)) - float(point[1]))
 
-    def factorize(self, point, current: Sequence[int], deadline: float = math.inf, warm=None):
+    def factorize(self, point, current: Sequence[int], deadline: float = math.inf, warm=None,
+                  fine: Optional[int] = None):
         """(angles, their decodings per level (coarse first), the similarities, the iterations, deadline reached)
         for `point`; `current` the links' states the coarse level starts from; `warm` (a tick's: the angles as
-        they stand) replaces the coarse level when the links end within its chord of the point."""
+        they stand) replaces the coarse level when the links end within its chord of the point; `fine` levels
+        instead of the factorizer's own (0: the coarse level alone, a quick look)."""
         k_f, lengths, steps = len(self.lengths), self.lengths, self.steps
         point = np.asarray(point, float)[None, :]
         chord = float(np.sum(lengths * steps)) / 2.0
@@ -97,7 +99,7 @@ class MultiscaleFactorizer:
             levels, sims, its = [angles.tolist()], [float(res.similarity)], int(res.iterations)
         w = self.window
         offsets = np.arange(-w, w + 1) / w
-        for level in range(self.levels):
+        for level in range(self.levels if fine is None else int(fine)):
             span = steps * self.span
             enc, cfg = self._level(level, float(np.max(lengths * span)) * self.zoom,
                                    float(np.sum(lengths * span)) / (2.0 * w) * self.accept)

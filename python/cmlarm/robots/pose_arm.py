@@ -220,3 +220,19 @@ def pose_arm(path, tip: str, wrist_centre: Optional[str] = None, name: str = "cu
     check_wrist(chain, [j.name for j in moving], arm.urdf.joint_names[1], sum(s.length for s in arm.urdf.spec.segments))
     solver = PoseSolver(chain, arm, levels=levels, refine=refine, wrist_states=wrist_states)
     return PoseArm(chain, solver, name, tolerance=tolerance, angle_tolerance=angle_tolerance, start=start)
+
+
+def seven_arm(path, tip: str, name: str = "custom", tolerance: float = POSITION_TOLERANCE,
+              angle_tolerance: float = ORIENTATION_TOLERANCE_DEG, start=None, **settings) -> PoseArm:
+    """A :class:`PoseArm` on the 7-joint chain of a URDF from its root to the link `tip`, of the Panda's family
+    (:mod:`cmlarm.robots.pose_seven`); keywords: states (the elbow's links'), d, seed, method, q7_states,
+    joint_states, levels, refine."""
+    from .pose_seven import SevenSolver
+
+    allowed = {"states", "d", "seed", "method", "q7_states", "joint_states", "levels", "refine"}
+    for k in settings:
+        if k not in allowed:
+            raise ValueError(f"{k}: is not a setting of a 7-joint pose arm ({', '.join(sorted(allowed))})")
+    chain = read_chain(path, tip)
+    return PoseArm(chain, SevenSolver(chain, **settings), name, tolerance=tolerance, angle_tolerance=angle_tolerance,
+                   start=start)

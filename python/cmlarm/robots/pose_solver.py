@@ -69,11 +69,16 @@ def _unit(v: np.ndarray) -> np.ndarray:
     return v / np.linalg.norm(v)
 
 
+def _cross(a, b) -> np.ndarray:
+    """The cross product of two 3-vectors (np.cross's generality costs some 20 us a call)."""
+    return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]])
+
+
 def _signed_angle(a: np.ndarray, b: np.ndarray, axis: np.ndarray) -> float:
     """The angle that turns a to b about the unit axis (both taken perpendicular to it)."""
     a = a - (a @ axis) * axis
     b = b - (b @ axis) * axis
-    return math.atan2(float(np.cross(a, b) @ axis), float(a @ b))
+    return math.atan2(float(_cross(a, b) @ axis), float(a @ b))
 
 
 def check_wrist(chain: Chain, names: Sequence[str], plane_axis: str, reach: float) -> None:

@@ -1,5 +1,6 @@
-"""``cmlarm experiment pose``: full poses on the UR5 by factorization against TRAC-IK (pytracik), roboticstoolbox's
-``ik_LM`` and the analytic solver EAIK (every branch), on the TRAC-IK protocol (random configurations within the
+"""``cmlarm experiment pose``: full poses on the UR5 and the Panda by factorization against TRAC-IK (pytracik), roboticstoolbox's
+``ik_LM`` and the analytic solver EAIK (every branch; the 6-joint UR5 only), and the 7-joint Panda against the
+first two, on the TRAC-IK protocol (random configurations within the
 limits, their poses as targets, each solved from the mid-range configuration), every tip recomputed by PyBullet;
 and a pose path (a straight tool line while the tool turns 90 degrees) tick by tick against the analytic
 branch-consistent optimum. Each solver behind one call shape: solve(position, rotation, q_seed) -> (q or None,
@@ -7,10 +8,13 @@ seconds)."""
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import math
+import os
+import sys
 import time
-from typing import Callable, Dict, List, Sequence, Tuple
+from typing import Callable, Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 
@@ -29,8 +33,10 @@ SOLVERS = {"cmlarm": (None, ""), "cmlarm-factorized": (None, ""),
 #: The tolerances the shares are counted at: (name, metres, radians).
 LEVELS = (("1mm_0.5deg", 1e-3, math.radians(0.5)), ("0.1mm_0.1deg", 1e-4, math.radians(0.1)), ("1e-5", 1e-5, 1e-5))
 
-#: The model's tool link and its base link (the TRAC-IK chain).
-TIP, BASE_LINK = "tool0", "base_link"
+#: The pose models: (their base link, the TRAC-IK chain's root; the pose path's start configuration; does EAIK
+#: solve them: a 6-joint chain).
+MODELS = {"ur5": ("base_link", (0.3, -1.2, 1.5, -1.8, -1.57, 0.2), True),
+          "panda": ("panda_link0", (0.0, -0.3, 0.0, -2.2, 0.0, 2.0, 0.8), False)}
 
 
 @dataclasses.dataclass
@@ -67,8 +73,8 @@ class PosePathRow(Record):
     within: int
     branch_flips: int
     motion: float
-    optimum_motion: float
-    motion_ratio: float
+    optimum_motion: Optional[float]  #: None: no analytic optimum (a redundant arm)
+    motion_ratio: Optional[float]
     latency_ms_p50: float
     latency_ms_p99: float
     latency_ms_max: float
@@ -109,8 +115,8 @@ def draw_poses(limits, n: int, seed: int, fk) -> Tuple[np.ndarray, List[Tuple[np
     return qs, [fk(q) for q in qs]
 
 
-def _cmlarm(seed: int, refine: bool):
-    arm = robot("ur5", seed=seed, refine=refine)
+def _cmlarm(name: str, seed: int, refine: bool):
+    arm = robot(name, seed=seed, refine=refine)
 
     def solve(p, r, q_seed):
         arm._start = np.asarray(q_seed, float)
@@ -121,12 +127,30 @@ def _cmlarm(seed: int, refine: bool):
     return solve, arm
 
 
-def _trac_ik(path: str, names, limits):
+@contextlib.contextmanager
+def _stdout_to_stderr():
+    """The process's file descriptor 1 sent to 2 for a while (a C++ library's prints kept out of the records)."""
+    sys.stdout.flush()
+    saved = os.dup(1)
+    try:
+        os.dup2(2, 1)
+        yield
+    finally:
+        sys.stdout.flush()
+        os.dup2(saved, 1)
+        os.close(saved)
+
+
+def _trac_ik(path: str, tip: str, base: str, limits):
+    """TRAC-IK on the chain from `base` to `tip`, its joint limits set to the URDF's (pytracik reads the Panda's as
+    all 0: its soft limits' tags)."""
     import pytracik
 
     with open(path) as fh:
         text = fh.read()
-    solver = pytracik.TRAC_IK(BASE_LINK, TIP, text, 0.005, 1e-5, pytracik.SolveType.Speed)
+    with _stdout_to_stderr():  # KDL prints its warnings (a root link's inertia) on the standard output: the records'
+        solver = pytracik.TRAC_IK(base, tip, text, 0.005, 1e-5, pytracik.SolveType.Speed)
+    pytracik.set_joint_limits(solver, np.array([a for a, _ in limits]), np.array([b for _, b in limits]))
 
     def solve(p, r, q_seed):
         x, y, z, w = matrix_quaternion(r)
@@ -138,7 +162,7 @@ def _trac_ik(path: str, names, limits):
     return solve
 
 
-def _ik_lm(path: str, names, limits):
+def _ik_lm(path: str, names, tip: str):
     """roboticstoolbox's ik_LM on the URDF's chain (read without its meshes: its xacro reader would look for the
     packages they name)."""
     import os
@@ -158,27 +182,19 @@ def _ik_lm(path: str, names, limits):
             bot = rtb.Robot.URDF(fh.name)
     finally:
         os.unlink(fh.name)
-    by_link = {link.name: link.jindex for link in bot.links if link.isjoint}
-    jindex = [by_link[child] for child in _children(path, names)]
+    ets = bot.ets(end=tip)  # the chain to the tool: its joints in the chain's order (a hand's fingers left out)
+    if ets.n != len(names):
+        raise ValueError(f"rtb-ik_lm: the chain to {tip} has {ets.n} joints in roboticstoolbox, {len(names)} here")
 
     def solve(p, r, q_seed):
         T = np.eye(4)
         T[:3, :3], T[:3, 3] = r, p
-        q0 = np.zeros(bot.n)
-        q0[jindex] = q_seed
         t0 = time.perf_counter()
-        sol = bot.ik_LM(T, q0=q0, end=TIP, tol=1e-12, joint_limits=True)
+        sol = ets.ik_LM(T, q0=np.asarray(q_seed, float), tol=1e-12, joint_limits=True)
         dt = time.perf_counter() - t0
-        return (np.asarray(sol.q, float)[jindex] if sol.success else None), dt
+        return (np.asarray(sol.q, float) if sol.success else None), dt
 
     return solve
-
-
-def _children(path: str, names) -> List[str]:
-    from ...robots.urdf import read_chain
-
-    chain = read_chain(path, TIP)
-    return [chain.joint(n).child for n in names]
 
 
 def _eaik(path: str, names, limits, fk):
@@ -236,36 +252,49 @@ def _available(solvers: Sequence[str]) -> None:
 
 
 def pose_evaluation(poses: int, seed: int, target_seed: int, solvers: Sequence[str], ticks: int,
-                    show: bool = False) -> List[Record]:
-    """The protocol's rows (one per solver) and the pose path's (cmlarm, and the analytic optimum)."""
+                    show: bool = False, models: Sequence[str] = ("ur5",)) -> List[Record]:
+    """Per model, the protocol's rows (one per solver; EAIK on the 6-joint arms only) and the pose path's."""
     _available(solvers)
-    m = model("ur5")
-    path = m.path()
-    arm = robot("ur5", seed=seed)
-    names, limits = arm.joint_names, arm.solver._limits
-    bullet = BulletPose(path, names, TIP)
+    for name in models:
+        if name not in MODELS:
+            raise ValueError(f"models: {name!r} is not a pose model ({', '.join(MODELS)})")
+    rows: List[Record] = []
+    for name in models:
+        rows.extend(_model_rows(name, poses, seed, target_seed, solvers, ticks, show))
+    return rows
+
+
+def _model_rows(name: str, poses: int, seed: int, target_seed: int, solvers: Sequence[str], ticks: int,
+                show: bool) -> List[Record]:
+    path, (base, start, six) = model(name).path(), MODELS[name]
+    arm = robot(name, seed=seed)
+    names, limits, tip = arm.joint_names, arm.solver._limits, arm.chain.tip
+    bullet = BulletPose(path, names, tip)
     try:
         qs, targets = draw_poses(limits, poses, target_seed, bullet)
         mid = np.array([(a + b) / 2 for a, b in limits])
         rows: List[Record] = []
         makers: Dict[str, Callable] = {
-            "cmlarm": lambda: _cmlarm(seed, True)[0], "cmlarm-factorized": lambda: _cmlarm(seed, False)[0],
-            "trac-ik": lambda: _trac_ik(path, names, limits), "rtb-ik_lm": lambda: _ik_lm(path, names, limits),
+            "cmlarm": lambda: _cmlarm(name, seed, True)[0], "cmlarm-factorized": lambda: _cmlarm(name, seed, False)[0],
+            "trac-ik": lambda: _trac_ik(path, tip, base, limits), "rtb-ik_lm": lambda: _ik_lm(path, names, tip),
             "eaik": lambda: _eaik(path, names, limits, bullet)[0]}
-        for name in solvers:
-            solve = makers[name]()
-            rows.append(_protocol_row(name, solve, targets, mid, limits, bullet, seed, target_seed, show))
+        for solver in solvers:
+            if solver == "eaik" and not six:
+                continue
+            solve = makers[solver]()
+            rows.append(_protocol_row(name, solver, solve, targets, mid, limits, bullet, seed, target_seed, show))
         if ticks:
-            rows.extend(pose_path(path, names, limits, bullet, seed, ticks, "eaik" in solvers, show))
+            rows.extend(pose_path(name, path, names, limits, bullet, seed, ticks, start, six and "eaik" in solvers,
+                                  show))
         return rows
     finally:
         bullet.close()
 
 
-def _protocol_row(name, solve, targets, mid, limits, bullet, seed, target_seed, show) -> PoseRow:
+def _protocol_row(robot_name, name, solve, targets, mid, limits, bullet, seed, target_seed, show) -> PoseRow:
     pe, oe, times, violations, none = [], [], [], 0, 0
     lo, hi = np.array([a for a, _ in limits]), np.array([b for _, b in limits])
-    for p, r in progress(targets, f"pose: {name} on {len(targets)} poses", enabled=show):
+    for p, r in progress(targets, f"pose: {robot_name}, {name} on {len(targets)} poses", enabled=show):
         q, dt = solve(p, r, mid)
         times.append(dt)
         if q is None:
@@ -284,7 +313,7 @@ def _protocol_row(name, solve, targets, mid, limits, bullet, seed, target_seed, 
             "cmlarm-factorized": "the factorization alone (no refinement)",
             "trac-ik": "pytracik, Speed, 5 ms timeout, eps 1e-5", "rtb-ik_lm": "Robot.URDF, ik_LM tol 1e-12, joint limits",
             "eaik": "every analytic branch, the nearest to the seed within the limits"}[name]
-    return PoseRow(robot="ur5", solver=name, poses=len(targets), seed=seed, target_seed=target_seed,
+    return PoseRow(robot=robot_name, solver=name, poses=len(targets), seed=seed, target_seed=target_seed,
                    within=within, time_ms_median=float(np.median(t)), time_ms_p99=float(np.percentile(t, 99)),
                    limit_violations=violations, no_answer=none,
                    position_error_max=float(pe[finite].max()) if finite.any() else math.inf,
@@ -292,14 +321,13 @@ def _protocol_row(name, solve, targets, mid, limits, bullet, seed, target_seed, 
                    note=note)
 
 
-#: The pose path: from this configuration, the tool moves this far in a straight line while it turns 90 degrees
-#: about its own z axis.
-PATH_START = (0.3, -1.2, 1.5, -1.8, -1.57, 0.2)
+#: The pose path: from the model's start configuration, the tool moves this far in a straight line while it turns
+#: 90 degrees about its own z axis.
 PATH_MOVE = (0.0, 0.3, -0.2)
 
 
-def path_poses(fk, ticks: int) -> List[Tuple[np.ndarray, np.ndarray]]:
-    p0, r0 = fk(np.array(PATH_START))
+def path_poses(fk, start, ticks: int) -> List[Tuple[np.ndarray, np.ndarray]]:
+    p0, r0 = fk(np.array(start))
     out = []
     for k in range(ticks):
         s = k / max(ticks - 1, 1)
@@ -309,25 +337,26 @@ def path_poses(fk, ticks: int) -> List[Tuple[np.ndarray, np.ndarray]]:
     return out
 
 
-def pose_path(path, names, limits, bullet, seed: int, ticks: int, with_optimum: bool, show: bool) -> List[PosePathRow]:
-    """cmlarm's track_pose along the path (and the analytic branch-consistent track: EAIK's branch nearest the
-    previous tick's, the optimum's motion)."""
-    poses = path_poses(bullet, ticks)
-    arm = robot("ur5", seed=seed)
-    arm._start = np.array(PATH_START)
+def pose_path(name, path, names, limits, bullet, seed: int, ticks: int, start, with_optimum: bool,
+              show: bool) -> List[PosePathRow]:
+    """cmlarm's track_pose along the path (and, for a 6-joint arm, the analytic branch-consistent track: EAIK's
+    branch nearest the previous tick's, the optimum's motion)."""
+    poses = path_poses(bullet, start, ticks)
+    arm = robot(name, seed=seed)
+    arm._start = np.array(start)
     arm.reset()
-    qs, lat, ok = [np.array(PATH_START)], [], 0
-    for p, r in progress(poses, f"pose path: {ticks} ticks", enabled=show):
+    qs, lat, ok = [np.array(start)], [], 0
+    for p, r in progress(poses, f"pose path: {name}, {ticks} ticks", enabled=show):
         rec = arm.track_pose(p, r)
         lat.append(rec.latency_s)
         q = np.array(rec.joint_positions)
         bp, br = bullet(q)
         ok += float(np.linalg.norm(bp - p)) <= 1e-3 and rotation_angle(br, r) <= math.radians(0.5)
         qs.append(q)
-    optimum = math.nan
+    optimum = None  # no analytic optimum (a redundant arm): its motion only
     if with_optimum:
         solve = _eaik(path, names, limits, bullet)[0]
-        prev, total = np.array(PATH_START), 0.0
+        prev, total = np.array(start), 0.0
         for p, r in poses:
             q, _ = solve(p, r, prev)
             if q is not None:
@@ -337,29 +366,31 @@ def pose_path(path, names, limits, bullet, seed: int, ticks: int, with_optimum: 
     dq = np.abs(np.diff(np.array(qs), axis=0))
     motion = float(dq.sum())
     lat = np.array(lat) * 1e3
-    return [PosePathRow(robot="ur5", solver="cmlarm track_pose", ticks=ticks, seed=seed,
+    return [PosePathRow(robot=name, solver="cmlarm track_pose", ticks=ticks, seed=seed,
                         within=int(ok), branch_flips=int(np.sum(dq.max(axis=1) > math.pi / 2)), motion=motion,
-                        optimum_motion=optimum, motion_ratio=motion / optimum if optimum else math.nan,
+                        optimum_motion=optimum, motion_ratio=motion / optimum if optimum else None,
                         latency_ms_p50=float(np.median(lat)), latency_ms_p99=float(np.percentile(lat, 99)),
                         latency_ms_max=float(lat.max()))]
 
 
 def table(rows: Sequence[dict]) -> str:
     """The rows as markdown: the protocol's, then the path's."""
-    out = ["| solver | poses | within 1 mm, 0.5 deg | within 0.1 mm, 0.1 deg | within 1e-5 | time median / p99 (ms) | "
-           "limit violations | no answer |", "|---|---|---|---|---|---|---|---|"]
+    out = ["| robot | solver | poses | within 1 mm, 0.5 deg | within 0.1 mm, 0.1 deg | within 1e-5 | time median / p99 (ms) | "
+           "limit violations | no answer |", "|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         if r["experiment"] == "pose":
             w = r["within"]
-            out.append(f"| {r['solver']} | {r['poses']} | {100 * w['1mm_0.5deg']:.2f} % | {100 * w['0.1mm_0.1deg']:.2f} % | "
+            out.append(f"| {r['robot']} | {r['solver']} | {r['poses']} | {100 * w['1mm_0.5deg']:.2f} % | {100 * w['0.1mm_0.1deg']:.2f} % | "
                        f"{100 * w['1e-5']:.2f} % | {r['time_ms_median']:.3f} / {r['time_ms_p99']:.3f} | "
                        f"{r['limit_violations']} | {r['no_answer']} |")
     path = [r for r in rows if r["experiment"] == "pose_path"]
     if path:
-        out += ["", "| pose path | ticks | within 1 mm, 0.5 deg | branch flips | joint motion / optimum | latency p50 / p99 / "
-                "max (ms) |", "|---|---|---|---|---|---|"]
+        out += ["", "| robot | pose path | ticks | within 1 mm, 0.5 deg | branch flips | joint motion / optimum | latency p50 / p99 / "
+                "max (ms) |", "|---|---|---|---|---|---|---|"]
         for r in path:
-            out.append(f"| {r['solver']} | {r['ticks']} | {r['within']} | {r['branch_flips']} | {r['motion']:.4f} / "
-                       f"{r['optimum_motion']:.4f} ({r['motion_ratio']:.4f}x) | {r['latency_ms_p50']:.2f} / "
-                       f"{r['latency_ms_p99']:.2f} / {r['latency_ms_max']:.2f} |")
+            opt = (f"{r['optimum_motion']:.4f} ({r['motion_ratio']:.4f}x)" if r["optimum_motion"] is not None
+                   else "no analytic optimum")
+            out.append(f"| {r['robot']} | {r['solver']} | {r['ticks']} | {r['within']} | {r['branch_flips']} | "
+                       f"{r['motion']:.4f} / {opt} | {r['latency_ms_p50']:.2f} / {r['latency_ms_p99']:.2f} / "
+                       f"{r['latency_ms_max']:.2f} |")
     return "\n".join(out) + "\n"
