@@ -81,3 +81,11 @@ def test_a_chain_not_of_the_family_and_unknown_settings_are_refused():
         seven_arm(model("ur5").path(), "tool0")
     with pytest.raises(ValueError, match="wrist_states: is not a setting of a 7-joint pose arm"):
         seven_arm(model("panda").path(), "panda_link8", wrist_states=3)
+
+
+def test_cli_reaches_a_panda_pose_and_prints_it(capsys):
+    from cmlarm.cli import main
+
+    assert main(["reach", "0.5", "0.1", "0.4", "--robot", "panda", "--quat", "1", "0", "0", "0"]) == 0
+    out = capsys.readouterr().out
+    assert "status       reached" in out and "panda_joint7" in out and "branch q7 " in out

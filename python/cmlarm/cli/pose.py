@@ -97,8 +97,9 @@ def print_pose(rec: dict) -> None:
     print(f"error        {rec['position_error'] * 1e3:.4g} mm, {rec['orientation_error_deg']:.3g} deg (tolerance "
           f"{rec['position_tolerance'] * 1e3:g} mm, {rec['orientation_tolerance_deg']:g} deg); by the factorization "
           f"alone {rec['factorized_position_error'] * 1e3:.4g} mm")
-    print(f"factorizer   branch base {rec['branch']['base']} wrist {rec['branch']['wrist']:+d} ({rec['branches_tried']} "
-          f"tried), {len(rec['levels'])} levels, {rec['iterations']} iterations, {rec['solve_s'] * 1e3:.2f} ms")
+    branch = ", ".join(f"{k} {v}" for k, v in rec["branch"].items())
+    print(f"factorizer   branch {branch} ({rec['branches_tried']} tried), {len(rec['levels'])} levels, "
+          f"{rec['iterations']} iterations, {rec['solve_s'] * 1e3:.2f} ms")
 
 
 def cmd_reach_pose(args: argparse.Namespace) -> int:
