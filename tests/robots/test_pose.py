@@ -353,3 +353,40 @@ def test_cli_track_refuses_a_zero_quaternion_naming_its_line(tmp_path, capsys):
     assert cli.main(["track", "--robot", "ur5", "--path", str(path)]) == 2
     err = capsys.readouterr().err
     assert f"path: {path} line 4: orientation: the quaternion [0.0, 0.0, 0.0, 0.0] has norm 0" in err
+
+
+def test_a_joint_goes_the_short_way_round_within_its_limits(ur5):
+    """A wrist at 3.0 rad, the tool rolled by +0.1 a tick: wrist 3 goes to 3.1, 3.2, 3.3 (its limits are +-2 pi),
+    not round to -3.08."""
+    q0 = np.array([0.3, -1.2, 1.5, -1.8, -1.57, 3.0])
+    ur5._start = q0
+    ur5.reset()
+    p, quat = ur5.fk(q0)
+    for k in (1, 2, 3):
+        rec = ur5.track_pose(p, quaternion_matrix(quat) @ axis_angle(ur5.solver.a6_tip, 0.1 * k))
+        assert rec.success
+        assert abs(rec.joint_positions[5] - (3.0 + 0.1 * k)) < 1e-6 or abs(rec.joint_positions[5] - (3.0 - 0.1 * k)) < 1e-6
+        assert np.max(np.abs(np.array(rec.joint_positions) - q0)) < 0.35
+    ur5._start = np.zeros(6)
+    ur5.reset()
+
+
+def test_unknown_settings_and_the_robots_experiment_refuse_pose_models():
+    from cmlarm.lab.experiments.robots import robots_evaluation
+
+    with pytest.raises(ValueError, match="window: is not a setting of a pose arm"):
+        robot("ur5", window=3)
+    with pytest.raises(ValueError, match="models: 'ur5' reaches poses: `cmlarm experiment pose`"):
+        robots_evaluation(["ur5"], 2, 0, 1)
+
+
+@pytest.mark.parametrize("text, message", [
+    ("t,x,y,z\n0,0.4,0.2,0.3\n", "must start with a header t,x,y,z,qx,qy,qz,qw"),
+    ("t,x,y,z,qx,qy,qz,qw\n0,0.4,0.2,0.3,0,0,0,1\n0,0.4,0.2,0.3,0,0,0,1\n", "line 3: t must increase"),
+    ("t,x,y,z,qx,qy,qz,qw\n0,0.4,0.2,0.3,0,0,nan,1\n", "line 2"),
+])
+def test_cli_track_refuses_a_bad_pose_path(tmp_path, capsys, text, message):
+    path = tmp_path / "poses.csv"
+    path.write_text(text)
+    assert cli.main(["track", "--robot", "ur5", "--path", str(path), "--quiet"]) == 2
+    assert message in capsys.readouterr().err

@@ -71,7 +71,7 @@ def test_out_of_reach_and_bad_input(panda):
     panda.reset()
     rec = panda.reach_pose([2.0, 0.0, 0.5], [0, 0, 0, 1])
     assert rec.status == "out_of_reach" and not rec.success and "elbow's reach" in rec.reason
-    assert np.allclose(rec.joint_positions, panda.q)  # nothing moved: the arm as it stands is the nearest found
+    assert np.allclose(rec.joint_positions, rec.start_positions)  # nothing moved: the arm as it stands is the nearest
     with pytest.raises(ValueError, match="orientation"):
         panda.reach_pose([0.4, 0.0, 0.5], [0, 0, 0, 0])
 
@@ -89,3 +89,11 @@ def test_cli_reaches_a_panda_pose_and_prints_it(capsys):
     assert main(["reach", "0.5", "0.1", "0.4", "--robot", "panda", "--quat", "1", "0", "0", "0"]) == 0
     out = capsys.readouterr().out
     assert "status       reached" in out and "panda_joint7" in out and "branch q7 " in out
+
+
+def test_a_spent_deadline_leaves_the_arm_where_it_stands_and_says_so(panda):
+    panda._start = np.array([0.0, -0.3, 0.0, -2.2, 0.0, 2.0, 0.8])
+    panda.reset()
+    rec = panda.track_pose([0.3, 0.3, 0.5], [1, 0, 0, 0], deadline=1e-9)
+    assert not rec.success and "deadline" in rec.reason
+    assert np.allclose(rec.joint_positions, rec.start_positions)

@@ -78,12 +78,12 @@ void Codebooks<T>::check_entries(Index k) const {
 template <class T>
 std::shared_ptr<const ProjectionMatrices<T>> Codebooks<T>::projection(double ridge) const {
   if (!(std::isfinite(ridge) && ridge >= 0)) fail("ridge", "is " + show(ridge) + "; must be finite and >= 0");
-  if (ridge == default_ridge_value_) return default_ridge_;
   if (ridge == 0) {  // the pseudo-inverse (an SVD per codebook): on first use, once
     const std::lock_guard<std::mutex> hold(cache_->lock);
     if (!cache_->pinv) cache_->pinv = pinv_projection<T>(books_, grams_);
     return cache_->pinv;
   }
+  if (ridge == default_ridge_value_) return default_ridge_;
   return ridge_projection(ridge);
 }
 

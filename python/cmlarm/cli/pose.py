@@ -154,14 +154,15 @@ def cmd_track_pose(args: argparse.Namespace) -> int:
         raise ValueError(f"deadline: is {args.deadline}; a tick's budget must be > 0 seconds (at most 1e6)")
     rows = read_pose_path(args.path)
     arm = _pose_arm(args)
-    reached, lat, flips, branch = 0, [], 0, None
+    reached, lat, flips, prev = 0, [], 0, None
     with open_output(args.out, "out", args.force) as fh:
         for row in progress(list(rows), f"track {len(rows)} poses", enabled=not args.quiet):
             rec = arm.track_pose(row[:3], row[3:], deadline=args.deadline)
             reached += rec.success
             lat.append(rec.latency_s)
-            flips += branch is not None and rec.branch != branch
-            branch = rec.branch
+            q = np.array(rec.joint_positions)  # a flip: a joint turning more than a quarter turn in one tick
+            flips += prev is not None and float(np.max(np.abs(q - prev))) > math.pi / 2
+            prev = q
             if args.out is not None:
                 fh.write(rec.to_json() + "\n")
                 fh.flush()

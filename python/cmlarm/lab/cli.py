@@ -176,7 +176,7 @@ def _cmd_experiment(args: argparse.Namespace) -> int:
         from .experiments import pose
 
         if args.d != D or args.tolerance != TOLERANCE or args.methods != list(METHODS):
-            raise ValueError("d: the pose experiment runs the ur5 model with its own settings; --d, --tolerance and "
+            raise ValueError("d: the pose experiment runs the pose models with their own settings; --d, --tolerance and "
                              "--methods are not among its options")
         models = [m for m in args.models if m in pose.MODELS] if args.models != DEFAULT_MODELS else list(pose.MODELS)
         if args.models != DEFAULT_MODELS and len(models) != len(args.models):

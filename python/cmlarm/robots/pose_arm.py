@@ -3,6 +3,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import time
 from typing import Optional, Sequence
@@ -10,7 +11,7 @@ from typing import Optional, Sequence
 import numpy as np
 
 from .. import _core
-from ..arm.kinematics import matrix_quaternion, quaternion_matrix, rpy_matrix
+from ..arm.kinematics import matrix_quaternion, quaternion_matrix, rotation_angle, rpy_matrix
 from ..records.pose import Pose
 from .pose_solver import PoseSolver, check_wrist
 from .urdf import read_chain
@@ -121,7 +122,10 @@ class PoseArm:
         return float(np.max(np.abs(s.q - self.q)))
 
     def _better(self, a, b) -> bool:
-        """Is solution a better than b: within the tolerance first, then the least change; else the nearer pose."""
+        """Is solution a better than b: within the joints' limits first, then within the tolerance, then the least
+        change; else the nearer pose."""
+        if a.within_limits != b.within_limits:
+            return a.within_limits
         wa, wb = self._within(a), self._within(b)
         if wa != wb:
             return wa
@@ -133,13 +137,21 @@ class PoseArm:
     def _move(self, kind: str, p, r, s, tried: int, solve_s: float, started: float) -> Pose:
         """Plans every joint's CML to its goal state, moves the arm there (the last, within-state step to the
         solved positions) and writes the record."""
+        outside = None
+        if not s.within_limits:  # no admissible configuration: the arm stays where it stands, and says why
+            outside = next(n for n, v, (lo, hi) in zip(self.joint_names, s.q, self.solver._limits)
+                           if not lo - 1e-9 <= float(v) <= hi + 1e-9)
+            tip = self.solver.fk(self.q)
+            s = dataclasses.replace(s, q=self.q.copy(), position_error=float(np.linalg.norm(tip[:3, 3] - p)),
+                                    orientation_error=rotation_angle(tip[:3, :3], r), within_limits=True)
         goal = self.solver.nodes_of(s.q)
         plans = [c.plan(a, b, self._plan) for c, a, b in zip(self.solver.cmls, self.nodes, goal)]
         arrived = all(pl.arrived for pl in plans)
         start_q = self.q.copy()
-        ok = self._within(s)
-        if not s.within_limits:
-            status, reason = "blocked", "the pose's configurations put a joint outside its limits"
+        ok = self._within(s) and outside is None
+        if outside is not None:
+            status, reason = "blocked", (f"the configurations found for the pose put joint '{outside}' (at least) outside "
+                                         "its limits; nothing moved")
         elif not s.reachable:
             status, reason = "out_of_reach", f"no configuration reaches the pose: {s.why} (the nearest pose found)"
         elif not arrived:
@@ -191,6 +203,11 @@ def _rpy(rpy) -> list:
     return v
 
 
+#: The keywords pose_arm passes on to the wrist centre's from_urdf arm.
+WRIST_CENTRE_SETTINGS = frozenset({"states", "base_states", "d", "seed", "method", "spacing", "ranges", "bandwidth",
+                                   "polish"})
+
+
 def pose_arm(path, tip: str, wrist_centre: Optional[str] = None, name: str = "custom", wrist_states: int = 256,
              tolerance: float = POSITION_TOLERANCE, angle_tolerance: float = ORIENTATION_TOLERANCE_DEG,
              levels: int = 3, refine: bool = True, start=None, **settings) -> PoseArm:
@@ -200,6 +217,11 @@ def pose_arm(path, tip: str, wrist_centre: Optional[str] = None, name: str = "cu
     :func:`cmlarm.from_urdf` arm (states, base_states, d, seed, method, ...)."""
     from .urdf_arm import from_urdf
 
+    for k in settings:
+        if k not in WRIST_CENTRE_SETTINGS:
+            own = WRIST_CENTRE_SETTINGS | {"levels", "refine", "wrist_states", "tolerance", "angle_tolerance", "start",
+                                           "wrist_centre"}
+            raise ValueError(f"{k}: is not a setting of a pose arm ({', '.join(sorted(own))})")
     chain = read_chain(path, tip)
     moving = chain.movable
     if len(moving) < 5:

@@ -4,14 +4,17 @@ elbow (joint 4), a wrist whose axes 5 and 6 meet at W, perpendicular, and a last
 
 For each angle of the last joint, tried from the one that leaves the joints before it turned as they are (a roll of
 the tool about the last axis is the last joint's alone), then the current one, then outward over ``q7_states``
-angles of its range:
+angles of its range (those that put the wrist point within the elbow's reach; with none, the angle that brings it
+nearest the shoulder, between grid angles):
 
 - the wrist point W and the axes z6 and z7 follow from the tool's pose and that angle (the chain's constants);
 - the elbow: S, the elbow E and W make a triangle of two fixed sides, a 2-link arm in its plane whose end must be
   at |SW| along SW: **factorized** (:class:`cmlarm.robots.multiscale.MultiscaleFactorizer`: the links' codebooks of
   the triangle's own FPE, coarse to fine), which gives joint 4 and the upper arm's angle to SW;
+- (a quick look, the elbow from the coarse level alone, tells which angles admit a configuration; failing at every
+  angle, each is looked at again with the fine levels: a near-straight elbow needs them)
 - the swivel (the triangle's turn about SW) is where axis 5 is perpendicular to z6: found on a ring of swivel
-  angles (FK of the triangle's frame at every angle at once), then by bisection;
+  angles (FK of the triangle's frame at every angle at once), then by regula falsi;
 - the shoulder's three angles, then the wrist's two, follow from the frames as the base's angle follows from a
   target (each the signed angle that turns an axis of the chain at the pose so far to where it must point).
 
@@ -24,6 +27,7 @@ redundant joint), its configuration that changes the others least.
 from __future__ import annotations
 
 import math
+import time
 from typing import Iterator, List, Optional, Sequence
 
 import numpy as np
@@ -68,11 +72,6 @@ class SevenSolver:
                 raise ValueError(f"{where}: joint '{j.name}' is prismatic; a pose's joints turn")
         self.j = moving
         self._limits = [(j.lower, j.upper) if math.isfinite(j.lower) else (-math.pi, math.pi) for j in moving]
-        self._joints = []
-        for j in chain.joints:
-            a = j.axis
-            k = np.array([[0, -a[2], a[1]], [a[2], 0, -a[0]], [-a[1], a[0], 0]])
-            self._joints.append((j, (k, k @ k) if j.movable else None))
         self._ax = [j.axis for j in moving]
         self._check()
         f0, tip0 = self.frames(np.zeros(7))
@@ -110,18 +109,8 @@ class SevenSolver:
 
     # -- the chain ---------------------------------------------------------------------------------------------
     def frames(self, q: Sequence[float]):
-        """({movable joint: its frame before its motion}, the tip's frame) at joint positions q."""
-        t, out, k = np.eye(4), {}, 0
-        for j, kk in self._joints:
-            t = t @ j.origin
-            if kk is not None:
-                out[j.name] = t
-                x = float(q[k])
-                k += 1
-                m = np.eye(4)
-                m[:3, :3] += math.sin(x) * kk[0] + (1.0 - math.cos(x)) * kk[1]
-                t = t @ m
-        return out, t
+        """({movable joint: its frame before its motion}, the tip's frame) at joint positions q (Chain.frames_at)."""
+        return self.chain.frames_at(q)
 
     def fk(self, q: Sequence[float]) -> np.ndarray:
         return self.frames(q)[1]
@@ -177,26 +166,70 @@ class SevenSolver:
         t[:3, :3], t[:3, 3] = r, p
         t7 = t @ np.linalg.inv(self._x7)  # link 7's frame
         keep = self._q7_keep(t7, q)
-        order = [keep, float(q[6])] + sorted(self._q7_grid.tolist(), key=lambda v: abs(v - keep))
-        cur = self._elbow_now(q)
+        order = self._q7_order(t7, keep, float(q[6]))
         found = False
-        for q7 in order:
-            m7 = np.eye(4)
-            m7[:3, :3] = _rot(self._ax[6], -q7)
-            tb7 = t7 @ m7  # joint 7's frame before its motion
-            t6 = tb7 @ self._o7_inv  # link 6's: its origin the wrist point
-            w, z6, z7 = t6[:3, 3], t6[:3, :3] @ self._ax[5], tb7[:3, :3] @ self._ax[6]
-            best = self._best(self._at(p, r, q, q7, w, z6, z7, cur, deadline, quick=True), q)
-            if best is not None:
-                cur = best.elbow  # the next angle's elbow starts from this one's
-            if best is not None and best.within_limits:  # a quick look found an admissible shape: solved finely
-                best = self._best(self._at(p, r, q, q7, w, z6, z7, best.elbow, deadline), q) or best
-            if best is not None and (best.within_limits or q7 == order[-1]):
-                found = True
-                cur = best.elbow
-                yield best
-        if not found:
-            yield self._nearest(p, r, q)
+        for quick in (True, False):  # a quick look at each angle first; failing everywhere, a fine one
+            cur = self._elbow_now(q)
+            for q7 in order:
+                if time.perf_counter() > deadline:  # the budget spent: the arm as it stands, the deadline said
+                    yield self._nearest(p, r, q, "the deadline came before an angle of the last joint gave an "
+                                                 "admissible configuration", late=True)
+                    return
+                m7 = np.eye(4)
+                m7[:3, :3] = _rot(self._ax[6], -q7)
+                tb7 = t7 @ m7  # joint 7's frame before its motion
+                t6 = tb7 @ self._o7_inv  # link 6's: its origin the wrist point
+                w, z6, z7 = t6[:3, 3], t6[:3, :3] @ self._ax[5], tb7[:3, :3] @ self._ax[6]
+                best = self._best(self._at(p, r, q, q7, w, z6, z7, cur, deadline, quick=quick), q)
+                if best is not None:
+                    cur = best.elbow  # the next angle's elbow starts from this one's
+                if best is not None and best.within_limits and quick:  # an admissible shape: solved finely
+                    best = self._best(self._at(p, r, q, q7, w, z6, z7, best.elbow, deadline), q) or best
+                if best is not None and best.within_limits:
+                    found = True
+                    yield best
+            if found:
+                return
+        yield self._nearest(p, r, q, "for no angle of the last joint is the wrist point within the elbow's reach"
+                            if not order else "every configuration found puts a joint outside its limits")
+
+    def _q7_order(self, t7: np.ndarray, keep: float, now: float) -> List[float]:
+        """The last joint's angles to try: `keep`, `now`, then the grid's outward from `keep`, each only if it puts
+        the wrist point within the elbow's reach (the distance |SW| over the grid, at every angle at once); a reach
+        that only a sliver of angles between two grid angles gives (a near-straight elbow) adds the angle nearest
+        the shoulder, closed in on by a golden-section search."""
+        lo, hi = self._limits[6]
+        grid = np.concatenate([[keep, now], self._q7_grid])
+        dist = self._wrist_distance(t7, grid)
+        ok = (dist >= abs(self.a - self.b)) & (dist <= self.a + self.b)
+        order = [float(grid[0])] if ok[0] else []
+        order += [float(grid[1])] if ok[1] and grid[1] != grid[0] else []
+        rest = np.flatnonzero(ok[2:]) + 2
+        order += [float(grid[k]) for k in sorted(rest, key=lambda k: abs(grid[k] - keep))]
+        if not rest.size:  # the nearest the wrist point comes to the shoulder, between grid angles
+            k = int(np.argmin(dist[2:])) + 2
+            step = float(self._q7_grid[1] - self._q7_grid[0])
+            a, b = max(lo, grid[k] - step), min(hi, grid[k] + step)
+            g = (math.sqrt(5) - 1) / 2
+            for _ in range(60):
+                c, d = b - g * (b - a), a + g * (b - a)
+                if self._wrist_distance(t7, np.array([c]))[0] < self._wrist_distance(t7, np.array([d]))[0]:
+                    b = d
+                else:
+                    a = c
+            best = 0.5 * (a + b)
+            if self._wrist_distance(t7, np.array([best]))[0] <= self.a + self.b + 1e-12:
+                order.append(best)
+        return order
+
+    def _wrist_distance(self, t7: np.ndarray, q7s: np.ndarray) -> np.ndarray:
+        """|SW| for each angle of the last joint (the wrist point W of the tool's link-7 frame t7)."""
+        out = np.empty(len(q7s))
+        for k, q7 in enumerate(q7s):
+            m = _rot(self._ax[6], -float(q7))
+            tb7_r, tb7_p = t7[:3, :3] @ m, t7[:3, 3]
+            out[k] = np.linalg.norm(tb7_p + tb7_r @ self._o7_inv[:3, 3] - self.S)
+        return out
 
     def _q7_keep(self, t7: np.ndarray, q: np.ndarray) -> float:
         """The last joint's angle that leaves the joints before it turned as they are, as near as it can: the tool's
@@ -230,8 +263,9 @@ class SevenSolver:
         warm angles), no refinement: a look at which shapes the limits admit."""
         sw = w - self.S
         dist = float(np.linalg.norm(sw))
-        if not abs(self.a - self.b) <= dist <= self.a + self.b or dist < 1e-9:
+        if not abs(self.a - self.b) - 1e-12 <= dist <= self.a + self.b + 1e-12 or dist < 1e-9:
             return []
+        dist = min(max(dist, abs(self.a - self.b)), self.a + self.b)
         angles, levels, sims, its, late = self.plane.factorize([dist, 0.0], [0, 0], deadline, warm,
                                                                fine=0 if quick else None)
         factorized = self.plane.miss([dist, 0.0], angles)
@@ -330,15 +364,13 @@ class SevenSolver:
                                     self.within_limits(q), [], [], 0, math.nan, True))
         return out
 
-    def _nearest(self, p, r, q) -> PoseSolution:
-        """No angle of the last joint puts the wrist point within the elbow's reach: the arm as it stands, the pose
-        out of reach."""
+    def _nearest(self, p, r, q, why: str, late: bool = False) -> PoseSolution:
+        """No admissible configuration found: the arm as it stands, the pose out of reach, saying why."""
         tip = self.fk(q)
-        s = PoseSolution(np.array(q, float), float(np.linalg.norm(tip[:3, 3] - p)), rotation_angle(tip[:3, :3], r),
-                         {"q7": float(q[6]), "shoulder": 0, "swivel": 0.0}, self.within_limits(q), [], [], 0,
-                         float(np.linalg.norm(tip[:3, 3] - p)), False,
-                         why="for no angle of the last joint is the wrist point within the elbow's reach")
-        return s
+        err = float(np.linalg.norm(tip[:3, 3] - p))
+        return PoseSolution(np.array(q, float), err, rotation_angle(tip[:3, :3], r),
+                            {"q7": float(q[6]), "shoulder": 0, "swivel": 0.0}, self.within_limits(q), [], [], 0, err,
+                            late, late, why=why)
 
 
 def _less(a: PoseSolution, b: PoseSolution, q: np.ndarray) -> bool:

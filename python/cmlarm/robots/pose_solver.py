@@ -17,7 +17,9 @@ e-series). A pose (p, R) of the tip splits, without the arm's equations, into:
 - the wrist's two angles from the orientation left: z6's angle about z5, then the tip's about z6.
 
 ``refine`` then polishes the plane angles by forward kinematics alone (a pattern search over finer angles of the
-two plane links' sum); the record keeps the error before it. No Jacobian and no closed-form solution is used.
+two plane links' sum); the record keeps the error before it. What is factorized: the two plane links' angles, the coupled part; the base's angle, the last link's and the
+wrist's two are read off the pose's geometry (the rotating base's rule, signed angles between axes), as the 3D
+arm's base angle is. No Jacobian is used; the refinement (FK only) brings the 1e-5 figures.
 """
 
 from __future__ import annotations
@@ -72,6 +74,16 @@ def _unit(v: np.ndarray) -> np.ndarray:
 def _cross(a, b) -> np.ndarray:
     """The cross product of two 3-vectors (np.cross's generality costs some 20 us a call)."""
     return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]])
+
+
+def nearest_turns(q: np.ndarray, now: np.ndarray, limits) -> np.ndarray:
+    """Joint positions q, each moved by whole turns to the one nearest where the joint stands now that its limits
+    hold (a wrist at 3.0 rad rolled by 0.3 goes to 3.3, not to -2.98, when its limits reach 3.3)."""
+    out = np.array(q, float)
+    for i, (lo, hi) in enumerate(limits):
+        v = float(now[i]) + math.remainder(float(out[i]) - float(now[i]), _TWO_PI)
+        out[i] = _wrap_into(v, lo, hi) if math.isfinite(lo) else v
+    return out
 
 
 def _signed_angle(a: np.ndarray, b: np.ndarray, axis: np.ndarray) -> float:
@@ -154,27 +166,11 @@ class PoseSolver:
         #: each joint's CML: the base's, the plane links' (their absolute angles), a circular-coded ring per wrist joint
         self.wrist = [_core.circular_cml(spec.d, int(wrist_states), seed=spec.seed + 2 + k) for k in range(2)]
         self.cmls = [arm.base] + [plane_arm.cml(k) for k in range(len(self.segments))] + self.wrist
-        self._joints = []  # each joint with its axis's cross-product matrix K and K^2 (Rodrigues), None if fixed
-        for j in chain.joints:
-            a = j.axis
-            k = np.array([[0, -a[2], a[1]], [a[2], 0, -a[0]], [-a[1], a[0], 0]])
-            self._joints.append((j, (k, k @ k) if j.movable else None))
 
     # -- forward kinematics (the chain's own, from its URDF) --------------------------------------------------
     def frames(self, q: Sequence[float]):
-        """({movable joint: its frame (4, 4) before its motion}, the tip's frame) at joint positions q (the
-        movable joints in order): the chain's forward kinematics for one pose (Chain.transforms' for many)."""
-        t, out, k = np.eye(4), {}, 0
-        for j, kk in self._joints:
-            t = t @ j.origin
-            if kk is not None:
-                out[j.name] = t
-                x = float(q[k])
-                k += 1
-                m = np.eye(4)
-                m[:3, :3] += math.sin(x) * kk[0] + (1.0 - math.cos(x)) * kk[1]
-                t = t @ m
-        return out, t
+        """({movable joint: its frame before its motion}, the tip's frame) at joint positions q (Chain.frames_at)."""
+        return self.chain.frames_at(q)
 
     def fk(self, q: Sequence[float]) -> np.ndarray:
         """(4, 4): the tip's pose at joint positions q (the movable joints in order)."""
@@ -187,8 +183,9 @@ class PoseSolver:
     # -- the factorizations -------------------------------------------------------------------------------------
     # -- a pose's branches ----------------------------------------------------------------------------------------
     def branches(self, position, rotation, current_q: Sequence[float]) -> List[Tuple[object, float, int]]:
-        """The (aim, wrist sign) branches of a pose, the nearest to the current configuration first: the base's
-        plane nearest the current base angle, the wrist's sign that keeps z5 nearest where it points now."""
+        """The (aim, z5, base plane, wrist sign) branches of a pose, the nearest to the current configuration first:
+        the base's plane nearest the current base angle, the wrist's sign that keeps z5 nearest where it points now.
+        The sign is z5's along n x z6 (n the plane's normal): +1 or -1, the same wrist from any start."""
         p, r = np.asarray(position, float), np.asarray(rotation, float)
         c = p + r @ self.c_tip
         arm = self.arm
@@ -204,10 +201,10 @@ class PoseSolver:
             for sign in (1.0, -1.0):
                 out.append((turn + (0.0 if sign * float(z5 @ z5_now) >= 0 else 1.0), bi, aim, sign, z5))
         out.sort(key=lambda t: t[0])
-        return [(aim, sign * z5, bi) for _, bi, aim, sign, z5 in out]
+        return [(aim, sign * z5, bi, int(sign)) for _, bi, aim, sign, z5 in out]
 
     def solve_branch(self, position, rotation, aim, z5: np.ndarray, branch: Tuple[int, int],
-                     current_nodes: Sequence[int], deadline: float = math.inf, warm=None) -> PoseSolution:
+                     current_nodes: Sequence[int], deadline: float = math.inf, warm=None, now=None) -> PoseSolution:
         """The configuration of one branch (module docstring); `current_nodes` the plane links' states (the
         coarse level's start), `warm` their angles for a tick (:meth:`factorize_plane`)."""
         p, r = np.asarray(position, float), np.asarray(rotation, float)
@@ -227,12 +224,15 @@ class PoseSolver:
         if self.refine and not late:
             angles = self.plane.polish(pt, angles)
         q = self._wrist(phi, angles, theta, z6, r)
+        if now is not None:
+            q = nearest_turns(q, now, self._limits)
         tip = self.fk(q)
         if not reachable:
             factorized = float(np.linalg.norm(tip[:3, 3] - p))
         return PoseSolution(q, float(np.linalg.norm(tip[:3, 3] - p)), rotation_angle(tip[:3, :3], r),
                             {"base": int(branch[0]), "wrist": int(branch[1])}, self.within_limits(q), levels, sims, its,
-                            factorized, reachable, late, "" if reachable else "the wrist centre is beyond the arm's links")
+                            factorized, reachable, late, "" if reachable else
+                            (aim.reason if not aim.in_plane else "the wrist centre is beyond the arm's links"))
 
     def _wrist(self, phi: float, angles, theta: float, z6: np.ndarray, r: np.ndarray) -> np.ndarray:
         """The joint positions of a branch's base and plane angles, its wrist's from the orientation left: z6's
@@ -261,9 +261,9 @@ class PoseSolver:
         asked for; `warm` (a tick): the first from the plane links' angles as they stand."""
         cands = self.branches(position, rotation, q)
         start = self.arm.urdf.angles(dict(zip(self.names, q)))[1][:-1] if warm else None
-        for k, (aim, z5, bi) in enumerate(cands):
-            yield self.solve_branch(position, rotation, aim, z5, (bi, 1 if z5 @ cands[0][1] >= 0 else -1), nodes[1:],
-                                    deadline, warm=start if k == 0 else None)
+        for k, (aim, z5, bi, sign) in enumerate(cands):
+            yield self.solve_branch(position, rotation, aim, z5, (bi, sign), nodes[1:], deadline,
+                                    warm=start if k == 0 else None, now=q)
 
     def settings(self) -> dict:
         """The record's settings: the FPE's d, the levels, the states of each joint's CML."""

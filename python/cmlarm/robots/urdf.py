@@ -96,6 +96,18 @@ class Chain:
         out.append(t)
         return out
 
+    def frames_at(self, q) -> Tuple[Dict[str, np.ndarray], np.ndarray]:
+        """({movable joint: its frame (4, 4) before its motion}, the tip's frame) for one pose, q the movable joints'
+        positions in order: what :meth:`transforms` gives for many poses, without its broadcasting (some 50 us)."""
+        t, out, k = np.eye(4), {}, 0
+        for j in self.joints:
+            t = t @ j.origin
+            if j.movable:
+                out[j.name] = t
+                t = t @ motion(j, np.array([float(q[k])]))[0] if j.type == "prismatic" else t @ _turn(j, float(q[k]))
+                k += 1
+        return out, t
+
     def tip_positions(self, q: Dict[str, np.ndarray]) -> np.ndarray:
         """(N, 3): the tip's position in the root link's frame for each of N poses."""
         return self.transforms(q)[-1][:, :3, 3]
@@ -105,6 +117,19 @@ class Chain:
         frames = self.transforms(q)
         return {j.name: (frames[k][:, :3, :3] @ j.axis, frames[k][:, :3, 3])
                 for k, j in enumerate(self.joints) if j.movable}
+
+
+def _turn(joint: Joint, angle: float) -> np.ndarray:
+    """(4, 4): a revolute joint's motion by one angle (Rodrigues, its axis's matrices kept on the joint)."""
+    kk = joint.__dict__.get("_rodrigues")
+    if kk is None:
+        a = joint.axis
+        k = np.array([[0, -a[2], a[1]], [a[2], 0, -a[0]], [-a[1], a[0], 0]])
+        kk = (k, k @ k)
+        object.__setattr__(joint, "_rodrigues", kk)
+    m = np.eye(4)
+    m[:3, :3] += math.sin(angle) * kk[0] + (1.0 - math.cos(angle)) * kk[1]
+    return m
 
 
 def motion(joint: Joint, q: np.ndarray) -> np.ndarray:

@@ -22,6 +22,7 @@ from ...arm.kinematics import matrix_quaternion, quaternion_matrix, rotation_ang
 from ...io.packages import MissingPackage
 from ...io.progress import progress
 from ...robots.models import model, robot
+from ...robots.urdf_arm import _wrap_into
 from ...records.base import Record
 
 #: The solvers, each with its package and install hint.
@@ -63,7 +64,8 @@ class PoseRow(Record):
 @dataclasses.dataclass
 class PosePathRow(Record):
     """One solver along the pose path: ticks within 1 mm and 0.5 degrees, branch flips (a joint's change over
-    pi / 2 in one tick), joint motion (the sum of |dq|) over the analytic branch-consistent optimum's, latency."""
+    pi / 2 in one tick), joint motion (the sum of |dq|) against the analytic reference track's (EAIK's branch
+    nearest the previous tick's at every tick: branch-consistent, the least change a tick at a time), latency."""
 
     TAG = ("experiment", "pose_path")
     robot: str
@@ -73,7 +75,7 @@ class PosePathRow(Record):
     within: int
     branch_flips: int
     motion: float
-    optimum_motion: Optional[float]  #: None: no analytic optimum (a redundant arm)
+    optimum_motion: Optional[float]  #: the analytic reference track's motion; None: none (a redundant arm)
     motion_ratio: Optional[float]
     latency_ms_p50: float
     latency_ms_p99: float
@@ -221,7 +223,7 @@ def _eaik(path: str, names, limits, fk):
         for q, ls in zip(sols.Q, sols.is_LS):
             if ls:
                 continue
-            q = np.array([_into(v, a, b) for v, a, b in zip(q, lo, hi)])
+            q = np.array([_wrap_into(math.remainder(float(v), 2 * math.pi), a, b) for v, a, b in zip(q, lo, hi)])
             if np.all((q >= lo - 1e-9) & (q <= hi + 1e-9)):
                 change = float(np.max(np.abs(q - q_seed)))
                 if best is None or change < best[0]:
@@ -229,15 +231,6 @@ def _eaik(path: str, names, limits, fk):
         return (None if best is None else best[1]), dt
 
     return solve, bot, x_inv
-
-
-def _into(v: float, lo: float, hi: float) -> float:
-    v = math.remainder(float(v), 2 * math.pi)
-    while v < lo - 1e-12 and v + 2 * math.pi <= hi + 1e-12:
-        v += 2 * math.pi
-    while v > hi + 1e-12 and v - 2 * math.pi >= lo - 1e-12:
-        v -= 2 * math.pi
-    return v
 
 
 def _available(solvers: Sequence[str]) -> None:
@@ -339,8 +332,8 @@ def path_poses(fk, start, ticks: int) -> List[Tuple[np.ndarray, np.ndarray]]:
 
 def pose_path(name, path, names, limits, bullet, seed: int, ticks: int, start, with_optimum: bool,
               show: bool) -> List[PosePathRow]:
-    """cmlarm's track_pose along the path (and, for a 6-joint arm, the analytic branch-consistent track: EAIK's
-    branch nearest the previous tick's, the optimum's motion)."""
+    """cmlarm's track_pose along the path (and, for a 6-joint arm, the analytic reference track: EAIK's branch
+    nearest the previous tick's, by the largest joint change, at every tick it answers)."""
     poses = path_poses(bullet, start, ticks)
     arm = robot(name, seed=seed)
     arm._start = np.array(start)
@@ -385,11 +378,11 @@ def table(rows: Sequence[dict]) -> str:
                        f"{r['limit_violations']} | {r['no_answer']} |")
     path = [r for r in rows if r["experiment"] == "pose_path"]
     if path:
-        out += ["", "| robot | pose path | ticks | within 1 mm, 0.5 deg | branch flips | joint motion / optimum | latency p50 / p99 / "
+        out += ["", "| robot | pose path | ticks | within 1 mm, 0.5 deg | branch flips | joint motion / analytic reference | latency p50 / p99 / "
                 "max (ms) |", "|---|---|---|---|---|---|---|"]
         for r in path:
             opt = (f"{r['optimum_motion']:.4f} ({r['motion_ratio']:.4f}x)" if r["optimum_motion"] is not None
-                   else "no analytic optimum")
+                   else "no analytic reference")
             out.append(f"| {r['robot']} | {r['solver']} | {r['ticks']} | {r['within']} | {r['branch_flips']} | "
                        f"{r['motion']:.4f} / {opt} | {r['latency_ms_p50']:.2f} / {r['latency_ms_p99']:.2f} / "
                        f"{r['latency_ms_max']:.2f} |")

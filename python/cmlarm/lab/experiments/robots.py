@@ -245,7 +245,9 @@ def robots_evaluation(models: Sequence[str], targets: int, seed: int, target_see
                       show: bool = False) -> List[RobotEvaluation]:
     require_pybullet()
     for name in models:
-        model(name)  # unknown names refused before any work
+        if model(name).pose_tip is not None:  # unknown names refused before any work too
+            raise ValueError(f"models: '{name}' reaches poses: `cmlarm experiment pose`; this experiment's models reach "
+                             f"points ({', '.join(STATES)})")
     rows: List[RobotEvaluation] = []
     for name in models:
         pts = draw_targets(name, targets, target_seed)
