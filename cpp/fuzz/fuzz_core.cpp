@@ -160,9 +160,13 @@ void fuzz_scene(Bytes& b) {
     const Scene scene = ctl.scene();
     for (int tick = 0; tick < 2; ++tick) {
       const Eigen::Vector2d t(b.real(), b.real());
+      const bool start_free = scene.free(ctl.arm().joints(ctl.current()));
       const auto clear = [&](const auto& r) {
         check(std::isfinite(r.displacement));
-        for (const auto& pose : r.trajectory) check(scene.free(ctl.arm().joints(pose)));
+        // every pose clear, the start's only when it was: a scene laid over the arm where it stands is the
+        // caller's (Controller::set_scene takes it; the command line refuses it), and the motion leaves it
+        for (std::size_t k = 0; k < r.trajectory.size(); ++k)
+          if (k > 0 || start_free) check(scene.free(ctl.arm().joints(r.trajectory[k])));
       };
       if (b.byte() & 1) clear(ctl.reach(t));
       else clear(ctl.track(t, 0.01));
