@@ -153,7 +153,7 @@ class PoseArm:
             status, reason = "blocked", (f"the configurations found for the pose put joint '{outside}' (at least) outside "
                                          "its limits; nothing moved")
         elif not s.reachable:
-            status, reason = "out_of_reach", f"no configuration reaches the pose: {s.why} (the nearest pose found)"
+            status, reason = "out_of_reach", f"no configuration found reaches the pose: {s.why} (the nearest pose found)"
         elif not arrived:
             status, ok = "blocked", False
             reason = "a joint's CML did not arrive: " + "; ".join(pl.reason for pl in plans if not pl.arrived)
