@@ -390,3 +390,11 @@ def test_cli_track_refuses_a_bad_pose_path(tmp_path, capsys, text, message):
     path.write_text(text)
     assert cli.main(["track", "--robot", "ur5", "--path", str(path), "--quiet"]) == 2
     assert message in capsys.readouterr().err
+
+
+def test_cli_track_checks_its_output_before_any_work(tmp_path, capsys):
+    path, out = tmp_path / "poses.csv", tmp_path / "ticks.jsonl"
+    path.write_text("t,x,y,z,qx,qy,qz,qw\n0,0.4,0.2,0.3,0,0,0,1\n")
+    out.write_text("kept\n")
+    assert cli.main(["track", "--robot", "ur5", "--path", str(path), "--out", str(out), "--quiet"]) == 2
+    assert "out:" in capsys.readouterr().err and out.read_text() == "kept\n"

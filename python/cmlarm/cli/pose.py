@@ -12,7 +12,7 @@ import sys
 import numpy as np
 
 from ..io.csvfile import read_points
-from ..io.files import open_output
+from ..io.files import check_output, open_output
 from ..io.progress import progress
 from .options import EXIT_MISSED, EXIT_OK, MAX_TARGET_DISTANCE
 
@@ -152,6 +152,8 @@ def cmd_track_pose(args: argparse.Namespace) -> int:
             raise ValueError(f"{option}: draws points' paths; a pose path's record is --out FILE.jsonl")
     if args.deadline is not None and not (math.isfinite(args.deadline) and 0 < args.deadline <= 1e6):
         raise ValueError(f"deadline: is {args.deadline}; a tick's budget must be > 0 seconds (at most 1e6)")
+    if args.out is not None:  # the output checked before any work, as every command's is
+        check_output(args.out, "out", args.force, [args.path, args.urdf])
     rows = read_pose_path(args.path)
     arm = _pose_arm(args)
     reached, lat, flips, prev = 0, [], 0, None
